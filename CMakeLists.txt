@@ -1,0 +1,42 @@
+cmake_minimum_required(VERSION 3.22)
+project(lincov_mc VERSION 0.1.0 LANGUAGES CXX
+        DESCRIPTION "Linear covariance and Monte Carlo analysis of closed-loop spacecraft GN&C")
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(LINCOV_MC_BUILD_TESTS "Build the GoogleTest suites" ON)
+option(LINCOV_MC_BUILD_BENCH "Build the benchmarks under bench/" ON)
+# -march=native is a 3x lever on dense covariance algebra (NUMERICS.md) but brings FMA
+# contraction, which changes the last bits between machines. Off by default: results are then
+# bit-identical across machines with the same libm.
+option(LINCOV_MC_NATIVE "Compile with -march=native (faster, not bit-portable)" OFF)
+option(LINCOV_MC_TSAN "Build with ThreadSanitizer" OFF)
+
+list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
+include(LincovMcDependencies)
+include(LincovMcWarnings)
+
+add_subdirectory(core)
+add_subdirectory(truth)
+add_subdirectory(flight)
+add_subdirectory(systems)
+add_subdirectory(montecarlo)
+add_subdirectory(lincov)
+add_subdirectory(validation)
+add_subdirectory(app)
+
+if(LINCOV_MC_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(LINCOV_MC_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()
+
+include(LincovMcPackage)

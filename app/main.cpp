@@ -1,0 +1,231 @@
+// lincov-mc: the command-line tool. Thin: parses arguments, calls the layers, writes results.
+//
+// Exit status: 0 success, 1 a failed verdict (compare, check-jacobians), 2 bad input,
+// 3 an internal error.
+
+#include <CLI/CLI.hpp>
+#include <charconv>
+#include <exception>
+#include <filesystem>
+#include <iostream>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "lincov_mc/core/input_error.hpp"
+#include "lincov_mc/core/scenario.hpp"
+#include "lincov_mc/core/version.hpp"
+#include "lincov_mc/lincov/lincov.hpp"
+#include "lincov_mc/lincov/lincov_output.hpp"
+#include "lincov_mc/montecarlo/monte_carlo.hpp"
+#include "lincov_mc/montecarlo/montecarlo_json.hpp"
+#include "system_factory.hpp"
+
+namespace {
+
+namespace core = lincov_mc::core;
+
+constexpr int kExitOk = 0;
+constexpr int kExitBadInput = 2;
+constexpr int kExitInternal = 3;
+
+/// A command-line value that is wrong: reported like a scenario error, naming the option.
+core::InputError bad_option(const std::string& option, const std::string& expected,
+                            const std::string& found) {
+  return core::InputError({"command line", 0, 0}, option, expected, found,
+                          "option '" + option + "': expected " + expected + ", found " + found);
+}
+
+/// `--samples N` (samples [0, N)) or `--samples A:B` (the shard [A, B)).
+struct SampleRange {
+  long first = 0;
+  long end = 1000;
+};
+
+SampleRange parse_samples(const std::string& text) {
+  auto parse_long = [&](std::string_view s) {
+    long value = 0;
+    const auto [ptr, ec] = std::from_chars(s.data(), s.data() + s.size(), value);
+    if (ec != std::errc() || ptr != s.data() + s.size() || value < 0) {
+      throw bad_option("--samples", "N or A:B with 0 <= A < B (sample indices)", text);
+    }
+    return value;
+  };
+  SampleRange range;
+  const auto colon = text.find(':');
+  if (colon == std::string::npos) {
+    range.end = parse_long(text);
+  } else {
+    range.first = parse_long(std::string_view(text).substr(0, colon));
+    range.end = parse_long(std::string_view(text).substr(colon + 1));
+  }
+  if (range.end <= range.first) {
+    throw bad_option("--samples", "N or A:B with 0 <= A < B (sample indices)", text);
+  }
+  return range;
+}
+
+std::optional<core::FilterMode> parse_filter(const std::string& text) {
+  if (text.empty()) return std::nullopt;
+  if (text == "ekf") return core::FilterMode::kEkf;
+  if (text == "reference") return core::FilterMode::kReference;
+  throw bad_option("--filter", "\"ekf\" or \"reference\"", "\"" + text + "\"");
+}
+
+/// Options shared by the commands that fly a scenario.
+struct RunOptions {
+  std::string scenario;
+  std::string out_dir = "out";
+  std::string filter;
+  bool autodiff = false;
+  std::string samples = "1000";
+  std::uint64_t seed = 1;
+  int threads = 0;
+  bool quiet = false;
+};
+
+/// `lincov-mc validate SCENARIO`: checks the file fully and prints what it describes.
+int run_validate(const RunOptions& o) {
+  const core::Scenario scenario = core::load_scenario(o.scenario);
+  std::cout << core::describe(scenario);
+  return kExitOk;
+}
+
+/// `lincov-mc lincov SCENARIO [--out DIR]`: one LinCov run, lincov.json + CSV histories.
+int run_lincov_command(const RunOptions& o) {
+  const core::Scenario scenario = core::load_scenario(o.scenario);
+  const auto system = lincov_mc::app::make_system(scenario, {parse_filter(o.filter)});
+  lincov_mc::lincov::LinCovOptions options;
+  options.jacobian_source =
+      o.autodiff ? core::JacobianSource::kAutodiff : core::JacobianSource::kHandWritten;
+  const auto results = lincov_mc::lincov::run_lincov(*system, options);
+  lincov_mc::lincov::write_lincov_outputs(results, o.out_dir);
+  std::cout << "lincov: " << scenario.info.name << ", " << results.steps << " steps in "
+            << results.timing_s << " s; wrote " << o.out_dir << "/lincov.json\n";
+  return kExitOk;
+}
+
+/// `lincov-mc montecarlo SCENARIO [--samples N|A:B] [--seed S] [--threads T] [--out DIR]`.
+int run_montecarlo_command(const RunOptions& o) {
+  const core::Scenario scenario = core::load_scenario(o.scenario);
+  const SampleRange range = parse_samples(o.samples);
+  if (o.threads < 0)
+    throw bad_option("--threads", "a count >= 0 (0: all cores)", std::to_string(o.threads));
+  const auto system = lincov_mc::app::make_system(scenario, {parse_filter(o.filter)});
+  lincov_mc::montecarlo::MonteCarloOptions options;
+  options.seed = o.seed;
+  options.first_sample = range.first;
+  options.end_sample = range.end;
+  options.threads = o.threads;
+  options.progress = !o.quiet;
+  const auto run = lincov_mc::montecarlo::run_monte_carlo(*system, options);
+  std::filesystem::create_directories(o.out_dir);
+  lincov_mc::montecarlo::write_monte_carlo_json(
+      run, std::filesystem::path(o.out_dir) / "montecarlo.json");
+  std::cout << "montecarlo: " << scenario.info.name << ", samples [" << range.first << ", "
+            << range.end << ") in " << run.timing_s << " s; wrote " << o.out_dir
+            << "/montecarlo.json\n";
+  if (!run.draws_consistent()) {
+    std::cerr << "montecarlo: WARNING: the drawn initial dispersions or errors do not match the "
+                 "scenario's covariances (see draw_check in montecarlo.json)\n";
+  }
+  return kExitOk;
+}
+
+/// `lincov-mc merge DIR... --out DIR`: merges Monte Carlo shards exactly.
+int run_merge(const std::vector<std::string>& dirs, const std::string& out_dir) {
+  std::vector<lincov_mc::montecarlo::MonteCarloRun> shards;
+  for (const std::string& dir : dirs) {
+    const std::filesystem::path file = std::filesystem::path(dir) / "montecarlo.json";
+    if (!std::filesystem::exists(file)) {
+      throw core::InputError({file.string(), 0, 0}, "", "a montecarlo.json written by lincov-mc",
+                             "no such file", "no montecarlo.json in '" + dir + "'");
+    }
+    shards.push_back(lincov_mc::montecarlo::read_monte_carlo_json(file));
+  }
+  lincov_mc::montecarlo::MonteCarloRun merged;
+  try {
+    merged = lincov_mc::montecarlo::merge_monte_carlo(std::move(shards));
+  } catch (const std::invalid_argument& e) {
+    throw core::InputError({"command line", 0, 0}, "DIR", "shards of one campaign", e.what(),
+                           std::string("cannot merge: ") + e.what());
+  }
+  std::filesystem::create_directories(out_dir);
+  lincov_mc::montecarlo::write_monte_carlo_json(merged,
+                                                std::filesystem::path(out_dir) / "montecarlo.json");
+  std::cout << "merge: " << dirs.size() << " shards, samples [" << merged.first_sample << ", "
+            << merged.end_sample << "); wrote " << out_dir << "/montecarlo.json\n";
+  return kExitOk;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{
+      "lincov-mc: linear covariance (LinCov) and Monte Carlo analysis of a closed-loop "
+      "spacecraft GN&C system (Geller 2006), and their comparison.",
+      "lincov-mc"};
+  app.set_version_flag("--version", std::string("lincov-mc ") + lincov_mc::kVersion);
+  app.require_subcommand(1);
+
+  RunOptions o;
+  auto add_scenario = [&](CLI::App* cmd) {
+    cmd->add_option("SCENARIO", o.scenario, "Scenario file (TOML)")->required();
+  };
+  auto add_filter = [&](CLI::App* cmd) {
+    cmd->add_option("--filter", o.filter,
+                    "Navigation filter linearization, overriding the scenario: ekf | reference");
+  };
+  auto add_mc = [&](CLI::App* cmd) {
+    cmd->add_option("--samples", o.samples, "N samples, or a shard A:B (samples A..B-1)");
+    cmd->add_option("--seed", o.seed, "Master random seed");
+    cmd->add_option("--threads", o.threads, "Worker threads (0: all cores)");
+    cmd->add_flag("--quiet", o.quiet, "No progress lines on stderr");
+  };
+
+  CLI::App* validate =
+      app.add_subcommand("validate", "Check a scenario file and print what it describes");
+  add_scenario(validate);
+
+  CLI::App* lincov = app.add_subcommand("lincov", "Run the linear covariance analysis");
+  add_scenario(lincov);
+  add_filter(lincov);
+  lincov->add_option("--out", o.out_dir, "Output folder");
+  lincov->add_flag("--autodiff", o.autodiff,
+                   "Use Ceres autodiff Jacobians instead of the hand-written ones");
+
+  CLI::App* montecarlo = app.add_subcommand("montecarlo", "Run the Monte Carlo analysis");
+  add_scenario(montecarlo);
+  add_filter(montecarlo);
+  add_mc(montecarlo);
+  montecarlo->add_option("--out", o.out_dir, "Output folder");
+
+  std::vector<std::string> merge_dirs;
+  std::string merge_out;
+  CLI::App* merge =
+      app.add_subcommand("merge", "Merge Monte Carlo shards (their output folders) exactly");
+  merge->add_option("DIR", merge_dirs, "Shard output folders")->required();
+  merge->add_option("--out", merge_out, "Output folder")->required();
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    // --help and --version exit 0; usage errors are bad input.
+    const int status = app.exit(e);
+    return status == 0 ? kExitOk : kExitBadInput;
+  }
+
+  try {
+    if (validate->parsed()) return run_validate(o);
+    if (lincov->parsed()) return run_lincov_command(o);
+    if (montecarlo->parsed()) return run_montecarlo_command(o);
+    if (merge->parsed()) return run_merge(merge_dirs, merge_out);
+  } catch (const core::InputError& e) {
+    std::cerr << e.what() << "\n";
+    return kExitBadInput;
+  } catch (const std::exception& e) {
+    std::cerr << "lincov-mc: internal error: " << e.what() << "\n";
+    return kExitInternal;
+  }
+  return kExitBadInput;
+}

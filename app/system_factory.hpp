@@ -1,0 +1,31 @@
+#pragma once
+
+/// @file
+/// Builds the closed-loop system a scenario names (`scenario.system`) — the one place the app
+/// knows which systems exist.
+
+#include <memory>
+#include <optional>
+#include <string>
+
+#include "lincov_mc/core/closed_loop_system.hpp"
+#include "lincov_mc/core/scenario.hpp"
+
+namespace lincov_mc::app {
+
+/// Command-line choices that change how a system is built.
+struct SystemRequest {
+  /// `--filter ekf|reference`: overrides `scenario.filter`.
+  std::optional<core::FilterMode> filter;
+};
+
+/// The system for `scenario`.
+/// @throws core::InputError naming `scenario.system` (file and line) when no closed-loop
+///         implementation of that system exists yet.
+std::unique_ptr<core::ClosedLoopSystem> make_system(const core::Scenario& scenario,
+                                                    const SystemRequest& request);
+
+/// Names of the systems make_system() can build.
+std::vector<std::string> buildable_systems();
+
+}  // namespace lincov_mc::app

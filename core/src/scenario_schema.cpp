@@ -1,0 +1,1391 @@
+// The scenario schema: key specifications, the validating TOML reader, the section and system
+// registries, and the section readers that fill the typed Scenario (docs/scenarios.md).
+
+#include "scenario_schema.hpp"
+
+#include <fmt/format.h>
+
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <limits>
+#include <sstream>
+#include <stdexcept>
+#include <utility>
+
+#include "lincov_mc/core/cw.hpp"
+#include "lincov_mc/core/units.hpp"
+
+namespace lincov_mc::core {
+
+// ---------------------------------------------------------------------------------------------
+// InputError
+
+namespace {
+
+std::string one_line(std::string text) {
+  std::string out;
+  out.reserve(text.size());
+  for (const char c : text) {
+    if (c == '\n') {
+      out += "\\n";
+    } else if (c == '\r') {
+      out += "\\r";
+    } else {
+      out += c;
+    }
+  }
+  return out;
+}
+
+std::string compose_message(const SourceLocation& where, const std::string& key,
+                            const std::string& expected, const std::string& found,
+                            const std::string& message) {
+  std::string text = message;
+  if (text.empty()) {
+    text = fmt::format("key '{}': expected {}, found {}", key, expected, found);
+  }
+  std::string prefix = where.file.empty() ? std::string("<input>") : where.file;
+  if (where.line > 0) {
+    prefix += fmt::format(":{}:{}", where.line, std::max(where.column, 1));
+  }
+  return one_line(prefix + ": " + text);
+}
+
+}  // namespace
+
+InputError::InputError(SourceLocation where, std::string key, std::string expected,
+                       std::string found, std::string message)
+    : std::runtime_error(compose_message(where, key, expected, found, message)),
+      where_(std::move(where)),
+      key_(std::move(key)),
+      expected_(std::move(expected)),
+      found_(std::move(found)),
+      message_(message.empty()
+                   ? fmt::format("key '{}': expected {}, found {}", key_, expected_, found_)
+                   : std::move(message)) {}
+
+// ---------------------------------------------------------------------------------------------
+// Enumerations
+
+namespace {
+
+constexpr std::string_view kSystemChoices[] = {"rendezvous_6dof"};
+constexpr std::string_view kFilterChoices[] = {"ekf", "reference"};
+constexpr std::string_view kSideChoices[] = {"before", "after"};
+constexpr std::string_view kManeuverKindChoices[] = {"cw_target", "cw_midcourse", "null_velocity"};
+constexpr std::string_view kTrackingChoices[] = {"center", "features"};
+constexpr std::string_view kTranslationalModelChoices[] = {"cw_downrange", "double_integrator"};
+
+}  // namespace
+
+std::string_view to_string(SystemKind kind) {
+  switch (kind) {
+    case SystemKind::kRendezvous6Dof:
+      return kSystemChoices[0];
+  }
+  return "?";
+}
+
+std::string_view to_string(FilterMode mode) {
+  return kFilterChoices[mode == FilterMode::kEkf ? 0 : 1];
+}
+
+std::string_view to_string(EventSide side) {
+  switch (side) {
+    case EventSide::kBefore:
+      return kSideChoices[0];
+    case EventSide::kAfter:
+      return kSideChoices[1];
+    case EventSide::kNone:
+      return "at";
+  }
+  return "?";
+}
+
+std::string_view to_string(ManeuverKind kind) {
+  return kManeuverKindChoices[static_cast<int>(kind)];
+}
+
+std::string_view to_string(TrackingMode mode) {
+  return kTrackingChoices[mode == TrackingMode::kCenter ? 0 : 1];
+}
+
+std::string_view to_string(TranslationalDisturbanceModel model) {
+  return kTranslationalModelChoices[model == TranslationalDisturbanceModel::kCwDownrange ? 0 : 1];
+}
+
+// ---------------------------------------------------------------------------------------------
+// Disturbance conversion that needs the CW process noise
+
+double cw_downrange_accel_psd(double sigma_m, double mean_motion_rad_per_s) {
+  if (!(sigma_m >= 0.0) || !std::isfinite(sigma_m)) {
+    throw std::invalid_argument(fmt::format("cw_downrange_accel_psd: sigma_m = {} < 0", sigma_m));
+  }
+  if (!(mean_motion_rad_per_s > 0.0) || !std::isfinite(mean_motion_rad_per_s)) {
+    throw std::invalid_argument(fmt::format(
+        "cw_downrange_accel_psd: mean motion {} rad/s is not > 0", mean_motion_rad_per_s));
+  }
+  const double period_s = units::orbit_period_s(mean_motion_rad_per_s);
+  const Eigen::Matrix<double, 6, 6> qd =
+      cw_process_noise(mean_motion_rad_per_s, period_s, Eigen::Vector3d::Ones());
+  return sigma_m * sigma_m / qd(0, 0);
+}
+
+namespace schema {
+
+std::span<const std::string_view> system_choices() { return kSystemChoices; }
+std::span<const std::string_view> filter_choices() { return kFilterChoices; }
+std::span<const std::string_view> side_choices() { return kSideChoices; }
+std::span<const std::string_view> maneuver_kind_choices() { return kManeuverKindChoices; }
+std::span<const std::string_view> tracking_choices() { return kTrackingChoices; }
+std::span<const std::string_view> translational_model_choices() {
+  return kTranslationalModelChoices;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Messages
+
+namespace {
+
+std::string with_unit(std::string text, std::string_view unit) {
+  if (!unit.empty() && unit != "-") {
+    text += fmt::format(" [{}]", unit);
+  }
+  return text;
+}
+
+std::string number_expectation(Check check, double lo, double hi, std::string_view unit) {
+  switch (check) {
+    case Check::kPositive:
+      return with_unit("a positive number", unit);
+    case Check::kNonNegative:
+      return with_unit("a non-negative number", unit);
+    case Check::kPositiveOrInf:
+      return with_unit("a positive number or inf", unit);
+    case Check::kRange:
+      return with_unit(fmt::format("a number in [{}, {}]", lo, hi), unit);
+    case Check::kFinite:
+    case Check::kRotationVector:
+    case Check::kUnitVector:
+    case Check::kInertia:
+      break;
+  }
+  return with_unit("a finite number", unit);
+}
+
+std::string quoted_list(std::span<const std::string_view> choices) {
+  std::string out;
+  for (std::size_t i = 0; i < choices.size(); ++i) {
+    if (i > 0) out += i + 1 == choices.size() ? " or " : ", ";
+    out += fmt::format("\"{}\"", choices[i]);
+  }
+  return out;
+}
+
+std::string escaped(std::string_view s) {
+  std::string out;
+  for (const char c : s) {
+    if (c == '"' || c == '\\') out += '\\';
+    out += c;
+  }
+  return out;
+}
+
+}  // namespace
+
+std::string expectation(const KeySpec& spec) {
+  switch (spec.type) {
+    case Type::kNumber:
+      return number_expectation(spec.check, spec.lo, spec.hi, spec.unit);
+    case Type::kString:
+      return "a string";
+    case Type::kName:
+      return "a non-empty name (letters, digits, '_', '-', '+', '.')";
+    case Type::kEnum:
+      return "one of " + quoted_list(spec.choices);
+    case Type::kVec3:
+      if (spec.check == Check::kRotationVector) {
+        return with_unit("an array of 3 numbers, a rotation vector of at most 180 deg", spec.unit);
+      }
+      if (spec.check == Check::kUnitVector) return "an array of 3 numbers of unit length";
+      return with_unit("an array of 3 numbers", spec.unit);
+    case Type::kMat3:
+      if (spec.check == Check::kInertia) {
+        return with_unit(
+            "a 3×3 array of arrays of numbers: a symmetric positive-definite inertia whose "
+            "principal moments satisfy the triangle inequality",
+            spec.unit);
+      }
+      return with_unit("a 3×3 array of arrays of numbers", spec.unit);
+    case Type::kNumberList:
+      return with_unit("a non-empty array of numbers", spec.unit);
+    case Type::kArrayOfTables:
+      return "an array of tables ([[...]])";
+  }
+  return "?";
+}
+
+std::string describe_node(const toml::node& node) {
+  switch (node.type()) {
+    case toml::node_type::table:
+      return "a table";
+    case toml::node_type::array: {
+      const toml::array& a = *node.as_array();
+      if (a.is_array_of_tables() && !a.empty()) {
+        return fmt::format("an array of {} table{}", a.size(), a.size() == 1 ? "" : "s");
+      }
+      return fmt::format("an array of {} element{}", a.size(), a.size() == 1 ? "" : "s");
+    }
+    case toml::node_type::string:
+      return fmt::format("\"{}\"", escaped(node.as_string()->get()));
+    case toml::node_type::floating_point: {
+      std::ostringstream os;
+      os << *node.as_floating_point();
+      return os.str();
+    }
+    case toml::node_type::integer: {
+      std::ostringstream os;
+      os << *node.as_integer();
+      return os.str();
+    }
+    case toml::node_type::boolean:
+      return node.as_boolean()->get() ? "true" : "false";
+    case toml::node_type::date:
+      return "a date";
+    case toml::node_type::time:
+      return "a time";
+    case toml::node_type::date_time:
+      return "a date-time";
+    case toml::node_type::none:
+      break;
+  }
+  return "nothing";
+}
+
+namespace {
+
+// Optimal string alignment distance (Levenshtein plus adjacent transpositions), ASCII
+// case-insensitive.
+std::size_t edit_distance(std::string_view a, std::string_view b) {
+  const auto lower = [](char c) {
+    return static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  };
+  const std::size_t n = a.size();
+  const std::size_t m = b.size();
+  std::vector<std::vector<std::size_t>> d(n + 1, std::vector<std::size_t>(m + 1, 0));
+  for (std::size_t i = 0; i <= n; ++i) d[i][0] = i;
+  for (std::size_t j = 0; j <= m; ++j) d[0][j] = j;
+  for (std::size_t i = 1; i <= n; ++i) {
+    for (std::size_t j = 1; j <= m; ++j) {
+      const std::size_t cost = lower(a[i - 1]) == lower(b[j - 1]) ? 0 : 1;
+      d[i][j] = std::min({d[i - 1][j] + 1, d[i][j - 1] + 1, d[i - 1][j - 1] + cost});
+      if (i > 1 && j > 1 && lower(a[i - 1]) == lower(b[j - 2]) &&
+          lower(a[i - 2]) == lower(b[j - 1])) {
+        d[i][j] = std::min(d[i][j], d[i - 2][j - 2] + 1);
+      }
+    }
+  }
+  return d[n][m];
+}
+
+}  // namespace
+
+std::string closest_match(std::string_view word, std::span<const std::string> candidates) {
+  std::string best;
+  std::size_t best_distance = std::numeric_limits<std::size_t>::max();
+  for (const std::string& c : candidates) {
+    const std::size_t dist = edit_distance(word, c);
+    if (dist < best_distance) {
+      best_distance = dist;
+      best = c;
+    }
+  }
+  // A plausible typo: a few edits, relative to the length of the word.
+  const std::size_t limit = std::max<std::size_t>(2, std::max(word.size(), best.size()) / 3);
+  return best_distance <= limit ? best : std::string();
+}
+
+// ---------------------------------------------------------------------------------------------
+// Context
+
+SourceLocation Context::at(const toml::source_region& region) const {
+  return SourceLocation{file_, static_cast<int>(region.begin.line),
+                        static_cast<int>(region.begin.column)};
+}
+
+void Context::remember(const std::string& key, SourceLocation where) {
+  locations_.insert_or_assign(key, std::move(where));
+}
+
+SourceLocation Context::location_of(const std::string& key) const {
+  const auto it = locations_.find(key);
+  if (it != locations_.end()) return it->second;
+  return SourceLocation{file_, 0, 0};
+}
+
+void Context::fail(const std::string& key, std::string expected, std::string found,
+                   std::string message) const {
+  throw InputError(location_of(key), key, std::move(expected), std::move(found),
+                   std::move(message));
+}
+
+// ---------------------------------------------------------------------------------------------
+// TableReader
+
+namespace {
+
+bool is_valid_name(std::string_view s) {
+  if (s.empty()) return false;
+  return std::all_of(s.begin(), s.end(), [](char c) {
+    return std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-' || c == '+' ||
+           c == '.';
+  });
+}
+
+bool is_number(const toml::node& n) { return n.is_floating_point() || n.is_integer(); }
+
+double as_double(const toml::node& n) { return n.value<double>().value(); }
+
+bool passes(Check check, double x, double lo, double hi) {
+  switch (check) {
+    case Check::kPositive:
+      return std::isfinite(x) && x > 0.0;
+    case Check::kNonNegative:
+      return std::isfinite(x) && x >= 0.0;
+    case Check::kPositiveOrInf:
+      return x > 0.0;  // +inf passes; NaN and −inf fail
+    case Check::kRange:
+      return std::isfinite(x) && x >= lo && x <= hi;
+    case Check::kFinite:
+    case Check::kRotationVector:
+    case Check::kUnitVector:
+    case Check::kInertia:
+      return std::isfinite(x);
+  }
+  return false;
+}
+
+// The check applied to each element of a vector or matrix.
+Check element_check(Check check) {
+  switch (check) {
+    case Check::kRotationVector:
+    case Check::kUnitVector:
+    case Check::kInertia:
+      return Check::kFinite;
+    default:
+      return check;
+  }
+}
+
+}  // namespace
+
+TableReader::TableReader(Context& ctx, const toml::table& table, std::string path,
+                         std::span<const KeySpec> keys, std::span<const std::string> children,
+                         bool check_keys)
+    : ctx_(&ctx),
+      table_(&table),
+      path_(std::move(path)),
+      location_(ctx.at(table.source())),
+      keys_(keys),
+      children_(children) {
+  if (location_.line == 0) location_ = SourceLocation{ctx.file(), 1, 1};
+  if (!path_.empty()) ctx.remember(path_, location_);
+  for (const auto& [k, v] : table) {
+    const std::string full = key_path(k.str());
+    // A sub-table starts at its header; a key-value at its key.
+    const bool header_table = v.is_table() || v.is_array_of_tables();
+    SourceLocation where = ctx.at(header_table ? v.source() : k.source());
+    if (where.line == 0) where = ctx.at(k.source());
+    ctx.remember(full, where);
+  }
+  if (check_keys) check_unknown(keys_);
+}
+
+void TableReader::check_keys(std::span<const KeySpec> keys) {
+  keys_ = keys;
+  check_unknown(keys_);
+}
+
+void TableReader::check_unknown(std::span<const KeySpec> keys) const {
+  const toml::key* first = nullptr;
+  for (const auto& [k, v] : *table_) {
+    const std::string_view name = k.str();
+    const bool known =
+        std::any_of(keys.begin(), keys.end(), [&](const KeySpec& s) { return s.name == name; }) ||
+        std::any_of(children_.begin(), children_.end(),
+                    [&](const std::string& c) { return c == name; });
+    if (known) continue;
+    const auto& src = k.source().begin;
+    if (first == nullptr || src.line < first->source().begin.line ||
+        (src.line == first->source().begin.line && src.column < first->source().begin.column)) {
+      first = &k;
+    }
+  }
+  if (first == nullptr) return;
+  std::vector<std::string> valid;
+  for (const KeySpec& s : keys) valid.emplace_back(s.name);
+  for (const std::string& c : children_) valid.push_back(c);
+  const std::string full = key_path(first->str());
+  const std::string where_text =
+      path_.empty() ? std::string("at the top level") : fmt::format("in [{}]", path_);
+  const std::string suggestion = closest_match(first->str(), valid);
+  std::string list;
+  for (std::size_t i = 0; i < valid.size(); ++i) list += (i ? ", " : "") + valid[i];
+  const std::string message =
+      suggestion.empty()
+          ? fmt::format("unknown key '{}' {}; valid keys: {}", full, where_text, list)
+          : fmt::format("unknown key '{}' {}, did you mean '{}'?", full, where_text, suggestion);
+  throw InputError(ctx_->location_of(full), full, "one of the keys valid " + where_text,
+                   std::string(first->str()), message);
+}
+
+std::string TableReader::key_path(std::string_view key) const {
+  return path_.empty() ? std::string(key) : path_ + "." + std::string(key);
+}
+
+bool TableReader::has(std::string_view key) const { return table_->contains(key); }
+
+const KeySpec& TableReader::spec(std::string_view key) const {
+  for (const KeySpec& s : keys_) {
+    if (s.name == key) return s;
+  }
+  throw std::logic_error(fmt::format("scenario schema: no key '{}' in [{}]", key, path_));
+}
+
+void TableReader::fail_key(std::string_view key, std::string expected, std::string found,
+                           std::string message) const {
+  ctx_->fail(key_path(key), std::move(expected), std::move(found), std::move(message));
+}
+
+void TableReader::fail_missing(std::string_view key, std::string expected) const {
+  const std::string full = key_path(key);
+  const std::string table_name =
+      path_.empty() ? std::string("the top level") : fmt::format("table [{}]", path_);
+  throw InputError(location_, full, expected, "nothing",
+                   fmt::format("missing key '{}' in {}: expected {}", full, table_name, expected));
+}
+
+const toml::node* TableReader::node(const KeySpec& s) const {
+  const toml::node* n = table_->get(s.name);
+  if (n == nullptr && s.required) fail_missing(s.name, expectation(s));
+  return n;
+}
+
+double TableReader::checked_number(const KeySpec& s, const toml::node& value,
+                                   const std::string& where, SourceLocation loc) const {
+  const Check check = element_check(s.check);
+  if (!is_number(value) || !passes(check, as_double(value), s.lo, s.hi)) {
+    const std::string expected = number_expectation(check, s.lo, s.hi, s.unit);
+    const std::string found = describe_node(value);
+    const std::string key = key_path(s.name);
+    std::string message;
+    if (where != key) {
+      message = fmt::format("key '{}'{}: expected {}, found {}", key, where.substr(key.size()),
+                            expected, found);
+    }
+    throw InputError(loc, key, expected, found, message);
+  }
+  return as_double(value);
+}
+
+double TableReader::number(std::string_view key) const {
+  const KeySpec& s = spec(key);
+  const toml::node* n = node(s);
+  if (n == nullptr) return std::numeric_limits<double>::quiet_NaN();
+  const std::string full = key_path(key);
+  return checked_number(s, *n, full, ctx_->location_of(full));
+}
+
+std::string TableReader::string(std::string_view key) const {
+  const KeySpec& s = spec(key);
+  const toml::node* n = node(s);
+  if (n == nullptr) return {};
+  const std::string full = key_path(key);
+  if (!n->is_string()) fail_key(key, expectation(s), describe_node(*n));
+  std::string value = n->as_string()->get();
+  if (s.type == Type::kName && !is_valid_name(value)) {
+    fail_key(key, expectation(s), describe_node(*n));
+  }
+  if (s.type == Type::kEnum) {
+    const bool ok = std::any_of(s.choices.begin(), s.choices.end(),
+                                [&](std::string_view c) { return c == value; });
+    if (!ok) {
+      std::vector<std::string> options(s.choices.begin(), s.choices.end());
+      const std::string suggestion = closest_match(value, options);
+      std::string message =
+          fmt::format("key '{}': expected {}, found {}", full, expectation(s), describe_node(*n));
+      if (!suggestion.empty()) message += fmt::format(", did you mean \"{}\"?", suggestion);
+      fail_key(key, expectation(s), describe_node(*n), message);
+    }
+  }
+  return value;
+}
+
+Eigen::Vector3d TableReader::vec3(std::string_view key) const {
+  const KeySpec& s = spec(key);
+  const toml::node* n = node(s);
+  if (n == nullptr) return Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN());
+  const std::string full = key_path(key);
+  const toml::array* a = n->as_array();
+  if (a == nullptr || a->size() != 3) fail_key(key, expectation(s), describe_node(*n));
+  Eigen::Vector3d v;
+  for (std::size_t i = 0; i < 3; ++i) {
+    const toml::node& e = *a->get(i);
+    SourceLocation loc = ctx_->at(e.source());
+    if (loc.line == 0) loc = ctx_->location_of(full);
+    v(static_cast<Eigen::Index>(i)) =
+        checked_number(s, e, fmt::format("{} element [{}]", full, i), loc);
+  }
+  if (s.check == Check::kRotationVector && v.norm() > 180.0 * (1.0 + 1e-12)) {
+    fail_key(key, expectation(s),
+             fmt::format("{} (|θ| = {:.6g} {})", describe_node(*n), v.norm(), s.unit));
+  }
+  if (s.check == Check::kUnitVector && std::abs(v.norm() - 1.0) > 1e-6) {
+    fail_key(key, expectation(s), fmt::format("{} (length {:.9g})", describe_node(*n), v.norm()));
+  }
+  return v;
+}
+
+Eigen::Matrix3d TableReader::mat3(std::string_view key) const {
+  const KeySpec& s = spec(key);
+  const toml::node* n = node(s);
+  if (n == nullptr) return Eigen::Matrix3d::Constant(std::numeric_limits<double>::quiet_NaN());
+  const std::string full = key_path(key);
+  const toml::array* a = n->as_array();
+  if (a == nullptr || a->size() != 3) fail_key(key, expectation(s), describe_node(*n));
+  Eigen::Matrix3d m;
+  for (std::size_t i = 0; i < 3; ++i) {
+    const toml::array* row = a->get(i)->as_array();
+    if (row == nullptr || row->size() != 3) {
+      fail_key(key, expectation(s), fmt::format("row [{}] {}", i, describe_node(*a->get(i))));
+    }
+    for (std::size_t j = 0; j < 3; ++j) {
+      const toml::node& e = *row->get(j);
+      SourceLocation loc = ctx_->at(e.source());
+      if (loc.line == 0) loc = ctx_->location_of(full);
+      m(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(j)) =
+          checked_number(s, e, fmt::format("{} element [{}][{}]", full, i, j), loc);
+    }
+  }
+  if (s.check == Check::kInertia) {
+    const double scale = m.cwiseAbs().maxCoeff();
+    const bool symmetric = (m - m.transpose()).cwiseAbs().maxCoeff() <= 1e-9 * scale;
+    bool ok = symmetric && scale > 0.0;
+    std::string why = symmetric ? "" : "not symmetric";
+    if (ok) {
+      const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(m);
+      const Eigen::Vector3d p = eig.eigenvalues();  // ascending
+      if (!(p(0) > 0.0)) {
+        ok = false;
+        why = fmt::format("principal moments {:.6g}, {:.6g}, {:.6g}: not positive-definite", p(0),
+                          p(1), p(2));
+      } else if (p(2) > (p(0) + p(1)) * (1.0 + 1e-9)) {
+        ok = false;
+        why = fmt::format(
+            "principal moments {:.6g}, {:.6g}, {:.6g}: the largest exceeds the sum of the others",
+            p(0), p(1), p(2));
+      }
+    } else if (scale == 0.0) {
+      why = "all zero";
+    }
+    if (!ok) fail_key(key, expectation(s), why);
+  }
+  return m;
+}
+
+std::vector<double> TableReader::number_list(std::string_view key) const {
+  const KeySpec& s = spec(key);
+  const toml::node* n = node(s);
+  if (n == nullptr) return {};
+  const std::string full = key_path(key);
+  const toml::array* a = n->as_array();
+  if (a == nullptr || a->empty()) fail_key(key, expectation(s), describe_node(*n));
+  std::vector<double> out;
+  for (std::size_t i = 0; i < a->size(); ++i) {
+    const toml::node& e = *a->get(i);
+    SourceLocation loc = ctx_->at(e.source());
+    if (loc.line == 0) loc = ctx_->location_of(full);
+    out.push_back(checked_number(s, e, fmt::format("{} element [{}]", full, i), loc));
+    ctx_->remember(fmt::format("{}[{}]", full, i), loc);
+  }
+  return out;
+}
+
+std::vector<TableReader> TableReader::tables(std::string_view key,
+                                             std::span<const KeySpec> element_keys,
+                                             bool check_keys) const {
+  const KeySpec& s = spec(key);
+  const toml::node* n = node(s);
+  std::vector<TableReader> out;
+  if (n == nullptr) return out;
+  const toml::array* a = n->as_array();
+  if (a == nullptr || !a->is_array_of_tables()) {
+    fail_key(key, fmt::format("an array of tables ([[{}]] entries)", key_path(key)),
+             describe_node(*n));
+  }
+  for (std::size_t i = 0; i < a->size(); ++i) {
+    out.emplace_back(*ctx_, *a->get(i)->as_table(), fmt::format("{}[{}]", key_path(key), i),
+                     element_keys, std::span<const std::string>{}, check_keys);
+  }
+  return out;
+}
+
+TableReader TableReader::child(std::string_view name, std::span<const KeySpec> keys,
+                               std::span<const std::string> children) const {
+  const toml::node* n = table_->get(name);
+  if (n == nullptr) {
+    fail_missing(name, "a table");
+  }
+  if (!n->is_table()) fail_key(name, "a table", describe_node(*n));
+  return TableReader(*ctx_, *n->as_table(), key_path(name), keys, children);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Key specifications
+
+namespace {
+
+constexpr KeySpec Num(std::string_view name, std::string_view unit, Check check = Check::kFinite) {
+  return KeySpec{.name = name, .type = Type::kNumber, .unit = unit, .check = check};
+}
+constexpr KeySpec Sigma(std::string_view name, std::string_view unit) {
+  return Num(name, unit, Check::kNonNegative);
+}
+constexpr KeySpec Positive(std::string_view name, std::string_view unit) {
+  return Num(name, unit, Check::kPositive);
+}
+constexpr KeySpec Tau(std::string_view name) { return Num(name, "s", Check::kPositiveOrInf); }
+constexpr KeySpec Range(std::string_view name, std::string_view unit, double lo, double hi) {
+  return KeySpec{.name = name,
+                 .type = Type::kNumber,
+                 .unit = unit,
+                 .check = Check::kRange,
+                 .lo = lo,
+                 .hi = hi};
+}
+constexpr KeySpec Vec(std::string_view name, std::string_view unit, Check check = Check::kFinite) {
+  return KeySpec{.name = name, .type = Type::kVec3, .unit = unit, .check = check};
+}
+constexpr KeySpec Rotvec(std::string_view name) { return Vec(name, "deg", Check::kRotationVector); }
+constexpr KeySpec Mat(std::string_view name, std::string_view unit, Check check) {
+  return KeySpec{.name = name, .type = Type::kMat3, .unit = unit, .check = check};
+}
+constexpr KeySpec Str(std::string_view name) {
+  return KeySpec{.name = name, .type = Type::kString};
+}
+constexpr KeySpec Name(std::string_view name) { return KeySpec{.name = name, .type = Type::kName}; }
+constexpr KeySpec Enum(std::string_view name, std::span<const std::string_view> choices) {
+  return KeySpec{.name = name, .type = Type::kEnum, .choices = choices};
+}
+constexpr KeySpec List(std::string_view name, std::string_view unit, Check check) {
+  return KeySpec{.name = name, .type = Type::kNumberList, .unit = unit, .check = check};
+}
+constexpr KeySpec Tables(std::string_view name) {
+  return KeySpec{.name = name, .type = Type::kArrayOfTables};
+}
+constexpr KeySpec Optional(KeySpec s) {
+  s.required = false;
+  return s;
+}
+
+const KeySpec kRootKeys[] = {Optional(Tables("maneuvers"))};
+
+const KeySpec kScenarioKeys[] = {
+    Name("name"),
+    Str("description"),
+    Enum("system", kSystemChoices),
+    Enum("filter", kFilterChoices),
+};
+
+const KeySpec kTimelineKeys[] = {
+    Positive("duration_s", "s"),
+    Positive("output_interval_s", "s"),
+    Optional(Tables("key_times")),
+};
+
+const KeySpec kKeyTimeKeys[] = {
+    Name("name"),
+    Optional(Num("t_s", "s", Check::kNonNegative)),
+    Optional(Name("event")),
+    Optional(Enum("side", kSideChoices)),
+};
+
+const KeySpec kSimulationKeys[] = {
+    Positive("integration_step_s", "s"),
+    Positive("covariance_step_s", "s"),
+};
+
+const KeySpec kOrbitKeys[] = {
+    Positive("altitude_km", "km"),
+    Range("eccentricity", "-", 0.0, 0.1),
+    Range("inclination_deg", "deg", 0.0, 180.0),
+    Num("raan_deg", "deg"),
+    Num("arg_perigee_deg", "deg"),
+    Num("arg_latitude_deg", "deg"),
+};
+
+const KeySpec kEnvironmentKeys[] = {
+    Positive("mu_m3_per_s2", "m³/s²"),
+    Positive("earth_radius_m", "m"),
+    Num("j2", "-", Check::kNonNegative),
+};
+
+const KeySpec kAtmosphereKeys[] = {
+    Num("reference_altitude_km", "km", Check::kNonNegative),
+    Num("reference_density_kg_per_m3", "kg/m³", Check::kNonNegative),
+    Positive("scale_height_km", "km"),
+    Sigma("density_sigma3_percent", "%"),
+    Sigma("scale_height_sigma3_percent", "%"),
+    Tau("time_constant_s"),
+};
+
+const KeySpec kVehicleKeys[] = {
+    Positive("mass_kg", "kg"),
+    Mat("inertia_kg_m2", "kg·m²", Check::kInertia),
+    Num("drag_coefficient", "-", Check::kNonNegative),
+    Num("drag_area_m2", "m²", Check::kNonNegative),
+    Vec("center_of_pressure_body_m", "m"),
+    Sigma("drag_coefficient_sigma3_percent", "%"),
+    Sigma("drag_area_sigma3_percent", "%"),
+    Sigma("cp_scale_factor_sigma3_percent", "%"),
+    Sigma("cp_direction_sigma3_mrad", "mrad"),
+    Sigma("cp_bias_sigma3_m", "m"),
+    Tau("aero_time_constant_s"),
+    Num("unmodeled_aero_accel_psd_m2_per_s3", "m²/s³", Check::kNonNegative),
+};
+
+const KeySpec kInitialKeys[] = {
+    Vec("position_lvlh_m", "m"),
+    Vec("velocity_lvlh_m_per_s", "m/s"),
+    Rotvec("object_attitude_lvlh_rotvec_deg"),
+    Vec("object_rate_wrt_lvlh_deg_per_s", "deg/s"),
+};
+
+const KeySpec kKnowledgeKeys[] = {
+    Vec("relative_position_sigma3_m", "m", Check::kNonNegative),
+    Vec("relative_velocity_sigma3_m_per_s", "m/s", Check::kNonNegative),
+    Vec("object_position_sigma3_m", "m", Check::kNonNegative),
+    Vec("object_velocity_sigma3_m_per_s", "m/s", Check::kNonNegative),
+    Sigma("object_attitude_sigma3_rad", "rad"),
+    Sigma("object_rate_sigma3_mrad_per_s", "mrad/s"),
+    Sigma("chaser_attitude_sigma3_rad", "rad"),
+};
+
+const KeySpec kDispersionKeys[] = {
+    Vec("relative_position_sigma3_m", "m", Check::kNonNegative),
+    Vec("relative_velocity_sigma3_m_per_s", "m/s", Check::kNonNegative),
+    Vec("object_position_sigma3_m", "m", Check::kNonNegative),
+    Vec("object_velocity_sigma3_m_per_s", "m/s", Check::kNonNegative),
+    Sigma("object_attitude_sigma3_rad", "rad"),
+    Sigma("object_rate_sigma3_mrad_per_s", "mrad/s"),
+    Sigma("chaser_attitude_sigma3_rad", "rad"),
+    Sigma("chaser_rate_sigma3_mrad_per_s", "mrad/s"),
+};
+
+const KeySpec kDisturbanceKeys[] = {
+    Enum("translational_model", kTranslationalModelChoices),
+    Sigma("translational_downrange_sigma3_m_per_rev", "m/rev"),
+    Sigma("rotational_sigma3_rad_per_rev", "rad/rev"),
+};
+
+const KeySpec kGyroKeys[] = {
+    Sigma("bias_sigma3_deg_per_hr", "deg/h"),
+    Sigma("scale_factor_sigma3_ppm", "ppm"),
+    Sigma("misalignment_sigma3_mrad", "mrad"),
+    Sigma("random_walk_sigma3_mrad_per_sqrt_s", "mrad/√s"),
+    Tau("parameter_time_constant_s"),
+};
+
+const KeySpec kStarCameraKeys[] = {
+    Positive("interval_s", "s"),
+    Sigma("noise_sigma3_mrad", "mrad"),
+    Sigma("misalignment_sigma3_mrad", "mrad"),
+    Rotvec("mounting_rotvec_deg"),
+    Tau("parameter_time_constant_s"),
+};
+
+const KeySpec kOpticalCameraKeys[] = {
+    Positive("interval_s", "s"),
+    Sigma("noise_sigma3_mrad", "mrad"),
+    Sigma("misalignment_sigma3_mrad", "mrad"),
+    Vec("position_body_m", "m"),
+    Rotvec("mounting_rotvec_deg"),
+    Tau("parameter_time_constant_s"),
+    Enum("tracking", kTrackingChoices),
+    Optional(Sigma("feature_knowledge_sigma3_m", "m")),
+    Optional(Tables("features")),
+};
+
+const KeySpec kFeatureKeys[] = {
+    Name("name"),
+    Vec("position_object_m", "m"),
+};
+
+const KeySpec kThrusterKeys[] = {
+    Sigma("direction_sigma3_mrad", "mrad"),  Sigma("bias_sigma3_mm_per_s", "mm/s"),
+    Sigma("scale_factor_sigma3_ppm", "ppm"), Sigma("noise_sigma3_mm_per_s", "mm/s"),
+    Tau("parameter_time_constant_s"),
+};
+
+const KeySpec kWheelKeys[] = {
+    Sigma("direction_sigma3_mrad", "mrad"),  Sigma("bias_sigma3_mN_m", "mN·m"),
+    Sigma("scale_factor_sigma3_ppm", "ppm"), Sigma("noise_sigma3_mN_m_sqrt_s", "mN·m·√s"),
+    Tau("parameter_time_constant_s"),
+};
+
+const KeySpec kAttitudeControlKeys[] = {
+    Positive("natural_frequency_rad_per_s", "rad/s"),
+    Positive("damping_ratio", "-"),
+    Num("pointing_range_m", "m", Check::kNonNegative),
+    Rotvec("desired_offset_object_rotvec_deg"),
+};
+
+const KeySpec kTranslationControlKeys[] = {
+    Positive("interval_s", "s"),
+    Positive("position_gain_per_s", "1/s"),
+    Positive("velocity_gain", "-"),
+};
+
+const KeySpec kProximityKeys[] = {
+    Num("start_t_s", "s", Check::kNonNegative),
+    Positive("start_range_m", "m"),
+    Positive("end_range_m", "m"),
+    Positive("approach_speed_m_per_s", "m/s"),
+    Vec("docking_port_object_m", "m"),
+    Vec("approach_axis_object", "-", Check::kUnitVector),
+    Vec("attach_point_chaser_m", "m"),
+};
+
+const KeySpec kManeuverCommonKeys[] = {
+    Name("name"),
+    Enum("kind", kManeuverKindChoices),
+};
+
+const KeySpec kCwTargetKeys[] = {
+    Name("name"),
+    Enum("kind", kManeuverKindChoices),
+    Num("t_s", "s", Check::kNonNegative),
+    Vec("aim_lvlh_m", "m"),
+    Num("arrival_t_s", "s", Check::kNonNegative),
+};
+
+const KeySpec kCwMidcourseKeys[] = {
+    Name("name"),
+    Enum("kind", kManeuverKindChoices),
+    Num("t_s", "s", Check::kNonNegative),
+    Name("targeting"),
+};
+
+const KeySpec kNullVelocityKeys[] = {
+    Name("name"),
+    Enum("kind", kManeuverKindChoices),
+    Name("targeting"),
+};
+
+const KeySpec kPlanningKeys[] = {
+    Name("maneuver"),
+    List("midcourse_options_min_before_arrival", "min", Check::kPositive),
+    Positive("arrival_position_dispersion_sigma3_m", "m"),
+};
+
+const KeySpec kStudyKeys[] = {
+    Str("description"),
+    Name("key"),
+    List("values", "the unit of the key", Check::kFinite),
+};
+
+// ---------------------------------------------------------------------------------------------
+// Section readers: file units and 3σ → SI and 1σ.
+
+using units::sigma3_to_sigma;
+
+template <typename E>
+E choice(const TableReader& t, std::string_view key, std::span<const std::string_view> choices) {
+  const std::string value = t.string(key);
+  for (std::size_t i = 0; i < choices.size(); ++i) {
+    if (choices[i] == value) return static_cast<E>(i);
+  }
+  throw std::logic_error("scenario schema: enum value passed validation but is unknown");
+}
+
+double percent_sigma(const TableReader& t, std::string_view key) {
+  return units::percent_to_fraction(sigma3_to_sigma(t.number(key)));
+}
+double ppm_sigma(const TableReader& t, std::string_view key) {
+  return units::ppm_to_fraction(sigma3_to_sigma(t.number(key)));
+}
+double mrad_sigma(const TableReader& t, std::string_view key) {
+  return units::mrad_to_rad(sigma3_to_sigma(t.number(key)));
+}
+Eigen::Vector3d rotvec_rad(const TableReader& t, std::string_view key) {
+  return t.vec3(key) * units::deg_to_rad(1.0);
+}
+
+void read_timeline(const TableReader& t, Scenario& out) {
+  out.timeline.duration_s = t.number("duration_s");
+  out.timeline.output_interval_s = t.number("output_interval_s");
+  out.timeline.key_times.clear();
+  for (const TableReader& k : t.tables("key_times", kKeyTimeKeys)) {
+    KeyTime kt;
+    kt.name = k.string("name");
+    const bool has_t = k.has("t_s");
+    const bool has_event = k.has("event");
+    const bool has_side = k.has("side");
+    if (has_t && (has_event || has_side)) {
+      k.fail_key(has_event ? "event" : "side", "either t_s, or event and side (not both)",
+                 "t_s as well",
+                 fmt::format("key '{}': a key time has either t_s, or event and side, not both",
+                             k.key_path(has_event ? "event" : "side")));
+    }
+    if (has_t) {
+      kt.t_s = k.number("t_s");
+      kt.side = EventSide::kNone;
+    } else {
+      if (!has_event) k.fail_missing("event", "a maneuver name (or give t_s instead)");
+      if (!has_side) k.fail_missing("side", "one of \"before\" or \"after\"");
+      kt.event = k.string("event");
+      kt.side = k.string("side") == kSideChoices[0] ? EventSide::kBefore : EventSide::kAfter;
+    }
+    out.timeline.key_times.push_back(std::move(kt));
+  }
+}
+
+void read_simulation(const TableReader& t, Scenario& out) {
+  out.simulation.integration_step_s = t.number("integration_step_s");
+  out.simulation.covariance_step_s = t.number("covariance_step_s");
+}
+
+void read_orbit(const TableReader& t, Scenario& out) {
+  out.orbit.altitude_m = units::km_to_m(t.number("altitude_km"));
+  out.orbit.eccentricity = t.number("eccentricity");
+  out.orbit.inclination_rad = units::deg_to_rad(t.number("inclination_deg"));
+  out.orbit.raan_rad = units::deg_to_rad(t.number("raan_deg"));
+  out.orbit.arg_perigee_rad = units::deg_to_rad(t.number("arg_perigee_deg"));
+  out.orbit.arg_latitude_rad = units::deg_to_rad(t.number("arg_latitude_deg"));
+}
+
+void read_environment(const TableReader& t, Scenario& out) {
+  out.environment.mu_m3_per_s2 = t.number("mu_m3_per_s2");
+  out.environment.earth_radius_m = t.number("earth_radius_m");
+  out.environment.j2 = t.number("j2");
+}
+
+void read_atmosphere(const TableReader& t, Scenario& out) {
+  Atmosphere& a = out.environment.atmosphere;
+  a.reference_altitude_m = units::km_to_m(t.number("reference_altitude_km"));
+  a.reference_density_kg_per_m3 = t.number("reference_density_kg_per_m3");
+  a.scale_height_m = units::km_to_m(t.number("scale_height_km"));
+  a.density_sigma = percent_sigma(t, "density_sigma3_percent");
+  a.scale_height_sigma = percent_sigma(t, "scale_height_sigma3_percent");
+  a.time_constant_s = t.number("time_constant_s");
+}
+
+void read_vehicle(const TableReader& t, Vehicle& v) {
+  v.mass_kg = t.number("mass_kg");
+  v.inertia_kg_m2 = t.mat3("inertia_kg_m2");
+  v.drag_coefficient = t.number("drag_coefficient");
+  v.drag_area_m2 = t.number("drag_area_m2");
+  v.center_of_pressure_body_m = t.vec3("center_of_pressure_body_m");
+  v.aero.drag_coefficient_sigma = percent_sigma(t, "drag_coefficient_sigma3_percent");
+  v.aero.drag_area_sigma = percent_sigma(t, "drag_area_sigma3_percent");
+  v.aero.cp_scale_factor_sigma = percent_sigma(t, "cp_scale_factor_sigma3_percent");
+  v.aero.cp_direction_sigma_rad = mrad_sigma(t, "cp_direction_sigma3_mrad");
+  v.aero.cp_bias_sigma_m = sigma3_to_sigma(t.number("cp_bias_sigma3_m"));
+  v.aero.time_constant_s = t.number("aero_time_constant_s");
+  v.aero.unmodeled_accel_psd_m2_per_s3 = t.number("unmodeled_aero_accel_psd_m2_per_s3");
+}
+
+void read_initial(const TableReader& t, Scenario& out) {
+  out.initial.position_lvlh_m = t.vec3("position_lvlh_m");
+  out.initial.velocity_lvlh_m_per_s = t.vec3("velocity_lvlh_m_per_s");
+  out.initial.object_attitude_lvlh_rotvec_rad = rotvec_rad(t, "object_attitude_lvlh_rotvec_deg");
+  out.initial.object_rate_wrt_lvlh_rad_per_s =
+      t.vec3("object_rate_wrt_lvlh_deg_per_s") * units::deg_to_rad(1.0);
+}
+
+void read_knowledge_common(const TableReader& t, InitialKnowledge& k) {
+  k.relative_position_sigma_m = t.vec3("relative_position_sigma3_m") / 3.0;
+  k.relative_velocity_sigma_m_per_s = t.vec3("relative_velocity_sigma3_m_per_s") / 3.0;
+  k.object_position_sigma_m = t.vec3("object_position_sigma3_m") / 3.0;
+  k.object_velocity_sigma_m_per_s = t.vec3("object_velocity_sigma3_m_per_s") / 3.0;
+  k.object_attitude_sigma_rad = sigma3_to_sigma(t.number("object_attitude_sigma3_rad"));
+  k.object_rate_sigma_rad_per_s =
+      units::mrad_per_s_to_rad_per_s(sigma3_to_sigma(t.number("object_rate_sigma3_mrad_per_s")));
+  k.chaser_attitude_sigma_rad = sigma3_to_sigma(t.number("chaser_attitude_sigma3_rad"));
+}
+
+void read_dispersion(const TableReader& t, Scenario& out) {
+  InitialDispersion& d = out.errors.initial_dispersion;
+  read_knowledge_common(t, d);
+  d.chaser_rate_sigma_rad_per_s =
+      units::mrad_per_s_to_rad_per_s(sigma3_to_sigma(t.number("chaser_rate_sigma3_mrad_per_s")));
+}
+
+void read_knowledge(const TableReader& t, Scenario& out) {
+  read_knowledge_common(t, out.errors.initial_knowledge);
+}
+
+void read_disturbances(const TableReader& t, Scenario& out) {
+  Disturbances& d = out.errors.disturbances;
+  d.translational_model =
+      choice<TranslationalDisturbanceModel>(t, "translational_model", kTranslationalModelChoices);
+  d.translational_downrange_sigma_m_per_rev =
+      sigma3_to_sigma(t.number("translational_downrange_sigma3_m_per_rev"));
+  d.rotational_sigma_rad_per_rev = sigma3_to_sigma(t.number("rotational_sigma3_rad_per_rev"));
+}
+
+void read_gyro(const TableReader& t, Scenario& out) {
+  Gyro g;
+  g.bias_sigma_rad_per_s =
+      units::deg_per_hr_to_rad_per_s(sigma3_to_sigma(t.number("bias_sigma3_deg_per_hr")));
+  g.scale_factor_sigma = ppm_sigma(t, "scale_factor_sigma3_ppm");
+  g.misalignment_sigma_rad = mrad_sigma(t, "misalignment_sigma3_mrad");
+  g.random_walk_sigma_rad_per_sqrt_s = units::mrad_per_sqrt_s_to_rad_per_sqrt_s(
+      sigma3_to_sigma(t.number("random_walk_sigma3_mrad_per_sqrt_s")));
+  g.random_walk_psd_rad2_per_s =
+      g.random_walk_sigma_rad_per_sqrt_s * g.random_walk_sigma_rad_per_sqrt_s;
+  g.parameter_time_constant_s = t.number("parameter_time_constant_s");
+  out.sensors.gyro = g;
+}
+
+void read_star_camera(const TableReader& t, Scenario& out) {
+  StarCamera c;
+  c.interval_s = t.number("interval_s");
+  c.noise_sigma_rad = mrad_sigma(t, "noise_sigma3_mrad");
+  c.misalignment_sigma_rad = mrad_sigma(t, "misalignment_sigma3_mrad");
+  c.mounting_rotvec_rad = rotvec_rad(t, "mounting_rotvec_deg");
+  c.parameter_time_constant_s = t.number("parameter_time_constant_s");
+  out.sensors.star_camera = c;
+}
+
+void read_optical_camera(const TableReader& t, Scenario& out) {
+  OpticalCamera c;
+  c.interval_s = t.number("interval_s");
+  c.noise_sigma_rad = mrad_sigma(t, "noise_sigma3_mrad");
+  c.misalignment_sigma_rad = mrad_sigma(t, "misalignment_sigma3_mrad");
+  c.position_body_m = t.vec3("position_body_m");
+  c.mounting_rotvec_rad = rotvec_rad(t, "mounting_rotvec_deg");
+  c.parameter_time_constant_s = t.number("parameter_time_constant_s");
+  c.tracking = choice<TrackingMode>(t, "tracking", kTrackingChoices);
+  if (c.tracking == TrackingMode::kCenter) {
+    for (const std::string_view key : {"feature_knowledge_sigma3_m", "features"}) {
+      if (t.has(key)) {
+        t.fail_key(key, "no such key with tracking = \"center\"", "a value",
+                   fmt::format("key '{}' is used only with tracking = \"features\" (tracking is "
+                               "\"center\")",
+                               t.key_path(key)));
+      }
+    }
+    c.feature_knowledge_sigma_m = 0.0;
+  } else {
+    if (!t.has("feature_knowledge_sigma3_m")) {
+      t.fail_missing("feature_knowledge_sigma3_m",
+                     "a non-negative number [m] (required with tracking = \"features\")");
+    }
+    if (!t.has("features")) {
+      t.fail_missing("features",
+                     "[[sensors.optical_camera.features]] entries (tracking = \"features\")");
+    }
+    c.feature_knowledge_sigma_m = sigma3_to_sigma(t.number("feature_knowledge_sigma3_m"));
+    for (const TableReader& f : t.tables("features", kFeatureKeys)) {
+      Feature feature;
+      feature.name = f.string("name");
+      for (const Feature& earlier : c.features) {
+        if (earlier.name == feature.name) {
+          f.fail_key("name", "a feature name not used by an earlier feature",
+                     fmt::format("\"{}\"", feature.name));
+        }
+      }
+      feature.position_object_m = f.vec3("position_object_m");
+      c.features.push_back(std::move(feature));
+    }
+  }
+  out.sensors.optical_camera = std::move(c);
+}
+
+void read_thrusters(const TableReader& t, Scenario& out) {
+  Thrusters th;
+  th.direction_sigma_rad = mrad_sigma(t, "direction_sigma3_mrad");
+  th.bias_sigma_m_per_s =
+      units::mm_per_s_to_m_per_s(sigma3_to_sigma(t.number("bias_sigma3_mm_per_s")));
+  th.scale_factor_sigma = ppm_sigma(t, "scale_factor_sigma3_ppm");
+  th.noise_sigma_m_per_s =
+      units::mm_per_s_to_m_per_s(sigma3_to_sigma(t.number("noise_sigma3_mm_per_s")));
+  th.parameter_time_constant_s = t.number("parameter_time_constant_s");
+  out.actuators.thrusters = th;
+}
+
+void read_wheels(const TableReader& t, Scenario& out) {
+  Wheels w;
+  w.direction_sigma_rad = mrad_sigma(t, "direction_sigma3_mrad");
+  w.bias_sigma_n_m = units::mn_m_to_n_m(sigma3_to_sigma(t.number("bias_sigma3_mN_m")));
+  w.scale_factor_sigma = ppm_sigma(t, "scale_factor_sigma3_ppm");
+  w.noise_sigma_n_m_sqrt_s =
+      units::mn_m_sqrt_s_to_n_m_sqrt_s(sigma3_to_sigma(t.number("noise_sigma3_mN_m_sqrt_s")));
+  w.noise_psd_n2_m2_s = w.noise_sigma_n_m_sqrt_s * w.noise_sigma_n_m_sqrt_s;
+  w.parameter_time_constant_s = t.number("parameter_time_constant_s");
+  out.actuators.wheels = w;
+}
+
+void read_attitude_control(const TableReader& t, Scenario& out) {
+  AttitudeControl a;
+  a.natural_frequency_rad_per_s = t.number("natural_frequency_rad_per_s");
+  a.damping_ratio = t.number("damping_ratio");
+  a.pointing_range_m = t.number("pointing_range_m");
+  a.desired_offset_object_rotvec_rad = rotvec_rad(t, "desired_offset_object_rotvec_deg");
+  out.control.attitude = a;
+}
+
+void read_translation_control(const TableReader& t, Scenario& out) {
+  TranslationControl c;
+  c.interval_s = t.number("interval_s");
+  c.position_gain_per_s = t.number("position_gain_per_s");
+  c.velocity_gain = t.number("velocity_gain");
+  out.control.translation = c;
+}
+
+void read_proximity(const TableReader& t, Scenario& out) {
+  Proximity p;
+  p.start_t_s = t.number("start_t_s");
+  p.start_range_m = t.number("start_range_m");
+  p.end_range_m = t.number("end_range_m");
+  p.approach_speed_m_per_s = t.number("approach_speed_m_per_s");
+  p.docking_port_object_m = t.vec3("docking_port_object_m");
+  p.approach_axis_object = t.vec3("approach_axis_object");
+  p.attach_point_chaser_m = t.vec3("attach_point_chaser_m");
+  if (!(p.end_range_m < p.start_range_m)) {
+    t.fail_key("end_range_m", fmt::format("a range below start_range_m = {} [m]", p.start_range_m),
+               fmt::format("{}", p.end_range_m));
+  }
+  out.proximity = p;
+}
+
+void read_planning(const TableReader& t, Scenario& out) {
+  Planning p;
+  p.maneuver = t.string("maneuver");
+  const std::vector<double> options = t.number_list("midcourse_options_min_before_arrival");
+  for (std::size_t i = 0; i < options.size(); ++i) {
+    for (std::size_t j = 0; j < i; ++j) {
+      if (options[j] == options[i]) {
+        t.context().fail(
+            fmt::format("{}[{}]", t.key_path("midcourse_options_min_before_arrival"), i),
+            "a value not listed before", fmt::format("{}", options[i]),
+            fmt::format("key '{}' element [{}]: expected a value not listed before, "
+                        "found {} again",
+                        t.key_path("midcourse_options_min_before_arrival"), i, options[i]));
+      }
+    }
+    p.options_before_arrival_s.push_back(units::min_to_s(options[i]));
+  }
+  p.arrival_position_dispersion_sigma_m =
+      sigma3_to_sigma(t.number("arrival_position_dispersion_sigma3_m"));
+  out.planning = p;
+}
+
+void read_study(const TableReader& t, Scenario& out) {
+  Study s;
+  s.description = t.string("description");
+  s.key = t.string("key");
+  s.values = t.number_list("values");
+  out.study = s;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Registries
+
+const SectionDef kSections[] = {
+    {"scenario", kScenarioKeys, nullptr},  // read first, by read_scenario_info()
+    {"timeline", kTimelineKeys, &read_timeline},
+    {"simulation", kSimulationKeys, &read_simulation},
+    {"orbit", kOrbitKeys, &read_orbit},
+    {"environment", kEnvironmentKeys, &read_environment},
+    {"environment.atmosphere", kAtmosphereKeys, &read_atmosphere},
+    {"object", kVehicleKeys, [](const TableReader& t, Scenario& s) { read_vehicle(t, s.object); }},
+    {"chaser", kVehicleKeys, [](const TableReader& t, Scenario& s) { read_vehicle(t, s.chaser); }},
+    {"initial", kInitialKeys, &read_initial},
+    {"errors", {}, nullptr},
+    {"errors.initial_dispersion", kDispersionKeys, &read_dispersion},
+    {"errors.initial_knowledge", kKnowledgeKeys, &read_knowledge},
+    {"errors.disturbances", kDisturbanceKeys, &read_disturbances},
+    {"sensors", {}, nullptr},
+    {"sensors.gyro", kGyroKeys, &read_gyro},
+    {"sensors.star_camera", kStarCameraKeys, &read_star_camera},
+    {"sensors.optical_camera", kOpticalCameraKeys, &read_optical_camera},
+    {"actuators", {}, nullptr},
+    {"actuators.thrusters", kThrusterKeys, &read_thrusters},
+    {"actuators.wheels", kWheelKeys, &read_wheels},
+    {"control", {}, nullptr},
+    {"control.attitude", kAttitudeControlKeys, &read_attitude_control},
+    {"control.translation", kTranslationControlKeys, &read_translation_control},
+    {"proximity", kProximityKeys, &read_proximity},
+    {"planning", kPlanningKeys, &read_planning},
+    {"study", kStudyKeys, &read_study},
+};
+
+constexpr Presence kReq = Presence::kRequired;
+constexpr Presence kOpt = Presence::kOptional;
+
+const SectionUse kRendezvous6DofSections[] = {
+    {"scenario", kReq},
+    {"timeline", kReq},
+    {"simulation", kReq},
+    {"orbit", kReq},
+    {"environment", kReq},
+    {"environment.atmosphere", kReq},
+    {"object", kReq},
+    {"chaser", kReq},
+    {"initial", kReq},
+    {"errors", kReq},
+    {"errors.initial_dispersion", kReq},
+    {"errors.initial_knowledge", kReq},
+    {"errors.disturbances", kReq},
+    {"sensors", kReq},
+    {"sensors.gyro", kReq},
+    {"sensors.star_camera", kReq},
+    {"sensors.optical_camera", kReq},
+    {"actuators", kReq},
+    {"actuators.thrusters", kReq},
+    {"actuators.wheels", kReq},
+    {"control", kReq},
+    {"control.attitude", kReq},
+    {"control.translation", kOpt},
+    {"proximity", kOpt},
+    {"planning", kOpt},
+    {"study", kOpt},
+};
+
+const SystemDef kSystems[] = {
+    {"rendezvous_6dof",
+     "two-vehicle 6-DOF rendezvous: gyro, star camera, optical tracking camera, impulsive "
+     "thrusters, momentum wheels (Geller 2006, Secs. III-IV)",
+     SystemKind::kRendezvous6Dof, kRendezvous6DofSections},
+};
+
+}  // namespace
+
+std::span<const SectionDef> all_sections() { return kSections; }
+
+const SectionDef* find_section(std::string_view path) {
+  for (const SectionDef& s : kSections) {
+    if (s.path == path) return &s;
+  }
+  return nullptr;
+}
+
+std::span<const SystemDef> all_systems() { return kSystems; }
+
+const SystemDef* find_system(std::string_view name) {
+  for (const SystemDef& s : kSystems) {
+    if (s.name == name) return &s;
+  }
+  return nullptr;
+}
+
+std::span<const KeySpec> root_keys() { return kRootKeys; }
+std::span<const KeySpec> scenario_section_keys() { return kScenarioKeys; }
+std::span<const KeySpec> key_time_keys() { return kKeyTimeKeys; }
+std::span<const KeySpec> feature_keys() { return kFeatureKeys; }
+std::span<const KeySpec> maneuver_common_keys() { return kManeuverCommonKeys; }
+
+std::span<const KeySpec> maneuver_keys(ManeuverKind kind) {
+  switch (kind) {
+    case ManeuverKind::kCwTarget:
+      return kCwTargetKeys;
+    case ManeuverKind::kCwMidcourse:
+      return kCwMidcourseKeys;
+    case ManeuverKind::kNullVelocity:
+      return kNullVelocityKeys;
+  }
+  return kManeuverCommonKeys;
+}
+
+void read_scenario_info(const TableReader& t, Scenario& out) {
+  out.info.name = t.string("name");
+  out.info.description = t.string("description");
+  out.info.system_name = t.string("system");
+  out.info.system = find_system(out.info.system_name)->kind;
+  out.info.filter = choice<FilterMode>(t, "filter", kFilterChoices);
+}
+
+void read_maneuvers(const TableReader& root, Scenario& out) {
+  out.maneuvers.clear();
+  for (TableReader m : root.tables("maneuvers", kManeuverCommonKeys, /*check_keys=*/false)) {
+    // The kind decides the key set: validate it first, then check the keys against its set.
+    Maneuver man;
+    man.kind = choice<ManeuverKind>(m, "kind", kManeuverKindChoices);
+    m.check_keys(maneuver_keys(man.kind));
+    man.name = m.string("name");
+    switch (man.kind) {
+      case ManeuverKind::kCwTarget:
+        man.t_s = m.number("t_s");
+        man.aim_lvlh_m = m.vec3("aim_lvlh_m");
+        man.arrival_t_s = m.number("arrival_t_s");
+        man.targeting = man.name;
+        break;
+      case ManeuverKind::kCwMidcourse:
+        man.t_s = m.number("t_s");
+        man.targeting = m.string("targeting");
+        break;
+      case ManeuverKind::kNullVelocity:
+        man.targeting = m.string("targeting");
+        break;
+    }
+    out.maneuvers.push_back(std::move(man));
+  }
+}
+
+}  // namespace schema
+
+// ---------------------------------------------------------------------------------------------
+// Public registry queries
+
+std::vector<std::string> known_systems() {
+  std::vector<std::string> out;
+  for (const schema::SystemDef& s : schema::all_systems()) out.emplace_back(s.name);
+  return out;
+}
+
+std::vector<std::string> scenario_keys(std::string_view system) {
+  const schema::SystemDef* sys = schema::find_system(system);
+  if (sys == nullptr) {
+    throw std::invalid_argument(fmt::format("scenario_keys: unknown system '{}'", system));
+  }
+  std::vector<std::string> out;
+  const auto add_keys = [&out](const std::string& prefix, std::span<const schema::KeySpec> keys) {
+    for (const schema::KeySpec& k : keys) {
+      const std::string full =
+          prefix.empty() ? std::string(k.name) : prefix + "." + std::string(k.name);
+      out.push_back(full);
+      if (full == "timeline.key_times") {
+        for (const schema::KeySpec& e : schema::key_time_keys()) {
+          out.push_back(full + "[]." + std::string(e.name));
+        }
+      } else if (full == "sensors.optical_camera.features") {
+        for (const schema::KeySpec& e : schema::feature_keys()) {
+          out.push_back(full + "[]." + std::string(e.name));
+        }
+      } else if (full == "maneuvers") {
+        for (const ManeuverKind kind :
+             {ManeuverKind::kCwTarget, ManeuverKind::kCwMidcourse, ManeuverKind::kNullVelocity}) {
+          for (const schema::KeySpec& e : schema::maneuver_keys(kind)) {
+            const std::string entry = full + "[]." + std::string(e.name);
+            if (std::find(out.begin(), out.end(), entry) == out.end()) out.push_back(entry);
+          }
+        }
+      }
+    }
+  };
+  for (const schema::SectionDef& s : schema::all_sections()) {
+    const bool used = std::any_of(sys->sections.begin(), sys->sections.end(),
+                                  [&](const schema::SectionUse& u) { return u.path == s.path; });
+    if (!used) continue;
+    out.emplace_back(s.path);
+    add_keys(std::string(s.path), s.keys);
+  }
+  add_keys("", schema::root_keys());
+  return out;
+}
+
+}  // namespace lincov_mc::core

@@ -1,0 +1,7 @@
+# lincov/: augmented-covariance engine. Knows only core's closed-loop system interface.
+lincov_mc_add_layer(lincov
+  SOURCES
+    src/lincov.cpp
+    src/lincov_output.cpp
+  DEPS
+    lincov_mc::core nlohmann_json::nlohmann_json)

@@ -1,0 +1,137 @@
+#pragma once
+
+/// @file
+/// The LinCov engine (DESIGN.md "LinCov"; paper Sec. II.C–E, Eqs. 29–42).
+///
+/// run_lincov() flies the system's reference trajectory once with core::fly() (every error and
+/// noise zero, the same event loop the Monte Carlo uses) and carries the augmented covariance
+/// alongside it on the FlightObserver hooks:
+///
+/// - C_A(0) = [[D₀, D₀M_xᵀ], [M_x D₀, M_x D₀ M_xᵀ + P₀]] (DESIGN.md "Initial covariance");
+/// - each propagation step: Eq. 36 discretised exactly for the step with Van Loan's method,
+///   𝓕 and the noise PSD evaluated at the step start (or the average of start and end);
+/// - each measurement: Eq. 37 with the flight software's own gain K̂ along the reference;
+/// - each maneuver: Eq. 38, and the commanded and applied Δv covariances just before it;
+/// - at key times and grid times: D_true, D_nav, P_true (Eqs. 39–42), the reference P̂, and the
+///   same mapped to the report quantities.
+///
+/// The engine is carried by default in navigation-error coordinates Y = [δx; δe] with
+/// δe = δx̂ − M_x δx (a congruence Y = T X, T = [[I, 0], [−M_x, I]], of the paper's
+/// X = [δx; δx̂]), so P_true is read off a diagonal block instead of being the small difference
+/// of large numbers (NUMERICS.md "Cancellation"). docs/lincov.md has every equation as
+/// implemented.
+
+#include <Eigen/Core>
+#include <string>
+#include <vector>
+
+#include "lincov_mc/core/closed_loop_system.hpp"
+#include "lincov_mc/core/engine_results.hpp"
+#include "lincov_mc/core/state_layout.hpp"
+
+namespace lincov_mc::lincov {
+
+/// Where the continuous-time Jacobians of a propagation step are evaluated.
+enum class StepEvaluation {
+  kStart,     ///< at the reference state at the step start (first order in the step length)
+  kMidpoint,  ///< average of the start and end Jacobians (second order in the step length)
+};
+
+/// Which augmented state the engine carries (both give the same statistics up to round-off).
+enum class AugmentedCoordinates {
+  /// Y = [δx; δe], δe = δx̂ − M_x δx (default: no cancellation in P_true).
+  kNavigationError,
+  /// X = [δx; δx̂], the paper's Eq. 29 (P_true by Eq. 42, with cancellation).
+  kNavigationDispersion,
+};
+
+/// Options of run_lincov().
+struct LinCovOptions {
+  /// Hand-written Jacobians (default) or Ceres autodiff of the same models.
+  core::JacobianSource jacobian_source = core::JacobianSource::kHandWritten;
+  /// Record report-quantity covariances at every Timeline::output_grid_s point.
+  bool keep_grid = true;
+  /// Record the full augmented covariance at every key time (LinCovResults::augmented).
+  bool keep_augmented = false;
+  StepEvaluation step_evaluation = StepEvaluation::kStart;
+  AugmentedCoordinates coordinates = AugmentedCoordinates::kNavigationError;
+  /// Health check (smallest eigenvalue ≥ −psd_tolerance · largest) every this many propagation
+  /// steps, and after every measurement update, maneuver and at every key time. 0: events only.
+  int health_check_every_steps = 20;
+  /// Relative tolerance of the positive semi-definiteness check. NUMERICS.md suggests 1e-12; C_A
+  /// is legitimately near-singular (true and navigation states strongly correlated) and the
+  /// symmetric eigen-solver's own error is ~n·ε·largest, so 1e-9 leaves room for n ≈ 250 states
+  /// and long runs while still catching a real loss of definiteness.
+  double psd_tolerance = 1e-9;
+  /// Reuse Φ and Q_d of the previous steps when the step's assembled 𝓕 and noise PSD are equal
+  /// (entry by entry) to the previous step's and the step length is one seen since (exact test,
+  /// O(N²) per step against the O(N³) exponential it saves).
+  bool cache_time_invariant = true;
+  /// Exponentiate each group of states that the step's 𝓕 and Q_c couple separately
+  /// (van_loan_decoupled(); exact, and far cheaper when many states are uncoupled Markov
+  /// parameters).
+  bool decouple_blocks = true;
+};
+
+/// Full augmented covariance at one key time.
+struct AugmentedSnapshot {
+  std::string name;  ///< key-time name
+  double t_s = 0.0;  ///< [s]
+  /// C_A of Eq. 36 in the paper's coordinates X = [δx; δx̂] (layout augmented_layout).
+  Eigen::MatrixXd C_A;
+  /// The covariance the engine carries: equal to C_A for kNavigationDispersion, the covariance of
+  /// Y = [δx; δe] for kNavigationError (layout carried_layout).
+  Eigen::MatrixXd carried;
+};
+
+/// What run_lincov() returns: the common EngineResults (engine == "lincov"; zero means; P̂ is
+/// the flight computer's covariance along the reference) and LinCov's extras. Derives from
+/// core::EngineResults so it can be passed wherever one is expected.
+struct LinCovResults : core::EngineResults {
+  std::string system_name;
+  core::JacobianSource jacobian_source = core::JacobianSource::kHandWritten;
+  AugmentedCoordinates coordinates = AugmentedCoordinates::kNavigationError;
+  StepEvaluation step_evaluation = StepEvaluation::kStart;
+  double timing_s = 0.0;  ///< wall-clock time of run_lincov() [s]
+  long steps = 0;         ///< propagation steps taken
+  long exponentials = 0;  ///< Van Loan exponentials computed (steps − cache hits)
+  core::StateLayout truth_layout;
+  core::StateLayout nav_layout;
+  core::StateLayout report_layout;
+  std::vector<std::string> dv_labels;
+  /// "truth." + truth blocks, "nav." + navigation blocks: the layout of AugmentedSnapshot::C_A.
+  core::StateLayout augmented_layout;
+  /// The layout of AugmentedSnapshot::carried ("nav_error." blocks in kNavigationError).
+  core::StateLayout carried_layout;
+  std::vector<AugmentedSnapshot> augmented;  ///< one per key time if keep_augmented
+};
+
+/// Runs LinCov on `system` (see the file comment).
+/// @throws std::invalid_argument if a Jacobian the system returns has the wrong size (the message
+///   names the Jacobian, its size and the expected one).
+/// @throws std::runtime_error if the augmented covariance becomes non-finite or loses positive
+///   semi-definiteness beyond LinCovOptions::psd_tolerance (the message names the time, the
+///   event and the blocks where it happened).
+LinCovResults run_lincov(const core::ClosedLoopSystem& system, const LinCovOptions& options = {});
+
+/// Van Loan's method (NUMERICS.md): with M = [[−F, Q_c], [0, Fᵀ]]·Δt, Φ = ((e^M)₂₂)ᵀ and
+/// Q_d = Φ·(e^M)₁₂ = ∫₀^Δt Φ(s) Q_c Φ(s)ᵀ ds (symmetrised). Exact for constant F and Q_c.
+void van_loan(const Eigen::MatrixXd& F, const Eigen::MatrixXd& Q_c, double dt_s,
+              Eigen::MatrixXd& Phi, Eigen::MatrixXd& Q_d);
+
+/// Van Loan's method applied separately to every group of states that F and Q_c couple: the
+/// connected components of the graph with an edge i–j wherever F_ij, F_ji or Q_c,ij is nonzero.
+/// Φ and Q_d are block-diagonal under that grouping, so the result is van_loan()'s (to
+/// round-off) at a cost of Σ(2n_k)³ instead of (2N)³.
+/// @return the number of groups.
+int van_loan_decoupled(const Eigen::MatrixXd& F, const Eigen::MatrixXd& Q_c, double dt_s,
+                       Eigen::MatrixXd& Phi, Eigen::MatrixXd& Q_d);
+
+/// "hand_written" or "autodiff".
+std::string to_string(core::JacobianSource source);
+/// "navigation_error" or "navigation_dispersion".
+std::string to_string(AugmentedCoordinates coordinates);
+/// "start" or "midpoint".
+std::string to_string(StepEvaluation evaluation);
+
+}  // namespace lincov_mc::lincov

@@ -1,0 +1,548 @@
+#include "lincov_mc/lincov/lincov.hpp"
+
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstddef>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+#include <unsupported/Eigen/MatrixFunctions>
+#include <utility>
+#include <vector>
+
+#include "lincov_mc/core/closed_loop_driver.hpp"
+#include "lincov_mc/core/kalman.hpp"
+
+namespace lincov_mc::lincov {
+
+namespace {
+
+using Eigen::MatrixXd;
+using Eigen::VectorXd;
+
+/// Throws std::invalid_argument unless m is rows×cols.
+void expect_size(const MatrixXd& m, long rows, long cols, const char* where, const char* what,
+                 const char* shape) {
+  if (m.rows() == rows && m.cols() == cols) return;
+  std::ostringstream msg;
+  msg << "LinCov: " << where << "." << what << " is " << m.rows() << "x" << m.cols()
+      << ", expected " << rows << "x" << cols << " (" << shape << ")";
+  throw std::invalid_argument(msg.str());
+}
+
+/// The continuous-time augmented system of one step in the carried coordinates:
+/// Ẏ = F Y + noise of PSD Q_c.
+struct StepModel {
+  MatrixXd F;
+  MatrixXd Q_c;
+};
+
+/// One cached discretisation: step length and its Φ, Q_d.
+struct CachedStep {
+  double dt_s = 0.0;
+  MatrixXd Phi;
+  MatrixXd Q_d;
+};
+
+constexpr std::size_t kMaxCachedSteps = 4;
+
+class LinCovObserver final : public core::FlightObserver {
+ public:
+  LinCovObserver(const core::ClosedLoopSystem& system, const LinCovOptions& options,
+                 LinCovResults& results)
+      : system_(system),
+        options_(options),
+        results_(results),
+        timeline_(system.timeline()),
+        n_(system.truth_layout().error_size()),
+        nh_(system.nav_layout().error_size()),
+        nr_(system.report_layout().error_size()),
+        error_coords_(options.coordinates == AugmentedCoordinates::kNavigationError) {}
+
+  /// C_A(0) = [[D₀, D₀M_xᵀ], [M_x D₀, M_x D₀ M_xᵀ + P₀]] in X; in Y = [δx; δe] it is
+  /// [[D₀, D₀ΔMᵀ], [ΔM D₀, ΔM D₀ ΔMᵀ + P₀]] with ΔM = M_x − M_T (zero in Y: block-diagonal,
+  /// exactly, with no subtraction).
+  void initialize(const core::ClosedLoopState& s0) {
+    const MatrixXd D0 = system_.initial_dispersion_covariance();
+    const MatrixXd P0 = system_.initial_knowledge_covariance();
+    expect_size(D0, n_, n_, "initial_dispersion_covariance()", "D0", "n x n");
+    expect_size(P0, nh_, nh_, "initial_knowledge_covariance()", "P0", "nav n x nav n");
+    M_ = system_.nav_map_jacobian(s0, options_.jacobian_source);
+    expect_size(M_, nh_, n_, "nav_map_jacobian()", "M_x", "nav n x n");
+    M_T_ = error_coords_ ? M_ : MatrixXd::Zero(nh_, n_);
+    const MatrixXd dM = M_ - M_T_;
+    C_.resize(n_ + nh_, n_ + nh_);
+    C_.topLeftCorner(n_, n_) = D0;
+    C_.topRightCorner(n_, nh_) = D0 * dM.transpose();
+    C_.bottomLeftCorner(nh_, n_) = dM * D0;
+    C_.bottomRightCorner(nh_, nh_) = (dM * D0) * dM.transpose() + P0;
+    core::symmetrize(C_);
+    check_health(s0.t_s, "initial covariance");
+  }
+
+  void before_step(const core::ClosedLoopState& s, double /*t_end_s*/) override {
+    sync_map(s);
+    start_model_ = assemble(s);
+  }
+
+  void after_step(const core::ClosedLoopState& s, double t_start_s) override {
+    const double dt = s.t_s - t_start_s;
+    if (options_.step_evaluation == StepEvaluation::kMidpoint) {
+      // The step is propagated in the coordinates fixed at its start (M_T of the start), so the
+      // end model is assembled with the same M_T; sync_map() re-maps at the next hook.
+      const StepModel end = assemble(s);
+      start_model_.F = 0.5 * (start_model_.F + end.F);
+      start_model_.Q_c = 0.5 * (start_model_.Q_c + end.Q_c);
+    }
+    const CachedStep& d = discretize(start_model_, dt);
+    C_ = (d.Phi * C_) * d.Phi.transpose() + d.Q_d;
+    core::symmetrize(C_);
+    ++results_.steps;
+    if (options_.health_check_every_steps > 0 &&
+        results_.steps % options_.health_check_every_steps == 0) {
+      check_health(s.t_s, "propagation step");
+    }
+  }
+
+  /// Eq. 37 with 𝓐 = [[I, 0], [K̂H_x, I − K̂Ĥ_x̂]], 𝓑 = [0; K̂] (Eq. 34); in Y the lower-left
+  /// block is K̂(H_x − Ĥ_x̂ M_T).
+  void before_measurement(const core::ClosedLoopState& s, int sensor) override {
+    sync_map(s);
+    const core::MeasurementJacobians J =
+        system_.measurement_jacobians(s, sensor, options_.jacobian_source);
+    const long nz = J.H_x.rows();
+    const char* where = "measurement_jacobians()";
+    expect_size(J.H_x, nz, n_, where, "H_x", "n_z x n");
+    expect_size(J.H_hat_xhat, nz, nh_, where, "H_hat_xhat", "n_z x nav n");
+    expect_size(J.R_nu, nz, nz, where, "R_nu", "n_z x n_z");
+    expect_size(J.K_hat, nh_, nz, where, "K_hat", "nav n x n_z");
+    MatrixXd A = MatrixXd::Identity(n_ + nh_, n_ + nh_);
+    A.bottomLeftCorner(nh_, n_) = J.K_hat * (J.H_x - J.H_hat_xhat * M_T_);
+    A.bottomRightCorner(nh_, nh_) -= J.K_hat * J.H_hat_xhat;
+    C_ = (A * C_) * A.transpose();
+    C_.bottomRightCorner(nh_, nh_) += (J.K_hat * J.R_nu) * J.K_hat.transpose();
+    core::symmetrize(C_);
+    check_health(s.t_s, "after measurement '" + name_of(timeline_.sensor_names, sensor) + "'");
+  }
+
+  /// Δv covariances from C_A just before the maneuver, then Eq. 38 with 𝓓, 𝓜, 𝓝 of Eq. 35.
+  void before_maneuver(const core::ClosedLoopState& s, int maneuver) override {
+    sync_map(s);
+    const core::ManeuverJacobians J =
+        system_.maneuver_jacobians(s, maneuver, options_.jacobian_source);
+    const long ndu = J.D_du.cols();
+    const long ndy = J.D_hat_dy.cols();
+    const long ndv = J.dv_com_xhat.rows();
+    const char* where = "maneuver_jacobians()";
+    expect_size(J.D_x, n_, n_, where, "D_x", "n x n");
+    expect_size(J.D_du, n_, ndu, where, "D_du", "n x n_du");
+    expect_size(J.DeltaG_hat_xhat, ndu, nh_, where, "DeltaG_hat_xhat", "n_du x nav n");
+    expect_size(J.D_hat_xhat, nh_, nh_, where, "D_hat_xhat", "nav n x nav n");
+    expect_size(J.D_hat_du, nh_, ndu, where, "D_hat_du", "nav n x n_du");
+    expect_size(J.D_hat_dy, nh_, ndy, where, "D_hat_dy", "nav n x n_dy");
+    expect_size(J.DeltaC_x, ndy, n_, where, "DeltaC_x", "n_dy x n");
+    expect_size(J.S_dw, n_, n_, where, "S_dw", "n x n");
+    expect_size(J.S_deta, ndy, ndy, where, "S_deta", "n_dy x n_dy");
+    expect_size(J.dv_com_xhat, ndv, nh_, where, "dv_com_xhat", "n_dv x nav n");
+    expect_size(J.dv_app_x, ndv, n_, where, "dv_app_x", "n_dv x n");
+    expect_size(J.dv_app_xhat, ndv, nh_, where, "dv_app_xhat", "n_dv x nav n");
+    expect_size(J.dv_app_noise, ndv, ndv, where, "dv_app_noise", "n_dv x n_dv");
+
+    // δΔv_com = dv_com_xhat δx̂ and δΔv_app = dv_app_x δx + dv_app_xhat δx̂ + noise; with
+    // δx̂ = Y₂ + M_T Y₁ the row blocks in the carried coordinates are [L_x̂ M_T, L_x̂] and
+    // [L_x + L_x̂ M_T, L_x̂].
+    MatrixXd L_com(ndv, n_ + nh_);
+    L_com << J.dv_com_xhat * M_T_, J.dv_com_xhat;
+    MatrixXd L_app(ndv, n_ + nh_);
+    L_app << J.dv_app_x + J.dv_app_xhat * M_T_, J.dv_app_xhat;
+    pending_.name = name_of(timeline_.maneuver_names, maneuver);
+    pending_.t_s = s.t_s;
+    pending_.dv_commanded_cov = (L_com * C_) * L_com.transpose();
+    core::symmetrize(pending_.dv_commanded_cov);
+    pending_.dv_applied_cov = (L_app * C_) * L_app.transpose() + J.dv_app_noise;
+    core::symmetrize(pending_.dv_applied_cov);
+    pending_.dv_commanded_mean = VectorXd::Zero(ndv);
+    pending_.dv_applied_mean = VectorXd::Zero(ndv);
+
+    // 𝓓 in the carried coordinates (T 𝓓 T⁻¹, the ±M_T terms cancelled analytically):
+    //   UL = I + D_x + D_Δu ΔĜ M_T,   UR = D_Δu ΔĜ,
+    //   LL = D̂_Δỹ ΔC_x + (D̂_x̂ M_T − M_T D_x) + (D̂_Δu − M_T D_Δu) ΔĜ M_T,
+    //   LR = I + D̂_x̂ + (D̂_Δu − M_T D_Δu) ΔĜ.
+    const MatrixXd DuG = J.D_du * J.DeltaG_hat_xhat;
+    const MatrixXd Dhu_minus = J.D_hat_du - M_T_ * J.D_du;
+    const MatrixXd DhuG = Dhu_minus * J.DeltaG_hat_xhat;
+    MatrixXd D(n_ + nh_, n_ + nh_);
+    D.topLeftCorner(n_, n_) = MatrixXd::Identity(n_, n_) + J.D_x + DuG * M_T_;
+    D.topRightCorner(n_, nh_) = DuG;
+    D.bottomLeftCorner(nh_, n_) =
+        J.D_hat_dy * J.DeltaC_x + (J.D_hat_xhat * M_T_ - M_T_ * J.D_x) + DhuG * M_T_;
+    D.bottomRightCorner(nh_, nh_) = MatrixXd::Identity(nh_, nh_) + J.D_hat_xhat + DhuG;
+    // 𝓝 = [I; −M_T] (T𝓝), 𝓜 = [0; D̂_Δỹ].
+    MatrixXd Nm(n_ + nh_, n_);
+    Nm << MatrixXd::Identity(n_, n_), -M_T_;
+    C_ = (D * C_) * D.transpose() + (Nm * J.S_dw) * Nm.transpose();
+    C_.bottomRightCorner(nh_, nh_) += (J.D_hat_dy * J.S_deta) * J.D_hat_dy.transpose();
+    core::symmetrize(C_);
+    check_health(s.t_s, "after maneuver '" + pending_.name + "'");
+  }
+
+  void after_maneuver(const core::ClosedLoopState& /*s*/, int /*maneuver*/,
+                      const core::ManeuverResult& result) override {
+    pending_.dv_commanded_reference = result.dv_commanded;
+    pending_.dv_applied_reference = result.dv_applied;
+    results_.maneuvers.push_back(pending_);
+    pending_ = {};
+  }
+
+  void at_key_time(const core::ClosedLoopState& s, int key) override {
+    sync_map(s);
+    const std::string name = name_of(timeline_.key_time_names, key);
+    check_health(s.t_s, "key time '" + name + "'");
+    core::KeyTimeResult kt;
+    kt.name = name;
+    kt.t_s = s.t_s;
+    kt.stats = outputs(s);
+    results_.key_times.push_back(std::move(kt));
+    if (options_.keep_augmented) {
+      AugmentedSnapshot snap;
+      snap.name = name;
+      snap.t_s = s.t_s;
+      snap.carried = C_;
+      // X = T⁻¹ Y with T⁻¹ = [[I, 0], [M_T, I]].
+      MatrixXd Tinv = MatrixXd::Identity(n_ + nh_, n_ + nh_);
+      Tinv.bottomLeftCorner(nh_, n_) = M_T_;
+      snap.C_A = (Tinv * C_) * Tinv.transpose();
+      core::symmetrize(snap.C_A);
+      results_.augmented.push_back(std::move(snap));
+    }
+  }
+
+  void at_grid(const core::ClosedLoopState& s, int /*grid_index*/) override {
+    if (!options_.keep_grid) return;
+    sync_map(s);
+    const core::CovarianceSet c = outputs(s);
+    core::GridPointResult g;
+    g.t_s = s.t_s;
+    g.report_D_true = c.report_D_true;
+    g.report_D_nav = c.report_D_nav;
+    g.report_P_true = c.report_P_true;
+    g.report_P_hat = c.report_P_hat;
+    results_.grid.push_back(std::move(g));
+  }
+
+ private:
+  static std::string name_of(const std::vector<std::string>& names, int id) {
+    if (id >= 0 && static_cast<std::size_t>(id) < names.size()) return names[id];
+    std::string unnamed = "#";  // (not "#" + ...: GCC 12 -Wrestrict false positive)
+    unnamed += std::to_string(id);
+    return unnamed;
+  }
+
+  /// Re-evaluates M_x on the reference; in Y coordinates re-maps the carried covariance when it
+  /// changed: Y' = [[I, 0], [−ΔM, I]] Y with ΔM = M_new − M_old (the exact change of
+  /// δe = δx̂ − M_x δx; nothing is done when M_x is unchanged, as on the toy).
+  void sync_map(const core::ClosedLoopState& s) {
+    M_ = system_.nav_map_jacobian(s, options_.jacobian_source);
+    expect_size(M_, nh_, n_, "nav_map_jacobian()", "M_x", "nav n x n");
+    if (!error_coords_ || M_ == M_T_) return;
+    const MatrixXd dM = M_ - M_T_;
+    MatrixXd T = MatrixXd::Identity(n_ + nh_, n_ + nh_);
+    T.bottomLeftCorner(nh_, n_) = -dM;
+    C_ = (T * C_) * T.transpose();
+    core::symmetrize(C_);
+    M_T_ = M_;
+  }
+
+  /// 𝓕 and 𝓖S_η𝓖ᵀ + 𝓦S_w𝓦ᵀ (Eqs. 33, 36) in the carried coordinates, i.e. T𝓕T⁻¹ and
+  /// T(·)Tᵀ with T = [[I, 0], [−M_T, I]] (M_T = M_x in Y, 0 in X), the ±M_T terms cancelled
+  /// analytically:
+  ///   UL = F_x + F_u Ĝ M_T,  UR = F_u Ĝ,
+  ///   LL = F̂_ỹ C_x + (F̂_x̂ M_T − M_T F_x) + (F̂_u − M_T F_u) Ĝ M_T,
+  ///   LR = F̂_x̂ + (F̂_u − M_T F_u) Ĝ;
+  ///   Q_c = [[S_w, −S_w M_Tᵀ], [−M_T S_w, M_T S_w M_Tᵀ + F̂_ỹ S_η F̂_ỹᵀ]].
+  StepModel assemble(const core::ClosedLoopState& s) const {
+    const core::ContinuousJacobians J = system_.continuous_jacobians(s, options_.jacobian_source);
+    const long nu = J.F_u.cols();
+    const long ny = J.C_x.rows();
+    const char* where = "continuous_jacobians()";
+    expect_size(J.F_x, n_, n_, where, "F_x", "n x n");
+    expect_size(J.F_u, n_, nu, where, "F_u", "n x n_u");
+    expect_size(J.G_hat_xhat, nu, nh_, where, "G_hat_xhat", "n_u x nav n");
+    expect_size(J.F_hat_xhat, nh_, nh_, where, "F_hat_xhat", "nav n x nav n");
+    expect_size(J.F_hat_u, nh_, nu, where, "F_hat_u", "nav n x n_u");
+    expect_size(J.F_hat_y, nh_, ny, where, "F_hat_y", "nav n x n_y");
+    expect_size(J.C_x, ny, n_, where, "C_x", "n_y x n");
+    expect_size(J.S_w, n_, n_, where, "S_w", "n x n");
+    expect_size(J.S_eta, ny, ny, where, "S_eta", "n_y x n_y");
+    const MatrixXd FuG = J.F_u * J.G_hat_xhat;
+    const MatrixXd FhuG = (J.F_hat_u - M_T_ * J.F_u) * J.G_hat_xhat;
+    StepModel m;
+    m.F.resize(n_ + nh_, n_ + nh_);
+    m.F.topLeftCorner(n_, n_) = J.F_x + FuG * M_T_;
+    m.F.topRightCorner(n_, nh_) = FuG;
+    m.F.bottomLeftCorner(nh_, n_) =
+        J.F_hat_y * J.C_x + (J.F_hat_xhat * M_T_ - M_T_ * J.F_x) + FhuG * M_T_;
+    m.F.bottomRightCorner(nh_, nh_) = J.F_hat_xhat + FhuG;
+    const MatrixXd SwMt = J.S_w * M_T_.transpose();
+    m.Q_c.resize(n_ + nh_, n_ + nh_);
+    m.Q_c.topLeftCorner(n_, n_) = J.S_w;
+    m.Q_c.topRightCorner(n_, nh_) = -SwMt;
+    m.Q_c.bottomLeftCorner(nh_, n_) = -SwMt.transpose();
+    m.Q_c.bottomRightCorner(nh_, nh_) = M_T_ * SwMt + (J.F_hat_y * J.S_eta) * J.F_hat_y.transpose();
+    core::symmetrize(m.Q_c);
+    return m;
+  }
+
+  void exponentiate(const StepModel& m, double dt, CachedStep& out) const {
+    if (options_.decouple_blocks) {
+      van_loan_decoupled(m.F, m.Q_c, dt, out.Phi, out.Q_d);
+    } else {
+      van_loan(m.F, m.Q_c, dt, out.Phi, out.Q_d);
+    }
+  }
+
+  /// Φ and Q_d of the step, from the cache when the model and step length repeat exactly.
+  const CachedStep& discretize(const StepModel& m, double dt) {
+    if (options_.cache_time_invariant) {
+      const bool same_model =
+          cache_model_.F.rows() == m.F.rows() && cache_model_.F == m.F && cache_model_.Q_c == m.Q_c;
+      if (same_model) {
+        for (const CachedStep& c : cache_) {
+          if (c.dt_s == dt) return c;
+        }
+      } else {
+        cache_.clear();
+        cache_model_ = m;
+      }
+      if (cache_.size() >= kMaxCachedSteps) cache_.erase(cache_.begin());
+      cache_.push_back({dt, MatrixXd(), MatrixXd()});
+      exponentiate(m, dt, cache_.back());
+      ++results_.exponentials;
+      return cache_.back();
+    }
+    scratch_.dt_s = dt;
+    exponentiate(m, dt, scratch_);
+    ++results_.exponentials;
+    return scratch_;
+  }
+
+  /// D_true, D_nav, P_true (Eqs. 39–42), P̂ and the report versions at the reference state s.
+  core::CovarianceSet outputs(const core::ClosedLoopState& s) const {
+    core::CovarianceSet c;
+    c.D_true = C_.topLeftCorner(n_, n_);
+    // δx̂ = Y₂ + M_T Y₁; δe = Y₂ + (M_T − M_x) Y₁.
+    MatrixXd L_nav(nh_, n_ + nh_);
+    L_nav << M_T_, MatrixXd::Identity(nh_, nh_);
+    c.D_nav = (L_nav * C_) * L_nav.transpose();
+    core::symmetrize(c.D_nav);
+    if (error_coords_) {
+      c.P_true = C_.bottomRightCorner(nh_, nh_);  // M_T == M_x after sync_map()
+    } else {
+      MatrixXd L_err(nh_, n_ + nh_);
+      L_err << M_T_ - M_, MatrixXd::Identity(nh_, nh_);  // Eq. 42: [−M_x I]
+      c.P_true = (L_err * C_) * L_err.transpose();
+      core::symmetrize(c.P_true);
+    }
+    expect_size(s.P_hat, nh_, nh_, "reference state", "P_hat", "nav n x nav n");
+    c.P_hat = s.P_hat;
+    const core::ReportJacobians R = system_.report_jacobians(s, options_.jacobian_source);
+    expect_size(R.R_x, nr_, n_, "report_jacobians()", "R_x", "n_r x n");
+    expect_size(R.R_hat_xhat, nr_, nh_, "report_jacobians()", "R_hat_xhat", "n_r x nav n");
+    auto map = [](const MatrixXd& Rm, const MatrixXd& P) {
+      MatrixXd out = (Rm * P) * Rm.transpose();
+      core::symmetrize(out);
+      return out;
+    };
+    c.report_D_true = map(R.R_x, c.D_true);
+    c.report_D_nav = map(R.R_hat_xhat, c.D_nav);
+    c.report_P_true = map(R.R_hat_xhat, c.P_true);
+    c.report_P_hat = map(R.R_hat_xhat, c.P_hat);
+    c.mean_dx = VectorXd::Zero(n_);
+    c.mean_dx_hat = VectorXd::Zero(nh_);
+    c.mean_de = VectorXd::Zero(nh_);
+    c.report_mean_dx = VectorXd::Zero(nr_);
+    c.report_mean_dx_hat = VectorXd::Zero(nr_);
+    c.report_mean_de = VectorXd::Zero(nr_);
+    return c;
+  }
+
+  /// Throws std::runtime_error if C is non-finite or its smallest eigenvalue is below
+  /// −psd_tolerance·largest, naming the time, the event and the blocks concerned.
+  void check_health(double t_s, const std::string& where) const {
+    const core::StateLayout& layout = results_.carried_layout;
+    if (!C_.allFinite()) {
+      std::ostringstream msg;
+      msg.precision(10);
+      msg << "LinCov: augmented covariance has non-finite entries at t = " << t_s << " s (" << where
+          << ") in the rows of block(s):";
+      for (const core::StateBlock& b : layout.blocks()) {
+        if (!C_.middleRows(b.error_offset, b.error_size).allFinite()) msg << " " << b.name;
+      }
+      throw std::runtime_error(msg.str());
+    }
+    const Eigen::SelfAdjointEigenSolver<MatrixXd> eig(C_, Eigen::EigenvaluesOnly);
+    const double lmin = eig.eigenvalues().minCoeff();
+    const double lmax = std::max(eig.eigenvalues().maxCoeff(), 0.0);
+    const double bound = -options_.psd_tolerance * lmax;
+    if (lmin >= bound) return;
+    std::ostringstream msg;
+    msg.precision(10);
+    msg << "LinCov: augmented covariance is not positive semi-definite at t = " << t_s << " s ("
+        << where << "): smallest eigenvalue " << lmin << " < -" << options_.psd_tolerance
+        << " x largest (" << lmax << ")";
+    std::string negative;
+    for (const core::StateBlock& b : layout.blocks()) {
+      const MatrixXd blk = C_.block(b.error_offset, b.error_offset, b.error_size, b.error_size);
+      const Eigen::SelfAdjointEigenSolver<MatrixXd> be(blk, Eigen::EigenvaluesOnly);
+      if (be.eigenvalues().minCoeff() < bound) negative += " " + b.name;
+    }
+    if (!negative.empty()) msg << "; diagonal blocks not PSD:" << negative;
+    // Where the offending direction lies: blocks holding > 10 % of the eigenvector's norm².
+    const Eigen::SelfAdjointEigenSolver<MatrixXd> full(C_);
+    const VectorXd v = full.eigenvectors().col(0);
+    msg << "; the negative direction lies in block(s):";
+    for (const core::StateBlock& b : layout.blocks()) {
+      const double share = v.segment(b.error_offset, b.error_size).squaredNorm();
+      if (share > 0.1) msg << " " << b.name << " (" << share << ")";
+    }
+    throw std::runtime_error(msg.str());
+  }
+
+  const core::ClosedLoopSystem& system_;
+  const LinCovOptions& options_;
+  LinCovResults& results_;
+  const core::Timeline& timeline_;
+  const long n_;
+  const long nh_;
+  const long nr_;
+  const bool error_coords_;
+  MatrixXd C_;    ///< the carried augmented covariance (Y, or X)
+  MatrixXd M_;    ///< M_x at the current reference state
+  MatrixXd M_T_;  ///< the M of the carried coordinates (M_x in Y, 0 in X)
+  StepModel start_model_;
+  StepModel cache_model_;
+  std::vector<CachedStep> cache_;
+  CachedStep scratch_;
+  core::ManeuverResultStats pending_;
+};
+
+}  // namespace
+
+void van_loan(const Eigen::MatrixXd& F, const Eigen::MatrixXd& Q_c, double dt_s,
+              Eigen::MatrixXd& Phi, Eigen::MatrixXd& Q_d) {
+  const long n = F.rows();
+  Eigen::MatrixXd M = Eigen::MatrixXd::Zero(2 * n, 2 * n);
+  M.topLeftCorner(n, n) = -F * dt_s;
+  M.topRightCorner(n, n) = Q_c * dt_s;
+  M.bottomRightCorner(n, n) = F.transpose() * dt_s;
+  const Eigen::MatrixXd E = M.exp();
+  Phi = E.bottomRightCorner(n, n).transpose();
+  Q_d = Phi * E.topRightCorner(n, n);
+  core::symmetrize(Q_d);
+}
+
+int van_loan_decoupled(const Eigen::MatrixXd& F, const Eigen::MatrixXd& Q_c, double dt_s,
+                       Eigen::MatrixXd& Phi, Eigen::MatrixXd& Q_d) {
+  const int n = static_cast<int>(F.rows());
+  // Union-find over the states, an edge wherever F or Q_c couples two of them.
+  std::vector<int> parent(static_cast<std::size_t>(n));
+  for (int i = 0; i < n; ++i) parent[static_cast<std::size_t>(i)] = i;
+  auto find = [&parent](int i) {
+    while (parent[static_cast<std::size_t>(i)] != i) {
+      parent[static_cast<std::size_t>(i)] =
+          parent[static_cast<std::size_t>(parent[static_cast<std::size_t>(i)])];
+      i = parent[static_cast<std::size_t>(i)];
+    }
+    return i;
+  };
+  for (int j = 0; j < n; ++j) {
+    for (int i = 0; i < n; ++i) {
+      if (i != j && (F(i, j) != 0.0 || Q_c(i, j) != 0.0)) {
+        const int a = find(i);
+        const int b = find(j);
+        if (a != b) parent[static_cast<std::size_t>(std::max(a, b))] = std::min(a, b);
+      }
+    }
+  }
+  std::vector<std::vector<int>> groups;
+  std::vector<int> group_of_root(static_cast<std::size_t>(n), -1);
+  for (int i = 0; i < n; ++i) {
+    const int r = find(i);
+    int& g = group_of_root[static_cast<std::size_t>(r)];
+    if (g < 0) {
+      g = static_cast<int>(groups.size());
+      groups.emplace_back();
+    }
+    groups[static_cast<std::size_t>(g)].push_back(i);
+  }
+  if (groups.size() <= 1) {
+    van_loan(F, Q_c, dt_s, Phi, Q_d);
+    return static_cast<int>(groups.size());
+  }
+  Phi = Eigen::MatrixXd::Zero(n, n);
+  Q_d = Eigen::MatrixXd::Zero(n, n);
+  Eigen::MatrixXd Fs, Qs, Phis, Qds;
+  for (const std::vector<int>& g : groups) {
+    const int k = static_cast<int>(g.size());
+    Fs.resize(k, k);
+    Qs.resize(k, k);
+    for (int b = 0; b < k; ++b) {
+      for (int a = 0; a < k; ++a) {
+        Fs(a, b) = F(g[static_cast<std::size_t>(a)], g[static_cast<std::size_t>(b)]);
+        Qs(a, b) = Q_c(g[static_cast<std::size_t>(a)], g[static_cast<std::size_t>(b)]);
+      }
+    }
+    van_loan(Fs, Qs, dt_s, Phis, Qds);
+    for (int b = 0; b < k; ++b) {
+      for (int a = 0; a < k; ++a) {
+        Phi(g[static_cast<std::size_t>(a)], g[static_cast<std::size_t>(b)]) = Phis(a, b);
+        Q_d(g[static_cast<std::size_t>(a)], g[static_cast<std::size_t>(b)]) = Qds(a, b);
+      }
+    }
+  }
+  return static_cast<int>(groups.size());
+}
+
+std::string to_string(core::JacobianSource source) {
+  return source == core::JacobianSource::kAutodiff ? "autodiff" : "hand_written";
+}
+
+std::string to_string(AugmentedCoordinates coordinates) {
+  return coordinates == AugmentedCoordinates::kNavigationError ? "navigation_error"
+                                                               : "navigation_dispersion";
+}
+
+std::string to_string(StepEvaluation evaluation) {
+  return evaluation == StepEvaluation::kMidpoint ? "midpoint" : "start";
+}
+
+LinCovResults run_lincov(const core::ClosedLoopSystem& system, const LinCovOptions& options) {
+  const auto t0 = std::chrono::steady_clock::now();
+  LinCovResults results;
+  results.engine = "lincov";
+  results.system_name = system.name();
+  results.jacobian_source = options.jacobian_source;
+  results.coordinates = options.coordinates;
+  results.step_evaluation = options.step_evaluation;
+  results.truth_layout = system.truth_layout();
+  results.nav_layout = system.nav_layout();
+  results.report_layout = system.report_layout();
+  results.dv_labels = system.dv_labels();
+  results.augmented_layout =
+      core::StateLayout::concat({{"truth.", results.truth_layout}, {"nav.", results.nav_layout}});
+  results.carried_layout = options.coordinates == AugmentedCoordinates::kNavigationError
+                               ? core::StateLayout::concat({{"truth.", results.truth_layout},
+                                                            {"nav_error.", results.nav_layout}})
+                               : results.augmented_layout;
+
+  core::ClosedLoopState s = system.reference_initial_state();
+  LinCovObserver observer(system, options, results);
+  observer.initialize(s);
+  core::fly(system, s, nullptr, observer);
+  results.timing_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return results;
+}
+
+}  // namespace lincov_mc::lincov

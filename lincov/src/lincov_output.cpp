@@ -1,0 +1,228 @@
+#include "lincov_mc/lincov/lincov_output.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+#include <system_error>
+
+namespace lincov_mc::lincov {
+
+namespace {
+
+using nlohmann::json;
+
+json to_json(const Eigen::VectorXd& v) {
+  json a = json::array();
+  for (Eigen::Index i = 0; i < v.size(); ++i) a.push_back(v(i));
+  return a;
+}
+
+json to_json(const Eigen::MatrixXd& m) {
+  json rows = json::array();
+  for (Eigen::Index i = 0; i < m.rows(); ++i) {
+    json row = json::array();
+    for (Eigen::Index j = 0; j < m.cols(); ++j) row.push_back(m(i, j));
+    rows.push_back(std::move(row));
+  }
+  return rows;
+}
+
+/// σ of every component: √max(P_ii, 0).
+Eigen::VectorXd sigmas(const Eigen::MatrixXd& P) { return P.diagonal().cwiseMax(0.0).cwiseSqrt(); }
+
+json layout_json(const core::StateLayout& layout) {
+  json blocks = json::array();
+  for (const core::StateBlock& b : layout.blocks()) {
+    blocks.push_back({{"name", b.name},
+                      {"kind", b.kind == core::BlockKind::kAttitude ? "attitude" : "vector"},
+                      {"error_offset", b.error_offset},
+                      {"error_size", b.error_size}});
+  }
+  return blocks;
+}
+
+/// {"layout", "components", "matrix", "sigma", "blocks": {name: {"cov", "sigma"}}}.
+json covariance_json(const Eigen::MatrixXd& P, const core::StateLayout& layout,
+                     const char* layout_name) {
+  json blocks = json::object();
+  for (const core::StateBlock& b : layout.blocks()) {
+    const Eigen::MatrixXd blk = layout.error_block(P, b.name);
+    blocks[b.name] = {{"cov", to_json(blk)}, {"sigma", to_json(sigmas(blk))}};
+  }
+  return {{"layout", layout_name},
+          {"components", component_labels(layout)},
+          {"matrix", to_json(P)},
+          {"sigma", to_json(sigmas(P))},
+          {"blocks", std::move(blocks)}};
+}
+
+}  // namespace
+
+std::vector<std::string> component_labels(const core::StateLayout& layout) {
+  std::vector<std::string> labels;
+  labels.reserve(static_cast<std::size_t>(layout.error_size()));
+  for (const core::StateBlock& b : layout.blocks()) {
+    if (b.error_size == 1) {
+      labels.push_back(b.name);
+    } else {
+      for (int i = 0; i < b.error_size; ++i)
+        labels.push_back(b.name + "[" + std::to_string(i) + "]");
+    }
+  }
+  return labels;
+}
+
+json lincov_json(const LinCovResults& r) {
+  json doc;
+  doc["format"] = "lincov-mc/lincov";
+  doc["format_version"] = kLinCovJsonVersion;
+  doc["engine"] = r.engine;
+  doc["system"] = r.system_name;
+  doc["timing_s"] = r.timing_s;
+  doc["jacobian_source"] = to_string(r.jacobian_source);
+  doc["coordinates"] = to_string(r.coordinates);
+  doc["step_evaluation"] = to_string(r.step_evaluation);
+  doc["steps"] = r.steps;
+  doc["exponentials"] = r.exponentials;
+  doc["layouts"] = {{"truth", layout_json(r.truth_layout)},
+                    {"nav", layout_json(r.nav_layout)},
+                    {"report", layout_json(r.report_layout)}};
+
+  json keys = json::array();
+  for (std::size_t k = 0; k < r.key_times.size(); ++k) {
+    const core::KeyTimeResult& kt = r.key_times[k];
+    const core::CovarianceSet& c = kt.stats;
+    json entry = {{"name", kt.name},
+                  {"t_s", kt.t_s},
+                  {"D_true", covariance_json(c.D_true, r.truth_layout, "truth")},
+                  {"D_nav", covariance_json(c.D_nav, r.nav_layout, "nav")},
+                  {"P_true", covariance_json(c.P_true, r.nav_layout, "nav")},
+                  {"P_hat", covariance_json(c.P_hat, r.nav_layout, "nav")},
+                  {"report",
+                   {{"D_true", covariance_json(c.report_D_true, r.report_layout, "report")},
+                    {"D_nav", covariance_json(c.report_D_nav, r.report_layout, "report")},
+                    {"P_true", covariance_json(c.report_P_true, r.report_layout, "report")},
+                    {"P_hat", covariance_json(c.report_P_hat, r.report_layout, "report")}}},
+                  {"means",
+                   {{"dx", to_json(c.mean_dx)},
+                    {"dx_hat", to_json(c.mean_dx_hat)},
+                    {"de", to_json(c.mean_de)},
+                    {"report_dx", to_json(c.report_mean_dx)},
+                    {"report_dx_hat", to_json(c.report_mean_dx_hat)},
+                    {"report_de", to_json(c.report_mean_de)}}}};
+    if (k < r.augmented.size()) {
+      entry["augmented"] = {
+          {"C_A", covariance_json(r.augmented[k].C_A, r.augmented_layout, "augmented")}};
+    }
+    keys.push_back(std::move(entry));
+  }
+  doc["key_times"] = std::move(keys);
+
+  json maneuvers = json::array();
+  for (const core::ManeuverResultStats& m : r.maneuvers) {
+    maneuvers.push_back(
+        {{"name", m.name},
+         {"t_s", m.t_s},
+         {"labels", r.dv_labels},
+         {"dv_commanded_reference", to_json(m.dv_commanded_reference)},
+         {"dv_applied_reference", to_json(m.dv_applied_reference)},
+         {"dv_commanded_cov", to_json(m.dv_commanded_cov)},
+         {"dv_applied_cov", to_json(m.dv_applied_cov)},
+         {"dv_commanded_sigma3", to_json(Eigen::VectorXd(3.0 * sigmas(m.dv_commanded_cov)))},
+         {"dv_applied_sigma3", to_json(Eigen::VectorXd(3.0 * sigmas(m.dv_applied_cov)))},
+         {"dv_commanded_mean", to_json(m.dv_commanded_mean)},
+         {"dv_applied_mean", to_json(m.dv_applied_mean)}});
+  }
+  doc["maneuvers"] = std::move(maneuvers);
+
+  const std::vector<std::string> labels = component_labels(r.report_layout);
+  json t = json::array();
+  json hist = json::object();
+  const char* names[] = {"report_D_true", "report_D_nav", "report_P_true", "report_P_hat"};
+  for (const char* name : names) {
+    hist[name] = json::object();
+    for (const std::string& l : labels) hist[name][l] = json::array();
+  }
+  for (const core::GridPointResult& g : r.grid) {
+    t.push_back(g.t_s);
+    const Eigen::MatrixXd* mats[] = {&g.report_D_true, &g.report_D_nav, &g.report_P_true,
+                                     &g.report_P_hat};
+    for (int q = 0; q < 4; ++q) {
+      const Eigen::VectorXd s = sigmas(*mats[q]);
+      for (std::size_t i = 0; i < labels.size(); ++i) {
+        hist[names[q]][labels[i]].push_back(s(static_cast<Eigen::Index>(i)));
+      }
+    }
+  }
+  doc["grid"] = {{"t_s", std::move(t)}, {"components", labels}, {"sigma", std::move(hist)}};
+  return doc;
+}
+
+std::string lincov_history_csv(const LinCovResults& r) {
+  const std::vector<std::string> labels = component_labels(r.report_layout);
+  const char* names[] = {"D_true", "D_nav", "P_true", "P_hat"};
+  std::ostringstream out;
+  out << "t_s";
+  for (const char* name : names) {
+    for (const std::string& l : labels) out << "," << name << "." << l << "_3sigma";
+  }
+  out << "\n";
+  char buf[40];
+  auto put = [&](double x) {
+    std::snprintf(buf, sizeof buf, "%.17g", x);
+    out << buf;
+  };
+  for (const core::GridPointResult& g : r.grid) {
+    put(g.t_s);
+    const Eigen::MatrixXd* mats[] = {&g.report_D_true, &g.report_D_nav, &g.report_P_true,
+                                     &g.report_P_hat};
+    for (const Eigen::MatrixXd* m : mats) {
+      const Eigen::VectorXd s = 3.0 * sigmas(*m);
+      for (Eigen::Index i = 0; i < s.size(); ++i) {
+        out << ",";
+        put(s(i));
+      }
+    }
+    out << "\n";
+  }
+  return out.str();
+}
+
+void write_file_atomically(const std::filesystem::path& path, const std::string& contents) {
+  std::filesystem::path tmp = path;
+  tmp += ".tmp";
+  {
+    std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
+    f << contents;
+    f.flush();
+    if (!f) {
+      std::error_code ignored;
+      std::filesystem::remove(tmp, ignored);
+      throw std::runtime_error("LinCov: cannot write " + tmp.string());
+    }
+  }
+  std::error_code ec;
+  std::filesystem::rename(tmp, path, ec);
+  if (ec) {
+    std::error_code ignored;
+    std::filesystem::remove(tmp, ignored);
+    throw std::runtime_error("LinCov: cannot rename " + tmp.string() + " to " + path.string() +
+                             ": " + ec.message());
+  }
+}
+
+void write_lincov_outputs(const LinCovResults& results, const std::filesystem::path& out_dir) {
+  std::error_code ec;
+  std::filesystem::create_directories(out_dir, ec);
+  if (ec) {
+    throw std::runtime_error("LinCov: cannot create folder " + out_dir.string() + ": " +
+                             ec.message());
+  }
+  write_file_atomically(out_dir / "lincov.json", lincov_json(results).dump(2) + "\n");
+  write_file_atomically(out_dir / "lincov_history.csv", lincov_history_csv(results));
+}
+
+}  // namespace lincov_mc::lincov

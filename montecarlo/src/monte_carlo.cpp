@@ -1,0 +1,602 @@
+#include "lincov_mc/montecarlo/monte_carlo.hpp"
+
+#include <tbb/blocked_range.h>
+#include <tbb/enumerable_thread_specific.h>
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
+
+#include <Eigen/Cholesky>
+#include <algorithm>
+#include <atomic>
+#include <boost/math/distributions/chi_squared.hpp>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <mutex>
+#include <stdexcept>
+#include <string>
+#include <utility>
+
+#include "lincov_mc/core/closed_loop_driver.hpp"
+#include "lincov_mc/montecarlo/random_streams.hpp"
+
+namespace lincov_mc::montecarlo {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+std::vector<BlockInfo> block_infos(const core::StateLayout& layout) {
+  std::vector<BlockInfo> out;
+  for (const core::StateBlock& b : layout.blocks()) {
+    out.push_back({b.name, b.error_offset, b.error_size});
+  }
+  return out;
+}
+
+/// A square-root factor F with F Fᵀ = C: Cholesky (LLT) when C is positive definite, else a
+/// pivoted LDLT (a positive semi-definite C, e.g. an error source switched off) with the
+/// negative rounding-level pivots clamped to zero.
+/// @throws std::invalid_argument if C is not square, or not positive semi-definite.
+Eigen::MatrixXd sqrt_factor(const Eigen::MatrixXd& C, const char* what, Eigen::Index n) {
+  if (C.rows() != n || C.cols() != n) {
+    throw std::invalid_argument(std::string(what) + " is " + std::to_string(C.rows()) + "x" +
+                                std::to_string(C.cols()) + ", expected " + std::to_string(n) + "x" +
+                                std::to_string(n));
+  }
+  if (n == 0) return Eigen::MatrixXd(0, 0);
+  const Eigen::LLT<Eigen::MatrixXd> llt(C);
+  if (llt.info() == Eigen::Success) return llt.matrixL();
+  const Eigen::LDLT<Eigen::MatrixXd> ldlt(C);
+  const double scale = std::max(C.diagonal().cwiseAbs().maxCoeff(), 1e-300);
+  Eigen::VectorXd d = ldlt.vectorD();
+  for (Eigen::Index i = 0; i < n; ++i) {
+    if (d(i) < -1e-12 * scale || !std::isfinite(d(i))) {
+      throw std::invalid_argument(std::string(what) +
+                                  " is not positive semi-definite (LDLT pivot " +
+                                  std::to_string(d(i)) + ")");
+    }
+    d(i) = std::max(d(i), 0.0);
+  }
+  const Eigen::MatrixXd L = ldlt.matrixL();
+  Eigen::MatrixXd F = ldlt.transpositionsP().transpose() * (L * d.cwiseSqrt().asDiagonal()).eval();
+  const double err = (F * F.transpose() - C).cwiseAbs().maxCoeff();
+  if (!(err <= 1e-9 * scale)) {
+    throw std::invalid_argument(std::string(what) +
+                                " could not be factored (reconstruction error " +
+                                std::to_string(err) + ")");
+  }
+  return F;
+}
+
+/// The reference flight: x̄, m(x̄), r(x̄) at key times and grid points, Δv̄ at maneuvers.
+struct ReferenceFlight {
+  core::ClosedLoopState initial;
+  ReferenceEvents events;
+  std::vector<Eigen::VectorXd> key_x, key_m, key_r;
+  std::vector<Eigen::VectorXd> grid_r;
+};
+
+class ReferenceObserver final : public core::FlightObserver {
+ public:
+  ReferenceObserver(const core::ClosedLoopSystem& system, ReferenceFlight& ref)
+      : system_(system), ref_(ref) {}
+  void after_maneuver(const core::ClosedLoopState& s, int maneuver,
+                      const core::ManeuverResult& result) override {
+    ref_.events.maneuver_names.push_back(name(system_.timeline().maneuver_names, maneuver));
+    ref_.events.maneuver_t_s.push_back(s.t_s);
+    ref_.events.dv_commanded.push_back(result.dv_commanded);
+    ref_.events.dv_applied.push_back(result.dv_applied);
+  }
+  void at_key_time(const core::ClosedLoopState& s, int key) override {
+    ref_.events.key_names.push_back(name(system_.timeline().key_time_names, key));
+    ref_.events.key_t_s.push_back(s.t_s);
+    ref_.key_x.push_back(s.x);
+    ref_.key_m.push_back(system_.map_to_nav(s.x));
+    ref_.key_r.push_back(system_.report_truth(s.x));
+  }
+  void at_grid(const core::ClosedLoopState& s, int /*grid_index*/) override {
+    ref_.events.grid_t_s.push_back(s.t_s);
+    ref_.grid_r.push_back(system_.report_truth(s.x));
+  }
+
+ private:
+  static std::string name(const std::vector<std::string>& names, int id) {
+    return id >= 0 && static_cast<std::size_t>(id) < names.size()
+               ? names[static_cast<std::size_t>(id)]
+               : "#" + std::to_string(id);
+  }
+  const core::ClosedLoopSystem& system_;
+  ReferenceFlight& ref_;
+};
+
+CovarianceSums empty_sums(const core::ClosedLoopSystem& system, const ReferenceFlight& ref) {
+  const Eigen::Index nn = system.nav_layout().error_size();
+  const Eigen::Index nr = system.report_layout().error_size();
+  CovarianceSums sums;
+  sums.key_P_hat.assign(ref.key_x.size(), ExactSumMatrix(nn, nn));
+  sums.key_report_P_hat.assign(ref.key_x.size(), ExactSumMatrix(nr, nr));
+  sums.grid_report_P_hat.assign(ref.grid_r.size(), ExactSumMatrix(nr, nr));
+  return sums;
+}
+
+/// Records one sample's values against the reference.
+class SampleObserver final : public core::FlightObserver {
+ public:
+  SampleObserver(const core::ClosedLoopSystem& system, const ReferenceFlight& ref,
+                 SampleRecord& record, CovarianceSums& sums)
+      : system_(system), ref_(ref), record_(record), sums_(sums) {}
+
+  void after_maneuver(const core::ClosedLoopState& /*s*/, int /*maneuver*/,
+                      const core::ManeuverResult& result) override {
+    const std::size_t k = record_.maneuvers.size();
+    if (k >= ref_.events.dv_commanded.size()) fail("more maneuvers");
+    record_.maneuvers.push_back({result.dv_commanded - ref_.events.dv_commanded[k],
+                                 result.dv_applied - ref_.events.dv_applied[k]});
+  }
+  void at_key_time(const core::ClosedLoopState& s, int /*key*/) override {
+    const std::size_t k = record_.key_times.size();
+    if (k >= ref_.key_x.size()) fail("more key times");
+    const core::StateLayout& truth = system_.truth_layout();
+    const core::StateLayout& nav = system_.nav_layout();
+    const core::StateLayout& report = system_.report_layout();
+    const Eigen::VectorXd m_x = system_.map_to_nav(s.x);
+    const Eigen::VectorXd r_x = system_.report_truth(s.x);
+    const Eigen::VectorXd r_hat = system_.report_nav(s.x_hat);
+    KeyTimeSample v;
+    v.dx = truth.minus(s.x, ref_.key_x[k]);
+    v.dx_hat = nav.minus(s.x_hat, ref_.key_m[k]);
+    v.de = nav.minus(s.x_hat, m_x);
+    v.report_dx = report.minus(r_x, ref_.key_r[k]);
+    v.report_dx_hat = report.minus(r_hat, ref_.key_r[k]);
+    v.report_de = report.minus(r_hat, r_x);
+    record_.key_times.push_back(std::move(v));
+    sums_.key_P_hat[k].add(s.P_hat);
+    sums_.key_report_P_hat[k].add(report_P_hat(s));
+  }
+  void at_grid(const core::ClosedLoopState& s, int /*grid_index*/) override {
+    const std::size_t k = record_.grid.size();
+    if (k >= ref_.grid_r.size()) fail("more grid points");
+    const core::StateLayout& report = system_.report_layout();
+    const Eigen::VectorXd r_x = system_.report_truth(s.x);
+    const Eigen::VectorXd r_hat = system_.report_nav(s.x_hat);
+    record_.grid.push_back({report.minus(r_x, ref_.grid_r[k]), report.minus(r_hat, ref_.grid_r[k]),
+                            report.minus(r_hat, r_x)});
+    sums_.grid_report_P_hat[k].add(report_P_hat(s));
+  }
+
+  void check_complete() const {
+    if (record_.key_times.size() != ref_.key_x.size()) fail("a different number of key times");
+    if (record_.maneuvers.size() != ref_.events.dv_commanded.size()) {
+      fail("a different number of maneuvers");
+    }
+    if (record_.grid.size() != ref_.grid_r.size()) fail("a different number of grid points");
+  }
+
+ private:
+  /// R̂ P̂ R̂ᵀ with R̂ = ∂report_nav/∂x̂ at the sample's state.
+  Eigen::MatrixXd report_P_hat(const core::ClosedLoopState& s) const {
+    const Eigen::MatrixXd R =
+        system_.report_jacobians(s, core::JacobianSource::kHandWritten).R_hat_xhat;
+    Eigen::MatrixXd C = (R * s.P_hat) * R.transpose();
+    return 0.5 * (C + C.transpose()).eval();
+  }
+  [[noreturn]] void fail(const char* what) const {
+    throw std::runtime_error("Monte Carlo sample " + std::to_string(record_.index) + " of system " +
+                             system_.name() + " visited " + what +
+                             " than the reference flight (the timeline must not depend on the "
+                             "dispersions)");
+  }
+  const core::ClosedLoopSystem& system_;
+  const ReferenceFlight& ref_;
+  SampleRecord& record_;
+  CovarianceSums& sums_;
+};
+
+/// Progress on stderr: samples done / total, rate, time left; at most one line per second.
+class Progress {
+ public:
+  Progress(bool enabled, long total) : enabled_(enabled), total_(total), start_(Clock::now()) {}
+  void tick() {
+    const long done = ++done_;
+    if (!enabled_) return;
+    const auto now = Clock::now();
+    const long long now_ms =
+        std::chrono::duration_cast<std::chrono::milliseconds>(now - start_).count();
+    long long last = last_ms_.load();
+    if (now_ms - last < 1000 && done != total_) return;
+    if (done != total_ && !last_ms_.compare_exchange_strong(last, now_ms)) return;
+    if (done == total_) last_ms_ = now_ms;
+    const double elapsed = 1e-3 * static_cast<double>(now_ms);
+    const double rate = elapsed > 0.0 ? static_cast<double>(done) / elapsed : 0.0;
+    const double left = rate > 0.0 ? static_cast<double>(total_ - done) / rate : 0.0;
+    const std::lock_guard<std::mutex> lock(mutex_);
+    std::fprintf(stderr, "montecarlo: %ld/%ld samples, %.1f samples/s, %.0f s left\n", done, total_,
+                 rate, left);
+  }
+
+ private:
+  bool enabled_;
+  long total_;
+  Clock::time_point start_;
+  std::atomic<long> done_{0};
+  std::atomic<long long> last_ms_{-1000};
+  std::mutex mutex_;
+};
+
+/// Sample mean and covariance (N − 1) of get(0..N−1), summed in sample order. N < 2 gives a zero
+/// covariance.
+template <typename Get>
+void mean_cov(std::size_t N, Eigen::Index dim, Get get, Eigen::VectorXd& mean,
+              Eigen::MatrixXd& cov) {
+  mean = Eigen::VectorXd::Zero(dim);
+  cov = Eigen::MatrixXd::Zero(dim, dim);
+  if (N == 0) return;
+  for (std::size_t i = 0; i < N; ++i) mean += get(i);
+  mean /= static_cast<double>(N);
+  if (N < 2) return;
+  for (std::size_t i = 0; i < N; ++i) {
+    const Eigen::VectorXd d = get(i) - mean;
+    cov.noalias() += d * d.transpose();
+  }
+  cov /= static_cast<double>(N - 1);
+}
+
+bool matrices_equal(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) {
+  return a.rows() == b.rows() && a.cols() == b.cols() && (a.size() == 0 || a == b);
+}
+
+void require_same(bool same, const std::string& what, const MonteCarloRun& a,
+                  const MonteCarloRun& b) {
+  if (!same) {
+    throw std::invalid_argument("merge_monte_carlo: shards [" + std::to_string(a.first_sample) +
+                                ", " + std::to_string(a.end_sample) + ") and [" +
+                                std::to_string(b.first_sample) + ", " +
+                                std::to_string(b.end_sample) + ") differ in " + what);
+  }
+}
+
+}  // namespace
+
+void CovarianceSums::add(const CovarianceSums& other) {
+  if (other.key_P_hat.size() != key_P_hat.size() ||
+      other.key_report_P_hat.size() != key_report_P_hat.size() ||
+      other.grid_report_P_hat.size() != grid_report_P_hat.size()) {
+    throw std::invalid_argument(
+        "CovarianceSums::add: different numbers of key times or grid points");
+  }
+  for (std::size_t k = 0; k < key_P_hat.size(); ++k) key_P_hat[k].add(other.key_P_hat[k]);
+  for (std::size_t k = 0; k < key_report_P_hat.size(); ++k) {
+    key_report_P_hat[k].add(other.key_report_P_hat[k]);
+  }
+  for (std::size_t k = 0; k < grid_report_P_hat.size(); ++k) {
+    grid_report_P_hat[k].add(other.grid_report_P_hat[k]);
+  }
+}
+
+bool MonteCarloRun::draws_consistent() const {
+  return std::all_of(draw_check.begin(), draw_check.end(),
+                     [](const DrawCheckRow& r) { return r.inside; });
+}
+
+std::vector<DrawCheckRow> check_draws(const std::string& quantity,
+                                      const std::vector<BlockInfo>& blocks,
+                                      const Eigen::MatrixXd& expected_cov,
+                                      const Eigen::MatrixXd& sample_cov, long samples) {
+  std::vector<DrawCheckRow> rows;
+  if (samples < 2) return rows;
+  const double dof = static_cast<double>(samples - 1);
+  const boost::math::chi_squared chi2(dof);
+  // Two-sided 99.73 % (±3σ-equivalent): 0.135 % in each tail.
+  const double lo = std::sqrt(boost::math::quantile(chi2, 0.00135) / dof);
+  const double hi = std::sqrt(boost::math::quantile(chi2, 0.99865) / dof);
+  const double max_sigma = std::sqrt(std::max(expected_cov.diagonal().maxCoeff(), 0.0));
+  for (const BlockInfo& b : blocks) {
+    for (int c = 0; c < b.error_size; ++c) {
+      const Eigen::Index i = b.error_offset + c;
+      DrawCheckRow row;
+      row.quantity = quantity;
+      row.block = b.name;
+      row.component = c;
+      row.expected_sigma = std::sqrt(std::max(expected_cov(i, i), 0.0));
+      row.sample_sigma = std::sqrt(std::max(sample_cov(i, i), 0.0));
+      row.ratio_low = lo;
+      row.ratio_high = hi;
+      if (row.expected_sigma > 0.0) {
+        const double ratio = row.sample_sigma / row.expected_sigma;
+        row.inside = ratio >= lo && ratio <= hi;
+      } else {
+        row.inside = row.sample_sigma <= 1e-12 * std::max(max_sigma, 1.0);
+      }
+      rows.push_back(row);
+    }
+  }
+  return rows;
+}
+
+void reduce_statistics(MonteCarloRun& run) {
+  const std::size_t N = run.samples.size();
+  if (static_cast<long>(N) != run.sample_count()) {
+    throw std::invalid_argument(
+        "reduce_statistics: " + std::to_string(N) + " per-sample records for the range [" +
+        std::to_string(run.first_sample) + ", " + std::to_string(run.end_sample) + ")");
+  }
+  for (std::size_t i = 0; i < N; ++i) {
+    if (run.samples[i].index != run.first_sample + static_cast<long>(i)) {
+      throw std::invalid_argument("reduce_statistics: record " + std::to_string(i) +
+                                  " holds sample " + std::to_string(run.samples[i].index) +
+                                  ", expected " +
+                                  std::to_string(run.first_sample + static_cast<long>(i)));
+    }
+  }
+  const auto& S = run.samples;
+  const Eigen::Index n = run.initial_dispersion_covariance.rows();
+  const Eigen::Index nn = run.initial_knowledge_covariance.rows();
+  const Eigen::Index nr = run.report_blocks.empty() ? 0
+                                                    : run.report_blocks.back().error_offset +
+                                                          run.report_blocks.back().error_size;
+  const double inv_n = N > 0 ? 1.0 / static_cast<double>(N) : 0.0;
+
+  core::EngineResults& R = run.results;
+  R = core::EngineResults{};
+  R.engine = "montecarlo";
+  const ReferenceEvents& ev = run.reference;
+  for (std::size_t k = 0; k < ev.key_names.size(); ++k) {
+    core::KeyTimeResult kr;
+    kr.name = ev.key_names[k];
+    kr.t_s = ev.key_t_s[k];
+    core::CovarianceSet& c = kr.stats;
+    mean_cov(
+        N, n, [&](std::size_t i) -> const Eigen::VectorXd& { return S[i].key_times[k].dx; },
+        c.mean_dx, c.D_true);
+    mean_cov(
+        N, nn, [&](std::size_t i) -> const Eigen::VectorXd& { return S[i].key_times[k].dx_hat; },
+        c.mean_dx_hat, c.D_nav);
+    mean_cov(
+        N, nn, [&](std::size_t i) -> const Eigen::VectorXd& { return S[i].key_times[k].de; },
+        c.mean_de, c.P_true);
+    mean_cov(
+        N, nr, [&](std::size_t i) -> const Eigen::VectorXd& { return S[i].key_times[k].report_dx; },
+        c.report_mean_dx, c.report_D_true);
+    mean_cov(
+        N, nr,
+        [&](std::size_t i) -> const Eigen::VectorXd& { return S[i].key_times[k].report_dx_hat; },
+        c.report_mean_dx_hat, c.report_D_nav);
+    mean_cov(
+        N, nr, [&](std::size_t i) -> const Eigen::VectorXd& { return S[i].key_times[k].report_de; },
+        c.report_mean_de, c.report_P_true);
+    c.P_hat = run.sums.key_P_hat[k].value() * inv_n;
+    c.report_P_hat = run.sums.key_report_P_hat[k].value() * inv_n;
+    R.key_times.push_back(std::move(kr));
+  }
+  for (std::size_t k = 0; k < ev.maneuver_names.size(); ++k) {
+    core::ManeuverResultStats m;
+    m.name = ev.maneuver_names[k];
+    m.t_s = ev.maneuver_t_s[k];
+    m.dv_commanded_reference = ev.dv_commanded[k];
+    m.dv_applied_reference = ev.dv_applied[k];
+    mean_cov(
+        N, ev.dv_commanded[k].size(),
+        [&](std::size_t i) -> const Eigen::VectorXd& { return S[i].maneuvers[k].dv_commanded; },
+        m.dv_commanded_mean, m.dv_commanded_cov);
+    mean_cov(
+        N, ev.dv_applied[k].size(),
+        [&](std::size_t i) -> const Eigen::VectorXd& { return S[i].maneuvers[k].dv_applied; },
+        m.dv_applied_mean, m.dv_applied_cov);
+    R.maneuvers.push_back(std::move(m));
+  }
+  for (std::size_t k = 0; k < ev.grid_t_s.size(); ++k) {
+    core::GridPointResult g;
+    g.t_s = ev.grid_t_s[k];
+    Eigen::VectorXd unused;
+    mean_cov(
+        N, nr, [&](std::size_t i) -> const Eigen::VectorXd& { return S[i].grid[k].report_dx; },
+        unused, g.report_D_true);
+    mean_cov(
+        N, nr, [&](std::size_t i) -> const Eigen::VectorXd& { return S[i].grid[k].report_dx_hat; },
+        unused, g.report_D_nav);
+    mean_cov(
+        N, nr, [&](std::size_t i) -> const Eigen::VectorXd& { return S[i].grid[k].report_de; },
+        unused, g.report_P_true);
+    g.report_P_hat = run.sums.grid_report_P_hat[k].value() * inv_n;
+    R.grid.push_back(std::move(g));
+  }
+
+  Eigen::VectorXd mean0;
+  Eigen::MatrixXd cov_dx0;
+  Eigen::MatrixXd cov_de0;
+  mean_cov(
+      N, n, [&](std::size_t i) -> const Eigen::VectorXd& { return S[i].dx0; }, mean0, cov_dx0);
+  mean_cov(
+      N, nn, [&](std::size_t i) -> const Eigen::VectorXd& { return S[i].de0; }, mean0, cov_de0);
+  run.draw_check = check_draws("initial_dispersion", run.truth_blocks,
+                               run.initial_dispersion_covariance, cov_dx0, static_cast<long>(N));
+  const auto knowledge =
+      check_draws("initial_knowledge", run.nav_blocks, run.initial_knowledge_covariance, cov_de0,
+                  static_cast<long>(N));
+  run.draw_check.insert(run.draw_check.end(), knowledge.begin(), knowledge.end());
+}
+
+MonteCarloRun run_monte_carlo(const core::ClosedLoopSystem& system,
+                              const MonteCarloOptions& options) {
+  const auto t_start = Clock::now();
+  if (options.first_sample < 0 || options.end_sample <= options.first_sample) {
+    throw std::invalid_argument(
+        "run_monte_carlo: sample range [" + std::to_string(options.first_sample) + ", " +
+        std::to_string(options.end_sample) + ") is empty or negative; expected 0 <= A < B");
+  }
+  const auto n_streams = system.noise_streams().size();
+  if (n_streams >= static_cast<std::size_t>(kStreamInitialDispersion)) {
+    throw std::invalid_argument("run_monte_carlo: system " + system.name() + " names " +
+                                std::to_string(n_streams) +
+                                " noise streams, overlapping the initial-state stream ids");
+  }
+  const core::StateLayout& truth = system.truth_layout();
+  const core::StateLayout& nav = system.nav_layout();
+
+  MonteCarloRun run;
+  run.system = system.name();
+  run.seed = options.seed;
+  run.first_sample = options.first_sample;
+  run.end_sample = options.end_sample;
+  run.threads = options.threads > 0 ? options.threads : tbb::this_task_arena::max_concurrency();
+  run.truth_blocks = block_infos(truth);
+  run.nav_blocks = block_infos(nav);
+  run.report_blocks = block_infos(system.report_layout());
+  run.dv_labels = system.dv_labels();
+  run.initial_dispersion_covariance = system.initial_dispersion_covariance();
+  run.initial_knowledge_covariance = system.initial_knowledge_covariance();
+  const Eigen::MatrixXd L_D = sqrt_factor(run.initial_dispersion_covariance,
+                                          "initial_dispersion_covariance (D0)", truth.error_size());
+  const Eigen::MatrixXd L_P = sqrt_factor(run.initial_knowledge_covariance,
+                                          "initial_knowledge_covariance (P0)", nav.error_size());
+
+  // The reference: every error and noise zero.
+  ReferenceFlight ref;
+  ref.initial = system.reference_initial_state();
+  {
+    core::ClosedLoopState s = ref.initial;
+    ReferenceObserver observer(system, ref);
+    core::fly(system, s, nullptr, observer);
+  }
+  run.reference = ref.events;
+
+  const long count = run.sample_count();
+  std::vector<SampleRecord> records(static_cast<std::size_t>(count));
+  const CovarianceSums zero = empty_sums(system, ref);
+  tbb::enumerable_thread_specific<CovarianceSums> local_sums(zero);
+  Progress progress(options.progress, count);
+
+  auto fly_sample = [&](long slot) {
+    const long index = options.first_sample + slot;
+    std::unique_ptr<core::RandomDraws> draws =
+        options.draws_factory
+            ? options.draws_factory(options.seed, index)
+            : std::make_unique<SampleDraws>(options.seed, static_cast<std::uint64_t>(index));
+    SampleRecord& record = records[static_cast<std::size_t>(slot)];
+    record.index = index;
+    const Eigen::VectorXd dx0 = L_D * draws->normal(kStreamInitialDispersion, truth.error_size());
+    const Eigen::VectorXd de0 = L_P * draws->normal(kStreamInitialKnowledge, nav.error_size());
+    core::ClosedLoopState s = ref.initial;
+    s.x = truth.plus(ref.initial.x, dx0);
+    s.x_hat = nav.plus(system.map_to_nav(s.x), de0);
+    record.dx0 = truth.minus(s.x, ref.initial.x);
+    record.de0 = nav.minus(s.x_hat, system.map_to_nav(s.x));
+    SampleObserver observer(system, ref, record, local_sums.local());
+    core::fly(system, s, draws.get(), observer);
+    observer.check_complete();
+    progress.tick();
+  };
+
+  tbb::task_arena arena(options.threads > 0 ? options.threads : tbb::task_arena::automatic);
+  arena.execute([&] {
+    tbb::parallel_for(tbb::blocked_range<long>(0, count), [&](const tbb::blocked_range<long>& r) {
+      for (long slot = r.begin(); slot != r.end(); ++slot) fly_sample(slot);
+    });
+  });
+
+  // Exact sums: the combination order (threads) cannot change the result.
+  run.sums = zero;
+  for (const CovarianceSums& part : local_sums) run.sums.add(part);
+  run.samples = std::move(records);
+  reduce_statistics(run);
+  if (!options.keep_samples) run.samples.clear();
+  run.timing_s = std::chrono::duration<double>(Clock::now() - t_start).count();
+  return run;
+}
+
+MonteCarloRun merge_monte_carlo(std::vector<MonteCarloRun> shards) {
+  if (shards.empty()) throw std::invalid_argument("merge_monte_carlo: no shards");
+  std::sort(shards.begin(), shards.end(), [](const MonteCarloRun& a, const MonteCarloRun& b) {
+    return a.first_sample < b.first_sample;
+  });
+  MonteCarloRun merged = shards.front();
+  merged.samples.clear();
+  merged.timing_s = 0.0;
+  for (std::size_t i = 0; i < shards.size(); ++i) {
+    const MonteCarloRun& s = shards[i];
+    if (static_cast<long>(s.samples.size()) != s.sample_count()) {
+      throw std::invalid_argument("merge_monte_carlo: shard [" + std::to_string(s.first_sample) +
+                                  ", " + std::to_string(s.end_sample) + ") holds " +
+                                  std::to_string(s.samples.size()) +
+                                  " per-sample records (run it with keep_samples)");
+    }
+    const MonteCarloRun& f = shards.front();
+    require_same(s.system == f.system, "system", f, s);
+    require_same(s.seed == f.seed, "seed", f, s);
+    require_same(s.truth_blocks == f.truth_blocks && s.nav_blocks == f.nav_blocks &&
+                     s.report_blocks == f.report_blocks && s.dv_labels == f.dv_labels,
+                 "layouts", f, s);
+    require_same(matrices_equal(s.initial_dispersion_covariance, f.initial_dispersion_covariance) &&
+                     matrices_equal(s.initial_knowledge_covariance, f.initial_knowledge_covariance),
+                 "initial covariances", f, s);
+    require_same(s.reference == f.reference, "reference flight", f, s);
+    if (i > 0) {
+      const MonteCarloRun& prev = shards[i - 1];
+      if (s.first_sample < prev.end_sample) {
+        throw std::invalid_argument(
+            "merge_monte_carlo: shards [" + std::to_string(prev.first_sample) + ", " +
+            std::to_string(prev.end_sample) + ") and [" + std::to_string(s.first_sample) + ", " +
+            std::to_string(s.end_sample) + ") overlap");
+      }
+      if (s.first_sample > prev.end_sample) {
+        throw std::invalid_argument("merge_monte_carlo: samples [" +
+                                    std::to_string(prev.end_sample) + ", " +
+                                    std::to_string(s.first_sample) + ") are missing");
+      }
+      merged.sums.add(s.sums);
+    }
+    merged.samples.insert(merged.samples.end(), s.samples.begin(), s.samples.end());
+    merged.timing_s += s.timing_s;
+  }
+  merged.end_sample = shards.back().end_sample;
+  reduce_statistics(merged);
+  return merged;
+}
+
+}  // namespace lincov_mc::montecarlo
+
+namespace lincov_mc::montecarlo {
+
+namespace {
+
+bool same(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) {
+  return a.rows() == b.rows() && a.cols() == b.cols() && (a.size() == 0 || a == b);
+}
+bool same(const std::vector<Eigen::VectorXd>& a, const std::vector<Eigen::VectorXd>& b) {
+  if (a.size() != b.size()) return false;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    if (!same(a[i], b[i])) return false;
+  }
+  return true;
+}
+
+}  // namespace
+
+bool KeyTimeSample::operator==(const KeyTimeSample& o) const {
+  return same(dx, o.dx) && same(dx_hat, o.dx_hat) && same(de, o.de) &&
+         same(report_dx, o.report_dx) && same(report_dx_hat, o.report_dx_hat) &&
+         same(report_de, o.report_de);
+}
+
+bool ManeuverSample::operator==(const ManeuverSample& o) const {
+  return same(dv_commanded, o.dv_commanded) && same(dv_applied, o.dv_applied);
+}
+
+bool GridSample::operator==(const GridSample& o) const {
+  return same(report_dx, o.report_dx) && same(report_dx_hat, o.report_dx_hat) &&
+         same(report_de, o.report_de);
+}
+
+bool SampleRecord::operator==(const SampleRecord& o) const {
+  return index == o.index && same(dx0, o.dx0) && same(de0, o.de0) && key_times == o.key_times &&
+         maneuvers == o.maneuvers && grid == o.grid;
+}
+
+bool ReferenceEvents::operator==(const ReferenceEvents& o) const {
+  return key_names == o.key_names && key_t_s == o.key_t_s && maneuver_names == o.maneuver_names &&
+         maneuver_t_s == o.maneuver_t_s && same(dv_commanded, o.dv_commanded) &&
+         same(dv_applied, o.dv_applied) && grid_t_s == o.grid_t_s;
+}
+
+}  // namespace lincov_mc::montecarlo

@@ -1,0 +1,463 @@
+#include "lincov_mc/montecarlo/montecarlo_json.hpp"
+
+#include <unistd.h>
+
+#include <atomic>
+#include <cmath>
+#include <fstream>
+#include <limits>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace lincov_mc::montecarlo {
+
+namespace {
+
+using Json = nlohmann::ordered_json;
+
+Json vec(const Eigen::VectorXd& v) {
+  Json a = Json::array();
+  for (Eigen::Index i = 0; i < v.size(); ++i) a.push_back(v(i));
+  return a;
+}
+
+Json mat(const Eigen::MatrixXd& m) {
+  Json rows = Json::array();
+  for (Eigen::Index i = 0; i < m.rows(); ++i) {
+    Json row = Json::array();
+    for (Eigen::Index j = 0; j < m.cols(); ++j) row.push_back(m(i, j));
+    rows.push_back(std::move(row));
+  }
+  return rows;
+}
+
+Json sigma(const Eigen::MatrixXd& cov) {
+  Json a = Json::array();
+  for (Eigen::Index i = 0; i < cov.rows(); ++i) a.push_back(std::sqrt(std::max(cov(i, i), 0.0)));
+  return a;
+}
+
+Json blocks_json(const std::vector<BlockInfo>& blocks) {
+  Json a = Json::array();
+  for (const BlockInfo& b : blocks) {
+    a.push_back({{"name", b.name}, {"error_offset", b.error_offset}, {"error_size", b.error_size}});
+  }
+  return a;
+}
+
+/// {"mean", "cov", "blocks": {name: {"mean", "sigma", "cov"}}}; no mean for P̂ (mean == nullptr).
+Json stat_json(const Eigen::VectorXd* mean, const Eigen::MatrixXd& cov,
+               const std::vector<BlockInfo>& blocks) {
+  Json j;
+  if (mean != nullptr) j["mean"] = vec(*mean);
+  j["cov"] = mat(cov);
+  Json by_block = Json::object();
+  for (const BlockInfo& b : blocks) {
+    if (b.error_offset + b.error_size > cov.rows()) continue;
+    Json bj;
+    if (mean != nullptr) bj["mean"] = vec(mean->segment(b.error_offset, b.error_size));
+    const Eigen::MatrixXd sub =
+        cov.block(b.error_offset, b.error_offset, b.error_size, b.error_size);
+    bj["sigma"] = sigma(sub);
+    bj["cov"] = mat(sub);
+    by_block[b.name] = std::move(bj);
+  }
+  j["blocks"] = std::move(by_block);
+  return j;
+}
+
+Json sums_json(const std::vector<ExactSumMatrix>& sums) {
+  Json a = Json::array();
+  for (const ExactSumMatrix& s : sums) {
+    Json terms = Json::array();
+    for (Eigen::Index k = 0; k < s.rows() * s.cols(); ++k) {
+      terms.push_back(s.element(k).canonical_terms());
+    }
+    a.push_back({{"rows", s.rows()}, {"cols", s.cols()}, {"terms", std::move(terms)}});
+  }
+  return a;
+}
+
+// --- Reading ------------------------------------------------------------------------------------
+
+const Json& at(const Json& j, const char* key) {
+  if (!j.is_object() || !j.contains(key)) {
+    throw std::invalid_argument(std::string("montecarlo.json: missing field \"") + key + "\"");
+  }
+  return j.at(key);
+}
+
+double num(const Json& j) {
+  if (j.is_null()) return std::numeric_limits<double>::quiet_NaN();  // NaN is written as null
+  if (!j.is_number())
+    throw std::invalid_argument("montecarlo.json: expected a number, got " + j.dump());
+  return j.get<double>();
+}
+
+Eigen::VectorXd read_vec(const Json& j) {
+  if (!j.is_array())
+    throw std::invalid_argument("montecarlo.json: expected an array, got " + j.dump());
+  Eigen::VectorXd v(static_cast<Eigen::Index>(j.size()));
+  for (std::size_t i = 0; i < j.size(); ++i) v(static_cast<Eigen::Index>(i)) = num(j[i]);
+  return v;
+}
+
+Eigen::MatrixXd read_mat(const Json& j) {
+  if (!j.is_array()) throw std::invalid_argument("montecarlo.json: expected rows, got " + j.dump());
+  const auto rows = static_cast<Eigen::Index>(j.size());
+  const auto cols = rows > 0 ? static_cast<Eigen::Index>(j[0].size()) : 0;
+  Eigen::MatrixXd m(rows, cols);
+  for (Eigen::Index i = 0; i < rows; ++i) {
+    const Json& row = j[static_cast<std::size_t>(i)];
+    if (!row.is_array() || static_cast<Eigen::Index>(row.size()) != cols) {
+      throw std::invalid_argument("montecarlo.json: ragged matrix row " + row.dump());
+    }
+    for (Eigen::Index c = 0; c < cols; ++c) m(i, c) = num(row[static_cast<std::size_t>(c)]);
+  }
+  return m;
+}
+
+std::vector<BlockInfo> read_blocks(const Json& j) {
+  std::vector<BlockInfo> out;
+  for (const Json& b : j) {
+    out.push_back({at(b, "name").get<std::string>(), at(b, "error_offset").get<int>(),
+                   at(b, "error_size").get<int>()});
+  }
+  return out;
+}
+
+std::vector<ExactSumMatrix> read_sums(const Json& j) {
+  std::vector<ExactSumMatrix> out;
+  for (const Json& s : j) {
+    ExactSumMatrix m(at(s, "rows").get<Eigen::Index>(), at(s, "cols").get<Eigen::Index>());
+    const Json& terms = at(s, "terms");
+    if (static_cast<Eigen::Index>(terms.size()) != m.rows() * m.cols()) {
+      throw std::invalid_argument("montecarlo.json: covariance_sums terms of the wrong size");
+    }
+    for (Eigen::Index k = 0; k < m.rows() * m.cols(); ++k) {
+      std::vector<double> t;
+      for (const Json& x : terms[static_cast<std::size_t>(k)]) t.push_back(num(x));
+      m.element(k) = ExactSum::from_terms(t);
+    }
+    out.push_back(std::move(m));
+  }
+  return out;
+}
+
+}  // namespace
+
+nlohmann::ordered_json monte_carlo_to_json(const MonteCarloRun& run) {
+  Json j;
+  j["samples"] = run.sample_count();
+  j["sample_range"] = {run.first_sample, run.end_sample};
+  j["seed"] = run.seed;
+  j["threads"] = run.threads;
+  j["timing_s"] = run.timing_s;
+  j["system"] = run.system;
+  j["format"] = "lincov_mc.montecarlo/1";
+  j["engine"] = run.results.engine;
+  j["layouts"] = {{"truth", blocks_json(run.truth_blocks)},
+                  {"nav", blocks_json(run.nav_blocks)},
+                  {"report", blocks_json(run.report_blocks)}};
+  j["dv_labels"] = run.dv_labels;
+  j["initial_dispersion_covariance"] = mat(run.initial_dispersion_covariance);
+  j["initial_knowledge_covariance"] = mat(run.initial_knowledge_covariance);
+
+  Json keys = Json::array();
+  for (const core::KeyTimeResult& k : run.results.key_times) {
+    const core::CovarianceSet& c = k.stats;
+    Json kj;
+    kj["name"] = k.name;
+    kj["t_s"] = k.t_s;
+    kj["D_true"] = stat_json(&c.mean_dx, c.D_true, run.truth_blocks);
+    kj["D_nav"] = stat_json(&c.mean_dx_hat, c.D_nav, run.nav_blocks);
+    kj["P_true"] = stat_json(&c.mean_de, c.P_true, run.nav_blocks);
+    kj["P_hat"] = stat_json(nullptr, c.P_hat, run.nav_blocks);
+    kj["report_D_true"] = stat_json(&c.report_mean_dx, c.report_D_true, run.report_blocks);
+    kj["report_D_nav"] = stat_json(&c.report_mean_dx_hat, c.report_D_nav, run.report_blocks);
+    kj["report_P_true"] = stat_json(&c.report_mean_de, c.report_P_true, run.report_blocks);
+    kj["report_P_hat"] = stat_json(nullptr, c.report_P_hat, run.report_blocks);
+    keys.push_back(std::move(kj));
+  }
+  j["key_times"] = std::move(keys);
+
+  Json maneuvers = Json::array();
+  for (const core::ManeuverResultStats& m : run.results.maneuvers) {
+    Json mj;
+    mj["name"] = m.name;
+    mj["t_s"] = m.t_s;
+    mj["labels"] = run.dv_labels;
+    mj["commanded"] = {{"reference", vec(m.dv_commanded_reference)},
+                       {"mean", vec(m.dv_commanded_mean)},
+                       {"sigma", sigma(m.dv_commanded_cov)},
+                       {"cov", mat(m.dv_commanded_cov)}};
+    mj["applied"] = {{"reference", vec(m.dv_applied_reference)},
+                     {"mean", vec(m.dv_applied_mean)},
+                     {"sigma", sigma(m.dv_applied_cov)},
+                     {"cov", mat(m.dv_applied_cov)}};
+    maneuvers.push_back(std::move(mj));
+  }
+  j["maneuvers"] = std::move(maneuvers);
+
+  Json grid;
+  Json t = Json::array();
+  Json s_true = Json::array(), s_nav = Json::array(), s_err = Json::array(), s_hat = Json::array();
+  Json c_true = Json::array(), c_nav = Json::array(), c_err = Json::array(), c_hat = Json::array();
+  for (const core::GridPointResult& g : run.results.grid) {
+    t.push_back(g.t_s);
+    s_true.push_back(sigma(g.report_D_true));
+    s_nav.push_back(sigma(g.report_D_nav));
+    s_err.push_back(sigma(g.report_P_true));
+    s_hat.push_back(sigma(g.report_P_hat));
+    c_true.push_back(mat(g.report_D_true));
+    c_nav.push_back(mat(g.report_D_nav));
+    c_err.push_back(mat(g.report_P_true));
+    c_hat.push_back(mat(g.report_P_hat));
+  }
+  grid["t_s"] = std::move(t);
+  grid["sigma"] = {{"report_D_true", std::move(s_true)},
+                   {"report_D_nav", std::move(s_nav)},
+                   {"report_P_true", std::move(s_err)},
+                   {"report_P_hat", std::move(s_hat)}};
+  grid["cov"] = {{"report_D_true", std::move(c_true)},
+                 {"report_D_nav", std::move(c_nav)},
+                 {"report_P_true", std::move(c_err)},
+                 {"report_P_hat", std::move(c_hat)}};
+  j["grid"] = std::move(grid);
+
+  Json check = Json::array();
+  for (const DrawCheckRow& r : run.draw_check) {
+    check.push_back({{"quantity", r.quantity},
+                     {"block", r.block},
+                     {"component", r.component},
+                     {"expected_sigma", r.expected_sigma},
+                     {"sample_sigma", r.sample_sigma},
+                     {"ratio_interval", {r.ratio_low, r.ratio_high}},
+                     {"inside", r.inside}});
+  }
+  j["draw_check"] = {
+      {"confidence", 0.9973}, {"consistent", run.draws_consistent()}, {"rows", std::move(check)}};
+
+  const ReferenceEvents& ev = run.reference;
+  Json ref;
+  Json rk = Json::array();
+  for (std::size_t k = 0; k < ev.key_names.size(); ++k) {
+    rk.push_back({{"name", ev.key_names[k]}, {"t_s", ev.key_t_s[k]}});
+  }
+  Json rm = Json::array();
+  for (std::size_t k = 0; k < ev.maneuver_names.size(); ++k) {
+    rm.push_back({{"name", ev.maneuver_names[k]},
+                  {"t_s", ev.maneuver_t_s[k]},
+                  {"dv_commanded", vec(ev.dv_commanded[k])},
+                  {"dv_applied", vec(ev.dv_applied[k])}});
+  }
+  ref["key_times"] = std::move(rk);
+  ref["maneuvers"] = std::move(rm);
+  ref["grid_t_s"] = ev.grid_t_s;
+  j["reference"] = std::move(ref);
+
+  j["covariance_sums"] = {{"key_P_hat", sums_json(run.sums.key_P_hat)},
+                          {"key_report_P_hat", sums_json(run.sums.key_report_P_hat)},
+                          {"grid_report_P_hat", sums_json(run.sums.grid_report_P_hat)}};
+
+  Json per_sample = Json::array();
+  for (const SampleRecord& s : run.samples) {
+    Json sj;
+    sj["index"] = s.index;
+    sj["dx0"] = vec(s.dx0);
+    sj["de0"] = vec(s.de0);
+    Json k = Json::array();
+    for (const KeyTimeSample& v : s.key_times) {
+      k.push_back({{"dx", vec(v.dx)},
+                   {"dx_hat", vec(v.dx_hat)},
+                   {"de", vec(v.de)},
+                   {"report_dx", vec(v.report_dx)},
+                   {"report_dx_hat", vec(v.report_dx_hat)},
+                   {"report_de", vec(v.report_de)}});
+    }
+    Json m = Json::array();
+    for (const ManeuverSample& v : s.maneuvers) {
+      m.push_back({{"dv_commanded", vec(v.dv_commanded)}, {"dv_applied", vec(v.dv_applied)}});
+    }
+    Json g = Json::array();
+    for (const GridSample& v : s.grid) {
+      g.push_back({{"report_dx", vec(v.report_dx)},
+                   {"report_dx_hat", vec(v.report_dx_hat)},
+                   {"report_de", vec(v.report_de)}});
+    }
+    sj["key_times"] = std::move(k);
+    sj["maneuvers"] = std::move(m);
+    sj["grid"] = std::move(g);
+    per_sample.push_back(std::move(sj));
+  }
+  j["per_sample"] = std::move(per_sample);
+  return j;
+}
+
+MonteCarloRun monte_carlo_from_json(const nlohmann::ordered_json& j) {
+  MonteCarloRun run;
+  const Json& range = at(j, "sample_range");
+  if (!range.is_array() || range.size() != 2) {
+    throw std::invalid_argument("montecarlo.json: sample_range must be [A, B]");
+  }
+  run.first_sample = range[0].get<long>();
+  run.end_sample = range[1].get<long>();
+  run.seed = at(j, "seed").get<std::uint64_t>();
+  run.threads = at(j, "threads").get<int>();
+  run.timing_s = num(at(j, "timing_s"));
+  run.system = at(j, "system").get<std::string>();
+  const Json& layouts = at(j, "layouts");
+  run.truth_blocks = read_blocks(at(layouts, "truth"));
+  run.nav_blocks = read_blocks(at(layouts, "nav"));
+  run.report_blocks = read_blocks(at(layouts, "report"));
+  run.dv_labels = at(j, "dv_labels").get<std::vector<std::string>>();
+  run.initial_dispersion_covariance = read_mat(at(j, "initial_dispersion_covariance"));
+  run.initial_knowledge_covariance = read_mat(at(j, "initial_knowledge_covariance"));
+
+  const Json& ref = at(j, "reference");
+  for (const Json& k : at(ref, "key_times")) {
+    run.reference.key_names.push_back(at(k, "name").get<std::string>());
+    run.reference.key_t_s.push_back(num(at(k, "t_s")));
+  }
+  for (const Json& m : at(ref, "maneuvers")) {
+    run.reference.maneuver_names.push_back(at(m, "name").get<std::string>());
+    run.reference.maneuver_t_s.push_back(num(at(m, "t_s")));
+    run.reference.dv_commanded.push_back(read_vec(at(m, "dv_commanded")));
+    run.reference.dv_applied.push_back(read_vec(at(m, "dv_applied")));
+  }
+  for (const Json& t : at(ref, "grid_t_s")) run.reference.grid_t_s.push_back(num(t));
+
+  const Json& sums = at(j, "covariance_sums");
+  run.sums.key_P_hat = read_sums(at(sums, "key_P_hat"));
+  run.sums.key_report_P_hat = read_sums(at(sums, "key_report_P_hat"));
+  run.sums.grid_report_P_hat = read_sums(at(sums, "grid_report_P_hat"));
+
+  run.results.engine = at(j, "engine").get<std::string>();
+  for (const Json& kj : at(j, "key_times")) {
+    core::KeyTimeResult k;
+    k.name = at(kj, "name").get<std::string>();
+    k.t_s = num(at(kj, "t_s"));
+    core::CovarianceSet& c = k.stats;
+    auto read_stat = [&](const char* key, Eigen::VectorXd* mean, Eigen::MatrixXd& cov) {
+      const Json& s = at(kj, key);
+      if (mean != nullptr) *mean = read_vec(at(s, "mean"));
+      cov = read_mat(at(s, "cov"));
+    };
+    read_stat("D_true", &c.mean_dx, c.D_true);
+    read_stat("D_nav", &c.mean_dx_hat, c.D_nav);
+    read_stat("P_true", &c.mean_de, c.P_true);
+    read_stat("P_hat", nullptr, c.P_hat);
+    read_stat("report_D_true", &c.report_mean_dx, c.report_D_true);
+    read_stat("report_D_nav", &c.report_mean_dx_hat, c.report_D_nav);
+    read_stat("report_P_true", &c.report_mean_de, c.report_P_true);
+    read_stat("report_P_hat", nullptr, c.report_P_hat);
+    run.results.key_times.push_back(std::move(k));
+  }
+  for (const Json& mj : at(j, "maneuvers")) {
+    core::ManeuverResultStats m;
+    m.name = at(mj, "name").get<std::string>();
+    m.t_s = num(at(mj, "t_s"));
+    const Json& com = at(mj, "commanded");
+    const Json& app = at(mj, "applied");
+    m.dv_commanded_reference = read_vec(at(com, "reference"));
+    m.dv_commanded_mean = read_vec(at(com, "mean"));
+    m.dv_commanded_cov = read_mat(at(com, "cov"));
+    m.dv_applied_reference = read_vec(at(app, "reference"));
+    m.dv_applied_mean = read_vec(at(app, "mean"));
+    m.dv_applied_cov = read_mat(at(app, "cov"));
+    run.results.maneuvers.push_back(std::move(m));
+  }
+  const Json& grid = at(j, "grid");
+  const Json& gt = at(grid, "t_s");
+  const Json& gc = at(grid, "cov");
+  for (std::size_t k = 0; k < gt.size(); ++k) {
+    core::GridPointResult g;
+    g.t_s = num(gt[k]);
+    g.report_D_true = read_mat(at(gc, "report_D_true").at(k));
+    g.report_D_nav = read_mat(at(gc, "report_D_nav").at(k));
+    g.report_P_true = read_mat(at(gc, "report_P_true").at(k));
+    g.report_P_hat = read_mat(at(gc, "report_P_hat").at(k));
+    run.results.grid.push_back(std::move(g));
+  }
+  for (const Json& r : at(at(j, "draw_check"), "rows")) {
+    DrawCheckRow row;
+    row.quantity = at(r, "quantity").get<std::string>();
+    row.block = at(r, "block").get<std::string>();
+    row.component = at(r, "component").get<int>();
+    row.expected_sigma = num(at(r, "expected_sigma"));
+    row.sample_sigma = num(at(r, "sample_sigma"));
+    const Json& interval = at(r, "ratio_interval");
+    row.ratio_low = num(interval.at(0));
+    row.ratio_high = num(interval.at(1));
+    row.inside = at(r, "inside").get<bool>();
+    run.draw_check.push_back(std::move(row));
+  }
+  for (const Json& sj : at(j, "per_sample")) {
+    SampleRecord s;
+    s.index = at(sj, "index").get<long>();
+    s.dx0 = read_vec(at(sj, "dx0"));
+    s.de0 = read_vec(at(sj, "de0"));
+    for (const Json& v : at(sj, "key_times")) {
+      s.key_times.push_back({read_vec(at(v, "dx")), read_vec(at(v, "dx_hat")),
+                             read_vec(at(v, "de")), read_vec(at(v, "report_dx")),
+                             read_vec(at(v, "report_dx_hat")), read_vec(at(v, "report_de"))});
+    }
+    for (const Json& v : at(sj, "maneuvers")) {
+      s.maneuvers.push_back({read_vec(at(v, "dv_commanded")), read_vec(at(v, "dv_applied"))});
+    }
+    for (const Json& v : at(sj, "grid")) {
+      s.grid.push_back({read_vec(at(v, "report_dx")), read_vec(at(v, "report_dx_hat")),
+                        read_vec(at(v, "report_de"))});
+    }
+    run.samples.push_back(std::move(s));
+  }
+  return run;
+}
+
+std::string monte_carlo_json_text(const MonteCarloRun& run) {
+  return monte_carlo_to_json(run).dump(1);
+}
+
+void write_monte_carlo_json(const MonteCarloRun& run, const std::filesystem::path& file) {
+  static std::atomic<unsigned> counter{0};
+  const std::string text = monte_carlo_json_text(run);
+  const std::filesystem::path dir =
+      file.has_parent_path() ? file.parent_path() : std::filesystem::path(".");
+  const std::filesystem::path tmp =
+      dir / (file.filename().string() + ".tmp." + std::to_string(::getpid()) + "." +
+             std::to_string(counter++));
+  {
+    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    if (!out) throw std::runtime_error("cannot open " + tmp.string() + " for writing");
+    out << text << '\n';
+    out.flush();
+    if (!out) {
+      std::error_code ec;
+      std::filesystem::remove(tmp, ec);
+      throw std::runtime_error("cannot write " + tmp.string());
+    }
+  }
+  std::error_code ec;
+  std::filesystem::rename(tmp, file, ec);
+  if (ec) {
+    std::filesystem::remove(tmp, ec);
+    throw std::runtime_error("cannot rename " + tmp.string() + " to " + file.string() + ": " +
+                             ec.message());
+  }
+}
+
+MonteCarloRun read_monte_carlo_json(const std::filesystem::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  if (!in) throw std::runtime_error("cannot open " + file.string());
+  Json j;
+  try {
+    j = Json::parse(in);
+  } catch (const nlohmann::json::exception& e) {
+    throw std::runtime_error(file.string() + ": not valid JSON: " + e.what());
+  }
+  return monte_carlo_from_json(j);
+}
+
+}  // namespace lincov_mc::montecarlo

@@ -1,0 +1,26 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# Shared test helpers (CompareMatrices, JetClose, named tolerances).
+add_library(lincov_mc_test_support STATIC support/test_support.cpp support/linear_toy_system.cpp)
+target_include_directories(lincov_mc_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/support)
+target_link_libraries(lincov_mc_test_support PUBLIC lincov_mc::core GTest::gtest)
+
+# lincov_mc_add_test(NAME SOURCES... [DEPS ...]): one GoogleTest binary, registered with CTest.
+function(lincov_mc_add_test name)
+  cmake_parse_arguments(T "" "" "SOURCES;DEPS" ${ARGN})
+  add_executable(${name} ${T_SOURCES})
+  target_link_libraries(${name} PRIVATE lincov_mc_test_support GTest::gtest_main ${T_DEPS})
+  target_compile_definitions(${name} PRIVATE
+    LINCOV_MC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    LINCOV_MC_EXE="$<TARGET_FILE:lincov-mc>")
+  gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+endfunction()
+
+add_subdirectory(core)
+add_subdirectory(truth)
+add_subdirectory(montecarlo)
+add_subdirectory(lincov)
+add_subdirectory(validation)
+add_subdirectory(app)
+add_subdirectory(consumer)

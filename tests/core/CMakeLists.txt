@@ -1,0 +1,3 @@
+lincov_mc_add_test(core_math_test SOURCES
+  rotation_test.cpp frames_test.cpp cw_test.cpp state_layout_test.cpp jacobian_check_test.cpp)
+lincov_mc_add_test(core_scenario_test SOURCES scenario_test.cpp units_test.cpp)

@@ -1,0 +1,156 @@
+#pragma once
+
+// Bad scenario files made from a shipped one by changing one line, and the error each must give.
+// Shared by tests/core/scenario_test.cpp (the library's InputError) and
+// tests/app/validate_cli_test.cpp (the same errors through `lincov-mc validate`).
+
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <ostream>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace lincov_mc::testing {
+
+/// The repository root (tests run there, but the macro makes them independent of it).
+inline std::filesystem::path source_dir() { return std::filesystem::path(LINCOV_MC_SOURCE_DIR); }
+
+/// A shipped scenario file.
+inline std::filesystem::path shipped(std::string_view name) {
+  return source_dir() / "scenarios" / std::string(name);
+}
+
+inline std::vector<std::string> read_lines(const std::filesystem::path& path) {
+  std::ifstream in(path);
+  if (!in) throw std::runtime_error("cannot read " + path.string());
+  std::vector<std::string> lines;
+  for (std::string line; std::getline(in, line);) lines.push_back(line);
+  return lines;
+}
+
+inline void write_lines(const std::filesystem::path& path, const std::vector<std::string>& lines) {
+  std::ofstream out(path);
+  for (const std::string& line : lines) out << line << "\n";
+  if (!out) throw std::runtime_error("cannot write " + path.string());
+}
+
+/// A folder of its own for this test process (ctest runs tests in parallel processes).
+inline std::filesystem::path scratch_dir() {
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() /
+                                    ("lincov_mc_scenario_tests_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  return dir;
+}
+
+/// A one-line change of a shipped scenario.
+struct Mutation {
+  std::string name;         ///< test name, also the temporary file's name
+  std::string source;       ///< shipped file, e.g. "example_a.toml"
+  std::string after;        ///< search starts after the first line starting with this ("" = top)
+  std::string prefix;       ///< the first line (after `after`) starting with this is replaced
+  std::string replacement;  ///< its new text ("" keeps the line count: an empty line)
+  std::string key;          ///< the key the error must name ("" for a syntax error)
+  bool at_table_header = false;  ///< the error names the line of `after` (a missing key)
+  std::string message_part;      ///< a piece of text the message must contain
+};
+
+/// gtest prints a case by its name.
+inline void PrintTo(const Mutation& m, std::ostream* os) { *os << m.name; }
+
+/// The written file and the line the error must name.
+struct MutatedFile {
+  std::filesystem::path path;
+  int expected_line = 0;  ///< 1-based
+};
+
+inline MutatedFile apply(const Mutation& m) {
+  std::vector<std::string> lines = read_lines(shipped(m.source));
+  std::size_t start = 0;
+  std::size_t header = 0;
+  if (!m.after.empty()) {
+    while (start < lines.size() && lines[start].rfind(m.after, 0) != 0) ++start;
+    if (start == lines.size()) throw std::runtime_error("no line '" + m.after + "'");
+    header = start;
+    ++start;
+  }
+  std::size_t i = start;
+  while (i < lines.size() && lines[i].rfind(m.prefix, 0) != 0) ++i;
+  if (i == lines.size()) throw std::runtime_error("no line starting with '" + m.prefix + "'");
+  lines[i] = m.replacement;
+  MutatedFile out;
+  out.path = scratch_dir() / (m.name + ".toml");
+  out.expected_line = static_cast<int>(m.at_table_header ? header : i) + 1;
+  write_lines(out.path, lines);
+  return out;
+}
+
+/// The error kinds every layer must report with file, line and key (example_a.toml).
+inline std::vector<Mutation> error_cases() {
+  const std::string a = "example_a.toml";
+  const std::string gyro = "[sensors.gyro]";
+  const std::string bias = "bias_sigma3_deg_per_hr";
+  return {
+      {"syntax_error", a, gyro, bias, "bias_sigma3_deg_per_hr = = 3.0", "", false,
+       "TOML syntax error"},
+      {"unknown_key", a, gyro, bias, "bias_sigma3_deg_per_hrr = 3.0",
+       "sensors.gyro.bias_sigma3_deg_per_hrr", false, "did you mean 'bias_sigma3_deg_per_hr'?"},
+      {"unknown_table", a, "", "[orbit]", "[orbitt]", "orbitt", false, "did you mean 'orbit'?"},
+      {"missing_key", a, gyro, bias, "", "sensors.gyro.bias_sigma3_deg_per_hr", true,
+       "missing key"},
+      {"wrong_type", a, gyro, bias, "bias_sigma3_deg_per_hr = \"3.0\"",
+       "sensors.gyro.bias_sigma3_deg_per_hr", false,
+       "expected a non-negative number [deg/h], found \"3.0\""},
+      {"negative_sigma", a, gyro, bias, "bias_sigma3_deg_per_hr = -3.0",
+       "sensors.gyro.bias_sigma3_deg_per_hr", false,
+       "expected a non-negative number [deg/h], found -3.0"},
+      {"negative_vector_element", a, "[errors.initial_dispersion]", "relative_position_sigma3_m",
+       "relative_position_sigma3_m = [300.0, -300.0, 30.0]",
+       "errors.initial_dispersion.relative_position_sigma3_m", false, "element [1]"},
+      {"nan", a, gyro, bias, "bias_sigma3_deg_per_hr = nan", "sensors.gyro.bias_sigma3_deg_per_hr",
+       false, "found nan"},
+      {"inf_not_allowed", a, gyro, bias, "bias_sigma3_deg_per_hr = inf",
+       "sensors.gyro.bias_sigma3_deg_per_hr", false, "found inf"},
+      {"negative_inf_time_constant", a, gyro, "parameter_time_constant_s",
+       "parameter_time_constant_s = -inf", "sensors.gyro.parameter_time_constant_s", false,
+       "a positive number or inf"},
+      {"unknown_enum_value", a, "[scenario]", "filter", "filter = \"ekff\"", "scenario.filter",
+       false, "did you mean \"ekf\"?"},
+      {"maneuvers_out_of_order", a, "", "t_s = 1500.0", "t_s = 500.0", "maneuvers[1].t_s", false,
+       "strictly increasing"},
+      {"measurement_interval_zero", a, "[sensors.optical_camera]", "interval_s", "interval_s = 0.0",
+       "sensors.optical_camera.interval_s", false, "a positive number"},
+      {"measurement_interval_negative", a, "[sensors.star_camera]", "interval_s",
+       "interval_s = -10.0", "sensors.star_camera.interval_s", false, "a positive number"},
+      {"maneuver_after_arrival", a, "", "t_s = 1500.0", "t_s = 1850.0", "maneuvers[1].t_s", false,
+       "before the arrival of 'transfer'"},
+      {"key_time_unknown_event", a, "", "event = \"midcourse\"", "event = \"midcourze\"",
+       "timeline.key_times[3].event", false, "did you mean 'midcourse'?"},
+      {"key_time_after_duration", a, "", "t_s = 1900.0", "t_s = 2000.0",
+       "timeline.key_times[7].t_s", false, "within the duration"},
+      {"arrival_after_duration", a, "", "arrival_t_s = 1800.0", "arrival_t_s = 2500.0",
+       "maneuvers[0].arrival_t_s", false, "within the duration [0, 1900]"},
+      {"duplicate_maneuver_name", a, "", "name = \"midcourse\"", "name = \"transfer\"",
+       "maneuvers[1].name", false, "not used by an earlier maneuver"},
+      {"unknown_targeting", a, "", "targeting = \"transfer\"       #", "targeting = \"transferr\"",
+       "maneuvers[2].targeting", false, "did you mean 'transfer'?"},
+      {"inertia_not_physical", a, "[chaser]", "inertia_kg_m2",
+       "inertia_kg_m2 = [[450.0, 0.0, 0.0], [0.0, 200.0, 0.0], [0.0, 0.0, 180.0]]",
+       "chaser.inertia_kg_m2", false, "triangle inequality"},
+      {"inertia_not_positive_definite", a, "[object]", "inertia_kg_m2",
+       "inertia_kg_m2 = [[2500.0, 0.0, 0.0], [0.0, -3000.0, 0.0], [0.0, 0.0, 1500.0]]",
+       "object.inertia_kg_m2", false, "not positive-definite"},
+      {"rotation_vector_too_large", a, "[sensors.star_camera]", "mounting_rotvec_deg",
+       "mounting_rotvec_deg = [190.0, 0.0, 0.0]", "sensors.star_camera.mounting_rotvec_deg", false,
+       "at most 180 deg"},
+      {"planning_option_before_transfer", a, "[planning]", "midcourse_options_min_before_arrival",
+       "midcourse_options_min_before_arrival = [2.0, 25.0]",
+       "planning.midcourse_options_min_before_arrival[1]", false, "25 min"},
+  };
+}
+
+}  // namespace lincov_mc::testing

@@ -1,0 +1,675 @@
+// Tests of the LinCov engine (lincov/) on the linear toy system, for which LinCov is exact.
+
+#include "lincov_mc/lincov/lincov.hpp"
+
+#include <gtest/gtest.h>
+
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "linear_toy_system.hpp"
+#include "test_support.hpp"
+
+namespace lincov_mc::lincov {
+namespace {
+
+namespace toy = lincov_mc::testing;
+using Eigen::MatrixXd;
+using Eigen::VectorXd;
+
+/// Covariance comparison relative to the variances: |a_ij − b_ij| ≤ tol·√(v_i v_j) with
+/// v_i = max(a_ii, b_ii) (the diagonal compared relatively, off-diagonals relative to the scale
+/// of their correlation; exact zeros on both sides pass).
+::testing::AssertionResult CovClose(const MatrixXd& a, const MatrixXd& b, double tol) {
+  if (a.rows() != b.rows() || a.cols() != b.cols() || a.rows() != a.cols()) {
+    return ::testing::AssertionFailure() << "sizes differ: " << a.rows() << "x" << a.cols()
+                                         << " vs " << b.rows() << "x" << b.cols();
+  }
+  for (Eigen::Index i = 0; i < a.rows(); ++i) {
+    for (Eigen::Index j = 0; j < a.cols(); ++j) {
+      const double scale = std::sqrt(std::max(a(i, i), b(i, i)) * std::max(a(j, j), b(j, j)));
+      const double d = std::abs(a(i, j) - b(i, j));
+      if (!(d <= tol * scale)) {
+        return ::testing::AssertionFailure()
+               << "entry (" << i << "," << j << "): " << a(i, j) << " vs " << b(i, j) << ", |diff| "
+               << d << " > " << tol << " x " << scale << "\na =\n"
+               << a << "\nb =\n"
+               << b;
+      }
+    }
+  }
+  return ::testing::AssertionSuccess();
+}
+
+/// The largest |a_ij − b_ij| / √(v_i v_j) (the measure CovClose bounds).
+double max_rel_diff(const MatrixXd& a, const MatrixXd& b) {
+  double worst = 0.0;
+  for (Eigen::Index i = 0; i < a.rows(); ++i) {
+    for (Eigen::Index j = 0; j < a.cols(); ++j) {
+      const double scale = std::sqrt(std::max(a(i, i), b(i, i)) * std::max(a(j, j), b(j, j)));
+      if (scale > 0.0) worst = std::max(worst, std::abs(a(i, j) - b(i, j)) / scale);
+    }
+  }
+  return worst;
+}
+
+/// Forwards every call to an inner LinearToySystem; tests override what they change.
+class ForwardingSystem : public core::ClosedLoopSystem {
+ public:
+  explicit ForwardingSystem(const toy::LinearToyOptions& options = {})
+      : inner_(options), timeline_(inner_.timeline()) {}
+
+  std::string name() const override { return "forwarding_" + inner_.name(); }
+  const core::StateLayout& truth_layout() const override { return inner_.truth_layout(); }
+  const core::StateLayout& nav_layout() const override { return inner_.nav_layout(); }
+  const core::StateLayout& report_layout() const override { return inner_.report_layout(); }
+  const core::Timeline& timeline() const override { return timeline_; }
+  std::vector<std::string> noise_streams() const override { return inner_.noise_streams(); }
+  std::vector<std::string> dv_labels() const override { return inner_.dv_labels(); }
+  core::ClosedLoopState reference_initial_state() const override {
+    return inner_.reference_initial_state();
+  }
+  MatrixXd initial_dispersion_covariance() const override {
+    return inner_.initial_dispersion_covariance();
+  }
+  MatrixXd initial_knowledge_covariance() const override {
+    return inner_.initial_knowledge_covariance();
+  }
+  void propagate(core::ClosedLoopState& s, double t_end_s,
+                 core::RandomDraws* draws) const override {
+    inner_.propagate(s, t_end_s, draws);
+  }
+  void measure_and_update(core::ClosedLoopState& s, int sensor,
+                          core::RandomDraws* draws) const override {
+    inner_.measure_and_update(s, sensor, draws);
+  }
+  core::ManeuverResult maneuver(core::ClosedLoopState& s, int maneuver,
+                                core::RandomDraws* draws) const override {
+    return inner_.maneuver(s, maneuver, draws);
+  }
+  VectorXd map_to_nav(const VectorXd& x) const override { return inner_.map_to_nav(x); }
+  VectorXd report_truth(const VectorXd& x) const override { return inner_.report_truth(x); }
+  VectorXd report_nav(const VectorXd& x_hat) const override { return inner_.report_nav(x_hat); }
+  core::ContinuousJacobians continuous_jacobians(const core::ClosedLoopState& ref,
+                                                 core::JacobianSource source) const override {
+    return inner_.continuous_jacobians(ref, source);
+  }
+  core::MeasurementJacobians measurement_jacobians(const core::ClosedLoopState& ref, int sensor,
+                                                   core::JacobianSource source) const override {
+    return inner_.measurement_jacobians(ref, sensor, source);
+  }
+  core::ManeuverJacobians maneuver_jacobians(const core::ClosedLoopState& ref, int maneuver,
+                                             core::JacobianSource source) const override {
+    return inner_.maneuver_jacobians(ref, maneuver, source);
+  }
+  MatrixXd nav_map_jacobian(const core::ClosedLoopState& ref,
+                            core::JacobianSource source) const override {
+    return inner_.nav_map_jacobian(ref, source);
+  }
+  core::ReportJacobians report_jacobians(const core::ClosedLoopState& ref,
+                                         core::JacobianSource source) const override {
+    return inner_.report_jacobians(ref, source);
+  }
+
+  const toy::LinearToyOptions& options() const { return inner_.options(); }
+
+ protected:
+  toy::LinearToySystem inner_;
+  core::Timeline timeline_;
+};
+
+/// The toy with its navigation filter ignored: no measurements and no maneuver (key times kept).
+class NoFilterToy final : public ForwardingSystem {
+ public:
+  NoFilterToy() {
+    std::vector<core::Event> kept;
+    for (const core::Event& e : timeline_.events) {
+      if (e.kind == core::EventKind::kKeyTime) kept.push_back(e);
+    }
+    timeline_.events = kept;
+  }
+};
+
+/// Options under which the toy's filter models the truth exactly: no bias (σ_b = 0), q̂ = q,
+/// R̂ = R, and no execution noise (the toy's filter adds nothing to P̂ at the burn, i.e. its
+/// Ŝ_Δw = 0, so σ_Δv = 0 is part of "matching").
+toy::LinearToyOptions matched_options() {
+  toy::LinearToyOptions o;
+  o.sigma_b_m = 0.0;
+  o.q_a_hat = o.q_a;
+  o.R_hat_m2 = o.R_m2;
+  o.sigma_dv_m_per_s = 0.0;
+  return o;
+}
+
+LinCovOptions with_coordinates(AugmentedCoordinates c) {
+  LinCovOptions o;
+  o.coordinates = c;
+  return o;
+}
+
+const AugmentedCoordinates kBothCoordinates[] = {AugmentedCoordinates::kNavigationError,
+                                                 AugmentedCoordinates::kNavigationDispersion};
+
+// (a) With no measurements and no maneuver, D_true(t) = Φ(t) D₀ Φ(t)ᵀ + Q_d(t) in closed form:
+// Φ = [[1, t, 0], [0, 1, 0], [0, 0, e^(−t/τ)]],
+// Q_d = q [[t³/3, t²/2], [t²/2, t]] ⊕ σ_b² (1 − e^(−2t/τ)).
+TEST(LinCovTest, OpenLoopDispersionMatchesClosedForm) {
+  const NoFilterToy system;
+  const toy::LinearToyOptions& o = system.options();
+  for (const AugmentedCoordinates c : kBothCoordinates) {
+    const LinCovResults r = run_lincov(system, with_coordinates(c));
+    ASSERT_EQ(r.key_times.size(), 3u);
+    EXPECT_TRUE(r.maneuvers.empty());
+    for (const core::KeyTimeResult& k : r.key_times) {
+      const double t = k.t_s;
+      MatrixXd Phi = MatrixXd::Identity(3, 3);
+      Phi(0, 1) = t;
+      Phi(2, 2) = std::exp(-t / o.tau_b_s);
+      MatrixXd Qd = MatrixXd::Zero(3, 3);
+      Qd(0, 0) = o.q_a * t * t * t / 3.0;
+      Qd(0, 1) = Qd(1, 0) = o.q_a * t * t / 2.0;
+      Qd(1, 1) = o.q_a * t;
+      Qd(2, 2) = o.sigma_b_m * o.sigma_b_m * (1.0 - std::exp(-2.0 * t / o.tau_b_s));
+      const MatrixXd expected = Phi * system.initial_dispersion_covariance() * Phi.transpose() + Qd;
+      EXPECT_TRUE(CovClose(k.stats.D_true, expected, 1e-10)) << k.name << " " << to_string(c);
+    }
+  }
+}
+
+// (b) Filter matching the truth: P_true equals the filter's own P̂ at every key time and grid point.
+TEST(LinCovTest, MatchedFilterTrueErrorEqualsFilterCovariance) {
+  const toy::LinearToySystem system(matched_options());
+  for (const AugmentedCoordinates c : kBothCoordinates) {
+    const LinCovResults r = run_lincov(system, with_coordinates(c));
+    ASSERT_EQ(r.key_times.size(), 3u);
+    for (const core::KeyTimeResult& k : r.key_times) {
+      EXPECT_TRUE(CovClose(k.stats.P_true, k.stats.P_hat, 1e-9)) << k.name << " " << to_string(c);
+    }
+    ASSERT_EQ(r.grid.size(), 12u);
+    for (const core::GridPointResult& g : r.grid) {
+      EXPECT_TRUE(CovClose(g.report_P_true, g.report_P_hat, 1e-9)) << g.t_s;
+    }
+  }
+}
+
+// (b) With the bias on (the filter ignores it), the true navigation error exceeds P̂ on position.
+TEST(LinCovTest, UnmodelledBiasMakesTrueErrorExceedFilterCovariance) {
+  const toy::LinearToySystem system;  // σ_b = 2 m, not in the filter
+  const LinCovResults r = run_lincov(system);
+  const core::StateLayout& nav = system.nav_layout();
+  for (const core::KeyTimeResult& k : r.key_times) {
+    const double p_true = nav.error_block(k.stats.P_true, "p")(0, 0);
+    const double p_hat = nav.error_block(k.stats.P_hat, "p")(0, 0);
+    EXPECT_GT(p_true, 1.5 * p_hat) << k.name << ": P_true " << p_true << ", P_hat " << p_hat;
+  }
+}
+
+// (b, NUMERICS.md "Cancellation") Dispersions 10⁵ times the navigation error in σ: carrying
+// [δx; δe] keeps P_true = P̂ to 1e-9; the paper's [δx; δx̂] loses digits in Eq. 42.
+class LargeDispersionToy final : public ForwardingSystem {
+ public:
+  LargeDispersionToy() : ForwardingSystem(matched_options()) {}
+  MatrixXd initial_dispersion_covariance() const override {
+    return 1e10 * inner_.initial_dispersion_covariance();
+  }
+};
+
+TEST(LinCovTest, NavigationErrorCoordinatesAvoidCancellation) {
+  const LargeDispersionToy system;
+  double err[2] = {0.0, 0.0};
+  for (int i = 0; i < 2; ++i) {
+    const LinCovResults r = run_lincov(system, with_coordinates(kBothCoordinates[i]));
+    for (const core::KeyTimeResult& k : r.key_times) {
+      err[i] = std::max(err[i], max_rel_diff(k.stats.P_true, k.stats.P_hat));
+    }
+  }
+  std::printf("[ measured ] P_true vs P_hat, D0 x 1e10: [dx; de] %.3g, [dx; dx_hat] %.3g\n", err[0],
+              err[1]);
+  EXPECT_LT(err[0], 1e-9);
+  EXPECT_GT(err[1], 10.0 * err[0]);  // the cancellation is real and measurable
+}
+
+// (c) An independent hand propagation of the augmented covariance X = [δx; δx̂] for the toy:
+// exact discrete Φ and Q_d over each 1 s between measurements, the Kalman update with the
+// filter's own gain (its P̂ propagated here too), and the burn's correction, written out.
+TEST(LinCovTest, MatchesHandPropagatedAugmentedCovariance) {
+  const toy::LinearToySystem system;
+  const toy::LinearToyOptions& o = system.options();
+  ASSERT_EQ(o.measurement_interval_s, 1.0);
+  const int n_seconds = static_cast<int>(o.duration_s);
+  const int burn_second = static_cast<int>(o.maneuver_t_s);
+
+  MatrixXd D0 = system.initial_dispersion_covariance();
+  MatrixXd P0 = system.initial_knowledge_covariance();
+  MatrixXd M = MatrixXd::Zero(2, 3);
+  M(0, 0) = M(1, 1) = 1.0;
+  MatrixXd C(5, 5);
+  C << D0, D0 * M.transpose(), M * D0, M * D0 * M.transpose() + P0;
+  MatrixXd P_hat = P0;
+
+  const double dt = 1.0;
+  MatrixXd Phi = MatrixXd::Identity(5, 5);
+  Phi(0, 1) = dt;
+  Phi(2, 2) = std::exp(-dt / o.tau_b_s);
+  Phi(3, 4) = dt;
+  MatrixXd Qd = MatrixXd::Zero(5, 5);
+  Qd(0, 0) = o.q_a * dt * dt * dt / 3.0;
+  Qd(0, 1) = Qd(1, 0) = o.q_a * dt * dt / 2.0;
+  Qd(1, 1) = o.q_a * dt;
+  Qd(2, 2) = o.sigma_b_m * o.sigma_b_m * (1.0 - std::exp(-2.0 * dt / o.tau_b_s));
+  const MatrixXd Phi_nav = Phi.bottomRightCorner(2, 2);
+  MatrixXd Q_hat(2, 2);
+  Q_hat << dt * dt * dt / 3.0, dt * dt / 2.0, dt * dt / 2.0, dt;
+  Q_hat *= o.q_a_hat;
+  MatrixXd H_x(1, 3);
+  H_x << 1.0, 0.0, 1.0;
+  MatrixXd H_hat(1, 2);
+  H_hat << 1.0, 0.0;
+  MatrixXd G(1, 2);  // ΔĜ_x̂ of Δv = −(v̂ + p̂/t_go)
+  G << -1.0 / o.t_go_s, -1.0;
+
+  struct Expected {
+    std::string name;
+    MatrixXd D_true, D_nav, P_true, P_hat;
+  };
+  std::vector<Expected> expected;
+  auto record = [&](const std::string& name) {
+    MatrixXd L(2, 5);
+    L << -M, MatrixXd::Identity(2, 2);
+    expected.push_back(
+        {name, C.topLeftCorner(3, 3), C.bottomRightCorner(2, 2), L * C * L.transpose(), P_hat});
+  };
+  MatrixXd dv_com_cov, dv_app_cov;
+  for (int k = 1; k <= n_seconds; ++k) {
+    C = Phi * C * Phi.transpose() + Qd;
+    P_hat = Phi_nav * P_hat * Phi_nav.transpose() + Q_hat;
+    // Update: K̂ from the filter's P̂⁻; X⁺ = 𝓐X + 𝓑ν (Eq. 34).
+    const MatrixXd K_exact =
+        P_hat * H_hat.transpose() / ((H_hat * P_hat * H_hat.transpose())(0, 0) + o.R_hat_m2);
+    MatrixXd A = MatrixXd::Identity(5, 5);
+    A.bottomLeftCorner(2, 3) = K_exact * H_x;
+    A.bottomRightCorner(2, 2) -= K_exact * H_hat;
+    MatrixXd B = MatrixXd::Zero(5, 1);
+    B.bottomRows(2) = K_exact;
+    C = A * C * A.transpose() + B * o.R_m2 * B.transpose();
+    const MatrixXd I_KH = MatrixXd::Identity(2, 2) - K_exact * H_hat;
+    P_hat = I_KH * P_hat * I_KH.transpose() + K_exact * o.R_hat_m2 * K_exact.transpose();
+    if (k == burn_second) {
+      record("burn-");
+      dv_com_cov = G * C.bottomRightCorner(2, 2) * G.transpose();
+      dv_app_cov = dv_com_cov + MatrixXd::Constant(1, 1, o.sigma_dv_m_per_s * o.sigma_dv_m_per_s);
+      // Correction: δv += ΔĜ δx̂ + Δw (truth), δv̂ += ΔĜ δx̂ (navigation).
+      MatrixXd D = MatrixXd::Identity(5, 5);
+      D.block(1, 3, 1, 2) += G;
+      D.block(4, 3, 1, 2) += G;
+      C = D * C * D.transpose();
+      C(1, 1) += o.sigma_dv_m_per_s * o.sigma_dv_m_per_s;
+      record("burn+");
+    }
+    if (k == n_seconds) record("end");
+  }
+
+  for (const AugmentedCoordinates c : kBothCoordinates) {
+    const LinCovResults r = run_lincov(system, with_coordinates(c));
+    ASSERT_EQ(r.key_times.size(), expected.size());
+    for (std::size_t i = 0; i < expected.size(); ++i) {
+      const core::CovarianceSet& s = r.key_times[i].stats;
+      const std::string what = expected[i].name + " " + to_string(c);
+      EXPECT_EQ(r.key_times[i].name, expected[i].name);
+      EXPECT_TRUE(CovClose(s.D_true, expected[i].D_true, 1e-9)) << what;
+      EXPECT_TRUE(CovClose(s.D_nav, expected[i].D_nav, 1e-9)) << what;
+      EXPECT_TRUE(CovClose(s.P_true, expected[i].P_true, 1e-9)) << what;
+      EXPECT_TRUE(CovClose(s.P_hat, expected[i].P_hat, 1e-9)) << what;
+      EXPECT_TRUE(CovClose(s.report_D_true, expected[i].D_true.topLeftCorner(2, 2), 1e-9));
+      EXPECT_EQ(s.mean_dx.size(), 3);
+      EXPECT_EQ(s.mean_de.size(), 2);
+      EXPECT_EQ(s.mean_dx.norm(), 0.0);
+    }
+    ASSERT_EQ(r.maneuvers.size(), 1u);
+    EXPECT_EQ(r.maneuvers[0].name, "burn");
+    EXPECT_TRUE(CovClose(r.maneuvers[0].dv_commanded_cov, dv_com_cov, 1e-9));
+    EXPECT_TRUE(CovClose(r.maneuvers[0].dv_applied_cov, dv_app_cov, 1e-9));
+    ASSERT_EQ(r.maneuvers[0].dv_commanded_reference.size(), 1);
+    // Reference: Δv = −(v̄ + p̄/t_go) from the reference run.
+    EXPECT_NEAR(r.maneuvers[0].dv_applied_reference(0), r.maneuvers[0].dv_commanded_reference(0),
+                0.0);
+  }
+}
+
+// (d) C_A (and the carried covariance) symmetric and positive semi-definite at every key time.
+// The no-filter toy is included because there the last operation before a key time is a
+// propagation step (elsewhere an update, which also symmetrises).
+TEST(LinCovTest, AugmentedCovarianceStaysSymmetricPositiveSemidefinite) {
+  const toy::LinearToySystem with_filter;
+  const NoFilterToy no_filter;
+  for (const core::ClosedLoopSystem* system :
+       {static_cast<const core::ClosedLoopSystem*>(&with_filter),
+        static_cast<const core::ClosedLoopSystem*>(&no_filter)})
+    for (const AugmentedCoordinates c : kBothCoordinates) {
+      LinCovOptions options = with_coordinates(c);
+      options.keep_augmented = true;
+      options.health_check_every_steps = 1;
+      const LinCovResults r = run_lincov(*system, options);
+      ASSERT_EQ(r.augmented.size(), r.key_times.size());
+      EXPECT_EQ(r.augmented_layout.error_size(), 5);
+      for (const AugmentedSnapshot& a : r.augmented) {
+        for (const MatrixXd* m : {&a.C_A, &a.carried}) {
+          EXPECT_EQ(*m, m->transpose()) << a.name;  // exactly symmetric
+          const Eigen::SelfAdjointEigenSolver<MatrixXd> eig(*m);
+          EXPECT_GE(eig.eigenvalues().minCoeff(), -1e-12 * eig.eigenvalues().maxCoeff()) << a.name;
+        }
+      }
+      // C_A's blocks are the outputs: D_true = C_A[truth], D_nav = C_A[nav] (Eqs. 39–40).
+      for (std::size_t i = 0; i < r.augmented.size(); ++i) {
+        EXPECT_TRUE(
+            CovClose(r.augmented[i].C_A.topLeftCorner(3, 3), r.key_times[i].stats.D_true, 1e-12));
+        EXPECT_TRUE(CovClose(r.augmented[i].C_A.bottomRightCorner(2, 2), r.key_times[i].stats.D_nav,
+                             1e-12));
+      }
+    }
+}
+
+/// Negative truth measurement noise: the update makes C_A indefinite.
+class NegativeNoiseToy final : public ForwardingSystem {
+ public:
+  core::MeasurementJacobians measurement_jacobians(const core::ClosedLoopState& ref, int sensor,
+                                                   core::JacobianSource source) const override {
+    core::MeasurementJacobians J = inner_.measurement_jacobians(ref, sensor, source);
+    J.R_nu(0, 0) = -50.0;
+    return J;
+  }
+};
+
+TEST(LinCovTest, HealthCheckNamesTimeEventAndBlock) {
+  const NegativeNoiseToy system;
+  try {
+    run_lincov(system);
+    FAIL() << "expected std::runtime_error";
+  } catch (const std::runtime_error& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("not positive semi-definite at t = 1 s"), std::string::npos) << what;
+    EXPECT_NE(what.find("after measurement 'position_sensor'"), std::string::npos) << what;
+    EXPECT_NE(what.find("nav_error.p"), std::string::npos) << what;
+  }
+}
+
+/// A Jacobian of the wrong size.
+class WrongSizeToy final : public ForwardingSystem {
+ public:
+  core::ContinuousJacobians continuous_jacobians(const core::ClosedLoopState& ref,
+                                                 core::JacobianSource source) const override {
+    core::ContinuousJacobians J = inner_.continuous_jacobians(ref, source);
+    J.S_w = MatrixXd::Zero(2, 2);
+    return J;
+  }
+};
+
+TEST(LinCovTest, WrongJacobianSizeIsNamed) {
+  const WrongSizeToy system;
+  try {
+    run_lincov(system);
+    FAIL() << "expected std::invalid_argument";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("continuous_jacobians().S_w is 2x2, expected 3x3"),
+              std::string::npos)
+        << e.what();
+  }
+}
+
+/// Records which Jacobian source the engine asked for.
+class RecordingToy final : public ForwardingSystem {
+ public:
+  core::ContinuousJacobians continuous_jacobians(const core::ClosedLoopState& ref,
+                                                 core::JacobianSource source) const override {
+    count(source);
+    return inner_.continuous_jacobians(ref, source);
+  }
+  core::MeasurementJacobians measurement_jacobians(const core::ClosedLoopState& ref, int sensor,
+                                                   core::JacobianSource source) const override {
+    count(source);
+    return inner_.measurement_jacobians(ref, sensor, source);
+  }
+  core::ManeuverJacobians maneuver_jacobians(const core::ClosedLoopState& ref, int maneuver,
+                                             core::JacobianSource source) const override {
+    count(source);
+    return inner_.maneuver_jacobians(ref, maneuver, source);
+  }
+  MatrixXd nav_map_jacobian(const core::ClosedLoopState& ref,
+                            core::JacobianSource source) const override {
+    count(source);
+    return inner_.nav_map_jacobian(ref, source);
+  }
+  core::ReportJacobians report_jacobians(const core::ClosedLoopState& ref,
+                                         core::JacobianSource source) const override {
+    count(source);
+    return inner_.report_jacobians(ref, source);
+  }
+  mutable std::atomic<int> hand{0};
+  mutable std::atomic<int> autodiff{0};
+
+ private:
+  void count(core::JacobianSource s) const {
+    (s == core::JacobianSource::kAutodiff ? autodiff : hand)++;
+  }
+};
+
+// (e) Hand-written and autodiff Jacobian sources give the same result (the toy returns the same
+// matrices for both); the flag reaches every Jacobian call.
+TEST(LinCovTest, HandWrittenAndAutodiffSourcesAgree) {
+  RecordingToy system;
+  LinCovOptions hand_options;
+  const LinCovResults hand = run_lincov(system, hand_options);
+  EXPECT_GT(system.hand.load(), 0);
+  EXPECT_EQ(system.autodiff.load(), 0);
+  system.hand = 0;
+  LinCovOptions ad_options;
+  ad_options.jacobian_source = core::JacobianSource::kAutodiff;
+  const LinCovResults ad = run_lincov(system, ad_options);
+  EXPECT_EQ(system.hand.load(), 0);
+  EXPECT_GT(system.autodiff.load(), 0);
+  EXPECT_EQ(ad.jacobian_source, core::JacobianSource::kAutodiff);
+  ASSERT_EQ(hand.key_times.size(), ad.key_times.size());
+  for (std::size_t i = 0; i < hand.key_times.size(); ++i) {
+    const core::CovarianceSet& a = hand.key_times[i].stats;
+    const core::CovarianceSet& b = ad.key_times[i].stats;
+    EXPECT_TRUE(CovClose(a.D_true, b.D_true, 1e-9));
+    EXPECT_TRUE(CovClose(a.D_nav, b.D_nav, 1e-9));
+    EXPECT_TRUE(CovClose(a.P_true, b.P_true, 1e-9));
+  }
+}
+
+// (f) The toy is time-invariant between events and Van Loan is exact per step, so halving
+// max_step changes nothing beyond round-off: bound 1e-10 relative (≈ 4.5e5 ε; 240–960 steps of
+// a 10×10 exponential and a product each, each a few ε).
+TEST(LinCovTest, HalvingStepOnTimeInvariantToyChangesOnlyRoundOff) {
+  double worst = 0.0;
+  LinCovResults coarse;
+  for (const double dt : {0.5, 0.25, 0.125}) {
+    toy::LinearToyOptions o;
+    o.max_step_s = dt;
+    const LinCovResults r = run_lincov(toy::LinearToySystem(o));
+    if (!coarse.key_times.empty()) {
+      for (std::size_t i = 0; i < r.key_times.size(); ++i) {
+        worst = std::max(
+            {worst, max_rel_diff(r.key_times[i].stats.D_true, coarse.key_times[i].stats.D_true),
+             max_rel_diff(r.key_times[i].stats.P_true, coarse.key_times[i].stats.P_true)});
+      }
+    }
+    coarse = r;
+  }
+  std::printf("[ measured ] time-invariant toy, largest change on halving max_step: %.3g\n", worst);
+  EXPECT_LT(worst, 1e-10);
+}
+
+/// The toy with a time-varying bias time constant τ(t) = τ₀(1 + t/60 s) and process PSD
+/// q(t) = q₀(1 + t/30 s) in its Jacobians, so the step evaluation matters.
+class TimeVaryingToy final : public ForwardingSystem {
+ public:
+  explicit TimeVaryingToy(const toy::LinearToyOptions& o) : ForwardingSystem(o) {}
+  core::ContinuousJacobians continuous_jacobians(const core::ClosedLoopState& ref,
+                                                 core::JacobianSource source) const override {
+    core::ContinuousJacobians J = inner_.continuous_jacobians(ref, source);
+    const double tau = options().tau_b_s * (1.0 + ref.t_s / 60.0);
+    J.F_x(2, 2) = -1.0 / tau;
+    J.S_w(2, 2) = 2.0 * options().sigma_b_m * options().sigma_b_m / tau;
+    J.S_w(1, 1) = options().q_a * (1.0 + ref.t_s / 30.0);
+    return J;
+  }
+};
+
+/// Largest relative change (max_rel_diff) of D_true and P_true over all key times.
+double key_time_change(const LinCovResults& a, const LinCovResults& b) {
+  double worst = 0.0;
+  for (std::size_t i = 0; i < a.key_times.size(); ++i) {
+    worst = std::max({worst, max_rel_diff(a.key_times[i].stats.D_true, b.key_times[i].stats.D_true),
+                      max_rel_diff(a.key_times[i].stats.P_true, b.key_times[i].stats.P_true)});
+  }
+  return worst;
+}
+
+// (f) On a time-varying system, halving max_step converges: first order with the Jacobians at
+// the step start (the change halves with each halving: ratio 2 ± 20 %), second order with the
+// midpoint average (ratio 4 ± 20 %), and the midpoint change from 0.25 s to 0.125 s is < 1e-5
+// relative (second-order error ~ (Δt²/12)·|d²F/dt²| terms, with τ, q varying over 30–60 s).
+TEST(LinCovTest, HalvingStepConvergesOnTimeVaryingSystem) {
+  const double steps[] = {1.0, 0.5, 0.25, 0.125};
+  for (const StepEvaluation ev : {StepEvaluation::kStart, StepEvaluation::kMidpoint}) {
+    std::vector<LinCovResults> runs;
+    for (const double dt : steps) {
+      toy::LinearToyOptions o;
+      o.max_step_s = dt;
+      LinCovOptions options;
+      options.step_evaluation = ev;
+      runs.push_back(run_lincov(TimeVaryingToy(o), options));
+    }
+    const double c1 = key_time_change(runs[0], runs[1]);
+    const double c2 = key_time_change(runs[1], runs[2]);
+    const double c3 = key_time_change(runs[2], runs[3]);
+    std::printf(
+        "[ measured ] %s: change on halving 1->0.5 %.3g, 0.5->0.25 %.3g, 0.25->0.125 %.3g"
+        " (ratios %.3f, %.3f)\n",
+        to_string(ev).c_str(), c1, c2, c3, c1 / c2, c2 / c3);
+    const double order = ev == StepEvaluation::kStart ? 2.0 : 4.0;
+    EXPECT_NEAR(c2 / c3, order, 0.2 * order);
+    if (ev == StepEvaluation::kMidpoint) {
+      EXPECT_LT(c3, 1e-5);
+    } else {
+      EXPECT_LT(c3, 1e-2);
+    }
+  }
+}
+
+// The cache of Φ/Q_d for time-invariant steps: same results as without it, far fewer
+// exponentials.
+TEST(LinCovTest, TimeInvariantCacheGivesSameResult) {
+  const toy::LinearToySystem system;
+  LinCovOptions cached;
+  LinCovOptions uncached;
+  uncached.cache_time_invariant = false;
+  const LinCovResults a = run_lincov(system, cached);
+  const LinCovResults b = run_lincov(system, uncached);
+  EXPECT_EQ(a.steps, 240);
+  EXPECT_EQ(b.exponentials, b.steps);
+  EXPECT_LT(a.exponentials, 5);
+  EXPECT_LT(key_time_change(a, b), 1e-12);
+}
+
+// Van Loan against the scalar closed form of a first-order Markov state (NUMERICS.md):
+// φ = e^(fΔt), q_d = q (e^(2fΔt) − 1) / (2f), f = −1/τ.
+TEST(LinCovTest, VanLoanMatchesScalarMarkovClosedForm) {
+  const double tau = 50.0, q = 2.0 * 4.0 / tau, dt = 7.0, f = -1.0 / tau;
+  MatrixXd Phi, Qd;
+  van_loan(MatrixXd::Constant(1, 1, f), MatrixXd::Constant(1, 1, q), dt, Phi, Qd);
+  EXPECT_NEAR(Phi(0, 0), std::exp(f * dt), 1e-15);
+  EXPECT_NEAR(Qd(0, 0), q * (std::exp(2.0 * f * dt) - 1.0) / (2.0 * f), 1e-14);
+}
+
+/// A block-structured (F, Q_c) of size n: states i with i % 5 < 3 form `coupled` interleaved
+/// groups (i % 3 of them), the rest are independent scalar Markov states; seeded entries.
+void structured_model(int n, int coupled, MatrixXd& F, MatrixXd& Q) {
+  lincov_mc::testing::TestRng rng(12345);
+  F = MatrixXd::Zero(n, n);
+  MatrixXd L = MatrixXd::Zero(n, n);
+  auto group = [coupled](int i) { return i % 5 < 3 ? i % coupled : -1 - i; };
+  for (int i = 0; i < n; ++i) {
+    for (int j = 0; j < n; ++j) {
+      if (i == j || group(i) == group(j)) {
+        F(i, j) = rng.uniform(-0.05, 0.05);
+        L(i, j) = rng.uniform(-0.1, 0.1);
+      }
+    }
+    F(i, i) -= 0.02;
+  }
+  Q = L * L.transpose();
+}
+
+TEST(LinCovTest, DecoupledVanLoanMatchesMonolithic) {
+  MatrixXd F, Q;
+  structured_model(30, 3, F, Q);
+  MatrixXd Phi_full, Qd_full, Phi_dec, Qd_dec;
+  van_loan(F, Q, 2.0, Phi_full, Qd_full);
+  const int groups = van_loan_decoupled(F, Q, 2.0, Phi_dec, Qd_dec);
+  EXPECT_EQ(groups, 3 + 12);  // 18 states in 3 groups, 12 scalar states
+  EXPECT_TRUE(lincov_mc::testing::CompareMatrices(
+      Phi_dec, Phi_full, 1e-12, lincov_mc::testing::MatrixCompareType::kNormRelative));
+  EXPECT_TRUE(lincov_mc::testing::CompareMatrices(
+      Qd_dec, Qd_full, 1e-12, lincov_mc::testing::MatrixCompareType::kNormRelative));
+  // And through the engine: same statistics with and without decoupling.
+  const toy::LinearToySystem system;
+  LinCovOptions monolithic;
+  monolithic.decouple_blocks = false;
+  EXPECT_LT(key_time_change(run_lincov(system), run_lincov(system, monolithic)), 1e-12);
+}
+
+// Not a check: the cost of one step's exponential at the paper's augmented size (N = 126:
+// Van Loan on 252×252) monolithic vs decoupled, with 76 states in 3 coupled groups and 50
+// independent Markov states (median of 5).
+TEST(LinCovTest, TimingVanLoanAtPaperSize) {
+  MatrixXd F, Q, Phi, Qd;
+  structured_model(126, 3, F, Q);
+  auto median_ms = [&](bool decoupled) {
+    std::vector<double> t;
+    for (int i = 0; i < 5; ++i) {
+      const auto t0 = std::chrono::steady_clock::now();
+      if (decoupled) {
+        van_loan_decoupled(F, Q, 1.0, Phi, Qd);
+      } else {
+        van_loan(F, Q, 1.0, Phi, Qd);
+      }
+      t.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+    }
+    std::sort(t.begin(), t.end());
+    return 1e3 * t[2];
+  };
+  const double full = median_ms(false);
+  const double dec = median_ms(true);
+  std::printf("[ measured ] Van Loan N = 126: monolithic %.2f ms, decoupled %.2f ms\n", full, dec);
+}
+
+// Not a check: the time run_lincov takes on the toy (median of 9 runs), for the report.
+TEST(LinCovTest, TimingOnToy) {
+  const toy::LinearToySystem system;
+  std::vector<double> times;
+  for (int i = 0; i < 9; ++i) {
+    const auto t0 = std::chrono::steady_clock::now();
+    const LinCovResults r = run_lincov(system);
+    times.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+    EXPECT_GT(r.timing_s, 0.0);
+  }
+  std::sort(times.begin(), times.end());
+  std::printf(
+      "[ measured ] run_lincov on the toy (240 steps, 120 updates, 1 burn): median %.3f ms"
+      " (min %.3f, max %.3f)\n",
+      1e3 * times[4], 1e3 * times.front(), 1e3 * times.back());
+}
+
+}  // namespace
+}  // namespace lincov_mc::lincov

@@ -1,0 +1,145 @@
+// Tests of the counter-based random streams (montecarlo/random_streams.hpp).
+//
+// Moment bounds: for N independent draws an estimator with standard deviation s_N is within 5 s_N
+// of its expectation with probability 1 − 5.7e-7 (normal approximation, N = 1e6 makes it exact
+// enough); the seeds are fixed, so the tests are deterministic and the bound says how unlikely a
+// correct generator is to fail on a new seed. Standard normal: mean s_N = 1/√N, variance
+// √(2/N), skewness √(6/N), excess kurtosis √(24/N), tail fraction P(|z| > 3) = 0.0027 with
+// √(p(1−p)/N). Uniform on (0, 1]: mean √(1/12)/√N, variance √((1/80 − 1/144)/N).
+
+#include "lincov_mc/montecarlo/random_streams.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <stdexcept>
+#include <vector>
+
+namespace lincov_mc::montecarlo {
+namespace {
+
+constexpr std::uint64_t kSeed = 20260314;
+constexpr int kMillion = 1000000;
+
+TEST(RandomStreams, NormalMomentsOfAMillionDraws) {
+  SampleDraws draws(kSeed, 7);
+  const Eigen::VectorXd z = draws.normal(0, kMillion);
+  const double n = static_cast<double>(z.size());
+  const double mean = z.mean();
+  const Eigen::ArrayXd d = z.array() - mean;
+  const double var = d.square().sum() / (n - 1.0);
+  const double skew = d.cube().sum() / n / std::pow(var, 1.5);
+  const double kurt = d.square().square().sum() / n / (var * var);
+  const double tail = static_cast<double>((z.array().abs() > 3.0).count()) / n;
+  const double p3 = 0.0026997960632601866;  // P(|z| > 3)
+  EXPECT_LT(std::abs(mean), 5.0 / std::sqrt(n)) << mean;
+  EXPECT_LT(std::abs(var - 1.0), 5.0 * std::sqrt(2.0 / n)) << var;
+  EXPECT_LT(std::abs(skew), 5.0 * std::sqrt(6.0 / n)) << skew;
+  EXPECT_LT(std::abs(kurt - 3.0), 5.0 * std::sqrt(24.0 / n)) << kurt;
+  EXPECT_LT(std::abs(tail - p3), 5.0 * std::sqrt(p3 * (1.0 - p3) / n)) << tail;
+  EXPECT_TRUE(z.allFinite());
+  std::printf("normal: mean %.6f var %.6f skew %.6f kurt %.6f tail3 %.6f\n", mean, var, skew, kurt,
+              tail);
+}
+
+TEST(RandomStreams, UniformMomentsOfAMillionDraws) {
+  SampleDraws draws(kSeed, 7);
+  const Eigen::VectorXd u = draws.uniform(0, kMillion);
+  const double n = static_cast<double>(u.size());
+  EXPECT_GT(u.minCoeff(), 0.0);
+  EXPECT_LE(u.maxCoeff(), 1.0);
+  const double mean = u.mean();
+  const double var = (u.array() - mean).square().sum() / (n - 1.0);
+  EXPECT_LT(std::abs(mean - 0.5), 5.0 * std::sqrt(1.0 / 12.0 / n)) << mean;
+  EXPECT_LT(std::abs(var - 1.0 / 12.0), 5.0 * std::sqrt((1.0 / 80.0 - 1.0 / 144.0) / n)) << var;
+  std::printf("uniform: mean %.6f var %.6f (1/12 = %.6f)\n", mean, var, 1.0 / 12.0);
+}
+
+TEST(RandomStreams, DrawIsAPureFunctionOfSeedSampleStreamIndex) {
+  SampleDraws a(kSeed, 3);
+  SampleDraws b(kSeed, 3);
+  const Eigen::VectorXd za = a.normal(2, 37);
+  EXPECT_TRUE(za == b.normal(2, 37));
+  for (int k = 0; k < 37; ++k) {
+    EXPECT_EQ(za(k), normal_draw(kSeed, 3, 2, static_cast<std::uint64_t>(k))) << k;
+  }
+  EXPECT_EQ(a.normals_used(2), 37u);
+  // Chunking does not matter: 5 + 1 + 31 draws equal one request of 37.
+  SampleDraws c(kSeed, 3);
+  Eigen::VectorXd chunked(37);
+  chunked << c.normal(2, 5), c.normal(2, 1), c.normal(2, 31);
+  EXPECT_TRUE(chunked == za);
+  // Different sample, seed or stream: different draws.
+  EXPECT_NE(normal_draw(kSeed, 4, 2, 0), za(0));
+  EXPECT_NE(normal_draw(kSeed + 1, 3, 2, 0), za(0));
+  EXPECT_NE(normal_draw(kSeed, 3, 1, 0), za(0));
+  const Eigen::VectorXd u = SampleDraws(kSeed, 3).uniform(2, 9);
+  for (int k = 0; k < 9; ++k)
+    EXPECT_EQ(u(k), uniform_draw(kSeed, 3, 2, static_cast<std::uint64_t>(k)));
+}
+
+TEST(RandomStreams, AddingAStreamLeavesTheOthersUnchanged) {
+  SampleDraws alone(kSeed, 11);
+  const Eigen::VectorXd s0 = alone.normal(0, 100);
+  const Eigen::VectorXd s1 = alone.normal(1, 100);
+  // The same streams read interleaved with a new stream (5) and the engine's initial-state
+  // streams.
+  SampleDraws mixed(kSeed, 11);
+  Eigen::VectorXd m0(100);
+  Eigen::VectorXd m1(100);
+  for (int k = 0; k < 100; ++k) {
+    mixed.normal(5, 3);
+    m1(k) = mixed.normal(1, 1)(0);
+    mixed.normal(kStreamInitialDispersion, 2);
+    m0(k) = mixed.normal(0, 1)(0);
+    mixed.uniform(0, 1);
+  }
+  EXPECT_TRUE(m0 == s0);
+  EXPECT_TRUE(m1 == s1);
+}
+
+TEST(RandomStreams, StreamsAndSamplesAreUncorrelated) {
+  // Sample correlation of independent streams: |r| < 5/√N (N = 2e5).
+  const int n = 200000;
+  SampleDraws draws(kSeed, 0);
+  const Eigen::VectorXd a = draws.normal(0, n);
+  const Eigen::VectorXd b = draws.normal(1, n);
+  const Eigen::VectorXd c = SampleDraws(kSeed, 1).normal(0, n);
+  const Eigen::VectorXd d = draws.normal(kStreamInitialKnowledge, n);
+  auto corr = [](const Eigen::VectorXd& x, const Eigen::VectorXd& y) {
+    const Eigen::ArrayXd dx = x.array() - x.mean();
+    const Eigen::ArrayXd dy = y.array() - y.mean();
+    return (dx * dy).sum() / std::sqrt(dx.square().sum() * dy.square().sum());
+  };
+  const double bound = 5.0 / std::sqrt(static_cast<double>(n));
+  EXPECT_LT(std::abs(corr(a, b)), bound);
+  EXPECT_LT(std::abs(corr(a, c)), bound);
+  EXPECT_LT(std::abs(corr(a, d)), bound);
+  // Lag-1 correlation within a stream (adjacent draws share a Philox block / Box–Muller pair).
+  EXPECT_LT(std::abs(corr(a.head(n - 1), a.tail(n - 1))), bound);
+}
+
+TEST(RandomStreams, OneSampleReplaysAlone) {
+  // Sample 41's draws are the same whether samples 0..99 are drawn in a loop or 41 alone.
+  Eigen::VectorXd in_loop;
+  for (std::uint64_t i = 0; i < 100; ++i) {
+    SampleDraws draws(kSeed, i);
+    const Eigen::VectorXd z = draws.normal(kStreamInitialDispersion, 7);
+    if (i == 41) in_loop = z;
+  }
+  SampleDraws alone(kSeed, 41);
+  EXPECT_TRUE(alone.normal(kStreamInitialDispersion, 7) == in_loop);
+}
+
+TEST(RandomStreams, RejectsNegativeStreamsAndCounts) {
+  SampleDraws draws(kSeed, 0);
+  EXPECT_THROW(draws.normal(-1, 1), std::invalid_argument);
+  EXPECT_THROW(draws.normal(0, -1), std::invalid_argument);
+  EXPECT_THROW(normal_draw(kSeed, 0, -2, 0), std::invalid_argument);
+  EXPECT_EQ(draws.normal(0, 0).size(), 0);
+}
+
+}  // namespace
+}  // namespace lincov_mc::montecarlo

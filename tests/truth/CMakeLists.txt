@@ -1,0 +1,9 @@
+# truth-model tests (see truth/): every hand-written Jacobian against Ceres autodiff, and physics.
+lincov_mc_add_test(truth_models_test
+  SOURCES
+    dynamics_test.cpp
+    aero_test.cpp
+    actuators_sensors_test.cpp
+    markov_test.cpp
+  DEPS
+    lincov_mc::truth)

@@ -1,0 +1,13 @@
+#include <lincov_mc/truth/error_models.hpp>
+
+namespace lincov_mc::truth {
+
+template Mat3<double> delta_dcm_right_jacobian<double>(const Vec3<double>&);
+template Vec3<double> scale_misalign<double>(const Vec3<double>&, const Vec3<double>&,
+                                             const Vec3<double>&, const Vec3<double>&);
+template ScaleMisalignJacobians<double> scale_misalign_jacobians<double>(const Vec3<double>&,
+                                                                         const Vec3<double>&,
+                                                                         const Vec3<double>&,
+                                                                         const Vec3<double>&);
+
+}  // namespace lincov_mc::truth

@@ -1,0 +1,4 @@
+# validation/: LinCov vs Monte Carlo comparison and reports.
+lincov_mc_add_layer(validation
+  SOURCES src/statistics.cpp src/comparison.cpp src/comparison_json.cpp src/report.cpp
+  DEPS lincov_mc::montecarlo lincov_mc::lincov nlohmann_json::nlohmann_json Boost::boost)
