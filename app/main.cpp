@@ -19,6 +19,9 @@
 #include "lincov_mc/lincov/lincov_output.hpp"
 #include "lincov_mc/montecarlo/monte_carlo.hpp"
 #include "lincov_mc/montecarlo/montecarlo_json.hpp"
+#include "lincov_mc/validation/comparison.hpp"
+#include "lincov_mc/validation/comparison_json.hpp"
+#include "lincov_mc/validation/report.hpp"
 #include "system_factory.hpp"
 
 namespace {
@@ -26,6 +29,7 @@ namespace {
 namespace core = lincov_mc::core;
 
 constexpr int kExitOk = 0;
+constexpr int kExitVerdictFailed = 1;
 constexpr int kExitBadInput = 2;
 constexpr int kExitInternal = 3;
 
@@ -132,6 +136,56 @@ int run_montecarlo_command(const RunOptions& o) {
   return kExitOk;
 }
 
+/// `lincov-mc compare SCENARIO [--samples N] [--seed S] [--threads T] [--out DIR]`: both engines
+/// on one system, then the comparison (comparison.json, report.html, summary.md). Exit 1 when
+/// the verdict is "disagree".
+int run_compare_command(const RunOptions& o) {
+  const core::Scenario scenario = core::load_scenario(o.scenario);
+  const SampleRange range = parse_samples(o.samples);
+  if (range.first != 0) {
+    throw bad_option("--samples", "a sample count N for compare (shards: montecarlo + merge)",
+                     o.samples);
+  }
+  if (o.threads < 0) {
+    throw bad_option("--threads", "a count >= 0 (0: all cores)", std::to_string(o.threads));
+  }
+  const auto system = lincov_mc::app::make_system(scenario, {parse_filter(o.filter)});
+
+  lincov_mc::lincov::LinCovOptions lincov_options;
+  lincov_options.jacobian_source =
+      o.autodiff ? core::JacobianSource::kAutodiff : core::JacobianSource::kHandWritten;
+  const auto lincov = lincov_mc::lincov::run_lincov(*system, lincov_options);
+
+  lincov_mc::montecarlo::MonteCarloOptions mc_options;
+  mc_options.seed = o.seed;
+  mc_options.first_sample = 0;
+  mc_options.end_sample = range.end;
+  mc_options.threads = o.threads;
+  mc_options.progress = !o.quiet;
+  const auto mc = lincov_mc::montecarlo::run_monte_carlo(*system, mc_options);
+
+  auto setup = lincov_mc::validation::make_setup(*system, static_cast<int>(range.end), o.seed,
+                                                 scenario.info.name);
+  setup.lincov_time_s = lincov.timing_s;
+  setup.montecarlo_time_s = mc.timing_s;
+  const auto comparison = lincov_mc::validation::compare(lincov, mc.results, setup);
+
+  const std::filesystem::path out(o.out_dir);
+  std::filesystem::create_directories(out);
+  lincov_mc::lincov::write_lincov_outputs(lincov, out);
+  lincov_mc::montecarlo::write_monte_carlo_json(mc, out / "montecarlo.json");
+  lincov_mc::validation::write_comparison_outputs(comparison, lincov, mc.results, setup, out);
+  std::cout << lincov_mc::validation::markdown_summary(comparison);
+  std::cout << "compare: verdict " << comparison.verdict() << " (LinCov " << lincov.timing_s
+            << " s, Monte Carlo " << mc.timing_s << " s for " << range.end << " samples); wrote "
+            << o.out_dir << "/{comparison.json,report.html,summary.md}\n";
+  if (!mc.draws_consistent()) {
+    std::cerr << "compare: WARNING: the drawn initial dispersions or errors do not match the "
+                 "scenario's covariances (see draw_check in montecarlo.json)\n";
+  }
+  return comparison.verdict() == "agree" ? kExitOk : kExitVerdictFailed;
+}
+
 /// `lincov-mc merge DIR... --out DIR`: merges Monte Carlo shards exactly.
 int run_merge(const std::vector<std::string>& dirs, const std::string& out_dir) {
   std::vector<lincov_mc::montecarlo::MonteCarloRun> shards;
@@ -200,6 +254,15 @@ int main(int argc, char** argv) {
   add_mc(montecarlo);
   montecarlo->add_option("--out", o.out_dir, "Output folder");
 
+  CLI::App* compare =
+      app.add_subcommand("compare", "Run LinCov and Monte Carlo and compare their statistics");
+  add_scenario(compare);
+  add_filter(compare);
+  add_mc(compare);
+  compare->add_option("--out", o.out_dir, "Output folder");
+  compare->add_flag("--autodiff", o.autodiff,
+                    "LinCov with Ceres autodiff Jacobians instead of the hand-written ones");
+
   std::vector<std::string> merge_dirs;
   std::string merge_out;
   CLI::App* merge =
@@ -219,6 +282,7 @@ int main(int argc, char** argv) {
     if (validate->parsed()) return run_validate(o);
     if (lincov->parsed()) return run_lincov_command(o);
     if (montecarlo->parsed()) return run_montecarlo_command(o);
+    if (compare->parsed()) return run_compare_command(o);
     if (merge->parsed()) return run_merge(merge_dirs, merge_out);
   } catch (const core::InputError& e) {
     std::cerr << e.what() << "\n";

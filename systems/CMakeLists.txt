@@ -1,2 +1,7 @@
 # systems/: closed-loop systems wiring truth/ and flight/ behind core's system interface.
-lincov_mc_add_layer(systems DEPS lincov_mc::truth lincov_mc::flight)
+lincov_mc_add_layer(systems
+  SOURCES
+    src/translational_system.cpp
+  DEPS
+    lincov_mc::truth
+    lincov_mc::flight)

@@ -19,6 +19,8 @@ endfunction()
 
 add_subdirectory(core)
 add_subdirectory(truth)
+add_subdirectory(flight)
+add_subdirectory(systems)
 add_subdirectory(montecarlo)
 add_subdirectory(lincov)
 add_subdirectory(validation)

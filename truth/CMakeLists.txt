@@ -11,5 +11,6 @@ lincov_mc_add_layer(truth
     src/sensors.cpp
     src/markov.cpp
     src/rigid_body.cpp
+    src/translational.cpp
   DEPS
     lincov_mc::core)

@@ -40,7 +40,7 @@ void propagate_to(const ClosedLoopSystem& system, ClosedLoopState& s, double t_e
 
 void fly(const ClosedLoopSystem& system, ClosedLoopState& s, RandomDraws* draws,
          FlightObserver& observer) {
-  const Timeline& timeline = system.timeline();
+  const EventTimeline& timeline = system.timeline();
   const std::vector<double>& grid = timeline.output_grid_s;
   std::size_t next_grid = 0;
   std::size_t next_event = 0;

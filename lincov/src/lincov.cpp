@@ -413,7 +413,7 @@ class LinCovObserver final : public core::FlightObserver {
   const core::ClosedLoopSystem& system_;
   const LinCovOptions& options_;
   LinCovResults& results_;
-  const core::Timeline& timeline_;
+  const core::EventTimeline& timeline_;
   const long n_;
   const long nh_;
   const long nr_;

@@ -70,7 +70,7 @@ class ForwardingSystem : public core::ClosedLoopSystem {
   const core::StateLayout& truth_layout() const override { return inner_.truth_layout(); }
   const core::StateLayout& nav_layout() const override { return inner_.nav_layout(); }
   const core::StateLayout& report_layout() const override { return inner_.report_layout(); }
-  const core::Timeline& timeline() const override { return timeline_; }
+  const core::EventTimeline& timeline() const override { return timeline_; }
   std::vector<std::string> noise_streams() const override { return inner_.noise_streams(); }
   std::vector<std::string> dv_labels() const override { return inner_.dv_labels(); }
   core::ClosedLoopState reference_initial_state() const override {
@@ -122,7 +122,7 @@ class ForwardingSystem : public core::ClosedLoopSystem {
 
  protected:
   toy::LinearToySystem inner_;
-  core::Timeline timeline_;
+  core::EventTimeline timeline_;
 };
 
 /// The toy with its navigation filter ignored: no measurements and no maneuver (key times kept).

@@ -48,7 +48,7 @@ class LinearToySystem final : public core::ClosedLoopSystem {
   const core::StateLayout& truth_layout() const override { return truth_; }
   const core::StateLayout& nav_layout() const override { return nav_; }
   const core::StateLayout& report_layout() const override { return report_; }
-  const core::Timeline& timeline() const override { return timeline_; }
+  const core::EventTimeline& timeline() const override { return timeline_; }
   std::vector<std::string> noise_streams() const override;
   std::vector<std::string> dv_labels() const override { return {"x"}; }
 
@@ -88,7 +88,7 @@ class LinearToySystem final : public core::ClosedLoopSystem {
   core::StateLayout truth_;
   core::StateLayout nav_;
   core::StateLayout report_;
-  core::Timeline timeline_;
+  core::EventTimeline timeline_;
 };
 
 }  // namespace lincov_mc::testing

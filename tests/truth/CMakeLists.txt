@@ -7,3 +7,10 @@ lincov_mc_add_test(truth_models_test
     markov_test.cpp
   DEPS
     lincov_mc::truth)
+
+# translational 3-DOF truth models: hand-written Jacobians against autodiff.
+lincov_mc_add_test(truth_translational_test
+  SOURCES
+    translational_test.cpp
+  DEPS
+    lincov_mc::truth)

@@ -53,7 +53,7 @@ inline constexpr int kOrderManeuver = 2;
 inline constexpr int kOrderKeyAfter = 3;
 
 /// The event timeline shared by both engines.
-struct Timeline {
+struct EventTimeline {
   double duration_s = 0.0;                  ///< the run ends here [s]
   double max_step_s = 1.0;                  ///< largest propagation step between events [s]
   std::vector<Event> events;                ///< sorted by (t_s, order, id)
@@ -165,7 +165,7 @@ class ClosedLoopSystem {
   /// Layout of the report quantities (error coordinates are what statistics are taken of).
   virtual const StateLayout& report_layout() const = 0;
   /// The event timeline (measurements, maneuvers, key times).
-  virtual const Timeline& timeline() const = 0;
+  virtual const EventTimeline& timeline() const = 0;
   /// Names of the random streams the system draws from, indexed by RandomDraws stream id.
   virtual std::vector<std::string> noise_streams() const = 0;
   /// Labels of the Δv components reported per maneuver (e.g. LVLH downrange, crosstrack,

@@ -49,7 +49,7 @@ enum class AugmentedCoordinates {
 struct LinCovOptions {
   /// Hand-written Jacobians (default) or Ceres autodiff of the same models.
   core::JacobianSource jacobian_source = core::JacobianSource::kHandWritten;
-  /// Record report-quantity covariances at every Timeline::output_grid_s point.
+  /// Record report-quantity covariances at every EventTimeline::output_grid_s point.
   bool keep_grid = true;
   /// Record the full augmented covariance at every key time (LinCovResults::augmented).
   bool keep_augmented = false;

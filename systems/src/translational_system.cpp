@@ -1,0 +1,644 @@
+#include "lincov_mc/systems/translational_system.hpp"
+
+#include <Eigen/Cholesky>
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+
+#include "lincov_mc/core/closed_loop_driver.hpp"
+#include "lincov_mc/core/frames.hpp"
+#include "lincov_mc/core/jacobian_check.hpp"
+#include "lincov_mc/core/kalman.hpp"
+
+namespace lincov_mc::systems {
+
+namespace {
+
+using core::Vec3;
+using core::VecX;
+using Eigen::Matrix3d;
+using Eigen::MatrixXd;
+using Eigen::Vector3d;
+using Eigen::VectorXd;
+using TI = truth::TranslationalTruthIndex;
+using NI = flight::TranslationalNavIndex;
+
+constexpr int kProcessDraws = TI::kSize;  // 6 object, 6 chaser, 9 Δv parameters, 1 + 2 biases
+
+double markov_phi(double tau, double dt) { return std::isinf(tau) ? 1.0 : std::exp(-dt / tau); }
+double markov_qd(double tau, double dt, double sigma) {
+  return std::isinf(tau) ? 0.0 : -sigma * sigma * std::expm1(-2.0 * dt / tau);
+}
+
+/// Lower Cholesky factor of the exact discrete noise of a double integrator driven by white
+/// acceleration of PSD q over dt: q [[dt³/3, dt²/2], [dt²/2, dt]] = L Lᵀ with
+/// L = √q [[√(dt³/3), 0], [(√3/2) √dt, √dt / 2]].
+Eigen::Matrix2d double_integrator_chol(double q, double dt) {
+  Eigen::Matrix2d L;
+  L << std::sqrt(dt * dt * dt / 3.0), 0.0, 0.5 * std::sqrt(3.0 * dt), 0.5 * std::sqrt(dt);
+  return std::sqrt(q) * L;
+}
+
+/// Records, at each measurement of a reference flight, the relative position (for the camera
+/// boresight) and the navigation state (for the reference-linearized filter).
+class ReferenceRecorder final : public core::FlightObserver {
+ public:
+  explicit ReferenceRecorder(const TranslationalSystem& system) : system_(system) {}
+  void before_measurement(const core::ClosedLoopState& s, int /*sensor*/) override {
+    rho.push_back(system_.report_truth(s.x).head<3>());
+    x_hat.push_back(s.x_hat);
+  }
+  std::vector<Vector3d> rho;
+  std::vector<VectorXd> x_hat;
+
+ private:
+  const TranslationalSystem& system_;
+};
+
+}  // namespace
+
+TranslationalOptions translational_example_a_options() {
+  TranslationalOptions o;
+  flight::TranslationalGuidance target;
+  target.kind = flight::TranslationalManeuverKind::kCwTarget;
+  target.aim_lvlh_m = Vector3d(-10.0, 0.0, 0.0);
+  target.t_arrival_s = 1800.0;
+  flight::TranslationalGuidance midcourse = target;
+  midcourse.kind = flight::TranslationalManeuverKind::kCwMidcourse;
+  flight::TranslationalGuidance arrival = target;
+  arrival.kind = flight::TranslationalManeuverKind::kNullVelocity;
+  o.maneuvers = {
+      {"transfer", 600.0, target}, {"midcourse", 1500.0, midcourse}, {"arrival", 1800.0, arrival}};
+  return o;
+}
+
+TranslationalOptions scale_errors(TranslationalOptions o, double k) {
+  o.sigma_rel_r_m *= k;
+  o.sigma_rel_v_m_per_s *= k;
+  o.sigma_object_r_m *= k;
+  o.sigma_object_v_m_per_s *= k;
+  o.sigma_knowledge_r_m *= k;
+  o.sigma_knowledge_v_m_per_s *= k;
+  o.accel_psd_per_vehicle *= k * k;
+  o.filter_accel_psd_rel *= k * k;
+  o.sigma_dv_scale *= k;
+  o.sigma_dv_misalign_rad *= k;
+  o.sigma_dv_bias_m_per_s *= k;
+  o.sigma_dv_noise_m_per_s *= k;
+  o.sigma_range_noise_m *= k;
+  o.sigma_range_bias_m *= k;
+  o.sigma_angle_noise *= k;
+  o.sigma_angle_bias *= k;
+  return o;
+}
+
+TranslationalSystem::TranslationalSystem(const TranslationalOptions& options) : options_(options) {
+  const double a = options_.earth_radius_m + options_.altitude_m;
+  const double n = core::mean_motion(options_.mu_m3_per_s2, a);
+  truth_params_.dynamics = options_.dynamics;
+  truth_params_.gravity = {options_.mu_m3_per_s2, options_.earth_radius_m, options_.j2};
+  truth_params_.mean_motion = n;
+  truth_params_.tau_dv_s = options_.tau_dv_s;
+  truth_params_.tau_range_bias_s = options_.tau_range_bias_s;
+  truth_params_.tau_angle_bias_s = options_.tau_angle_bias_s;
+  nav_params_.mean_motion = n;
+  nav_params_.tau_range_bias_s = options_.tau_range_bias_s;
+  nav_params_.tau_angle_bias_s = options_.tau_angle_bias_s;
+
+  truth_.add_vector("object.r", 3).add_vector("object.v", 3);
+  truth_.add_vector("chaser.r", 3).add_vector("chaser.v", 3);
+  truth_.add_vector("dv.scale", 3).add_vector("dv.misalign", 3).add_vector("dv.bias", 3);
+  truth_.add_vector("sensor.range_bias", 1).add_vector("sensor.angle_bias", 2);
+  nav_.add_vector("rel.r", 3).add_vector("rel.v", 3);
+  nav_.add_vector("sensor.range_bias", 1).add_vector("sensor.angle_bias", 2);
+  report_.add_vector("rel.r", 3).add_vector("rel.v", 3);
+
+  if (!(options_.duration_s > 0.0) || !(options_.max_step_s > 0.0)) {
+    throw std::invalid_argument("TranslationalSystem: duration_s and max_step_s must be > 0");
+  }
+  timeline_.duration_s = options_.duration_s;
+  timeline_.max_step_s = options_.max_step_s;
+  timeline_.sensor_names = {"range_angles"};
+  timeline_.key_time_names = {"start"};
+  timeline_.events.push_back({0.0, core::EventKind::kKeyTime, 0, core::kOrderKeyAfter});
+  if (options_.measurement_interval_s > 0.0) {
+    const double dt = options_.measurement_interval_s;
+    for (long k = 1; static_cast<double>(k) * dt <= options_.duration_s + 1e-9; ++k) {
+      const double t = static_cast<double>(k) * dt;
+      measurement_times_s_.push_back(t);
+      timeline_.events.push_back({t, core::EventKind::kMeasurement, 0, core::kOrderMeasurement});
+    }
+  }
+  for (std::size_t m = 0; m < options_.maneuvers.size(); ++m) {
+    const TranslationalManeuverOptions& mo = options_.maneuvers[m];
+    if (!(mo.t_s > 0.0 && mo.t_s <= options_.duration_s)) {
+      std::ostringstream msg;
+      msg << "TranslationalSystem: maneuver '" << mo.name << "' at t_s = " << mo.t_s
+          << " is outside (0, duration_s = " << options_.duration_s << "]";
+      throw std::invalid_argument(msg.str());
+    }
+    if (mo.guidance.kind != flight::TranslationalManeuverKind::kNullVelocity &&
+        !(mo.guidance.t_arrival_s > mo.t_s)) {
+      throw std::invalid_argument("TranslationalSystem: maneuver '" + mo.name +
+                                  "' has t_arrival_s not after its burn time");
+    }
+    const int id = static_cast<int>(m);
+    timeline_.maneuver_names.push_back(mo.name);
+    timeline_.events.push_back({mo.t_s, core::EventKind::kManeuver, id, core::kOrderManeuver});
+    const int before = static_cast<int>(timeline_.key_time_names.size());
+    timeline_.key_time_names.push_back(mo.name + "-");
+    timeline_.key_time_names.push_back(mo.name + "+");
+    timeline_.events.push_back({mo.t_s, core::EventKind::kKeyTime, before, core::kOrderKeyBefore});
+    timeline_.events.push_back(
+        {mo.t_s, core::EventKind::kKeyTime, before + 1, core::kOrderKeyAfter});
+  }
+  timeline_.events.push_back({options_.duration_s, core::EventKind::kKeyTime,
+                              static_cast<int>(timeline_.key_time_names.size()),
+                              core::kOrderKeyAfter});
+  timeline_.key_time_names.push_back("end");
+  core::sort_events(timeline_.events);
+  if (options_.output_interval_s > 0.0) {
+    for (long k = 1;
+         static_cast<double>(k) * options_.output_interval_s <= options_.duration_s + 1e-9; ++k) {
+      timeline_.output_grid_s.push_back(static_cast<double>(k) * options_.output_interval_s);
+    }
+  }
+
+  if (!measurement_times_s_.empty()) {
+    // Pass 1: the reference without measurement updates gives the camera boresights (the
+    // nominal line of sight, a deterministic function of t).
+    measurements_enabled_ = false;
+    {
+      ReferenceRecorder rec(*this);
+      core::ClosedLoopState s = reference_initial_state();
+      core::fly(*this, s, nullptr, rec);
+      for (const Vector3d& rho : rec.rho) {
+        camera_frames_.push_back(flight::camera_frame_from_boresight(-rho));
+      }
+    }
+    measurements_enabled_ = true;
+    // Pass 2: the full reference; its x̂ at each measurement is what the reference-linearized
+    // filter linearizes about (the same trajectory LinCov linearizes about).
+    ReferenceRecorder rec(*this);
+    core::ClosedLoopState s = reference_initial_state();
+    core::fly(*this, s, nullptr, rec);
+    reference_nav_ = rec.x_hat;
+  }
+}
+
+std::vector<std::string> TranslationalSystem::noise_streams() const {
+  return {"process", "range_angles", "burn"};
+}
+
+std::vector<std::string> TranslationalSystem::dv_labels() const {
+  return {"downrange", "crosstrack", "altitude"};
+}
+
+int TranslationalSystem::measurement_index(double t_s) const {
+  if (measurement_times_s_.empty()) return -1;
+  const auto it = std::lower_bound(measurement_times_s_.begin(), measurement_times_s_.end(), t_s);
+  long k = it - measurement_times_s_.begin();
+  if (k == static_cast<long>(measurement_times_s_.size())) --k;
+  if (k > 0 && std::abs(measurement_times_s_[static_cast<std::size_t>(k - 1)] - t_s) <
+                   std::abs(measurement_times_s_[static_cast<std::size_t>(k)] - t_s)) {
+    --k;
+  }
+  return static_cast<int>(k);
+}
+
+Matrix3d TranslationalSystem::camera_frame(double t_s) const {
+  const int k = measurement_index(t_s);
+  if (k < 0 || static_cast<std::size_t>(k) >= camera_frames_.size()) return Matrix3d::Identity();
+  return camera_frames_[static_cast<std::size_t>(k)];
+}
+
+core::ClosedLoopState TranslationalSystem::reference_initial_state() const {
+  const core::InertialState<double> o = core::circular_orbit_state(
+      options_.mu_m3_per_s2, options_.earth_radius_m + options_.altitude_m,
+      options_.inclination_rad, options_.raan_rad, options_.arg_latitude_rad);
+  core::ClosedLoopState s;
+  s.t_s = 0.0;
+  s.x = VectorXd::Zero(TI::kSize);
+  s.x.segment<3>(TI::kObjectR) = o.r_i;
+  s.x.segment<3>(TI::kObjectV) = o.v_i;
+  if (options_.dynamics == truth::TranslationalDynamics::kCw) {
+    s.x.segment<3>(TI::kChaserR) = options_.r0_lvlh_m;
+    s.x.segment<3>(TI::kChaserV) = options_.v0_lvlh_m_per_s;
+  } else {
+    const core::InertialState<double> c =
+        core::chaser_from_relative_lvlh(o.r_i, o.v_i, options_.r0_lvlh_m, options_.v0_lvlh_m_per_s);
+    s.x.segment<3>(TI::kChaserR) = c.r_i;
+    s.x.segment<3>(TI::kChaserV) = c.v_i;
+  }
+  s.x_hat = map_to_nav(s.x);
+  s.P_hat = initial_knowledge_covariance();
+  s.discrete = VectorXd::Zero(1);  // (0): measurements rejected by the residual gate
+  return s;
+}
+
+MatrixXd TranslationalSystem::initial_dispersion_covariance() const {
+  const core::ClosedLoopState s0 = [this] {
+    core::ClosedLoopState s;
+    const core::InertialState<double> o = core::circular_orbit_state(
+        options_.mu_m3_per_s2, options_.earth_radius_m + options_.altitude_m,
+        options_.inclination_rad, options_.raan_rad, options_.arg_latitude_rad);
+    s.x = VectorXd::Zero(6);
+    s.x << o.r_i, o.v_i;
+    return s;
+  }();
+  const Vector3d r_o = s0.x.head<3>();
+  const Vector3d v_o = s0.x.tail<3>();
+  const Matrix3d T_i_lvlh = core::dcm_lvlh_from_inertial(r_o, v_o).transpose();
+  // Dispersions of (object r, object v, relative r, relative v): object σ in LVLH axes.
+  MatrixXd D_orel = MatrixXd::Zero(12, 12);
+  D_orel.block<3, 3>(0, 0) =
+      T_i_lvlh * options_.sigma_object_r_m.cwiseAbs2().asDiagonal() * T_i_lvlh.transpose();
+  D_orel.block<3, 3>(3, 3) =
+      T_i_lvlh * options_.sigma_object_v_m_per_s.cwiseAbs2().asDiagonal() * T_i_lvlh.transpose();
+  D_orel.block<3, 3>(6, 6) = options_.sigma_rel_r_m.cwiseAbs2().asDiagonal();
+  D_orel.block<3, 3>(9, 9) = options_.sigma_rel_v_m_per_s.cwiseAbs2().asDiagonal();
+  MatrixXd J = MatrixXd::Identity(12, 12);
+  if (options_.dynamics == truth::TranslationalDynamics::kTwoBodyJ2) {
+    // Chaser inertial state from (object, relative): first-order map of the dispersions.
+    VectorXd xbar(12);
+    xbar << r_o, v_o, options_.r0_lvlh_m, options_.v0_lvlh_m_per_s;
+    auto g = [](const auto& q) {
+      using T = typename std::decay_t<decltype(q)>::Scalar;
+      const core::InertialState<T> c =
+          core::chaser_from_relative_lvlh(q.template segment<3>(0), q.template segment<3>(3),
+                                          q.template segment<3>(6), q.template segment<3>(9));
+      VecX<T> out(12);
+      out << q.template head<6>(), c.r_i, c.v_i;
+      return out;
+    };
+    J = core::autodiff_jacobian(g, 12, 12, xbar);
+  }
+  MatrixXd D = MatrixXd::Zero(TI::kSize, TI::kSize);
+  D.topLeftCorner<12, 12>() = (J * D_orel) * J.transpose();
+  for (int i = 0; i < 3; ++i) {
+    D(TI::kDvScale + i, TI::kDvScale + i) = options_.sigma_dv_scale * options_.sigma_dv_scale;
+    D(TI::kDvMisalign + i, TI::kDvMisalign + i) =
+        options_.sigma_dv_misalign_rad * options_.sigma_dv_misalign_rad;
+    D(TI::kDvBias + i, TI::kDvBias + i) =
+        options_.sigma_dv_bias_m_per_s * options_.sigma_dv_bias_m_per_s;
+  }
+  D(TI::kRangeBias, TI::kRangeBias) = options_.sigma_range_bias_m * options_.sigma_range_bias_m;
+  for (int i = 0; i < 2; ++i) {
+    D(TI::kAngleBias + i, TI::kAngleBias + i) =
+        options_.sigma_angle_bias * options_.sigma_angle_bias;
+  }
+  core::symmetrize(D);
+  return D;
+}
+
+MatrixXd TranslationalSystem::initial_knowledge_covariance() const {
+  VectorXd d(NI::kSize);
+  d << options_.sigma_knowledge_r_m.cwiseAbs2(), options_.sigma_knowledge_v_m_per_s.cwiseAbs2(),
+      options_.sigma_range_bias_m * options_.sigma_range_bias_m,
+      options_.sigma_angle_bias * options_.sigma_angle_bias,
+      options_.sigma_angle_bias * options_.sigma_angle_bias;
+  return d.asDiagonal();
+}
+
+MatrixXd TranslationalSystem::process_psd_truth() const {
+  MatrixXd S = MatrixXd::Zero(TI::kSize, TI::kSize);
+  const double q = options_.accel_psd_per_vehicle;
+  S.block<3, 3>(TI::kObjectV, TI::kObjectV) = q * Matrix3d::Identity();
+  // kCw: the chaser block is the relative state, driven by both vehicles' noise (2q).
+  const double qc = options_.dynamics == truth::TranslationalDynamics::kCw ? 2.0 * q : q;
+  S.block<3, 3>(TI::kChaserV, TI::kChaserV) = qc * Matrix3d::Identity();
+  for (int i = 0; i < 3; ++i) {
+    S(TI::kDvScale + i, TI::kDvScale + i) =
+        truth::markov_psd(options_.tau_dv_s, options_.sigma_dv_scale);
+    S(TI::kDvMisalign + i, TI::kDvMisalign + i) =
+        truth::markov_psd(options_.tau_dv_s, options_.sigma_dv_misalign_rad);
+    S(TI::kDvBias + i, TI::kDvBias + i) =
+        truth::markov_psd(options_.tau_dv_s, options_.sigma_dv_bias_m_per_s);
+  }
+  S(TI::kRangeBias, TI::kRangeBias) =
+      truth::markov_psd(options_.tau_range_bias_s, options_.sigma_range_bias_m);
+  for (int i = 0; i < 2; ++i) {
+    S(TI::kAngleBias + i, TI::kAngleBias + i) =
+        truth::markov_psd(options_.tau_angle_bias_s, options_.sigma_angle_bias);
+  }
+  return S;
+}
+
+void TranslationalSystem::propagate(core::ClosedLoopState& s, double t_end_s,
+                                    core::RandomDraws* draws) const {
+  const double dt = t_end_s - s.t_s;
+  if (!(dt > 0.0)) return;
+  // Truth, deterministic part: RK4 over the step for the vehicles (one step ≤ max_step_s), the
+  // exact CW transition for the kCw chaser, the exact Markov solution for the parameters.
+  const VectorXd x0 = s.x;
+  auto f = [this](const VectorXd& x) {
+    return truth::translational_truth_rate<double>(x, truth_params_);
+  };
+  const VectorXd k1 = f(x0);
+  const VectorXd k2 = f(x0 + 0.5 * dt * k1);
+  const VectorXd k3 = f(x0 + 0.5 * dt * k2);
+  const VectorXd k4 = f(x0 + dt * k3);
+  VectorXd x = x0 + (dt / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+  const double n = nav_params_.mean_motion;
+  if (options_.dynamics == truth::TranslationalDynamics::kCw) {
+    x.segment<6>(TI::kChaserR) = core::cw_stm(n, dt) * x0.segment<6>(TI::kChaserR);
+  }
+  const double phi_dv = markov_phi(options_.tau_dv_s, dt);
+  const double phi_rb = markov_phi(options_.tau_range_bias_s, dt);
+  const double phi_ab = markov_phi(options_.tau_angle_bias_s, dt);
+  x.segment<9>(TI::kDvScale) = phi_dv * x0.segment<9>(TI::kDvScale);
+  x(TI::kRangeBias) = phi_rb * x0(TI::kRangeBias);
+  x.segment<2>(TI::kAngleBias) = phi_ab * x0.segment<2>(TI::kAngleBias);
+  if (draws != nullptr) {
+    // Noise as its exact discrete equivalent over the step.
+    const VectorXd w = draws->normal(kStreamProcess, kProcessDraws);
+    const double q = options_.accel_psd_per_vehicle;
+    const Eigen::Matrix2d L = double_integrator_chol(q, dt);
+    for (int ax = 0; ax < 3; ++ax) {
+      const Eigen::Vector2d e = L * Eigen::Vector2d(w(2 * ax), w(2 * ax + 1));
+      x(TI::kObjectR + ax) += e(0);
+      x(TI::kObjectV + ax) += e(1);
+    }
+    if (options_.dynamics == truth::TranslationalDynamics::kCw) {
+      const Eigen::Matrix<double, 6, 6> Qd =
+          core::cw_process_noise(n, dt, Vector3d::Constant(2.0 * q));
+      const Eigen::Matrix<double, 6, 6> Lc = Qd.llt().matrixL();
+      x.segment<6>(TI::kChaserR) += Lc * w.segment<6>(6);
+    } else {
+      for (int ax = 0; ax < 3; ++ax) {
+        const Eigen::Vector2d e = L * Eigen::Vector2d(w(6 + 2 * ax), w(6 + 2 * ax + 1));
+        x(TI::kChaserR + ax) += e(0);
+        x(TI::kChaserV + ax) += e(1);
+      }
+    }
+    const double sd_f = std::sqrt(markov_qd(options_.tau_dv_s, dt, options_.sigma_dv_scale));
+    const double sd_e = std::sqrt(markov_qd(options_.tau_dv_s, dt, options_.sigma_dv_misalign_rad));
+    const double sd_b = std::sqrt(markov_qd(options_.tau_dv_s, dt, options_.sigma_dv_bias_m_per_s));
+    for (int i = 0; i < 3; ++i) {
+      x(TI::kDvScale + i) += sd_f * w(12 + i);
+      x(TI::kDvMisalign + i) += sd_e * w(15 + i);
+      x(TI::kDvBias + i) += sd_b * w(18 + i);
+    }
+    x(TI::kRangeBias) +=
+        std::sqrt(markov_qd(options_.tau_range_bias_s, dt, options_.sigma_range_bias_m)) * w(21);
+    const double sd_a =
+        std::sqrt(markov_qd(options_.tau_angle_bias_s, dt, options_.sigma_angle_bias));
+    x(TI::kAngleBias) += sd_a * w(22);
+    x(TI::kAngleBias + 1) += sd_a * w(23);
+  }
+  s.x = x;
+  // Flight software: exact CW / Markov transition and its exact discrete process noise.
+  const MatrixXd Phi = flight::nav_transition(nav_params_, dt);
+  s.x_hat = Phi * s.x_hat;
+  s.P_hat = (Phi * s.P_hat) * Phi.transpose() +
+            flight::nav_process_noise(nav_params_, dt, options_.filter_accel_psd_rel,
+                                      options_.sigma_range_bias_m, options_.sigma_angle_bias);
+  core::symmetrize(s.P_hat);
+}
+
+void TranslationalSystem::measure_and_update(core::ClosedLoopState& s, int /*sensor*/,
+                                             core::RandomDraws* draws) const {
+  if (!measurements_enabled_) return;
+  const int k = measurement_index(s.t_s);
+  const Matrix3d T_cam = camera_frame(s.t_s);
+  VectorXd z = truth::translational_measurement<double>(s.x, T_cam, truth_params_);
+  if (draws != nullptr) {
+    const VectorXd e = draws->normal(kStreamSensor, 3);
+    z(0) += options_.sigma_range_noise_m * e(0);
+    z(1) += options_.sigma_angle_noise * e(1);
+    z(2) += options_.sigma_angle_noise * e(2);
+  }
+  MatrixXd H;
+  VectorXd z_hat;
+  const bool have_ref = k >= 0 && static_cast<std::size_t>(k) < reference_nav_.size();
+  if (options_.filter == TranslationalFilter::kReference && have_ref) {
+    const VectorXd& xr = reference_nav_[static_cast<std::size_t>(k)];
+    H = flight::nav_measurement_jacobian(xr, T_cam);
+    z_hat = flight::nav_measurement<double>(xr, T_cam) + H * (s.x_hat - xr);
+  } else {
+    H = flight::nav_measurement_jacobian(s.x_hat, T_cam);
+    z_hat = flight::nav_measurement<double>(s.x_hat, T_cam);
+  }
+  const Eigen::Vector3d r_diag(options_.sigma_range_noise_m * options_.sigma_range_noise_m,
+                               options_.sigma_angle_noise * options_.sigma_angle_noise,
+                               options_.sigma_angle_noise * options_.sigma_angle_noise);
+  const MatrixXd R = r_diag.asDiagonal();
+  const VectorXd residual = z - z_hat;
+  const MatrixXd S = (H * s.P_hat) * H.transpose() + R;
+  for (int i = 0; i < 3; ++i) {
+    if (std::abs(residual(i)) > options_.residual_gate_sigma * std::sqrt(S(i, i))) {
+      if (s.discrete.size() > 0) s.discrete(0) += 1.0;
+      return;  // edited: the whole measurement is rejected
+    }
+  }
+  MatrixXd K;
+  if (!core::kalman_gain(s.P_hat, H, R, K)) return;
+  s.x_hat += K * residual;
+  s.P_hat = core::joseph_update(s.P_hat, K, H, R);
+}
+
+core::ManeuverResult TranslationalSystem::maneuver(core::ClosedLoopState& s, int maneuver,
+                                                   core::RandomDraws* draws) const {
+  const TranslationalManeuverOptions& mo =
+      options_.maneuvers.at(static_cast<std::size_t>(maneuver));
+  const Vector3d dv_com = flight::guidance_dv<double>(s.x_hat, s.t_s, mo.guidance, nav_params_);
+  Vector3d w = Vector3d::Zero();
+  if (draws != nullptr) w = options_.sigma_dv_noise_m_per_s * draws->normal(kStreamBurn, 3);
+  const Vector3d dv_app = truth::translational_applied_dv<double>(s.x, dv_com, w);
+  s.x += truth::translational_burn<double>(s.x, dv_com, w, truth_params_);
+  s.x_hat.segment<3>(NI::kRelV) += dv_com;
+  s.P_hat.block<3, 3>(NI::kRelV, NI::kRelV) += flight::burn_execution_covariance(
+      dv_com, options_.sigma_dv_scale, options_.sigma_dv_misalign_rad,
+      options_.sigma_dv_bias_m_per_s, options_.sigma_dv_noise_m_per_s);
+  core::ManeuverResult r;
+  r.dv_commanded = dv_com;
+  r.dv_applied = dv_app;
+  return r;
+}
+
+VectorXd TranslationalSystem::map_to_nav(const VectorXd& x) const {
+  VectorXd xh(NI::kSize);
+  xh << truth::truth_relative_lvlh<double>(x, truth_params_), x(TI::kRangeBias),
+      x.segment<2>(TI::kAngleBias);
+  return xh;
+}
+
+VectorXd TranslationalSystem::report_truth(const VectorXd& x) const {
+  return truth::truth_relative_lvlh<double>(x, truth_params_);
+}
+
+VectorXd TranslationalSystem::report_nav(const VectorXd& x_hat) const { return x_hat.head<6>(); }
+
+core::ContinuousJacobians TranslationalSystem::continuous_jacobians(
+    const core::ClosedLoopState& ref, core::JacobianSource source) const {
+  core::ContinuousJacobians J;
+  if (source == core::JacobianSource::kAutodiff) {
+    const truth::TranslationalTruthParams& p = truth_params_;
+    auto f = [&p](const auto& x) { return truth::translational_truth_rate(x, p); };
+    J.F_x = core::autodiff_jacobian(f, TI::kSize, TI::kSize, ref.x);
+    const flight::TranslationalNavParams& np = nav_params_;
+    auto fh = [&np](const auto& xh) { return flight::nav_rate(xh, np); };
+    J.F_hat_xhat = core::autodiff_jacobian(fh, NI::kSize, NI::kSize, ref.x_hat);
+  } else {
+    J.F_x = truth::translational_truth_rate_jacobian(ref.x, truth_params_);
+    J.F_hat_xhat = flight::nav_rate_jacobian(nav_params_);
+  }
+  J.F_u = MatrixXd::Zero(TI::kSize, 0);
+  J.G_hat_xhat = MatrixXd::Zero(0, NI::kSize);
+  J.F_hat_u = MatrixXd::Zero(NI::kSize, 0);
+  J.F_hat_y = MatrixXd::Zero(NI::kSize, 0);
+  J.C_x = MatrixXd::Zero(0, TI::kSize);
+  J.S_w = process_psd_truth();
+  J.S_eta = MatrixXd::Zero(0, 0);
+  J.C_hat_xhat = MatrixXd::Zero(0, NI::kSize);
+  J.S_hat_w = MatrixXd::Zero(NI::kSize, NI::kSize);
+  J.S_hat_w.block<3, 3>(NI::kRelV, NI::kRelV) =
+      options_.filter_accel_psd_rel * Matrix3d::Identity();
+  J.S_hat_w(NI::kRangeBias, NI::kRangeBias) =
+      truth::markov_psd(options_.tau_range_bias_s, options_.sigma_range_bias_m);
+  for (int i = 0; i < 2; ++i) {
+    J.S_hat_w(NI::kAngleBias + i, NI::kAngleBias + i) =
+        truth::markov_psd(options_.tau_angle_bias_s, options_.sigma_angle_bias);
+  }
+  J.S_hat_eta = MatrixXd::Zero(0, 0);
+  return J;
+}
+
+core::MeasurementJacobians TranslationalSystem::measurement_jacobians(
+    const core::ClosedLoopState& ref, int /*sensor*/, core::JacobianSource source) const {
+  const Matrix3d T_cam = camera_frame(ref.t_s);
+  core::MeasurementJacobians J;
+  if (source == core::JacobianSource::kAutodiff) {
+    const truth::TranslationalTruthParams& p = truth_params_;
+    auto h = [&p, &T_cam](const auto& x) { return truth::translational_measurement(x, T_cam, p); };
+    J.H_x = core::autodiff_jacobian(h, TI::kSize, 3, ref.x);
+    auto hh = [&T_cam](const auto& xh) { return flight::nav_measurement(xh, T_cam); };
+    J.H_hat_xhat = core::autodiff_jacobian(hh, NI::kSize, 3, ref.x_hat);
+  } else {
+    J.H_x = truth::translational_measurement_jacobian(ref.x, T_cam, truth_params_);
+    J.H_hat_xhat = flight::nav_measurement_jacobian(ref.x_hat, T_cam);
+  }
+  const Eigen::Vector3d r_diag(options_.sigma_range_noise_m * options_.sigma_range_noise_m,
+                               options_.sigma_angle_noise * options_.sigma_angle_noise,
+                               options_.sigma_angle_noise * options_.sigma_angle_noise);
+  J.R_nu = r_diag.asDiagonal();
+  J.R_hat_nu = J.R_nu;
+  if (!core::kalman_gain(ref.P_hat, J.H_hat_xhat, J.R_hat_nu, J.K_hat)) {
+    J.K_hat = MatrixXd::Zero(NI::kSize, 3);
+  }
+  return J;
+}
+
+core::ManeuverJacobians TranslationalSystem::maneuver_jacobians(const core::ClosedLoopState& ref,
+                                                                int maneuver,
+                                                                core::JacobianSource source) const {
+  const TranslationalManeuverOptions& mo =
+      options_.maneuvers.at(static_cast<std::size_t>(maneuver));
+  const Vector3d dv_com = flight::guidance_dv<double>(ref.x_hat, ref.t_s, mo.guidance, nav_params_);
+  core::ManeuverJacobians J;
+  MatrixXd D_w;
+  MatrixXd dv_app_du;
+  MatrixXd dv_app_w;
+  if (source == core::JacobianSource::kAutodiff) {
+    const truth::TranslationalTruthParams& p = truth_params_;
+    const flight::TranslationalNavParams& np = nav_params_;
+    const double t = ref.t_s;
+    const flight::TranslationalGuidance& g = mo.guidance;
+    auto guid = [&np, &g, t](const auto& xh) {
+      using T = typename std::decay_t<decltype(xh)>::Scalar;
+      return VecX<T>(flight::guidance_dv(xh, t, g, np));
+    };
+    J.DeltaG_hat_xhat = core::autodiff_jacobian(guid, NI::kSize, 3, ref.x_hat);
+    auto d_x = [&p, &dv_com](const auto& x) {
+      using T = typename std::decay_t<decltype(x)>::Scalar;
+      return truth::translational_burn(x, Vec3<T>(dv_com.cast<T>()), Vec3<T>::Zero().eval(), p);
+    };
+    J.D_x = core::autodiff_jacobian(d_x, TI::kSize, TI::kSize, ref.x);
+    const VectorXd& xr = ref.x;
+    auto d_u = [&p, &xr](const auto& u) {
+      using T = typename std::decay_t<decltype(u)>::Scalar;
+      return truth::translational_burn(VecX<T>(xr.cast<T>()), Vec3<T>(u), Vec3<T>::Zero().eval(),
+                                       p);
+    };
+    J.D_du = core::autodiff_jacobian(d_u, 3, TI::kSize, dv_com);
+    auto d_w = [&p, &xr, &dv_com](const auto& w) {
+      using T = typename std::decay_t<decltype(w)>::Scalar;
+      return truth::translational_burn(VecX<T>(xr.cast<T>()), Vec3<T>(dv_com.cast<T>()), Vec3<T>(w),
+                                       p);
+    };
+    D_w = core::autodiff_jacobian(d_w, 3, TI::kSize, Vector3d::Zero());
+    auto a_x = [&dv_com](const auto& x) {
+      using T = typename std::decay_t<decltype(x)>::Scalar;
+      return VecX<T>(
+          truth::translational_applied_dv(x, Vec3<T>(dv_com.cast<T>()), Vec3<T>::Zero().eval()));
+    };
+    J.dv_app_x = core::autodiff_jacobian(a_x, TI::kSize, 3, ref.x);
+    auto a_u = [&xr](const auto& u) {
+      using T = typename std::decay_t<decltype(u)>::Scalar;
+      return VecX<T>(truth::translational_applied_dv(VecX<T>(xr.cast<T>()), Vec3<T>(u),
+                                                     Vec3<T>::Zero().eval()));
+    };
+    dv_app_du = core::autodiff_jacobian(a_u, 3, 3, dv_com);
+    auto a_w = [&xr, &dv_com](const auto& w) {
+      using T = typename std::decay_t<decltype(w)>::Scalar;
+      return VecX<T>(truth::translational_applied_dv(VecX<T>(xr.cast<T>()),
+                                                     Vec3<T>(dv_com.cast<T>()), Vec3<T>(w)));
+    };
+    dv_app_w = core::autodiff_jacobian(a_w, 3, 3, Vector3d::Zero());
+  } else {
+    J.DeltaG_hat_xhat = flight::guidance_dv_jacobian(ref.t_s, mo.guidance, nav_params_);
+    const truth::TranslationalBurnJacobians B =
+        truth::translational_burn_jacobians(ref.x, dv_com, truth_params_);
+    J.D_x = B.D_x;
+    J.D_du = B.D_du;
+    D_w = B.D_w;
+    J.dv_app_x = B.dv_app_x;
+    dv_app_du = B.dv_app_du;
+    dv_app_w = B.dv_app_w;
+  }
+  const double sw2 = options_.sigma_dv_noise_m_per_s * options_.sigma_dv_noise_m_per_s;
+  J.D_hat_xhat = MatrixXd::Zero(NI::kSize, NI::kSize);
+  J.D_hat_du = MatrixXd::Zero(NI::kSize, 3);
+  J.D_hat_du.block<3, 3>(NI::kRelV, 0).setIdentity();
+  J.D_hat_dy = MatrixXd::Zero(NI::kSize, 0);
+  J.DeltaC_x = MatrixXd::Zero(0, TI::kSize);
+  J.S_dw = sw2 * (D_w * D_w.transpose());
+  J.S_deta = MatrixXd::Zero(0, 0);
+  J.dv_com_xhat = J.DeltaG_hat_xhat;
+  J.dv_app_xhat = dv_app_du * J.DeltaG_hat_xhat;
+  J.dv_app_noise = sw2 * (dv_app_w * dv_app_w.transpose());
+  return J;
+}
+
+MatrixXd TranslationalSystem::nav_map_jacobian(const core::ClosedLoopState& ref,
+                                               core::JacobianSource source) const {
+  MatrixXd M = MatrixXd::Zero(NI::kSize, TI::kSize);
+  if (source == core::JacobianSource::kAutodiff) {
+    const truth::TranslationalTruthParams& p = truth_params_;
+    auto m = [&p](const auto& x) {
+      using T = typename std::decay_t<decltype(x)>::Scalar;
+      VecX<T> xh(NI::kSize);
+      xh << truth::truth_relative_lvlh(x, p), x(TI::kRangeBias),
+          x.template segment<2>(TI::kAngleBias);
+      return xh;
+    };
+    return core::autodiff_jacobian(m, TI::kSize, NI::kSize, ref.x);
+  }
+  M.topRows<6>() = truth::truth_relative_lvlh_jacobian(ref.x, truth_params_);
+  M(NI::kRangeBias, TI::kRangeBias) = 1.0;
+  M(NI::kAngleBias, TI::kAngleBias) = 1.0;
+  M(NI::kAngleBias + 1, TI::kAngleBias + 1) = 1.0;
+  return M;
+}
+
+core::ReportJacobians TranslationalSystem::report_jacobians(const core::ClosedLoopState& ref,
+                                                            core::JacobianSource source) const {
+  core::ReportJacobians J;
+  J.R_x = nav_map_jacobian(ref, source).topRows<6>();
+  J.R_hat_xhat = MatrixXd::Zero(6, NI::kSize);
+  J.R_hat_xhat.leftCols<6>().setIdentity();
+  return J;
+}
+
+}  // namespace lincov_mc::systems

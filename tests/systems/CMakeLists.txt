@@ -1,0 +1,9 @@
+# closed-loop system tests (see systems/): the translational 3-DOF system end to end, with both
+# engines (tests may link any layer; the libraries keep the dependency rule).
+lincov_mc_add_test(systems_translational_test
+  SOURCES
+    translational_system_test.cpp
+  DEPS
+    lincov_mc::systems
+    lincov_mc::lincov
+    lincov_mc::montecarlo)
