@@ -12,13 +12,16 @@
 #include <string>
 #include <vector>
 
+#include "lincov_mc/core/atomic_file.hpp"
 #include "lincov_mc/core/input_error.hpp"
+#include "lincov_mc/core/jacobian_check.hpp"
 #include "lincov_mc/core/scenario.hpp"
 #include "lincov_mc/core/version.hpp"
 #include "lincov_mc/lincov/lincov.hpp"
 #include "lincov_mc/lincov/lincov_output.hpp"
 #include "lincov_mc/montecarlo/monte_carlo.hpp"
 #include "lincov_mc/montecarlo/montecarlo_json.hpp"
+#include "lincov_mc/truth/jacobian_checks.hpp"
 #include "lincov_mc/validation/comparison.hpp"
 #include "lincov_mc/validation/comparison_json.hpp"
 #include "lincov_mc/validation/report.hpp"
@@ -186,6 +189,32 @@ int run_compare_command(const RunOptions& o) {
   return comparison.verdict() == "agree" ? kExitOk : kExitVerdictFailed;
 }
 
+/// `lincov-mc check-jacobians [SCENARIO] [--points K] [--json FILE]`: every hand-written truth
+/// model Jacobian against Ceres autodiff at K random points along and around rendezvous
+/// conditions; one line per function; exit 1 if any fails.
+int run_check_jacobians(const std::string& scenario_path, int points, std::uint64_t seed,
+                        const std::string& json_path) {
+  if (!scenario_path.empty()) core::load_scenario(scenario_path);  // validated; models are generic
+  if (points < 1) throw bad_option("--points", "a count >= 1", std::to_string(points));
+  const std::vector<core::JacobianCheckResult> results =
+      lincov_mc::truth::check_truth_jacobians(points, seed);
+  std::cout << core::format_jacobian_check_table(results);
+  bool all_pass = true;
+  nlohmann::json list = nlohmann::json::array();
+  for (const core::JacobianCheckResult& r : results) {
+    all_pass = all_pass && r.pass;
+    list.push_back({{"function", r.function},
+                    {"points", r.points},
+                    {"max_abs_error", r.max_abs_error},
+                    {"max_rel_error", r.max_rel_error},
+                    {"pass", r.pass}});
+  }
+  if (!json_path.empty()) core::write_file_atomically(json_path, list.dump(2) + "\n");
+  std::cout << "check-jacobians: " << results.size() << " functions, "
+            << (all_pass ? "all pass" : "FAILURES") << "\n";
+  return all_pass ? kExitOk : kExitVerdictFailed;
+}
+
 /// `lincov-mc merge DIR... --out DIR`: merges Monte Carlo shards exactly.
 int run_merge(const std::vector<std::string>& dirs, const std::string& out_dir) {
   std::vector<lincov_mc::montecarlo::MonteCarloRun> shards;
@@ -263,6 +292,16 @@ int main(int argc, char** argv) {
   compare->add_flag("--autodiff", o.autodiff,
                     "LinCov with Ceres autodiff Jacobians instead of the hand-written ones");
 
+  std::string check_scenario;
+  int check_points = 20;
+  std::string check_json;
+  CLI::App* check = app.add_subcommand("check-jacobians",
+                                       "Check every hand-written Jacobian against Ceres autodiff");
+  check->add_option("SCENARIO", check_scenario, "Scenario file (validated; optional)");
+  check->add_option("--points", check_points, "Random points per function");
+  check->add_option("--seed", o.seed, "Seed of the random points");
+  check->add_option("--json", check_json, "Also write the results as JSON to this file");
+
   std::vector<std::string> merge_dirs;
   std::string merge_out;
   CLI::App* merge =
@@ -284,6 +323,8 @@ int main(int argc, char** argv) {
     if (montecarlo->parsed()) return run_montecarlo_command(o);
     if (compare->parsed()) return run_compare_command(o);
     if (merge->parsed()) return run_merge(merge_dirs, merge_out);
+    if (check->parsed())
+      return run_check_jacobians(check_scenario, check_points, o.seed, check_json);
   } catch (const core::InputError& e) {
     std::cerr << e.what() << "\n";
     return kExitBadInput;

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "lincov_mc/core/input_error.hpp"
+#include "lincov_mc/systems/translational_scenario.hpp"
 
 namespace lincov_mc::app {
 
@@ -30,10 +31,13 @@ std::string joined(const std::vector<std::string>& names) {
 
 }  // namespace
 
-std::vector<std::string> buildable_systems() { return {}; }
+std::vector<std::string> buildable_systems() { return {"translational_3dof"}; }
 
 std::unique_ptr<core::ClosedLoopSystem> make_system(const core::Scenario& scenario,
-                                                    const SystemRequest& /*request*/) {
+                                                    const SystemRequest& request) {
+  if (scenario.info.system == core::SystemKind::kTranslational3Dof) {
+    return systems::make_translational_system(scenario, request.filter);
+  }
   const std::string file = scenario.source_path.string();
   throw core::InputError(
       {file, system_key_line(scenario.source_path), 1}, "scenario.system",

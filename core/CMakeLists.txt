@@ -10,6 +10,7 @@ lincov_mc_add_layer(core
     src/scenario.cpp
     src/scenario_schema.cpp
     src/closed_loop.cpp
+    src/atomic_file.cpp
   DEPS
     Eigen3::Eigen Boost::boost fmt::fmt tomlplusplus::tomlplusplus)
 target_include_directories(lincov_mc_core PUBLIC

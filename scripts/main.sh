@@ -1,11 +1,13 @@
 #!/usr/bin/env bash
-# Installs what is missing, builds, and runs the main job. Until the Monte Carlo vs LinCov
-# comparison lands, the main job checks the shipped scenarios and prints what they describe.
+# Installs what is missing, builds, and runs the main job: the Monte Carlo vs LinCov comparison
+# on the default scenario (scenarios/translational.toml, N = 1000), written to out/compare/.
+# A "disagree" verdict (exit status 1) is a result, reported, not a failure of this script.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/install-deps.sh
 bash scripts/build.sh
-for scenario in scenarios/example_a.toml scenarios/example_b.toml; do
-  echo "== lincov-mc validate ${scenario}"
-  build/app/lincov-mc validate "${scenario}"
-done
+status=0
+build/app/lincov-mc compare scenarios/translational.toml --samples 1000 --seed 1 \
+  --out out/compare || status=$?
+if [ "$status" -gt 1 ]; then exit "$status"; fi
+echo "main: report in out/compare/report.html (verdict exit status ${status})"

@@ -2,6 +2,7 @@
 lincov_mc_add_layer(systems
   SOURCES
     src/translational_system.cpp
+    src/translational_scenario.cpp
   DEPS
     lincov_mc::truth
     lincov_mc::flight)

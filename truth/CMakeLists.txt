@@ -12,5 +12,6 @@ lincov_mc_add_layer(truth
     src/markov.cpp
     src/rigid_body.cpp
     src/translational.cpp
+    src/jacobian_checks.cpp
   DEPS
     lincov_mc::core)

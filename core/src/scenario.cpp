@@ -115,6 +115,34 @@ std::vector<std::string> children_of(const schema::SystemDef& sys, std::string_v
   return out;
 }
 
+// A variant section (fewer keys than the shared definition of its path): a key that only the
+// shared definition has is rejected with the reason, before the reader's unknown-key check (which
+// would call it unknown). The first such key in file order.
+void reject_shared_only_keys(Context& ctx, const toml::table& table, const schema::SectionDef& def,
+                             const schema::SystemDef& sys) {
+  const schema::SectionDef* shared = schema::find_section(def.path);
+  if (shared == nullptr) return;
+  const auto in = [](std::span<const schema::KeySpec> keys, std::string_view name) {
+    return std::any_of(keys.begin(), keys.end(),
+                       [&](const schema::KeySpec& k) { return k.name == name; });
+  };
+  const toml::key* first = nullptr;
+  for (const auto& [k, v] : table) {
+    if (in(def.keys, k.str()) || !in(shared->keys, k.str())) continue;
+    const auto& src = k.source().begin;
+    if (first == nullptr || src.line < first->source().begin.line ||
+        (src.line == first->source().begin.line && src.column < first->source().begin.column)) {
+      first = &k;
+    }
+  }
+  if (first == nullptr) return;
+  const std::string full = std::string(def.path) + "." + std::string(first->str());
+  const toml::node& value = *table.get(first->str());
+  ctx.remember(full, ctx.at(first->source()));
+  ctx.fail(full, fmt::format("no such key with system = \"{}\" ({})", sys.name, def.without),
+           schema::describe_node(value));
+}
+
 // ---------------------------------------------------------------------------------------------
 // Derived values and checks that span sections
 
@@ -337,6 +365,9 @@ void check_intervals(const Context& ctx, const Scenario& s) {
     intervals.emplace_back("sensors.optical_camera.interval_s",
                            s.sensors.optical_camera->interval_s);
   }
+  if (s.sensors.range_camera) {
+    intervals.emplace_back("sensors.range_camera.interval_s", s.sensors.range_camera->interval_s);
+  }
   if (s.control.translation) {
     intervals.emplace_back("control.translation.interval_s", s.control.translation->interval_s);
   }
@@ -520,7 +551,7 @@ Scenario build(Context& ctx, const toml::table& root, const std::filesystem::pat
 
   for (const schema::SectionUse& use : sys.sections) {
     if (use.path == "scenario") continue;
-    const schema::SectionDef* def = schema::find_section(use.path);
+    const schema::SectionDef* def = schema::find_section(use.path, use.variant);
     const std::vector<std::string> parts = split_path(use.path);
     // The parent is present: parents come first, and a missing required parent has thrown.
     const toml::table* parent = &root;
@@ -545,6 +576,7 @@ Scenario build(Context& ctx, const toml::table& root, const std::filesystem::pat
       ctx.fail(std::string(use.path), "a table", schema::describe_node(*n));
     }
     children.push_back(children_of(sys, use.path));
+    if (!def->variant.empty()) reject_shared_only_keys(ctx, *n->as_table(), *def, sys);
     const TableReader reader(ctx, *n->as_table(), std::string(use.path), def->keys,
                              children.back());
     if (def->read != nullptr) def->read(reader, s);
@@ -647,30 +679,43 @@ std::string describe(const Scenario& s) {
   out += fmt::format("  mean motion {:.6e} rad/s, period {:.2f} s ({:.2f} min)\n",
                      o.mean_motion_rad_per_s, o.period_s, o.period_s / 60.0);
 
+  const bool six_dof = s.info.system == SystemKind::kRendezvous6Dof;
   const Environment& e = s.environment;
   const Atmosphere& a = e.atmosphere;
   out += fmt::format("Environment: μ {:.10g} m³/s², R_e {:.10g} m, J2 {:.10g}\n", e.mu_m3_per_s2,
                      e.earth_radius_m, e.j2);
-  out += fmt::format(
-      "  atmosphere: exponential, ρ0 {:g} kg/m³ at {:g} km, scale height {:g} km; 3σ density "
-      "{:g} %, scale height {:g} %, τ {}\n",
-      a.reference_density_kg_per_m3, a.reference_altitude_m / 1e3, a.scale_height_m / 1e3,
-      300.0 * a.density_sigma, 300.0 * a.scale_height_sigma, tau(a.time_constant_s));
+  if (s.truth) {
+    out += fmt::format("Truth dynamics: {} ({})\n", to_string(s.truth->dynamics),
+                       s.truth->dynamics == TruthDynamics::kTwoBodyJ2
+                           ? "both vehicles inertial, point mass + J2"
+                           : "chaser relative state by Clohessy-Wiltshire");
+  }
+  if (six_dof) {
+    out += fmt::format(
+        "  atmosphere: exponential, ρ0 {:g} kg/m³ at {:g} km, scale height {:g} km; 3σ density "
+        "{:g} %, scale height {:g} %, τ {}\n",
+        a.reference_density_kg_per_m3, a.reference_altitude_m / 1e3, a.scale_height_m / 1e3,
+        300.0 * a.density_sigma, 300.0 * a.scale_height_sigma, tau(a.time_constant_s));
+  }
 
-  out += "Vehicles:\n";
-  describe_vehicle(out, "object", s.object);
-  describe_vehicle(out, "chaser", s.chaser);
+  if (six_dof) {
+    out += "Vehicles:\n";
+    describe_vehicle(out, "object", s.object);
+    describe_vehicle(out, "chaser", s.chaser);
+  }
 
   const InitialState& in = s.initial;
   out += "Initial state (t = 0; LVLH [downrange, crosstrack, altitude]):\n";
   out += fmt::format("  chaser position {} m (range {:.1f} m), velocity {} m/s\n",
                      vec(in.position_lvlh_m), in.position_lvlh_m.norm(),
                      vec(in.velocity_lvlh_m_per_s));
-  out += fmt::format(
-      "  object attitude w.r.t. LVLH {} deg, rate w.r.t. LVLH {} deg/s (plus the orbit rate)\n",
-      vec(in.object_attitude_lvlh_rotvec_rad, rad_to_deg(1.0)),
-      vec(in.object_rate_wrt_lvlh_rad_per_s, rad_to_deg(1.0)));
-  out += "  chaser attitude: camera boresight on the object (pointing law, Eqs. 118-119)\n";
+  if (six_dof) {
+    out += fmt::format(
+        "  object attitude w.r.t. LVLH {} deg, rate w.r.t. LVLH {} deg/s (plus the orbit rate)\n",
+        vec(in.object_attitude_lvlh_rotvec_rad, rad_to_deg(1.0)),
+        vec(in.object_rate_wrt_lvlh_rad_per_s, rad_to_deg(1.0)));
+    out += "  chaser attitude: camera boresight on the object (pointing law, Eqs. 118-119)\n";
+  }
 
   const InitialDispersion& d = s.errors.initial_dispersion;
   const InitialKnowledge& k = s.errors.initial_knowledge;
@@ -685,13 +730,17 @@ std::string describe(const Scenario& s) {
   out += fmt::format("  object inertial velocity [m/s]        {} | {}\n",
                      vec(d.object_velocity_sigma_m_per_s, 3.0),
                      vec(k.object_velocity_sigma_m_per_s, 3.0));
-  out += fmt::format("  object attitude, rate [rad, mrad/s]   {:g}, {:g} | {:g}, {:g}\n",
-                     3.0 * d.object_attitude_sigma_rad, 3e3 * d.object_rate_sigma_rad_per_s,
-                     3.0 * k.object_attitude_sigma_rad, 3e3 * k.object_rate_sigma_rad_per_s);
-  out += fmt::format(
-      "  chaser attitude, rate [rad, mrad/s]   {:g}, {:g} | {:g}, (gyro: no rate state)\n",
-      3.0 * d.chaser_attitude_sigma_rad, 3e3 * d.chaser_rate_sigma_rad_per_s,
-      3.0 * k.chaser_attitude_sigma_rad);
+  if (six_dof) {
+    out += fmt::format("  object attitude, rate [rad, mrad/s]   {:g}, {:g} | {:g}, {:g}\n",
+                       3.0 * d.object_attitude_sigma_rad, 3e3 * d.object_rate_sigma_rad_per_s,
+                       3.0 * k.object_attitude_sigma_rad, 3e3 * k.object_rate_sigma_rad_per_s);
+    out += fmt::format(
+        "  chaser attitude, rate [rad, mrad/s]   {:g}, {:g} | {:g}, (gyro: no rate state)\n",
+        3.0 * d.chaser_attitude_sigma_rad, 3e3 * d.chaser_rate_sigma_rad_per_s,
+        3.0 * k.chaser_attitude_sigma_rad);
+  } else {
+    out += "  (the object's inertial knowledge is not a navigation state of this system)\n";
+  }
 
   const Disturbances& dist = s.errors.disturbances;
   out += fmt::format(
@@ -699,14 +748,16 @@ std::string describe(const Scenario& s) {
       "acceleration PSD {:.4g} m²/s³ per axis, per vehicle (Eq. 59) {:.4g} m²/s³\n",
       3.0 * dist.translational_downrange_sigma_m_per_rev, to_string(dist.translational_model),
       dist.relative_accel_psd_m2_per_s3, dist.vehicle_accel_psd_m2_per_s3);
-  out += fmt::format(
-      "  rotational {:g} rad/rev per axis → angular acceleration PSD {:.4g} rad²/s³; torque PSD "
-      "diagonal object {}, chaser {} N²·m²·s\n",
-      3.0 * dist.rotational_sigma_rad_per_rev, dist.angular_accel_psd_rad2_per_s3,
-      fmt::format("[{:.4g}, {:.4g}, {:.4g}]", dist.object_torque_psd_n2_m2_s(0, 0),
-                  dist.object_torque_psd_n2_m2_s(1, 1), dist.object_torque_psd_n2_m2_s(2, 2)),
-      fmt::format("[{:.4g}, {:.4g}, {:.4g}]", dist.chaser_torque_psd_n2_m2_s(0, 0),
-                  dist.chaser_torque_psd_n2_m2_s(1, 1), dist.chaser_torque_psd_n2_m2_s(2, 2)));
+  if (six_dof) {
+    out += fmt::format(
+        "  rotational {:g} rad/rev per axis → angular acceleration PSD {:.4g} rad²/s³; torque "
+        "PSD diagonal object {}, chaser {} N²·m²·s\n",
+        3.0 * dist.rotational_sigma_rad_per_rev, dist.angular_accel_psd_rad2_per_s3,
+        fmt::format("[{:.4g}, {:.4g}, {:.4g}]", dist.object_torque_psd_n2_m2_s(0, 0),
+                    dist.object_torque_psd_n2_m2_s(1, 1), dist.object_torque_psd_n2_m2_s(2, 2)),
+        fmt::format("[{:.4g}, {:.4g}, {:.4g}]", dist.chaser_torque_psd_n2_m2_s(0, 0),
+                    dist.chaser_torque_psd_n2_m2_s(1, 1), dist.chaser_torque_psd_n2_m2_s(2, 2)));
+  }
 
   out += "Sensors (3σ):\n";
   if (s.sensors.gyro) {
@@ -749,6 +800,16 @@ std::string describe(const Scenario& s) {
     }
   }
 
+  if (s.sensors.range_camera) {
+    const RangeCamera& c = *s.sensors.range_camera;
+    out += fmt::format(
+        "  range + focal-plane-angle camera, every {}: range noise {:g} m, bias {:g} m (τ {}); "
+        "angle noise {:g} mrad, bias {:g} mrad (τ {}); residual gate {:g}σ\n",
+        seconds(c.interval_s), 3.0 * c.range_noise_sigma_m, 3.0 * c.range_bias_sigma_m,
+        tau(c.range_bias_time_constant_s), 3e3 * c.angle_noise_sigma_rad,
+        3e3 * c.angle_bias_sigma_rad, tau(c.angle_bias_time_constant_s), c.residual_gate_sigma);
+  }
+
   out += "Actuators (3σ):\n";
   if (s.actuators.thrusters) {
     const Thrusters& t = *s.actuators.thrusters;
@@ -767,7 +828,7 @@ std::string describe(const Scenario& s) {
         3e3 * w.noise_sigma_n_m_sqrt_s, w.noise_psd_n2_m2_s, tau(w.parameter_time_constant_s));
   }
 
-  out += "Control:\n";
+  if (six_dof || s.control.attitude || s.control.translation) out += "Control:\n";
   if (s.control.attitude) {
     const AttitudeControl& c = *s.control.attitude;
     out += fmt::format(

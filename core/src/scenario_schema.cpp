@@ -71,12 +71,13 @@ InputError::InputError(SourceLocation where, std::string key, std::string expect
 
 namespace {
 
-constexpr std::string_view kSystemChoices[] = {"rendezvous_6dof"};
+constexpr std::string_view kSystemChoices[] = {"rendezvous_6dof", "translational_3dof"};
 constexpr std::string_view kFilterChoices[] = {"ekf", "reference"};
 constexpr std::string_view kSideChoices[] = {"before", "after"};
 constexpr std::string_view kManeuverKindChoices[] = {"cw_target", "cw_midcourse", "null_velocity"};
 constexpr std::string_view kTrackingChoices[] = {"center", "features"};
 constexpr std::string_view kTranslationalModelChoices[] = {"cw_downrange", "double_integrator"};
+constexpr std::string_view kTruthDynamicsChoices[] = {"two_body_j2", "cw"};
 
 }  // namespace
 
@@ -84,6 +85,8 @@ std::string_view to_string(SystemKind kind) {
   switch (kind) {
     case SystemKind::kRendezvous6Dof:
       return kSystemChoices[0];
+    case SystemKind::kTranslational3Dof:
+      return kSystemChoices[1];
   }
   return "?";
 }
@@ -110,6 +113,10 @@ std::string_view to_string(ManeuverKind kind) {
 
 std::string_view to_string(TrackingMode mode) {
   return kTrackingChoices[mode == TrackingMode::kCenter ? 0 : 1];
+}
+
+std::string_view to_string(TruthDynamics dynamics) {
+  return kTruthDynamicsChoices[dynamics == TruthDynamics::kTwoBodyJ2 ? 0 : 1];
 }
 
 std::string_view to_string(TranslationalDisturbanceModel model) {
@@ -143,6 +150,7 @@ std::span<const std::string_view> tracking_choices() { return kTrackingChoices; 
 std::span<const std::string_view> translational_model_choices() {
   return kTranslationalModelChoices;
 }
+std::span<const std::string_view> truth_dynamics_choices() { return kTruthDynamicsChoices; }
 
 // ---------------------------------------------------------------------------------------------
 // Messages
@@ -818,6 +826,56 @@ const KeySpec kOpticalCameraKeys[] = {
     Optional(Tables("features")),
 };
 
+// translational_3dof variants and sections (docs/models/translational.md).
+
+const KeySpec kTranslationalSimulationKeys[] = {
+    Positive("integration_step_s", "s"),
+};
+
+const KeySpec kCircularOrbitKeys[] = {
+    Positive("altitude_km", "km"),
+    Range("inclination_deg", "deg", 0.0, 180.0),
+    Num("raan_deg", "deg"),
+    Num("arg_latitude_deg", "deg"),
+};
+
+const KeySpec kTruthKeys[] = {
+    Enum("dynamics", kTruthDynamicsChoices),
+};
+
+const KeySpec kTranslationalInitialKeys[] = {
+    Vec("position_lvlh_m", "m"),
+    Vec("velocity_lvlh_m_per_s", "m/s"),
+};
+
+const KeySpec kTranslationalKnowledgeKeys[] = {
+    Vec("relative_position_sigma3_m", "m", Check::kNonNegative),
+    Vec("relative_velocity_sigma3_m_per_s", "m/s", Check::kNonNegative),
+};
+
+const KeySpec kTranslationalDispersionKeys[] = {
+    Vec("relative_position_sigma3_m", "m", Check::kNonNegative),
+    Vec("relative_velocity_sigma3_m_per_s", "m/s", Check::kNonNegative),
+    Vec("object_position_sigma3_m", "m", Check::kNonNegative),
+    Vec("object_velocity_sigma3_m_per_s", "m/s", Check::kNonNegative),
+};
+
+const KeySpec kTranslationalDisturbanceKeys[] = {
+    Enum("translational_model", kTranslationalModelChoices),
+    Sigma("translational_downrange_sigma3_m_per_rev", "m/rev"),
+};
+
+const KeySpec kRangeCameraKeys[] = {
+    Positive("interval_s", "s"),
+    Sigma("range_noise_sigma3_m", "m"),
+    Sigma("range_bias_sigma3_m", "m"),
+    Tau("range_bias_time_constant_s"),
+    Sigma("angle_noise_sigma3_mrad", "mrad"),
+    Sigma("angle_bias_sigma3_mrad", "mrad"),
+    Tau("angle_bias_time_constant_s"),
+    Num("residual_gate_sigma", "σ", Check::kPositiveOrInf),
+};
+
 const KeySpec kFeatureKeys[] = {
     Name("name"),
     Vec("position_object_m", "m"),
@@ -1023,6 +1081,69 @@ void read_dispersion(const TableReader& t, Scenario& out) {
       units::mrad_per_s_to_rad_per_s(sigma3_to_sigma(t.number("chaser_rate_sigma3_mrad_per_s")));
 }
 
+void read_translational_simulation(const TableReader& t, Scenario& out) {
+  // One driver step for both engines (the system's max step): the LinCov step is the same.
+  out.simulation.integration_step_s = t.number("integration_step_s");
+  out.simulation.covariance_step_s = out.simulation.integration_step_s;
+}
+
+void read_circular_orbit(const TableReader& t, Scenario& out) {
+  out.orbit.altitude_m = units::km_to_m(t.number("altitude_km"));
+  out.orbit.eccentricity = 0.0;
+  out.orbit.inclination_rad = units::deg_to_rad(t.number("inclination_deg"));
+  out.orbit.raan_rad = units::deg_to_rad(t.number("raan_deg"));
+  out.orbit.arg_perigee_rad = 0.0;
+  out.orbit.arg_latitude_rad = units::deg_to_rad(t.number("arg_latitude_deg"));
+}
+
+void read_truth(const TableReader& t, Scenario& out) {
+  out.truth = TruthModel{choice<TruthDynamics>(t, "dynamics", kTruthDynamicsChoices)};
+}
+
+void read_translational_initial(const TableReader& t, Scenario& out) {
+  out.initial = InitialState{};
+  out.initial.position_lvlh_m = t.vec3("position_lvlh_m");
+  out.initial.velocity_lvlh_m_per_s = t.vec3("velocity_lvlh_m_per_s");
+}
+
+void read_translational_dispersion(const TableReader& t, Scenario& out) {
+  InitialDispersion& d = out.errors.initial_dispersion;
+  d = InitialDispersion{};
+  d.relative_position_sigma_m = t.vec3("relative_position_sigma3_m") / 3.0;
+  d.relative_velocity_sigma_m_per_s = t.vec3("relative_velocity_sigma3_m_per_s") / 3.0;
+  d.object_position_sigma_m = t.vec3("object_position_sigma3_m") / 3.0;
+  d.object_velocity_sigma_m_per_s = t.vec3("object_velocity_sigma3_m_per_s") / 3.0;
+}
+
+void read_translational_knowledge(const TableReader& t, Scenario& out) {
+  InitialKnowledge& k = out.errors.initial_knowledge;
+  k = InitialKnowledge{};
+  k.relative_position_sigma_m = t.vec3("relative_position_sigma3_m") / 3.0;
+  k.relative_velocity_sigma_m_per_s = t.vec3("relative_velocity_sigma3_m_per_s") / 3.0;
+}
+
+void read_translational_disturbances(const TableReader& t, Scenario& out) {
+  Disturbances& d = out.errors.disturbances;
+  d.translational_model =
+      choice<TranslationalDisturbanceModel>(t, "translational_model", kTranslationalModelChoices);
+  d.translational_downrange_sigma_m_per_rev =
+      sigma3_to_sigma(t.number("translational_downrange_sigma3_m_per_rev"));
+  d.rotational_sigma_rad_per_rev = 0.0;
+}
+
+void read_range_camera(const TableReader& t, Scenario& out) {
+  RangeCamera c;
+  c.interval_s = t.number("interval_s");
+  c.range_noise_sigma_m = sigma3_to_sigma(t.number("range_noise_sigma3_m"));
+  c.range_bias_sigma_m = sigma3_to_sigma(t.number("range_bias_sigma3_m"));
+  c.range_bias_time_constant_s = t.number("range_bias_time_constant_s");
+  c.angle_noise_sigma_rad = mrad_sigma(t, "angle_noise_sigma3_mrad");
+  c.angle_bias_sigma_rad = mrad_sigma(t, "angle_bias_sigma3_mrad");
+  c.angle_bias_time_constant_s = t.number("angle_bias_time_constant_s");
+  c.residual_gate_sigma = t.number("residual_gate_sigma");
+  out.sensors.range_camera = c;
+}
+
 void read_knowledge(const TableReader& t, Scenario& out) {
   read_knowledge_common(t, out.errors.initial_knowledge);
 }
@@ -1222,6 +1343,22 @@ const SectionDef kSections[] = {
     {"proximity", kProximityKeys, &read_proximity},
     {"planning", kPlanningKeys, &read_planning},
     {"study", kStudyKeys, &read_study},
+    // translational_3dof: its own sections, and variants of shared ones with fewer keys.
+    {"simulation", kTranslationalSimulationKeys, &read_translational_simulation, "translational",
+     "both engines share one driver step, integration_step_s"},
+    {"orbit", kCircularOrbitKeys, &read_circular_orbit, "circular",
+     "the translational system's orbit is circular"},
+    {"truth", kTruthKeys, &read_truth},
+    {"initial", kTranslationalInitialKeys, &read_translational_initial, "translational",
+     "a translation-only system has no attitude"},
+    {"errors.initial_dispersion", kTranslationalDispersionKeys, &read_translational_dispersion,
+     "translational", "a translation-only system has no attitude"},
+    {"errors.initial_knowledge", kTranslationalKnowledgeKeys, &read_translational_knowledge,
+     "translational",
+     "the translational filter estimates the relative state and sensor biases only"},
+    {"errors.disturbances", kTranslationalDisturbanceKeys, &read_translational_disturbances,
+     "translational", "a translation-only system has no rotational disturbance"},
+    {"sensors.range_camera", kRangeCameraKeys, &read_range_camera},
 };
 
 constexpr Presence kReq = Presence::kRequired;
@@ -1256,20 +1393,45 @@ const SectionUse kRendezvous6DofSections[] = {
     {"study", kOpt},
 };
 
+constexpr std::string_view kTr = "translational";
+
+const SectionUse kTranslational3DofSections[] = {
+    {"scenario", kReq},
+    {"timeline", kReq},
+    {"simulation", kReq, kTr},
+    {"orbit", kReq, "circular"},
+    {"environment", kReq},
+    {"truth", kReq},
+    {"initial", kReq, kTr},
+    {"errors", kReq},
+    {"errors.initial_dispersion", kReq, kTr},
+    {"errors.initial_knowledge", kReq, kTr},
+    {"errors.disturbances", kReq, kTr},
+    {"sensors", kReq},
+    {"sensors.range_camera", kReq},
+    {"actuators", kReq},
+    {"actuators.thrusters", kReq},
+    {"study", kOpt},
+};
+
 const SystemDef kSystems[] = {
     {"rendezvous_6dof",
      "two-vehicle 6-DOF rendezvous: gyro, star camera, optical tracking camera, impulsive "
      "thrusters, momentum wheels (Geller 2006, Secs. III-IV)",
      SystemKind::kRendezvous6Dof, kRendezvous6DofSections},
+    {"translational_3dof",
+     "chaser relative to a passive object, translation only: range + focal-plane-angle sensor, "
+     "impulsive thrusters, CW-targeted maneuvers (docs/models/translational.md)",
+     SystemKind::kTranslational3Dof, kTranslational3DofSections},
 };
 
 }  // namespace
 
 std::span<const SectionDef> all_sections() { return kSections; }
 
-const SectionDef* find_section(std::string_view path) {
+const SectionDef* find_section(std::string_view path, std::string_view variant) {
   for (const SectionDef& s : kSections) {
-    if (s.path == path) return &s;
+    if (s.path == path && s.variant == variant) return &s;
   }
   return nullptr;
 }
@@ -1377,12 +1539,11 @@ std::vector<std::string> scenario_keys(std::string_view system) {
       }
     }
   };
-  for (const schema::SectionDef& s : schema::all_sections()) {
-    const bool used = std::any_of(sys->sections.begin(), sys->sections.end(),
-                                  [&](const schema::SectionUse& u) { return u.path == s.path; });
-    if (!used) continue;
-    out.emplace_back(s.path);
-    add_keys(std::string(s.path), s.keys);
+  // In the system's reading order (parents before children), each use's definition.
+  for (const schema::SectionUse& u : sys->sections) {
+    const schema::SectionDef* s = schema::find_section(u.path, u.variant);
+    out.emplace_back(s->path);
+    add_keys(std::string(s->path), s->keys);
   }
   add_keys("", schema::root_keys());
   return out;

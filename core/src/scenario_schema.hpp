@@ -159,16 +159,26 @@ enum class Presence { kRequired, kOptional };
 
 /// A table of the schema: its dotted path, keys, and the function that reads it into the
 /// scenario (nullptr for a group such as [sensors] that holds only sub-tables).
+///
+/// A *variant* is a second definition of the same table for a system that uses fewer of its keys
+/// (translational_3dof's [initial] has no attitude keys): same path, a non-empty `variant` name,
+/// its own keys and reader, and `without` saying why the other keys of the shared (unnamed)
+/// definition are not allowed. A key of the shared definition that the variant lacks is then
+/// rejected as "key '...': expected no such key with system = \"...\" (<without>), found ...";
+/// any other unknown key gets the usual "unknown key ..., did you mean ...?".
 struct SectionDef {
   std::string_view path;
   std::span<const KeySpec> keys;
   void (*read)(const TableReader& table, Scenario& out);
+  std::string_view variant = {};  // "" for the shared definition
+  std::string_view without = {};  // variants: why the shared keys it lacks are not allowed
 };
 
-/// One use of a section by a system.
+/// One use of a section by a system (`variant`: which definition of that path, "" the shared).
 struct SectionUse {
   std::string_view path;
   Presence presence;
+  std::string_view variant = {};
 };
 
 /// A closed-loop system and the sections its scenarios have.
@@ -181,8 +191,8 @@ struct SystemDef {
 
 /// Every section of every system, parents before children, in reading order.
 std::span<const SectionDef> all_sections();
-/// The section of that path, or nullptr.
-const SectionDef* find_section(std::string_view path);
+/// The section of that path and variant ("" the shared definition), or nullptr.
+const SectionDef* find_section(std::string_view path, std::string_view variant = {});
 /// Every registered system.
 std::span<const SystemDef> all_systems();
 /// The system of that name, or nullptr.
@@ -207,6 +217,7 @@ std::span<const std::string_view> side_choices();
 std::span<const std::string_view> maneuver_kind_choices();
 std::span<const std::string_view> tracking_choices();
 std::span<const std::string_view> translational_model_choices();
+std::span<const std::string_view> truth_dynamics_choices();
 
 /// Reads [scenario] into out.info (name, description, system, filter).
 void read_scenario_info(const TableReader& table, Scenario& out);

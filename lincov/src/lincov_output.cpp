@@ -191,29 +191,6 @@ std::string lincov_history_csv(const LinCovResults& r) {
   return out.str();
 }
 
-void write_file_atomically(const std::filesystem::path& path, const std::string& contents) {
-  std::filesystem::path tmp = path;
-  tmp += ".tmp";
-  {
-    std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
-    f << contents;
-    f.flush();
-    if (!f) {
-      std::error_code ignored;
-      std::filesystem::remove(tmp, ignored);
-      throw std::runtime_error("LinCov: cannot write " + tmp.string());
-    }
-  }
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) {
-    std::error_code ignored;
-    std::filesystem::remove(tmp, ignored);
-    throw std::runtime_error("LinCov: cannot rename " + tmp.string() + " to " + path.string() +
-                             ": " + ec.message());
-  }
-}
-
 void write_lincov_outputs(const LinCovResults& results, const std::filesystem::path& out_dir) {
   std::error_code ec;
   std::filesystem::create_directories(out_dir, ec);

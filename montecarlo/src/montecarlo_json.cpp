@@ -11,6 +11,8 @@
 #include <string>
 #include <vector>
 
+#include "lincov_mc/core/atomic_file.hpp"
+
 namespace lincov_mc::montecarlo {
 
 namespace {
@@ -421,31 +423,7 @@ std::string monte_carlo_json_text(const MonteCarloRun& run) {
 }
 
 void write_monte_carlo_json(const MonteCarloRun& run, const std::filesystem::path& file) {
-  static std::atomic<unsigned> counter{0};
-  const std::string text = monte_carlo_json_text(run);
-  const std::filesystem::path dir =
-      file.has_parent_path() ? file.parent_path() : std::filesystem::path(".");
-  const std::filesystem::path tmp =
-      dir / (file.filename().string() + ".tmp." + std::to_string(::getpid()) + "." +
-             std::to_string(counter++));
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) throw std::runtime_error("cannot open " + tmp.string() + " for writing");
-    out << text << '\n';
-    out.flush();
-    if (!out) {
-      std::error_code ec;
-      std::filesystem::remove(tmp, ec);
-      throw std::runtime_error("cannot write " + tmp.string());
-    }
-  }
-  std::error_code ec;
-  std::filesystem::rename(tmp, file, ec);
-  if (ec) {
-    std::filesystem::remove(tmp, ec);
-    throw std::runtime_error("cannot rename " + tmp.string() + " to " + file.string() + ": " +
-                             ec.message());
-  }
+  core::write_file_atomically(file, monte_carlo_json_text(run) + '\n');
 }
 
 MonteCarloRun read_monte_carlo_json(const std::filesystem::path& file) {

@@ -76,6 +76,17 @@ TEST(ValidateCli, ShippedScenariosAreValid) {
   }
 }
 
+TEST(ValidateCli, TranslationalScenarioIsValid) {
+  const RunResult r = Validate(shipped("translational.toml"), "ok_translational");
+  EXPECT_EQ(r.status, 0) << r.err;
+  EXPECT_TRUE(r.err.empty()) << r.err;
+  for (const char* part : {"translational_3dof", "Truth dynamics", "range + focal-plane-angle",
+                           "thrusters", "Maneuvers:", "transfer", "midcourse", "arrival",
+                           "cw_target", "null_velocity", "Key times:"}) {
+    EXPECT_NE(r.out.find(part), std::string::npos) << "no '" << part << "'\n" << r.out;
+  }
+}
+
 class ValidateCliErrorTest : public ::testing::TestWithParam<Mutation> {};
 
 TEST_P(ValidateCliErrorTest, ExitTwoOneLineNamingFileLineKey) {

@@ -89,9 +89,12 @@ inline MutatedFile apply(const Mutation& m) {
   return out;
 }
 
-/// The error kinds every layer must report with file, line and key (example_a.toml).
+/// The error kinds every layer must report with file, line and key (example_a.toml, and the
+/// translational_3dof sections of translational.toml).
 inline std::vector<Mutation> error_cases() {
   const std::string a = "example_a.toml";
+  const std::string t = "translational.toml";
+  const std::string cam = "[sensors.range_camera]";
   const std::string gyro = "[sensors.gyro]";
   const std::string bias = "bias_sigma3_deg_per_hr";
   return {
@@ -150,6 +153,27 @@ inline std::vector<Mutation> error_cases() {
       {"planning_option_before_transfer", a, "[planning]", "midcourse_options_min_before_arrival",
        "midcourse_options_min_before_arrival = [2.0, 25.0]",
        "planning.midcourse_options_min_before_arrival[1]", false, "25 min"},
+      // translational_3dof
+      {"tr_unknown_key", t, cam, "range_noise_sigma3_m", "range_noise_sigma3_mm = 1.0",
+       "sensors.range_camera.range_noise_sigma3_mm", false, "did you mean 'range_noise_sigma3_m'?"},
+      {"tr_negative_sigma", t, cam, "angle_noise_sigma3_mrad", "angle_noise_sigma3_mrad = -1.0",
+       "sensors.range_camera.angle_noise_sigma3_mrad", false,
+       "expected a non-negative number [mrad], found -1.0"},
+      {"tr_missing_sensor_key", t, cam, "range_bias_time_constant_s", "",
+       "sensors.range_camera.range_bias_time_constant_s", true, "missing key"},
+      {"tr_attitude_key_not_allowed", t, "[initial]", "# placed so that",
+       "object_attitude_lvlh_rotvec_deg = [0.0, 0.0, 0.0]",
+       "initial.object_attitude_lvlh_rotvec_deg", false,
+       "expected no such key with system = \"translational_3dof\" (a translation-only system has "
+       "no attitude), found an array of 3 elements"},
+      {"tr_chaser_rate_not_allowed", t, "[errors.initial_dispersion]", "# The object's inertial",
+       "chaser_rate_sigma3_mrad_per_s = 0.01",
+       "errors.initial_dispersion.chaser_rate_sigma3_mrad_per_s", false,
+       "no such key with system = \"translational_3dof\""},
+      {"tr_gyro_table_not_allowed", t, "", "[sensors.range_camera]", "[sensors.gyro]",
+       "sensors.gyro", false, "unknown key 'sensors.gyro' in [sensors]"},
+      {"tr_unknown_truth_dynamics", t, "[truth]", "dynamics", "dynamics = \"two_body\"",
+       "truth.dynamics", false, "did you mean \"two_body_j2\"?"},
   };
 }
 

@@ -582,7 +582,12 @@ TEST(ScenarioDocs, EveryKeyIsDocumented) {
       documented[section].insert(line.substr(3, line.find('`', 3) - 3));
     }
   }
-  for (const std::string& key : scenario_keys("rendezvous_6dof")) {
+  std::vector<std::string> all_keys;
+  for (const std::string& system : known_systems()) {
+    const std::vector<std::string> keys = scenario_keys(system);
+    all_keys.insert(all_keys.end(), keys.begin(), keys.end());
+  }
+  for (const std::string& key : all_keys) {
     const std::size_t bracket = key.find("[].");
     std::string table;
     std::string leaf;
@@ -607,7 +612,7 @@ TEST(ScenarioDocs, EveryKeyIsDocumented) {
 }
 
 TEST(ScenarioSchema, KnownSystemsAndKeys) {
-  EXPECT_EQ(known_systems(), std::vector<std::string>{"rendezvous_6dof"});
+  EXPECT_EQ(known_systems(), (std::vector<std::string>{"rendezvous_6dof", "translational_3dof"}));
   const std::vector<std::string> keys = scenario_keys("rendezvous_6dof");
   const auto has = [&](const std::string& k) {
     return std::find(keys.begin(), keys.end(), k) != keys.end();
@@ -617,6 +622,74 @@ TEST(ScenarioSchema, KnownSystemsAndKeys) {
   EXPECT_TRUE(has("timeline.key_times[].side"));
   EXPECT_TRUE(has("sensors.optical_camera.features[].position_object_m"));
   EXPECT_THROW((void)scenario_keys("no_such_system"), std::invalid_argument);
+}
+
+TEST(ScenarioSchema, TranslationalKeysHaveNoAttitudeAndTheRangeCamera) {
+  const std::vector<std::string> keys = scenario_keys("translational_3dof");
+  const auto has = [&](const std::string& k) {
+    return std::find(keys.begin(), keys.end(), k) != keys.end();
+  };
+  EXPECT_TRUE(has("truth.dynamics"));
+  EXPECT_TRUE(has("sensors.range_camera.residual_gate_sigma"));
+  EXPECT_TRUE(has("errors.initial_dispersion.object_position_sigma3_m"));
+  EXPECT_TRUE(has("actuators.thrusters.parameter_time_constant_s"));
+  EXPECT_TRUE(has("maneuvers[].targeting"));
+  for (const char* absent :
+       {"initial.object_attitude_lvlh_rotvec_deg",
+        "errors.initial_dispersion.chaser_rate_sigma3_mrad_per_s",
+        "errors.initial_knowledge.object_position_sigma3_m",
+        "errors.disturbances.rotational_sigma3_rad_per_rev", "orbit.eccentricity",
+        "simulation.covariance_step_s", "environment.atmosphere", "sensors.gyro", "object",
+        "chaser", "actuators.wheels", "control", "planning"}) {
+    EXPECT_FALSE(has(absent)) << absent;
+  }
+}
+
+// scenarios/translational.toml: the Example-A-like default of docs/models/translational.md, as
+// 1σ SI values (the systems test checks it equals translational_example_a_options()).
+TEST(TranslationalScenarioFile, LoadsWithItsValues) {
+  const Scenario s = load_scenario(shipped("translational.toml"));
+  EXPECT_EQ(s.info.system, SystemKind::kTranslational3Dof);
+  EXPECT_EQ(s.info.system_name, "translational_3dof");
+  EXPECT_EQ(s.info.filter, FilterMode::kEkf);
+  ASSERT_TRUE(s.truth.has_value());
+  EXPECT_EQ(s.truth->dynamics, TruthDynamics::kTwoBodyJ2);
+  EXPECT_EQ(s.simulation.integration_step_s, 1.0);
+  EXPECT_EQ(s.simulation.covariance_step_s, 1.0);  // derived: the same driver step
+  EXPECT_EQ(s.orbit.eccentricity, 0.0);
+  EXPECT_NEAR(s.orbit.altitude_m, 400e3, 1e-9);
+  EXPECT_NEAR(s.errors.initial_dispersion.relative_position_sigma_m(2), 10.0, 1e-12);
+  EXPECT_NEAR(s.errors.initial_knowledge.relative_velocity_sigma_m_per_s(0), 0.01, 1e-16);
+  EXPECT_EQ(s.errors.initial_knowledge.object_position_sigma_m, Eigen::Vector3d::Zero());
+  EXPECT_EQ(s.errors.disturbances.rotational_sigma_rad_per_rev, 0.0);
+  EXPECT_NEAR(s.errors.disturbances.relative_accel_psd_m2_per_s3, 1.6e-9, 1e-23);
+  EXPECT_NEAR(s.errors.disturbances.vehicle_accel_psd_m2_per_s3, 8e-10, 1e-23);
+  ASSERT_TRUE(s.sensors.range_camera.has_value());
+  const RangeCamera& c = *s.sensors.range_camera;
+  EXPECT_EQ(c.interval_s, 10.0);
+  EXPECT_NEAR(c.range_noise_sigma_m, 1.0 / 3.0, kConversionTol);
+  EXPECT_NEAR(c.angle_bias_sigma_rad, 1e-3 / 3.0, kConversionTol);
+  EXPECT_TRUE(std::isinf(c.range_bias_time_constant_s));
+  EXPECT_TRUE(std::isinf(c.angle_bias_time_constant_s));
+  EXPECT_EQ(c.residual_gate_sigma, 5.0);
+  EXPECT_FALSE(s.sensors.gyro || s.sensors.star_camera || s.sensors.optical_camera);
+  EXPECT_FALSE(s.actuators.wheels || s.control.attitude || s.proximity || s.planning);
+  ASSERT_TRUE(s.actuators.thrusters.has_value());
+  ASSERT_EQ(s.maneuvers.size(), 3u);
+  EXPECT_EQ(s.maneuvers[2].kind, ManeuverKind::kNullVelocity);
+  EXPECT_EQ(s.maneuvers[2].t_s, 1800.0);
+  EXPECT_EQ(s.timeline.key_times.size(), 8u);
+
+  const std::string text = describe(s);
+  for (const char* part :
+       {"translational_3dof", "Truth dynamics: two_body_j2", "range + focal-plane-angle camera",
+        "residual gate 5σ", "thrusters", "cw_target", "null_velocity", "Key times:"}) {
+    EXPECT_NE(text.find(part), std::string::npos) << "no '" << part << "' in\n" << text;
+  }
+  for (const char* part :
+       {"atmosphere", "Vehicles:", "gyro", "star camera", "wheels", "object attitude"}) {
+    EXPECT_EQ(text.find(part), std::string::npos) << "'" << part << "' in\n" << text;
+  }
 }
 
 }  // namespace

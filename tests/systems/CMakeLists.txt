@@ -3,6 +3,7 @@
 lincov_mc_add_test(systems_translational_test
   SOURCES
     translational_system_test.cpp
+    translational_scenario_test.cpp
   DEPS
     lincov_mc::systems
     lincov_mc::lincov

@@ -5,6 +5,7 @@ lincov_mc_add_test(truth_models_test
     aero_test.cpp
     actuators_sensors_test.cpp
     markov_test.cpp
+    jacobian_checks_test.cpp
   DEPS
     lincov_mc::truth)
 

@@ -13,19 +13,18 @@
 namespace lincov_mc::truth {
 namespace {
 
+using checks::camera_input_layout;
+using checks::CameraPoint;
+using checks::dv_input_layout;
+using checks::random_camera_point;
+using checks::random_dv_point;
+using checks::random_smb;
 using core::StateLayout;
 using core::VecX;
 using testing::check;
 using testing::kPoints;
 using testing::Passed;
 using testing::Rng;
-
-/// (f, ε, b) with the reference (zero) at every 4th point; b scaled by b_scale.
-Eigen::VectorXd random_smb(Rng& rng, int k, double f_small, double eps_small, double b_scale) {
-  Eigen::VectorXd p(9);
-  p << rng.parameter(k, f_small), rng.parameter(k, eps_small), b_scale * rng.parameter(k, 1.0);
-  return p;
-}
 
 TEST(Actuators, WheelTorqueJacobiansMatchAutodiff) {
   Rng rng(301);
@@ -51,25 +50,11 @@ TEST(Actuators, WheelTorqueJacobiansMatchAutodiff) {
   EXPECT_TRUE(Passed(total));
 }
 
-StateLayout dv_input_layout() {
-  StateLayout in;
-  in.add_vector("dv_com", 3).add_attitude("theta_c").add_vector("p_dv", 9).add_vector("w", 3);
-  return in;
-}
-
 template <typename T>
 VecX<T> dv_model(const VecX<T>& xx) {
   return VecX<T>(impulsive_dv_i(Vec3<T>(xx.template head<3>()), Quat<T>(xx.template segment<4>(3)),
                                 ScaleMisalignBias<T>::from_vector(xx.template segment<9>(7)),
                                 Vec3<T>(xx.template segment<3>(16))));
-}
-
-Eigen::VectorXd random_dv_point(Rng& rng, int k) {
-  Eigen::VectorXd x(19);
-  const Eigen::Vector3d w = (k % 4 == 0) ? Eigen::Vector3d::Zero() : rng.box(1e-3);
-  x << rng.log_uniform(1e-3, 5.0) * rng.unit_vector(), rng.quaternion(),
-      random_smb(rng, k, 0.01, 1e-3, 1e-2), w;
-  return x;
 }
 
 TEST(Actuators, ImpulsiveDvJacobiansMatchAutodiff) {
@@ -151,45 +136,6 @@ TEST(Sensors, StarCameraJacobiansMatchAutodiff) {
     core::accumulate(total, check("J_starcam", "(Eqs. 76, A10)", f, in, out, x, J_hand));
   }
   EXPECT_TRUE(Passed(total));
-}
-
-/// A tracking geometry: random attitudes, mount and feature; the chaser placed so that the
-/// feature is seen at |l| (log-uniform 0.5 m – 20 km) within ±11° of the boresight.
-struct CameraPoint {
-  Eigen::VectorXd x;  // (r_o, q_o, r_c, q_c, R_featr_o, eps_optrk): 3+4+3+4+3+3 = 20
-  OpticalCameraMount mount;
-};
-
-CameraPoint random_camera_point(Rng& rng, int k) {
-  CameraPoint p;
-  p.mount.T_optrk_c = core::quat_to_dcm(Eigen::Vector4d(rng.quaternion()));
-  p.mount.r_optrk_c = rng.uniform(0.5, 1.5) * rng.unit_vector();
-  const Eigen::Vector3d r_o = rng.leo_position();
-  const Eigen::Vector4d q_o = rng.quaternion();
-  const Eigen::Vector4d q_c = rng.quaternion();
-  const Eigen::Vector3d featr = (k % 4 == 0) ? Eigen::Vector3d::Zero() : rng.box(2.0);
-  const Eigen::Vector3d eps = rng.parameter(k, 1e-3);
-  const Eigen::Vector3d l =
-      rng.log_uniform(0.5, 20e3) *
-      Eigen::Vector3d(rng.uniform(-0.2, 0.2), rng.uniform(-0.2, 0.2), 1.0).normalized();
-  // l = δT(ε) T̄_optrk_c d_c,  d_c = T_c_i (r_o + T_o_iᵀ R_f − r_c) − R_optrk_c.
-  const Eigen::Vector3d d_c = (core::delta_dcm(eps) * p.mount.T_optrk_c).transpose() * l;
-  const Eigen::Vector3d r_c = r_o + core::quat_to_dcm(q_o).transpose() * featr -
-                              core::quat_to_dcm(q_c).transpose() * (d_c + p.mount.r_optrk_c);
-  p.x.resize(20);
-  p.x << r_o, q_o, r_c, q_c, featr, eps;
-  return p;
-}
-
-StateLayout camera_input_layout() {
-  StateLayout in;
-  in.add_vector("r_o", 3)
-      .add_attitude("theta_o")
-      .add_vector("r_c", 3)
-      .add_attitude("theta_c")
-      .add_vector("R_featr", 3)
-      .add_vector("eps_optrk", 3);
-  return in;
 }
 
 template <typename T>

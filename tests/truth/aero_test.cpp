@@ -20,26 +20,9 @@ using testing::kPoints;
 using testing::Passed;
 using testing::Rng;
 
-/// Random atmosphere and aero parameters: zero at every 4th point (the reference), otherwise
-/// typical 3σ-sized errors, and large ones at every 4th + 3.
-Eigen::VectorXd random_p_aero(Rng& rng, int k) {
-  Eigen::VectorXd p(AeroParams<double>::kSize);
-  const double s = (k % 4 == 0) ? 0.0 : 1.0;
-  p << s * rng.uniform(-0.2, 0.2), s * rng.uniform(-0.2, 0.2), rng.parameter(k, 0.05),
-      rng.parameter(k, 0.02), rng.parameter(k, 0.05);
-  return p;
-}
-Eigen::VectorXd random_p_atm(Rng& rng, int k) {
-  const double s = (k % 4 == 0) ? 0.0 : 1.0;
-  return Eigen::Vector2d(s * rng.uniform(-0.3, 0.3), s * rng.uniform(-0.5, 0.5));
-}
-AeroModel random_aero_model(Rng& rng) {
-  AeroModel m;
-  m.cd = rng.uniform(2.0, 2.4);
-  m.area = rng.uniform(2.0, 30.0);
-  m.r_cp_b = rng.box(1.0);
-  return m;
-}
+using checks::random_aero_model;
+using checks::random_p_aero;
+using checks::random_p_atm;
 
 TEST(ErrorModels, ScaleMisalignJacobiansMatchAutodiff) {
   Rng rng(201);

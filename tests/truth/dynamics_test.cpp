@@ -166,13 +166,7 @@ TEST(GravityGradientTorque, VanishesWithPrincipalAxisAlongRadius) {
   }
 }
 
-/// A random positive-definite inertia with products of inertia [kg m²].
-Eigen::Matrix3d random_inertia(Rng& rng) {
-  const Eigen::Matrix3d R = core::quat_to_dcm(Eigen::Vector4d(rng.quaternion()));
-  const Eigen::Vector3d moments(rng.uniform(500.0, 3000.0), rng.uniform(500.0, 3000.0),
-                                rng.uniform(500.0, 3000.0));
-  return R * moments.asDiagonal() * R.transpose();
-}
+using checks::random_inertia;
 
 TEST(RigidBody, EulerRateJacobiansMatchAutodiff) {
   Rng rng(107);

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <map>
 #include <sstream>
 #include <stdexcept>
 #include <utility>
@@ -72,7 +73,8 @@ struct BlockId {
 void compare_block(Comparison& out, const BlockId& id, const Eigen::MatrixXd& lin,
                    const Eigen::MatrixXd& mc, const Eigen::VectorXd& lin_mean,
                    const Eigen::VectorXd& mc_mean, const std::vector<std::string>& labels,
-                   const ComparisonSetup& setup, const Interval& i95, const Interval& i997) {
+                   const ComparisonSetup& setup, const Interval& i95, const Interval& i997,
+                   double scale_over_key_times = 0.0) {
   const long p = lin.rows();
   Eigen::VectorXd s_lin(p);
   Eigen::VectorXd s_mc(p);
@@ -84,6 +86,10 @@ void compare_block(Comparison& out, const BlockId& id, const Eigen::MatrixXd& li
   for (long c = 0; c < p; ++c) {
     if (std::isfinite(s_lin(c))) s_max = std::max(s_max, s_lin(c));
   }
+  // A component is "zero" against the block's own scale: its largest LinCov σ at this key time
+  // or, when the whole block collapses at an event (e.g. a velocity nulled by a burn leaves only
+  // rounding in LinCov and exact zeros in the Monte Carlo), over all key times.
+  s_max = std::max(s_max, scale_over_key_times);
 
   std::vector<bool> included(static_cast<std::size_t>(p), false);
   for (long c = 0; c < p; ++c) {
@@ -317,6 +323,22 @@ Comparison compare(const core::EngineResults& lincov, const core::EngineResults&
     }
   }
 
+  // Largest LinCov σ of each compared block over the key times (the scale of a "zero" σ).
+  std::map<std::string, double> block_scale;
+  for (const core::KeyTimeResult* kl : keys) {
+    for (const auto& sel : selections) {
+      const Eigen::MatrixXd& ml = pick_matrix(kl->stats, sel.matrix, sel.state_space);
+      const core::StateLayout& layout = pick_layout(setup, sel.matrix, sel.state_space);
+      if (ml.rows() != layout.error_size() || ml.cols() != layout.error_size()) continue;
+      const core::StateBlock& b = layout.block(sel.block);
+      double& scale = block_scale[sel.matrix + (sel.state_space ? "/state:" : "/") + sel.block];
+      for (int c = 0; c < b.error_size; ++c) {
+        const double v = ml(b.error_offset + c, b.error_offset + c);
+        if (std::isfinite(v) && v > 0.0) scale = std::max(scale, std::sqrt(v));
+      }
+    }
+  }
+
   const std::vector<std::string> no_labels;
   for (const core::KeyTimeResult* kl : keys) {
     const core::KeyTimeResult* km = find_key_time(mc, kl->name);
@@ -351,7 +373,8 @@ Comparison compare(const core::EngineResults& lincov, const core::EngineResults&
       }
       const BlockId id{kl->name, kl->t_s, sel.matrix,
                        (sel.state_space ? "state:" : "") + sel.block};
-      compare_block(out, id, lin, mcb, lin_mean, mc_mean, no_labels, setup, i95, i997);
+      compare_block(out, id, lin, mcb, lin_mean, mc_mean, no_labels, setup, i95, i997,
+                    block_scale[sel.matrix + (sel.state_space ? "/state:" : "/") + sel.block]);
     }
   }
 

@@ -37,6 +37,15 @@ namespace lincov_mc::core {
 /// set of required and optional sections (docs/scenarios.md, "Systems").
 enum class SystemKind {
   kRendezvous6Dof,  ///< "rendezvous_6dof": the paper's two-vehicle 6-DOF system (Secs. III–IV)
+  /// "translational_3dof": chaser relative to a passive object, translation only, range and
+  /// focal-plane-angle sensor (docs/models/translational.md).
+  kTranslational3Dof,
+};
+
+/// The truth dynamics of the translational 3-DOF system (`truth.dynamics`).
+enum class TruthDynamics {
+  kTwoBodyJ2,  ///< "two_body_j2": both vehicles inertial, point mass + J2 (Eq. 2)
+  kCw,         ///< "cw": the chaser's relative LVLH state by Clohessy-Wiltshire (exact tests)
 };
 
 /// How the flight software's navigation filter is linearized (`scenario.filter`).
@@ -170,6 +179,11 @@ struct InitialState {
   Eigen::Vector3d object_rate_wrt_lvlh_rad_per_s = Eigen::Vector3d::Zero();
 };
 
+/// `[truth]` (translational_3dof only): which truth model the Monte Carlo flies.
+struct TruthModel {
+  TruthDynamics dynamics = TruthDynamics::kTwoBodyJ2;
+};
+
 /// `[errors.initial_knowledge]`: 1σ of the flight computer's initial navigation errors. Vectors
 /// are per LVLH axis [downrange, crosstrack, altitude]. The chaser has no angular-velocity
 /// navigation state (model replacement by the gyro), so no chaser-rate knowledge error.
@@ -254,12 +268,29 @@ struct OpticalCamera {
   std::vector<Feature> features;  ///< empty with tracking = center
 };
 
+/// `[sensors.range_camera]` (translational_3dof): range |ρ| and focal-plane angles
+/// (l_x/l_z, l_y/l_z) of the line of sight, z = [|ρ| + b_ρ; l_x/l_z + b_x; l_y/l_z + b_y] + ν
+/// (Eq. 6; docs/models/translational.md), with Markov biases (Eq. 56) and residual editing.
+struct RangeCamera {
+  double interval_s = 0.0;                  ///< measurement every interval_s, from t = interval_s
+  double range_noise_sigma_m = 0.0;         ///< ν_ρ [m]
+  double range_bias_sigma_m = 0.0;          ///< b_ρ steady-state [m]
+  double range_bias_time_constant_s = 0.0;  ///< Markov τ of b_ρ [s] (+∞: constant)
+  double angle_noise_sigma_rad = 0.0;       ///< ν per focal-plane axis [rad] (tangent units)
+  double angle_bias_sigma_rad = 0.0;        ///< b per focal-plane axis, steady-state [rad]
+  double angle_bias_time_constant_s = 0.0;  ///< Markov τ of the angle bias [s] (+∞: constant)
+  /// A measurement is rejected when any normalized innovation |r_i|/√S_ii exceeds this
+  /// (+∞: no editing) [σ].
+  double residual_gate_sigma = 0.0;
+};
+
 /// Sensors. The system decides which are required (docs/scenarios.md, "Systems"); a section
 /// that the system does not use is absent.
 struct Sensors {
   std::optional<Gyro> gyro;
   std::optional<StarCamera> star_camera;
   std::optional<OpticalCamera> optical_camera;
+  std::optional<RangeCamera> range_camera;
 };
 
 /// `[actuators.thrusters]`: impulsive Δv execution errors, p_Δv = (f, ε, b) (Eqs. 71, 73).
@@ -369,9 +400,10 @@ struct Scenario {
   Simulation simulation;
   Orbit orbit;
   Environment environment;
-  Vehicle object;  ///< the passive "resident space object" (the target)
-  Vehicle chaser;
+  Vehicle object;  ///< the passive "resident space object" (the target); rendezvous_6dof only
+  Vehicle chaser;  ///< rendezvous_6dof only (all zero for translational_3dof)
   InitialState initial;
+  std::optional<TruthModel> truth;  ///< translational_3dof only
   Errors errors;
   Sensors sensors;
   Actuators actuators;
@@ -432,5 +464,6 @@ std::string_view to_string(EventSide side);
 std::string_view to_string(ManeuverKind kind);
 std::string_view to_string(TrackingMode mode);
 std::string_view to_string(TranslationalDisturbanceModel model);
+std::string_view to_string(TruthDynamics dynamics);
 
 }  // namespace lincov_mc::core

@@ -17,6 +17,7 @@
 #include <string>
 #include <vector>
 
+#include "lincov_mc/core/atomic_file.hpp"
 #include "lincov_mc/core/state_layout.hpp"
 #include "lincov_mc/lincov/lincov.hpp"
 
@@ -36,10 +37,9 @@ nlohmann::json lincov_json(const LinCovResults& results);
 /// with <c> the report component labels, one row per grid point, 17 significant digits.
 std::string lincov_history_csv(const LinCovResults& results);
 
-/// Writes `contents` to `path` atomically (temporary file `path.tmp` in the same folder, then
+/// Writes a file atomically (core/atomic_file.hpp: a temporary file in the same folder, then
 /// rename).
-/// @throws std::runtime_error naming the file if it cannot be written.
-void write_file_atomically(const std::filesystem::path& path, const std::string& contents);
+using core::write_file_atomically;  // core/atomic_file.hpp
 
 /// Writes out_dir/lincov.json and out_dir/lincov_history.csv (the folder is created if missing).
 /// @throws std::runtime_error naming the file if it cannot be written.

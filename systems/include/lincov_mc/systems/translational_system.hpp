@@ -7,7 +7,7 @@
 /// docs/adding_a_model.md.
 ///
 /// Built from a plain TranslationalOptions (defaults: an Example-A-like approach, see
-/// translational_example_a_options()); from_scenario() is not yet wired (see the report/docs).
+/// translational_example_a_options()); translational_scenario.hpp builds it from a scenario file.
 
 #include <Eigen/Core>
 #include <string>

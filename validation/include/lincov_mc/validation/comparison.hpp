@@ -51,9 +51,11 @@ struct ComparisonSetup {
   bool compare_dv_applied = true;    ///< every maneuver's applied Δv components
   bool compare_dv_commanded = true;  ///< every maneuver's commanded Δv components
   double family_alpha = 0.01;        ///< family-wise α of each verdict (Bonferroni)
-  /// A component is excluded when its LinCov σ is 0, not finite, or ≤ zero_sigma_rel × the
-  /// largest LinCov σ of its block (a component that is exactly zero by construction).
-  double zero_sigma_rel = 1e-9;
+  /// A component is excluded when its LinCov σ is 0, not finite, or ≤ zero_sigma_rel × the (over
+  /// all key times) largest LinCov σ of its block (a component that is exactly zero by
+  /// construction). 1e-6: LinCov's rounding residue of a block the dynamics null exactly (a
+  /// velocity nulled by a burn) is ~1e-7 of the block's scale over the key times.
+  double zero_sigma_rel = 1e-6;
 };
 
 /// The setup of a system: its three layouts and Δv labels, default selections.

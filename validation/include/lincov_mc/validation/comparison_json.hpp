@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "lincov_mc/core/atomic_file.hpp"
 #include "lincov_mc/validation/comparison.hpp"
 
 namespace lincov_mc::validation {
@@ -15,9 +16,9 @@ namespace lincov_mc::validation {
 /// order; non-finite numbers are written as null.
 nlohmann::ordered_json to_json(const Comparison& comparison);
 
-/// Writes `content` to `path` atomically: a temporary file in the same folder, then rename().
-/// @throws std::runtime_error naming the path if it cannot be written.
-void write_file_atomically(const std::filesystem::path& path, const std::string& content);
+/// Writes a file atomically (core/atomic_file.hpp: a temporary file in the same folder, then
+/// rename()).
+using core::write_file_atomically;  // core/atomic_file.hpp
 
 /// Writes to_json(comparison) (indented) to `path`, atomically.
 /// @throws std::runtime_error naming the path if it cannot be written.

@@ -1,0 +1,111 @@
+// The translational 3-DOF system from a validated scenario (translational_scenario.hpp).
+
+#include "lincov_mc/systems/translational_scenario.hpp"
+
+#include <stdexcept>
+#include <string>
+
+namespace lincov_mc::systems {
+
+namespace {
+
+TranslationalFilter filter_of(core::FilterMode mode) {
+  return mode == core::FilterMode::kEkf ? TranslationalFilter::kEkf
+                                        : TranslationalFilter::kReference;
+}
+
+flight::TranslationalManeuverKind guidance_kind(core::ManeuverKind kind) {
+  switch (kind) {
+    case core::ManeuverKind::kCwTarget:
+      return flight::TranslationalManeuverKind::kCwTarget;
+    case core::ManeuverKind::kCwMidcourse:
+      return flight::TranslationalManeuverKind::kCwMidcourse;
+    case core::ManeuverKind::kNullVelocity:
+      return flight::TranslationalManeuverKind::kNullVelocity;
+  }
+  throw std::logic_error("translational_options_from_scenario: unknown maneuver kind");
+}
+
+}  // namespace
+
+TranslationalOptions translational_options_from_scenario(const core::Scenario& s) {
+  if (s.info.system != core::SystemKind::kTranslational3Dof || !s.truth ||
+      !s.sensors.range_camera || !s.actuators.thrusters) {
+    throw std::invalid_argument("translational_options_from_scenario: scenario '" + s.info.name +
+                                "' is for system \"" + s.info.system_name +
+                                "\", not \"translational_3dof\"");
+  }
+  TranslationalOptions o;
+  o.dynamics = s.truth->dynamics == core::TruthDynamics::kTwoBodyJ2
+                   ? truth::TranslationalDynamics::kTwoBodyJ2
+                   : truth::TranslationalDynamics::kCw;
+  o.filter = filter_of(s.info.filter);
+
+  o.mu_m3_per_s2 = s.environment.mu_m3_per_s2;
+  o.earth_radius_m = s.environment.earth_radius_m;
+  o.j2 = s.environment.j2;
+  o.altitude_m = s.orbit.altitude_m;
+  o.inclination_rad = s.orbit.inclination_rad;
+  o.raan_rad = s.orbit.raan_rad;
+  o.arg_latitude_rad = s.orbit.arg_latitude_rad;
+
+  o.r0_lvlh_m = s.initial.position_lvlh_m;
+  o.v0_lvlh_m_per_s = s.initial.velocity_lvlh_m_per_s;
+
+  o.duration_s = s.timeline.duration_s;
+  o.max_step_s = s.simulation.integration_step_s;
+  o.output_interval_s = s.timeline.output_interval_s;
+
+  const core::RangeCamera& cam = *s.sensors.range_camera;
+  o.measurement_interval_s = cam.interval_s;
+
+  o.maneuvers.clear();
+  for (const core::Maneuver& m : s.maneuvers) {
+    TranslationalManeuverOptions man;
+    man.name = m.name;
+    man.t_s = m.t_s;
+    man.guidance.kind = guidance_kind(m.kind);
+    man.guidance.aim_lvlh_m = m.aim_lvlh_m;
+    man.guidance.t_arrival_s = m.arrival_t_s;
+    o.maneuvers.push_back(std::move(man));
+  }
+
+  const core::InitialDispersion& d = s.errors.initial_dispersion;
+  const core::InitialKnowledge& k = s.errors.initial_knowledge;
+  o.sigma_rel_r_m = d.relative_position_sigma_m;
+  o.sigma_rel_v_m_per_s = d.relative_velocity_sigma_m_per_s;
+  o.sigma_object_r_m = d.object_position_sigma_m;
+  o.sigma_object_v_m_per_s = d.object_velocity_sigma_m_per_s;
+  o.sigma_knowledge_r_m = k.relative_position_sigma_m;
+  o.sigma_knowledge_v_m_per_s = k.relative_velocity_sigma_m_per_s;
+
+  // Relative PSD q_rel from the file's downrange σ/rev; each vehicle carries half (Eq. 60), the
+  // filter models the relative one.
+  o.accel_psd_per_vehicle = s.errors.disturbances.vehicle_accel_psd_m2_per_s3;
+  o.filter_accel_psd_rel = s.errors.disturbances.relative_accel_psd_m2_per_s3;
+
+  const core::Thrusters& th = *s.actuators.thrusters;
+  o.sigma_dv_scale = th.scale_factor_sigma;
+  o.sigma_dv_misalign_rad = th.direction_sigma_rad;
+  o.sigma_dv_bias_m_per_s = th.bias_sigma_m_per_s;
+  o.sigma_dv_noise_m_per_s = th.noise_sigma_m_per_s;
+  o.tau_dv_s = th.parameter_time_constant_s;
+
+  o.sigma_range_noise_m = cam.range_noise_sigma_m;
+  o.sigma_range_bias_m = cam.range_bias_sigma_m;
+  o.tau_range_bias_s = cam.range_bias_time_constant_s;
+  o.sigma_angle_noise = cam.angle_noise_sigma_rad;
+  o.sigma_angle_bias = cam.angle_bias_sigma_rad;
+  o.tau_angle_bias_s = cam.angle_bias_time_constant_s;
+  o.residual_gate_sigma = cam.residual_gate_sigma;
+  return o;
+}
+
+std::unique_ptr<core::ClosedLoopSystem> make_translational_system(
+    const core::Scenario& scenario, std::optional<core::FilterMode> filter_override) {
+  TranslationalOptions options = translational_options_from_scenario(scenario);
+  if (filter_override) options.filter = filter_of(*filter_override);
+  return std::make_unique<TranslationalSystem>(options);
+}
+
+}  // namespace lincov_mc::systems

@@ -1,0 +1,136 @@
+// The engine commands through the real executable: compare, lincov, montecarlo + merge and
+// check-jacobians write their contracts; bad command-line values exit 2 and write nothing.
+
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <algorithm>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+
+namespace lincov_mc::app {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct RunResult {
+  int status = -1;
+  std::string out;
+  std::string err;
+};
+
+std::string ReadAll(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream os;
+  os << in.rdbuf();
+  return os.str();
+}
+
+fs::path Scratch(const std::string& name) {
+  const fs::path dir = fs::temp_directory_path() / ("lincov_mc_cli_" + name);
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  return dir;
+}
+
+// Runs `lincov-mc ARGS` (ARGS already shell-quoted where needed) in the repository root.
+RunResult RunCli(const std::string& args, const fs::path& dir) {
+  const fs::path out = dir / "stdout";
+  const fs::path err = dir / "stderr";
+  const std::string command = std::string("'") + LINCOV_MC_EXE + "' " + args + " >'" +
+                              out.string() + "' 2>'" + err.string() + "' </dev/null";
+  const int raw = std::system(command.c_str());
+  RunResult r;
+  if (raw != -1 && WIFEXITED(raw)) r.status = WEXITSTATUS(raw);
+  r.out = ReadAll(out);
+  r.err = ReadAll(err);
+  return r;
+}
+
+const char* kScenario = "scenarios/translational.toml";
+
+TEST(CommandsCli, CompareWritesTheComparisonContract) {
+  const fs::path dir = Scratch("compare");
+  const RunResult r =
+      RunCli(std::string("compare ") + kScenario + " --samples 40 --threads 2 --quiet" +
+                 " --out '" + (dir / "out").string() + "'",
+             dir);
+  // 0 = agree, 1 = disagree: both are results; anything else is a failure of the command.
+  ASSERT_TRUE(r.status == 0 || r.status == 1) << r.status << "\n" << r.err;
+  const auto j = nlohmann::json::parse(ReadAll(dir / "out" / "comparison.json"));
+  for (const char* key : {"scenario", "samples", "seed", "verdict", "timing_s", "rows"}) {
+    EXPECT_TRUE(j.contains(key)) << key;
+  }
+  EXPECT_EQ(j["samples"], 40);
+  EXPECT_EQ(j["verdict"] == "agree", r.status == 0);
+  ASSERT_FALSE(j["rows"].empty());
+  for (const char* key : {"key_time", "t_s", "matrix", "block", "component", "lincov_sigma",
+                          "mc_sigma", "ratio", "interval_95", "interval_997", "inside"}) {
+    EXPECT_TRUE(j["rows"][0].contains(key)) << key;
+  }
+  for (const char* file : {"report.html", "summary.md", "lincov.json", "montecarlo.json"}) {
+    EXPECT_TRUE(fs::exists(dir / "out" / file)) << file;
+  }
+}
+
+TEST(CommandsCli, ShardsMergeToTheWholeRun) {
+  const fs::path dir = Scratch("merge");
+  const std::string base = std::string("montecarlo ") + kScenario + " --seed 5 --quiet --out '";
+  ASSERT_EQ(RunCli(base + (dir / "all").string() + "' --samples 12", dir).status, 0);
+  ASSERT_EQ(RunCli(base + (dir / "s0").string() + "' --samples 0:5", dir).status, 0);
+  ASSERT_EQ(RunCli(base + (dir / "s1").string() + "' --samples 5:12 --threads 2", dir).status, 0);
+  const RunResult m = RunCli("merge '" + (dir / "s1").string() + "' '" + (dir / "s0").string() +
+                                 "' --out '" + (dir / "merged").string() + "'",
+                             dir);
+  ASSERT_EQ(m.status, 0) << m.err;
+  auto whole = nlohmann::json::parse(ReadAll(dir / "all" / "montecarlo.json"));
+  auto merged = nlohmann::json::parse(ReadAll(dir / "merged" / "montecarlo.json"));
+  for (auto* j : {&whole, &merged}) {
+    j->erase("threads");
+    j->erase("timing_s");
+  }
+  EXPECT_TRUE(whole == merged) << "merged shards differ from the whole run";
+}
+
+TEST(CommandsCli, LincovAndCheckJacobiansWriteTheirOutputs) {
+  const fs::path dir = Scratch("lincov");
+  const RunResult r =
+      RunCli(std::string("lincov ") + kScenario + " --out '" + (dir / "out").string() + "'", dir);
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_TRUE(fs::exists(dir / "out" / "lincov.json"));
+  EXPECT_TRUE(fs::exists(dir / "out" / "lincov_history.csv"));
+
+  const RunResult c =
+      RunCli("check-jacobians --points 3 --json '" + (dir / "jacobians.json").string() + "'", dir);
+  ASSERT_EQ(c.status, 0) << c.out << c.err;
+  const auto j = nlohmann::json::parse(ReadAll(dir / "jacobians.json"));
+  ASSERT_TRUE(j.is_array());
+  ASSERT_FALSE(j.empty());
+  for (const char* key : {"function", "points", "max_abs_error", "max_rel_error", "pass"}) {
+    EXPECT_TRUE(j[0].contains(key)) << key;
+  }
+}
+
+TEST(CommandsCli, BadOptionsExitTwoAndWriteNothing) {
+  const fs::path dir = Scratch("bad");
+  const fs::path out = dir / "out";
+  const std::string out_opt = " --out '" + out.string() + "'";
+  const std::string scenario = kScenario;
+  for (const std::string& args :
+       {"compare " + scenario + " --samples 0" + out_opt,
+        "compare " + scenario + " --filter kalman" + out_opt,
+        "montecarlo " + scenario + " --samples 9:3" + out_opt,
+        "lincov scenarios/example_a.toml" + out_opt, std::string("check-jacobians --points 0")}) {
+    const RunResult r = RunCli(args, dir);
+    EXPECT_EQ(r.status, 2) << args << "\n" << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << args << "\n" << r.err;
+    EXPECT_FALSE(fs::exists(out)) << args << " wrote " << out;
+  }
+}
+
+}  // namespace
+}  // namespace lincov_mc::app
