@@ -224,7 +224,12 @@ int run_merge(const std::vector<std::string>& dirs, const std::string& out_dir) 
       throw core::InputError({file.string(), 0, 0}, "", "a montecarlo.json written by lincov-mc",
                              "no such file", "no montecarlo.json in '" + dir + "'");
     }
-    shards.push_back(lincov_mc::montecarlo::read_monte_carlo_json(file));
+    try {
+      shards.push_back(lincov_mc::montecarlo::read_monte_carlo_json(file));
+    } catch (const std::exception& e) {
+      throw core::InputError({file.string(), 0, 0}, "", "a montecarlo.json written by lincov-mc",
+                             e.what(), std::string("not a readable montecarlo.json: ") + e.what());
+    }
   }
   lincov_mc::montecarlo::MonteCarloRun merged;
   try {

@@ -130,6 +130,13 @@ TEST(CommandsCli, BadOptionsExitTwoAndWriteNothing) {
     EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << args << "\n" << r.err;
     EXPECT_FALSE(fs::exists(out)) << args << " wrote " << out;
   }
+  // A shard folder whose montecarlo.json is not one: bad input, named, nothing written.
+  fs::create_directories(dir / "broken");
+  std::ofstream(dir / "broken" / "montecarlo.json") << "{\"samples\": ";
+  const RunResult m = RunCli("merge '" + (dir / "broken").string() + "'" + out_opt, dir);
+  EXPECT_EQ(m.status, 2) << m.err;
+  EXPECT_NE(m.err.find("montecarlo.json"), std::string::npos) << m.err;
+  EXPECT_FALSE(fs::exists(out));
 }
 
 }  // namespace
