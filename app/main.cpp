@@ -3,8 +3,11 @@
 // Exit status: 0 success, 1 a failed verdict (compare, check-jacobians), 2 bad input,
 // 3 an internal error.
 
+#include <fmt/format.h>
+
 #include <CLI/CLI.hpp>
 #include <charconv>
+#include <cmath>
 #include <exception>
 #include <filesystem>
 #include <iostream>
@@ -79,17 +82,30 @@ std::optional<core::FilterMode> parse_filter(const std::string& text) {
   throw bad_option("--filter", "\"ekf\" or \"reference\"", "\"" + text + "\"");
 }
 
+/// `--error-scale K`: a finite K > 0.
+double parse_error_scale(double k) {
+  if (!(std::isfinite(k) && k > 0.0)) {
+    throw bad_option("--error-scale", "a finite factor > 0", fmt::format("{}", k));
+  }
+  return k;
+}
+
 /// Options shared by the commands that fly a scenario.
 struct RunOptions {
   std::string scenario;
   std::string out_dir = "out";
   std::string filter;
+  double error_scale = 1.0;
   bool autodiff = false;
   std::string samples = "1000";
   std::uint64_t seed = 1;
   int threads = 0;
   bool quiet = false;
 };
+
+lincov_mc::app::SystemRequest system_request(const RunOptions& o) {
+  return {parse_filter(o.filter), parse_error_scale(o.error_scale)};
+}
 
 /// `lincov-mc validate SCENARIO`: checks the file fully and prints what it describes.
 int run_validate(const RunOptions& o) {
@@ -101,7 +117,7 @@ int run_validate(const RunOptions& o) {
 /// `lincov-mc lincov SCENARIO [--out DIR]`: one LinCov run, lincov.json + CSV histories.
 int run_lincov_command(const RunOptions& o) {
   const core::Scenario scenario = core::load_scenario(o.scenario);
-  const auto system = lincov_mc::app::make_system(scenario, {parse_filter(o.filter)});
+  const auto system = lincov_mc::app::make_system(scenario, system_request(o));
   lincov_mc::lincov::LinCovOptions options;
   options.jacobian_source =
       o.autodiff ? core::JacobianSource::kAutodiff : core::JacobianSource::kHandWritten;
@@ -118,7 +134,7 @@ int run_montecarlo_command(const RunOptions& o) {
   const SampleRange range = parse_samples(o.samples);
   if (o.threads < 0)
     throw bad_option("--threads", "a count >= 0 (0: all cores)", std::to_string(o.threads));
-  const auto system = lincov_mc::app::make_system(scenario, {parse_filter(o.filter)});
+  const auto system = lincov_mc::app::make_system(scenario, system_request(o));
   lincov_mc::montecarlo::MonteCarloOptions options;
   options.seed = o.seed;
   options.first_sample = range.first;
@@ -152,7 +168,7 @@ int run_compare_command(const RunOptions& o) {
   if (o.threads < 0) {
     throw bad_option("--threads", "a count >= 0 (0: all cores)", std::to_string(o.threads));
   }
-  const auto system = lincov_mc::app::make_system(scenario, {parse_filter(o.filter)});
+  const auto system = lincov_mc::app::make_system(scenario, system_request(o));
 
   lincov_mc::lincov::LinCovOptions lincov_options;
   lincov_options.jacobian_source =
@@ -263,6 +279,9 @@ int main(int argc, char** argv) {
   auto add_filter = [&](CLI::App* cmd) {
     cmd->add_option("--filter", o.filter,
                     "Navigation filter linearization, overriding the scenario: ekf | reference");
+    cmd->add_option("--error-scale", o.error_scale,
+                    "Scale every input error (initial, parameter, noise) by K, reference "
+                    "unchanged: the nonlinearity diagnostic");
   };
   auto add_mc = [&](CLI::App* cmd) {
     cmd->add_option("--samples", o.samples, "N samples, or a shard A:B (samples A..B-1)");

@@ -36,7 +36,7 @@ std::vector<std::string> buildable_systems() { return {"translational_3dof"}; }
 std::unique_ptr<core::ClosedLoopSystem> make_system(const core::Scenario& scenario,
                                                     const SystemRequest& request) {
   if (scenario.info.system == core::SystemKind::kTranslational3Dof) {
-    return systems::make_translational_system(scenario, request.filter);
+    return systems::make_translational_system(scenario, request.filter, request.error_scale);
   }
   const std::string file = scenario.source_path.string();
   throw core::InputError(

@@ -17,6 +17,9 @@ namespace lincov_mc::app {
 struct SystemRequest {
   /// `--filter ekf|reference`: overrides `scenario.filter`.
   std::optional<core::FilterMode> filter;
+  /// `--error-scale K`: every input error (initial, parameter, noise) scaled by K in the system
+  /// both engines fly; the reference is unchanged (the nonlinearity diagnostic).
+  double error_scale = 1.0;
 };
 
 /// The system for `scenario`.

@@ -5,6 +5,7 @@ configure_file(${CMAKE_CURRENT_SOURCE_DIR}/version.hpp.in
 lincov_mc_add_layer(core
   SOURCES
     src/cw.cpp
+    src/frames.cpp
     src/state_layout.cpp
     src/jacobian_check.cpp
     src/scenario.cpp

@@ -102,9 +102,11 @@ TranslationalOptions translational_options_from_scenario(const core::Scenario& s
 }
 
 std::unique_ptr<core::ClosedLoopSystem> make_translational_system(
-    const core::Scenario& scenario, std::optional<core::FilterMode> filter_override) {
+    const core::Scenario& scenario, std::optional<core::FilterMode> filter_override,
+    double error_scale) {
   TranslationalOptions options = translational_options_from_scenario(scenario);
   if (filter_override) options.filter = filter_of(*filter_override);
+  if (error_scale != 1.0) options = scale_errors(options, error_scale);
   return std::make_unique<TranslationalSystem>(options);
 }
 

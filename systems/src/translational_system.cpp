@@ -24,7 +24,26 @@ using Eigen::VectorXd;
 using TI = truth::TranslationalTruthIndex;
 using NI = flight::TranslationalNavIndex;
 
-constexpr int kProcessDraws = TI::kSize;  // 6 object, 6 chaser, 9 Δv parameters, 1 + 2 biases
+constexpr int kProcessDraws = TI::kSize;
+
+/// M (Eq. 9): the navigation state of a truth state, [r_o; v_o; r_c − r_o; v_c − v_o; biases];
+/// for kCw truth the chaser blocks are relative LVLH and go through chaser_from_relative_lvlh().
+template <typename T>
+VecX<T> nav_map(const VecX<T>& x, truth::TranslationalDynamics dynamics) {
+  const Vec3<T> r_o = x.template segment<3>(TI::kObjectR);
+  const Vec3<T> v_o = x.template segment<3>(TI::kObjectV);
+  Vec3<T> r_c = x.template segment<3>(TI::kChaserR);
+  Vec3<T> v_c = x.template segment<3>(TI::kChaserV);
+  if (dynamics == truth::TranslationalDynamics::kCw) {
+    const core::InertialState<T> c = core::chaser_from_relative_lvlh(r_o, v_o, r_c, v_c);
+    r_c = c.r_i;
+    v_c = c.v_i;
+  }
+  VecX<T> xh(NI::kSize);
+  xh << r_o, v_o, Vec3<T>(r_c - r_o), Vec3<T>(v_c - v_o), x(TI::kRangeBias),
+      x.template segment<2>(TI::kAngleBias);
+  return xh;
+}  // 6 object, 6 chaser, 9 Δv parameters, 1 + 2 biases
 
 double markov_phi(double tau, double dt) { return std::isinf(tau) ? 1.0 : std::exp(-dt / tau); }
 double markov_qd(double tau, double dt, double sigma) {
@@ -102,6 +121,7 @@ TranslationalSystem::TranslationalSystem(const TranslationalOptions& options) : 
   truth_params_.tau_dv_s = options_.tau_dv_s;
   truth_params_.tau_range_bias_s = options_.tau_range_bias_s;
   truth_params_.tau_angle_bias_s = options_.tau_angle_bias_s;
+  nav_params_.gravity = truth_params_.gravity;
   nav_params_.mean_motion = n;
   nav_params_.tau_range_bias_s = options_.tau_range_bias_s;
   nav_params_.tau_angle_bias_s = options_.tau_angle_bias_s;
@@ -110,6 +130,7 @@ TranslationalSystem::TranslationalSystem(const TranslationalOptions& options) : 
   truth_.add_vector("chaser.r", 3).add_vector("chaser.v", 3);
   truth_.add_vector("dv.scale", 3).add_vector("dv.misalign", 3).add_vector("dv.bias", 3);
   truth_.add_vector("sensor.range_bias", 1).add_vector("sensor.angle_bias", 2);
+  nav_.add_vector("object.r", 3).add_vector("object.v", 3);
   nav_.add_vector("rel.r", 3).add_vector("rel.v", 3);
   nav_.add_vector("sensor.range_bias", 1).add_vector("sensor.angle_bias", 2);
   report_.add_vector("rel.r", 3).add_vector("rel.v", 3);
@@ -237,45 +258,44 @@ core::ClosedLoopState TranslationalSystem::reference_initial_state() const {
   return s;
 }
 
-MatrixXd TranslationalSystem::initial_dispersion_covariance() const {
-  const core::ClosedLoopState s0 = [this] {
-    core::ClosedLoopState s;
-    const core::InertialState<double> o = core::circular_orbit_state(
-        options_.mu_m3_per_s2, options_.earth_radius_m + options_.altitude_m,
-        options_.inclination_rad, options_.raan_rad, options_.arg_latitude_rad);
-    s.x = VectorXd::Zero(6);
-    s.x << o.r_i, o.v_i;
-    return s;
-  }();
-  const Vector3d r_o = s0.x.head<3>();
-  const Vector3d v_o = s0.x.tail<3>();
-  const Matrix3d T_i_lvlh = core::dcm_lvlh_from_inertial(r_o, v_o).transpose();
-  // Dispersions of (object r, object v, relative r, relative v): object σ in LVLH axes.
+MatrixXd TranslationalSystem::vehicle_covariance(const Vector3d& sigma_rel_r_m,
+                                                 const Vector3d& sigma_rel_v_m_per_s,
+                                                 bool relative_lvlh) const {
+  const core::InertialState<double> o = core::circular_orbit_state(
+      options_.mu_m3_per_s2, options_.earth_radius_m + options_.altitude_m,
+      options_.inclination_rad, options_.raan_rad, options_.arg_latitude_rad);
+  const Matrix3d T_i_lvlh = core::dcm_lvlh_from_inertial(o.r_i, o.v_i).transpose();
+  // Independent errors of (object r, object v, relative r, relative v): object σ in LVLH axes.
   MatrixXd D_orel = MatrixXd::Zero(12, 12);
   D_orel.block<3, 3>(0, 0) =
       T_i_lvlh * options_.sigma_object_r_m.cwiseAbs2().asDiagonal() * T_i_lvlh.transpose();
   D_orel.block<3, 3>(3, 3) =
       T_i_lvlh * options_.sigma_object_v_m_per_s.cwiseAbs2().asDiagonal() * T_i_lvlh.transpose();
-  D_orel.block<3, 3>(6, 6) = options_.sigma_rel_r_m.cwiseAbs2().asDiagonal();
-  D_orel.block<3, 3>(9, 9) = options_.sigma_rel_v_m_per_s.cwiseAbs2().asDiagonal();
-  MatrixXd J = MatrixXd::Identity(12, 12);
-  if (options_.dynamics == truth::TranslationalDynamics::kTwoBodyJ2) {
-    // Chaser inertial state from (object, relative): first-order map of the dispersions.
-    VectorXd xbar(12);
-    xbar << r_o, v_o, options_.r0_lvlh_m, options_.v0_lvlh_m_per_s;
-    auto g = [](const auto& q) {
-      using T = typename std::decay_t<decltype(q)>::Scalar;
-      const core::InertialState<T> c =
-          core::chaser_from_relative_lvlh(q.template segment<3>(0), q.template segment<3>(3),
-                                          q.template segment<3>(6), q.template segment<3>(9));
-      VecX<T> out(12);
-      out << q.template head<6>(), c.r_i, c.v_i;
-      return out;
-    };
-    J = core::autodiff_jacobian(g, 12, 12, xbar);
-  }
+  D_orel.block<3, 3>(6, 6) = sigma_rel_r_m.cwiseAbs2().asDiagonal();
+  D_orel.block<3, 3>(9, 9) = sigma_rel_v_m_per_s.cwiseAbs2().asDiagonal();
+  if (relative_lvlh) return D_orel;
+  // Chaser inertial state from (object, relative LVLH): first-order map of the errors.
+  VectorXd xbar(12);
+  xbar << o.r_i, o.v_i, options_.r0_lvlh_m, options_.v0_lvlh_m_per_s;
+  auto g = [](const auto& q) {
+    using T = typename std::decay_t<decltype(q)>::Scalar;
+    const core::InertialState<T> c =
+        core::chaser_from_relative_lvlh(q.template segment<3>(0), q.template segment<3>(3),
+                                        q.template segment<3>(6), q.template segment<3>(9));
+    VecX<T> out(12);
+    out << q.template head<6>(), c.r_i, c.v_i;
+    return out;
+  };
+  const MatrixXd J = core::autodiff_jacobian(g, 12, 12, xbar);
+  return (J * D_orel) * J.transpose();
+}
+
+MatrixXd TranslationalSystem::initial_dispersion_covariance() const {
+  // kCw: the chaser blocks are the relative LVLH state itself.
+  const MatrixXd V = vehicle_covariance(options_.sigma_rel_r_m, options_.sigma_rel_v_m_per_s,
+                                        options_.dynamics == truth::TranslationalDynamics::kCw);
   MatrixXd D = MatrixXd::Zero(TI::kSize, TI::kSize);
-  D.topLeftCorner<12, 12>() = (J * D_orel) * J.transpose();
+  D.topLeftCorner<12, 12>() = V;
   for (int i = 0; i < 3; ++i) {
     D(TI::kDvScale + i, TI::kDvScale + i) = options_.sigma_dv_scale * options_.sigma_dv_scale;
     D(TI::kDvMisalign + i, TI::kDvMisalign + i) =
@@ -293,12 +313,40 @@ MatrixXd TranslationalSystem::initial_dispersion_covariance() const {
 }
 
 MatrixXd TranslationalSystem::initial_knowledge_covariance() const {
-  VectorXd d(NI::kSize);
-  d << options_.sigma_knowledge_r_m.cwiseAbs2(), options_.sigma_knowledge_v_m_per_s.cwiseAbs2(),
-      options_.sigma_range_bias_m * options_.sigma_range_bias_m,
-      options_.sigma_angle_bias * options_.sigma_angle_bias,
-      options_.sigma_angle_bias * options_.sigma_angle_bias;
-  return d.asDiagonal();
+  // The filter's prior: the object's state known as dispersed (the paper's Eq. 82 object block),
+  // the relative state to the knowledge σ in LVLH; as (object, chaser) inertial, then mapped to
+  // (object, chaser − object).
+  const MatrixXd V =
+      vehicle_covariance(options_.sigma_knowledge_r_m, options_.sigma_knowledge_v_m_per_s, false);
+  MatrixXd A = MatrixXd::Identity(12, 12);
+  A.block<6, 6>(6, 0) = -MatrixXd::Identity(6, 6);
+  MatrixXd P = MatrixXd::Zero(NI::kSize, NI::kSize);
+  P.topLeftCorner<12, 12>() = (A * V) * A.transpose();
+  P(NI::kRangeBias, NI::kRangeBias) = options_.sigma_range_bias_m * options_.sigma_range_bias_m;
+  for (int i = 0; i < 2; ++i) {
+    P(NI::kAngleBias + i, NI::kAngleBias + i) =
+        options_.sigma_angle_bias * options_.sigma_angle_bias;
+  }
+  core::symmetrize(P);
+  return P;
+}
+
+MatrixXd TranslationalSystem::process_psd_nav() const {
+  // The filter's white accelerations: q_rel/2 on each vehicle (Eq. 60), so the object's and the
+  // relative velocity's noises are correlated: Cov(w_o, w_c − w_o) = −q_rel/2.
+  const double q = options_.filter_accel_psd_rel;
+  MatrixXd S = MatrixXd::Zero(NI::kSize, NI::kSize);
+  S.block<3, 3>(NI::kObjectV, NI::kObjectV) = 0.5 * q * Matrix3d::Identity();
+  S.block<3, 3>(NI::kRelV, NI::kRelV) = q * Matrix3d::Identity();
+  S.block<3, 3>(NI::kObjectV, NI::kRelV) = -0.5 * q * Matrix3d::Identity();
+  S.block<3, 3>(NI::kRelV, NI::kObjectV) = -0.5 * q * Matrix3d::Identity();
+  S(NI::kRangeBias, NI::kRangeBias) =
+      truth::markov_psd(options_.tau_range_bias_s, options_.sigma_range_bias_m);
+  for (int i = 0; i < 2; ++i) {
+    S(NI::kAngleBias + i, NI::kAngleBias + i) =
+        truth::markov_psd(options_.tau_angle_bias_s, options_.sigma_angle_bias);
+  }
+  return S;
 }
 
 MatrixXd TranslationalSystem::process_psd_truth() const {
@@ -388,12 +436,10 @@ void TranslationalSystem::propagate(core::ClosedLoopState& s, double t_end_s,
     x(TI::kAngleBias + 1) += sd_a * w(23);
   }
   s.x = x;
-  // Flight software: exact CW / Markov transition and its exact discrete process noise.
-  const MatrixXd Phi = flight::nav_transition(nav_params_, dt);
-  s.x_hat = Phi * s.x_hat;
-  s.P_hat = (Phi * s.P_hat) * Phi.transpose() +
-            flight::nav_process_noise(nav_params_, dt, options_.filter_accel_psd_rel,
-                                      options_.sigma_range_bias_m, options_.sigma_angle_bias);
+  // Flight software: its RK4 step of the two-body + J2 model, Φ̂ and Q̂ to third order in dt.
+  const flight::NavStep step = flight::nav_step(s.x_hat, dt, process_psd_nav(), nav_params_);
+  s.x_hat = step.x_hat;
+  s.P_hat = (step.Phi * s.P_hat) * step.Phi.transpose() + step.Qd;
   core::symmetrize(s.P_hat);
 }
 
@@ -447,10 +493,16 @@ core::ManeuverResult TranslationalSystem::maneuver(core::ClosedLoopState& s, int
   if (draws != nullptr) w = options_.sigma_dv_noise_m_per_s * draws->normal(kStreamBurn, 3);
   const Vector3d dv_app = truth::translational_applied_dv<double>(s.x, dv_com, w);
   s.x += truth::translational_burn<double>(s.x, dv_com, w, truth_params_);
-  s.x_hat.segment<3>(NI::kRelV) += dv_com;
-  s.P_hat.block<3, 3>(NI::kRelV, NI::kRelV) += flight::burn_execution_covariance(
-      dv_com, options_.sigma_dv_scale, options_.sigma_dv_misalign_rad,
-      options_.sigma_dv_bias_m_per_s, options_.sigma_dv_noise_m_per_s);
+  const Matrix3d T_i_lvlh = core::dcm_lvlh_from_inertial(s.x_hat.segment<3>(NI::kObjectR),
+                                                         s.x_hat.segment<3>(NI::kObjectV))
+                                .transpose();
+  s.x_hat += flight::nav_burn<double>(s.x_hat, dv_com);
+  s.P_hat.block<3, 3>(NI::kRelV, NI::kRelV) +=
+      T_i_lvlh *
+      flight::burn_execution_covariance(
+          dv_com, options_.sigma_dv_scale, options_.sigma_dv_misalign_rad,
+          options_.sigma_dv_bias_m_per_s, options_.sigma_dv_noise_m_per_s) *
+      T_i_lvlh.transpose();
   core::ManeuverResult r;
   r.dv_commanded = dv_com;
   r.dv_applied = dv_app;
@@ -458,17 +510,16 @@ core::ManeuverResult TranslationalSystem::maneuver(core::ClosedLoopState& s, int
 }
 
 VectorXd TranslationalSystem::map_to_nav(const VectorXd& x) const {
-  VectorXd xh(NI::kSize);
-  xh << truth::truth_relative_lvlh<double>(x, truth_params_), x(TI::kRangeBias),
-      x.segment<2>(TI::kAngleBias);
-  return xh;
+  return nav_map<double>(x, options_.dynamics);
 }
 
 VectorXd TranslationalSystem::report_truth(const VectorXd& x) const {
   return truth::truth_relative_lvlh<double>(x, truth_params_);
 }
 
-VectorXd TranslationalSystem::report_nav(const VectorXd& x_hat) const { return x_hat.head<6>(); }
+VectorXd TranslationalSystem::report_nav(const VectorXd& x_hat) const {
+  return flight::nav_relative_lvlh<double>(x_hat);
+}
 
 core::ContinuousJacobians TranslationalSystem::continuous_jacobians(
     const core::ClosedLoopState& ref, core::JacobianSource source) const {
@@ -482,7 +533,7 @@ core::ContinuousJacobians TranslationalSystem::continuous_jacobians(
     J.F_hat_xhat = core::autodiff_jacobian(fh, NI::kSize, NI::kSize, ref.x_hat);
   } else {
     J.F_x = truth::translational_truth_rate_jacobian(ref.x, truth_params_);
-    J.F_hat_xhat = flight::nav_rate_jacobian(nav_params_);
+    J.F_hat_xhat = flight::nav_rate_jacobian(ref.x_hat, nav_params_);
   }
   J.F_u = MatrixXd::Zero(TI::kSize, 0);
   J.G_hat_xhat = MatrixXd::Zero(0, NI::kSize);
@@ -492,15 +543,7 @@ core::ContinuousJacobians TranslationalSystem::continuous_jacobians(
   J.S_w = process_psd_truth();
   J.S_eta = MatrixXd::Zero(0, 0);
   J.C_hat_xhat = MatrixXd::Zero(0, NI::kSize);
-  J.S_hat_w = MatrixXd::Zero(NI::kSize, NI::kSize);
-  J.S_hat_w.block<3, 3>(NI::kRelV, NI::kRelV) =
-      options_.filter_accel_psd_rel * Matrix3d::Identity();
-  J.S_hat_w(NI::kRangeBias, NI::kRangeBias) =
-      truth::markov_psd(options_.tau_range_bias_s, options_.sigma_range_bias_m);
-  for (int i = 0; i < 2; ++i) {
-    J.S_hat_w(NI::kAngleBias + i, NI::kAngleBias + i) =
-        truth::markov_psd(options_.tau_angle_bias_s, options_.sigma_angle_bias);
-  }
+  J.S_hat_w = process_psd_nav();
   J.S_hat_eta = MatrixXd::Zero(0, 0);
   return J;
 }
@@ -587,7 +630,7 @@ core::ManeuverJacobians TranslationalSystem::maneuver_jacobians(const core::Clos
     };
     dv_app_w = core::autodiff_jacobian(a_w, 3, 3, Vector3d::Zero());
   } else {
-    J.DeltaG_hat_xhat = flight::guidance_dv_jacobian(ref.t_s, mo.guidance, nav_params_);
+    J.DeltaG_hat_xhat = flight::guidance_dv_jacobian(ref.x_hat, ref.t_s, mo.guidance, nav_params_);
     const truth::TranslationalBurnJacobians B =
         truth::translational_burn_jacobians(ref.x, dv_com, truth_params_);
     J.D_x = B.D_x;
@@ -598,9 +641,23 @@ core::ManeuverJacobians TranslationalSystem::maneuver_jacobians(const core::Clos
     dv_app_w = B.dv_app_w;
   }
   const double sw2 = options_.sigma_dv_noise_m_per_s * options_.sigma_dv_noise_m_per_s;
-  J.D_hat_xhat = MatrixXd::Zero(NI::kSize, NI::kSize);
-  J.D_hat_du = MatrixXd::Zero(NI::kSize, 3);
-  J.D_hat_du.block<3, 3>(NI::kRelV, 0).setIdentity();
+  if (source == core::JacobianSource::kAutodiff) {
+    const VectorXd& xh = ref.x_hat;
+    auto dh_x = [&dv_com](const auto& v) {
+      using T = typename std::decay_t<decltype(v)>::Scalar;
+      return flight::nav_burn(v, Vec3<T>(dv_com.cast<T>()));
+    };
+    J.D_hat_xhat = core::autodiff_jacobian(dh_x, NI::kSize, NI::kSize, xh);
+    auto dh_u = [&xh](const auto& u) {
+      using T = typename std::decay_t<decltype(u)>::Scalar;
+      return flight::nav_burn(VecX<T>(xh.cast<T>()), Vec3<T>(u));
+    };
+    J.D_hat_du = core::autodiff_jacobian(dh_u, 3, NI::kSize, dv_com);
+  } else {
+    const flight::NavBurnJacobians B = flight::nav_burn_jacobians(ref.x_hat, dv_com);
+    J.D_hat_xhat = B.D_hat_xhat;
+    J.D_hat_du = B.D_hat_du;
+  }
   J.D_hat_dy = MatrixXd::Zero(NI::kSize, 0);
   J.DeltaC_x = MatrixXd::Zero(0, TI::kSize);
   J.S_dw = sw2 * (D_w * D_w.transpose());
@@ -613,19 +670,19 @@ core::ManeuverJacobians TranslationalSystem::maneuver_jacobians(const core::Clos
 
 MatrixXd TranslationalSystem::nav_map_jacobian(const core::ClosedLoopState& ref,
                                                core::JacobianSource source) const {
-  MatrixXd M = MatrixXd::Zero(NI::kSize, TI::kSize);
-  if (source == core::JacobianSource::kAutodiff) {
-    const truth::TranslationalTruthParams& p = truth_params_;
-    auto m = [&p](const auto& x) {
-      using T = typename std::decay_t<decltype(x)>::Scalar;
-      VecX<T> xh(NI::kSize);
-      xh << truth::truth_relative_lvlh(x, p), x(TI::kRangeBias),
-          x.template segment<2>(TI::kAngleBias);
-      return xh;
-    };
+  if (source == core::JacobianSource::kAutodiff ||
+      options_.dynamics == truth::TranslationalDynamics::kCw) {
+    // kCw (the exact-test truth): the map goes through the LVLH-to-inertial conversion, whose
+    // partials only autodiff provides; no filter-consistency claim rests on that mode.
+    const truth::TranslationalDynamics dyn = options_.dynamics;
+    auto m = [dyn](const auto& x) { return nav_map(x, dyn); };
     return core::autodiff_jacobian(m, TI::kSize, NI::kSize, ref.x);
   }
-  M.topRows<6>() = truth::truth_relative_lvlh_jacobian(ref.x, truth_params_);
+  // x̂ = [r_o; v_o; r_c − r_o; v_c − v_o; biases]: constant.
+  MatrixXd M = MatrixXd::Zero(NI::kSize, TI::kSize);
+  M.block<6, 6>(NI::kObjectR, TI::kObjectR).setIdentity();
+  M.block<6, 6>(NI::kRelR, TI::kChaserR).setIdentity();
+  M.block<6, 6>(NI::kRelR, TI::kObjectR) = -MatrixXd::Identity(6, 6);
   M(NI::kRangeBias, TI::kRangeBias) = 1.0;
   M(NI::kAngleBias, TI::kAngleBias) = 1.0;
   M(NI::kAngleBias + 1, TI::kAngleBias + 1) = 1.0;
@@ -635,9 +692,22 @@ MatrixXd TranslationalSystem::nav_map_jacobian(const core::ClosedLoopState& ref,
 core::ReportJacobians TranslationalSystem::report_jacobians(const core::ClosedLoopState& ref,
                                                             core::JacobianSource source) const {
   core::ReportJacobians J;
-  J.R_x = nav_map_jacobian(ref, source).topRows<6>();
-  J.R_hat_xhat = MatrixXd::Zero(6, NI::kSize);
-  J.R_hat_xhat.leftCols<6>().setIdentity();
+  if (source == core::JacobianSource::kAutodiff) {
+    const truth::TranslationalTruthParams& p = truth_params_;
+    auto rt = [&p](const auto& x) {
+      using T = typename std::decay_t<decltype(x)>::Scalar;
+      return VecX<T>(truth::truth_relative_lvlh(x, p));
+    };
+    J.R_x = core::autodiff_jacobian(rt, TI::kSize, 6, ref.x);
+    auto rn = [](const auto& xh) {
+      using T = typename std::decay_t<decltype(xh)>::Scalar;
+      return VecX<T>(flight::nav_relative_lvlh(xh));
+    };
+    J.R_hat_xhat = core::autodiff_jacobian(rn, NI::kSize, 6, ref.x_hat);
+  } else {
+    J.R_x = truth::truth_relative_lvlh_jacobian(ref.x, truth_params_);
+    J.R_hat_xhat = flight::nav_relative_lvlh_jacobian(ref.x_hat);
+  }
   return J;
 }
 

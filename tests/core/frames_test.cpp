@@ -10,6 +10,7 @@
 #include <cmath>
 #include <numbers>
 
+#include "lincov_mc/core/jacobian_check.hpp"
 #include "test_support.hpp"
 
 namespace lincov_mc::core {
@@ -76,6 +77,36 @@ TEST(FramesTest, CircularOrbitDownrangeIsVelocityAndRateIsPlusNy) {
                                 Eigen::Vector3d(0, n, 0), kTightTol,
                                 MatrixCompareType::kNormRelative));
   }
+}
+
+// The hand-written ∂[r_lvlh; v_lvlh]/∂[r_o; v_o; r_c; v_c] against Ceres autodiff at 24 random
+// object orbits (6600–7500 km, any plane, ±50 m/s off circular) and chasers 0.5 m–20 km away;
+// core/jacobian_check.hpp's norm (relative per entry, floored per row block), tolerance 1e-8.
+TEST(FramesTest, RelativeStateJacobianMatchesAutodiff) {
+  TestRng rng(103);
+  JacobianCheckResult total;
+  for (int i = 0; i < 24; ++i) {
+    const InertialState<double> o = random_object_state(rng);
+    const double range = std::pow(10.0, rng.uniform(std::log10(0.5), std::log10(2e4)));
+    const Eigen::Vector3d r_lvlh = range * rng.vector3(-1.0, 1.0).normalized();
+    const Eigen::Vector3d v_lvlh = rng.vector3(-2.0, 2.0);
+    const InertialState<double> c = chaser_from_relative_lvlh(o.r_i, o.v_i, r_lvlh, v_lvlh);
+    Eigen::VectorXd x(12);
+    x << o.r_i, o.v_i, c.r_i, c.v_i;
+    auto f = [](const auto& q) {
+      using T = typename std::decay_t<decltype(q)>::Scalar;
+      const RelativeStateLvlh<T> rel =
+          relative_state_lvlh(q.template segment<3>(0), q.template segment<3>(3),
+                              q.template segment<3>(6), q.template segment<3>(9));
+      VecX<T> out(6);
+      out << rel.r_lvlh, rel.v_lvlh;
+      return out;
+    };
+    accumulate(total, check_jacobian("relative_state_lvlh", f, 12, 6, x,
+                                     relative_state_lvlh_jacobian(o.r_i, o.v_i, c.r_i, c.v_i)));
+  }
+  EXPECT_EQ(total.points, 24);
+  EXPECT_TRUE(total.pass) << format_jacobian_check_line(total);
 }
 
 TEST(FramesTest, RelativeStateRoundTrip) {

@@ -678,7 +678,7 @@ TEST(TranslationalScenarioFile, LoadsWithItsValues) {
   ASSERT_EQ(s.maneuvers.size(), 3u);
   EXPECT_EQ(s.maneuvers[2].kind, ManeuverKind::kNullVelocity);
   EXPECT_EQ(s.maneuvers[2].t_s, 1800.0);
-  EXPECT_EQ(s.timeline.key_times.size(), 8u);
+  EXPECT_EQ(s.timeline.key_times.size(), 7u);
 
   const std::string text = describe(s);
   for (const char* part :

@@ -7,4 +7,5 @@ lincov_mc_add_test(systems_translational_test
   DEPS
     lincov_mc::systems
     lincov_mc::lincov
-    lincov_mc::montecarlo)
+    lincov_mc::montecarlo
+    lincov_mc::validation)

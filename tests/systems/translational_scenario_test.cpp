@@ -26,11 +26,11 @@ void ExpectVecEq(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const char*
   for (int i = 0; i < 3; ++i) EXPECT_DOUBLE_EQ(a(i), b(i)) << what << "[" << i << "]";
 }
 
-TEST(TranslationalScenario, FileReproducesExampleAOptions) {
-  const core::Scenario s = core::load_scenario(Shipped("translational.toml"));
+void ExpectFileReproduces(const char* file, const TranslationalOptions& want) {
+  SCOPED_TRACE(file);
+  const core::Scenario s = core::load_scenario(Shipped(file));
   ASSERT_EQ(s.info.system, core::SystemKind::kTranslational3Dof);
   const TranslationalOptions got = translational_options_from_scenario(s);
-  const TranslationalOptions want = translational_example_a_options();
 
   EXPECT_EQ(got.dynamics, want.dynamics);
   EXPECT_EQ(got.filter, want.filter);
@@ -80,6 +80,17 @@ TEST(TranslationalScenario, FileReproducesExampleAOptions) {
   EXPECT_DOUBLE_EQ(got.sigma_angle_bias, want.sigma_angle_bias);
   EXPECT_EQ(got.tau_angle_bias_s, want.tau_angle_bias_s);
   EXPECT_DOUBLE_EQ(got.residual_gate_sigma, want.residual_gate_sigma);
+}
+
+TEST(TranslationalScenario, FileReproducesExampleAOptions) {
+  ExpectFileReproduces("translational.toml", translational_example_a_options());
+}
+
+// translational_coast.toml: the same plus 100 s on station after the arrival.
+TEST(TranslationalScenario, CoastFileIsExampleAOptionsPlusTheCoast) {
+  TranslationalOptions want = translational_example_a_options();
+  want.duration_s = 1900.0;
+  ExpectFileReproduces("translational_coast.toml", want);
 }
 
 TEST(TranslationalScenario, FactoryBuildsTheSystemWithFilterOverride) {

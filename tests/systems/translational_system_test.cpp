@@ -17,6 +17,8 @@
 #include "lincov_mc/core/jacobian_check.hpp"
 #include "lincov_mc/lincov/lincov.hpp"
 #include "lincov_mc/montecarlo/monte_carlo.hpp"
+#include "lincov_mc/validation/comparison.hpp"
+#include "lincov_mc/validation/statistics.hpp"
 #include "test_support.hpp"
 
 namespace lincov_mc::systems {
@@ -73,13 +75,47 @@ TEST(TranslationalSystem, ReferenceFlightLandsAtTheAimPoint) {
         sys.report_truth(rec.keys["arrival+"].x).tail<3>().norm(), s.discrete(0));
     EXPECT_EQ(rec.maneuvers.size(), 3u);
     EXPECT_EQ(s.discrete(0), 0.0);  // no residual rejected on the reference
-    if (dyn == truth::TranslationalDynamics::kCw) {
-      EXPECT_LT(miss, 1e-6);  // the filter's CW model is the truth: exact
-    } else {
-      EXPECT_LT(miss, 2.0);  // CW targeting against two-body + J2 truth, with a midcourse
-    }
+    // CW targeting flown by a two-body + J2 filter against two-body + J2 (or CW) truth, with a
+    // midcourse 5 min out: the CW targeting error of a 1.3-km transfer is decimetres.
+    EXPECT_LT(miss, 1.0);
     EXPECT_LT((rel_end.head<3>() - Vector3d(-10.0, 0.0, 0.0)).norm(), 5.0);
   }
+}
+
+/// Records x̂ − M(x) at every measurement and maneuver of a flight.
+class NavErrorRecorder final : public core::FlightObserver {
+ public:
+  explicit NavErrorRecorder(const core::ClosedLoopSystem& sys) : sys_(sys) {}
+  void before_measurement(const core::ClosedLoopState& s, int /*sensor*/) override { note(s); }
+  void before_maneuver(const core::ClosedLoopState& s, int /*m*/) override { note(s); }
+  double max_rel_r_m = 0.0;
+  double max_rel_v_m_per_s = 0.0;
+  int count = 0;
+
+ private:
+  void note(const core::ClosedLoopState& s) {
+    const VectorXd e = sys_.report_nav(s.x_hat) - sys_.report_truth(s.x);
+    max_rel_r_m = std::max(max_rel_r_m, e.head<3>().norm());
+    max_rel_v_m_per_s = std::max(max_rel_v_m_per_s, e.tail<3>().norm());
+    ++count;
+  }
+  const core::ClosedLoopSystem& sys_;
+};
+
+// LinCov linearizes about a reference on which the filter's estimate IS the truth (x̂̄ = M x̄,
+// Eq. 37): with the truth's own two-body + J2 model and RK4 step, the flight computer's error on
+// the noise-free reference stays at rounding (1e-9 m of 6.8e6 m coordinates), not the decimetres a
+// CW filter would leave (docs/models/translational.md).
+TEST(TranslationalSystem, ReferenceNavigationErrorIsRounding) {
+  const TranslationalSystem sys;
+  core::ClosedLoopState s = sys.reference_initial_state();
+  NavErrorRecorder rec(sys);
+  core::fly(sys, s, nullptr, rec);
+  std::printf("[ translational ] reference nav error: %.2e m, %.2e m/s over %d events\n",
+              rec.max_rel_r_m, rec.max_rel_v_m_per_s, rec.count);
+  EXPECT_GT(rec.count, 180);
+  EXPECT_LT(rec.max_rel_r_m, 1e-6);
+  EXPECT_LT(rec.max_rel_v_m_per_s, 1e-8);
 }
 
 TEST(TranslationalSystem, HandWrittenAndAutodiffJacobianStructsAgree) {
@@ -115,7 +151,14 @@ TEST(TranslationalSystem, HandWrittenAndAutodiffJacobianStructsAgree) {
     const core::MeasurementJacobians h = sys.measurement_jacobians(r, 0, H);
     cmp("H_x", a.H_x, h.H_x);
     cmp("H_hat_xhat", a.H_hat_xhat, h.H_hat_xhat);
-    cmp("K_hat", a.K_hat, h.K_hat);
+    // K̂ is not a Jacobian but derived from Ĥ and P̂: K̂ = P̂Ĥᵀ(ĤP̂Ĥᵀ + R)⁻¹ amplifies Ĥ's
+    // 1e-16 rounding difference by the condition of ĤP̂Ĥᵀ + R (range variance 0.1 m² beside
+    // angle variances ~1e-8, and the object's 1e5 m² prior): 1e-9 is reached, 1e-7 bounds it.
+    core::JacobianCheckOptions gain_opt = opt;
+    gain_opt.rel_tol = 1e-7;
+    const core::JacobianCheckResult g =
+        core::compare_jacobians("K_hat", a.K_hat, h.K_hat, gain_opt);
+    EXPECT_TRUE(g.pass) << core::format_jacobian_check_line(g);
   }
   for (std::size_t i = 0; i < rec.maneuvers.size(); ++i) {
     const core::ManeuverJacobians a =
@@ -253,32 +296,172 @@ void expect_monte_carlo_agrees(const TranslationalOptions& options,
   std::printf("[ translational ] worst s/sigma %.4f over %d rows\n", worst, checked);
 }
 
-// Two-body + J2 truth, EKF, Table-1 execution and sensor errors (initial relative errors scaled,
-// docs/models/translational.md): D_true and Δv at every key time, P_true up to the midcourse.
-// P_true at arrival (millimetres) is left out: the filter's CW model differs from the J2 truth,
-// so the reference residual r̄ = h(x̄) − ĥ(x̂̄) is not zero, and the EKF's gain and Ĥ(x̂) vary
-// to first order with the state (δK r̄), a term the paper's LinCov (Eq. 37) does not carry.
-// Measured ratios 0.31–1.57 that do NOT shrink when every error is scaled ×0.1 (0.25–1.5) —
-// a linear, not a nonlinear, effect; with CW truth (r̄ = 0) the same rows agree (tests below).
+// Two-body + J2 truth and filter, EKF, Table-1 execution and sensor errors (initial relative
+// errors scaled, docs/models/translational.md): D_true, P_true and Δv at every key time, N = 300
+// (the fast check; the N = 2000 campaign over seeds is CompareOnTheScenario... below).
 TEST(TranslationalSystem, MonteCarloEkfAgreesWithLinCov) {
-  expect_monte_carlo_agrees(translational_example_a_options(), {"transfer-", "midcourse-"});
+  expect_monte_carlo_agrees(translational_example_a_options(),
+                            {"transfer-", "midcourse-", "arrival-", "end"});
 }
 
-// CW truth: the filter's model is the truth's, so the reference residual is zero and the paper's
-// LinCov is the EKF's exact linearization. P_true after the arrival burn ("end": 100 s on
-// station 10 m from the object) is left out: measured ratio 1.31 here, 0.88–1.1 at ×0.1 scaling
-// below, i.e. a nonlinearity of the 10-m geometry, not a bug.
-TEST(TranslationalSystem, MonteCarloEkfAgreesWithLinCovOnCwTruth) {
+/// A system that is `base` in everything but one thing LinCov is told: the truth's sensor noise
+/// covariance R_ν scaled by `r_scale` (the "noise scaling" bug the comparison must catch).
+class MisreportedNoiseSystem final : public core::ClosedLoopSystem {
+ public:
+  MisreportedNoiseSystem(const core::ClosedLoopSystem& base, double r_scale)
+      : b_(base), r_scale_(r_scale) {}
+  std::string name() const override { return b_.name(); }
+  const core::StateLayout& truth_layout() const override { return b_.truth_layout(); }
+  const core::StateLayout& nav_layout() const override { return b_.nav_layout(); }
+  const core::StateLayout& report_layout() const override { return b_.report_layout(); }
+  const core::EventTimeline& timeline() const override { return b_.timeline(); }
+  std::vector<std::string> noise_streams() const override { return b_.noise_streams(); }
+  std::vector<std::string> dv_labels() const override { return b_.dv_labels(); }
+  core::ClosedLoopState reference_initial_state() const override {
+    return b_.reference_initial_state();
+  }
+  MatrixXd initial_dispersion_covariance() const override {
+    return b_.initial_dispersion_covariance();
+  }
+  MatrixXd initial_knowledge_covariance() const override {
+    return b_.initial_knowledge_covariance();
+  }
+  void propagate(core::ClosedLoopState& s, double t, core::RandomDraws* d) const override {
+    b_.propagate(s, t, d);
+  }
+  void measure_and_update(core::ClosedLoopState& s, int k, core::RandomDraws* d) const override {
+    b_.measure_and_update(s, k, d);
+  }
+  core::ManeuverResult maneuver(core::ClosedLoopState& s, int m,
+                                core::RandomDraws* d) const override {
+    return b_.maneuver(s, m, d);
+  }
+  VectorXd map_to_nav(const VectorXd& x) const override { return b_.map_to_nav(x); }
+  VectorXd report_truth(const VectorXd& x) const override { return b_.report_truth(x); }
+  VectorXd report_nav(const VectorXd& x) const override { return b_.report_nav(x); }
+  core::ContinuousJacobians continuous_jacobians(const core::ClosedLoopState& r,
+                                                 core::JacobianSource j) const override {
+    return b_.continuous_jacobians(r, j);
+  }
+  core::MeasurementJacobians measurement_jacobians(const core::ClosedLoopState& r, int k,
+                                                   core::JacobianSource j) const override {
+    core::MeasurementJacobians J = b_.measurement_jacobians(r, k, j);
+    J.R_nu *= r_scale_;
+    return J;
+  }
+  core::ManeuverJacobians maneuver_jacobians(const core::ClosedLoopState& r, int m,
+                                             core::JacobianSource j) const override {
+    return b_.maneuver_jacobians(r, m, j);
+  }
+  MatrixXd nav_map_jacobian(const core::ClosedLoopState& r, core::JacobianSource j) const override {
+    return b_.nav_map_jacobian(r, j);
+  }
+  core::ReportJacobians report_jacobians(const core::ClosedLoopState& r,
+                                         core::JacobianSource j) const override {
+    return b_.report_jacobians(r, j);
+  }
+
+ private:
+  const core::ClosedLoopSystem& b_;
+  double r_scale_;
+};
+
+montecarlo::MonteCarloRun run_mc(const core::ClosedLoopSystem& sys, long n, std::uint64_t seed) {
+  montecarlo::MonteCarloOptions mo;
+  mo.seed = seed;
+  mo.end_sample = n;
+  mo.threads = 0;
+  mo.keep_samples = false;
+  return montecarlo::run_monte_carlo(sys, mo);
+}
+
+validation::Comparison compare_runs(const core::ClosedLoopSystem& sys,
+                                    const lincov::LinCovResults& lc,
+                                    const montecarlo::MonteCarloRun& mc, std::uint64_t seed) {
+  const validation::ComparisonSetup setup =
+      validation::make_setup(sys, static_cast<int>(mc.sample_count()), seed, "translational");
+  return validation::compare(lc, mc.results, setup);
+}
+
+void print_comparison(const char* what, const validation::Comparison& c) {
+  std::printf(
+      "[ translational ] %s seed %llu: %d of %d rows outside the family-wise [%.3f, %.3f]; %d of "
+      "%d distinct rows outside 95 %% (expected %.1f, binomial P = %.3g)\n",
+      what, static_cast<unsigned long long>(c.seed), c.rows_outside_family, c.rows_compared,
+      c.family_interval.lo, c.family_interval.hi, c.outside_95, c.rows_distinct,
+      c.expected_outside_95, c.binomial_p);
+  for (const auto& r : c.rows) {
+    if (r.excluded.empty() && !r.inside) {
+      std::printf("[ translational ]   outside: %s %s %s %d ratio %.3f\n", r.key_time.c_str(),
+                  r.matrix.c_str(), r.block.c_str(), r.component, r.ratio);
+    }
+  }
+}
+
+// The campaign, as the scenario file runs it (translational.toml is exactly
+// translational_example_a_options(), TranslationalScenario test): N = 2000 for three seeds.
+// Each verdict is Bonferroni at 1 % over its ~150 rows, so a correct LinCov passes a seed with
+// probability ≥ 0.99. The 95 % share is counted over the distinct rows (ComparisonRow::same_as)
+// and pooled over the seeds (independent samples): P(X ≥ pooled count) < 0.001 under
+// Binomial(pooled rows, 0.05) would be a 0.1 % event for independent rows. Rows of one seed stay
+// correlated (a dispersion at two key times, applied and commanded Δv), which widens the count's
+// spread beyond the binomial's — measured per seed: 5, 1 and 14 of 91 (expected 4.5) — so the
+// per-seed binomial P is printed, not bounded.
+// Then LinCov told a sensor noise variance ×0.5 (σ ×0.71) must fail against the same samples.
+TEST(TranslationalSystem, CompareAgreesForSeveralSeedsAndCatchesAWrongNoise) {
+  const TranslationalSystem sys;
+  const lincov::LinCovResults lc = lincov::run_lincov(sys);
+  int pooled_outside = 0;
+  int pooled_rows = 0;
+  for (std::uint64_t seed : {1u, 2u, 3u}) {
+    const montecarlo::MonteCarloRun mc = run_mc(sys, 2000, seed);
+    const validation::Comparison c = compare_runs(sys, lc, mc, seed);
+    print_comparison("EKF", c);
+    EXPECT_EQ(c.verdict(), "agree") << "seed " << seed;
+    EXPECT_GT(c.rows_distinct, c.rows_compared / 3);
+    pooled_outside += c.outside_95;
+    pooled_rows += c.rows_distinct;
+    if (seed == 1) {
+      const MisreportedNoiseSystem wrong(sys, 0.5);
+      const validation::Comparison w = compare_runs(sys, lincov::run_lincov(wrong), mc, seed);
+      print_comparison("R x 0.5 in LinCov", w);
+      EXPECT_EQ(w.verdict(), "disagree");
+    }
+  }
+  const double pooled_p = validation::binomial_upper_tail(pooled_outside, pooled_rows, 0.05);
+  std::printf(
+      "[ translational ] pooled: %d of %d distinct rows outside 95 %% (expected %.1f), "
+      "binomial P = %.3g\n",
+      pooled_outside, pooled_rows, 0.05 * pooled_rows, pooled_p);
+  EXPECT_GT(pooled_p, 1e-3);
+}
+
+// translational_coast.toml: 100 s on station 10 m from the object after the arrival. At the
+// scenario's errors the navigation error across the line of sight at `end` picks up range error
+// × line-of-sight dispersion (second order, as large as the first-order 3 mm) and the Monte Carlo
+// σ exceeds LinCov's beyond the family-wise band; with every error ×0.1 the second-order term
+// falls 10× against the first-order one and every row agrees: a nonlinearity, not a bug
+// (docs/results.md). N = 1000 each.
+TEST(TranslationalSystem, CoastNonlinearityShrinksWithTheErrors) {
   TranslationalOptions o = translational_example_a_options();
-  o.dynamics = truth::TranslationalDynamics::kCw;
-  expect_monte_carlo_agrees(o, {"transfer-", "midcourse-", "arrival-"});
-}
-
-// CW truth, every error ×0.1 (scale_errors()): every row, P_true at every key time included.
-TEST(TranslationalSystem, MonteCarloEkfAgreesWithLinCovOnCwTruthScaled) {
-  TranslationalOptions o = scale_errors(translational_example_a_options(), 0.1);
-  o.dynamics = truth::TranslationalDynamics::kCw;
-  expect_monte_carlo_agrees(o, {"transfer-", "midcourse-", "arrival-", "end"});
+  o.duration_s = 1900.0;
+  for (double k : {1.0, 0.1}) {
+    const TranslationalSystem sys(scale_errors(o, k));
+    const validation::Comparison c =
+        compare_runs(sys, lincov::run_lincov(sys), run_mc(sys, 1000, 7), 7);
+    print_comparison(k == 1.0 ? "coast, errors x1" : "coast, errors x0.1", c);
+    double end_cross_los = 0.0;
+    for (const auto& r : c.rows) {
+      if (r.key_time == "end" && r.matrix == "P_true" && r.block == "rel.r" && r.component == 2) {
+        end_cross_los = r.ratio;
+      }
+    }
+    if (k == 1.0) {
+      EXPECT_GT(end_cross_los, c.family_interval.hi);
+    } else {
+      EXPECT_EQ(c.verdict(), "agree");
+    }
+  }
 }
 
 }  // namespace

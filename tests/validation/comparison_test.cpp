@@ -40,16 +40,17 @@ TEST(Compare, PerfectAgreementAgreesForFixedSeeds) {
     EXPECT_EQ(c.blocks_compared, 4 * 3 * 2 + 2 * 2);
     EXPECT_EQ(c.correlations_compared, (4 * 3 * 2 + 2 * 2) * 3);
     EXPECT_NEAR(c.row_confidence, 1.0 - 0.01 / kRows, 1e-15);
-    EXPECT_DOUBLE_EQ(c.expected_outside_95, 0.05 * kRows);
+    EXPECT_DOUBLE_EQ(c.expected_outside_95, 0.05 * c.rows_distinct);
+    EXPECT_LE(c.rows_distinct, c.rows_compared);
     double worst = 0.0;
     for (const auto& r : c.rows) worst = std::max(worst, std::abs(r.ratio - 1.0));
     std::printf(
         "seed %3llu: outside 95 %% = %2d of %d (expected %.1f, binomial p = %.3f), "
         "worst |ratio - 1| = %.4f, family interval %.4f-%.4f\n",
-        static_cast<unsigned long long>(seed), c.outside_95, c.rows_compared, c.expected_outside_95,
+        static_cast<unsigned long long>(seed), c.outside_95, c.rows_distinct, c.expected_outside_95,
         c.binomial_p, worst, c.family_interval.lo, c.family_interval.hi);
     total_outside += c.outside_95;
-    total_rows += c.rows_compared;
+    total_rows += c.rows_distinct;
   }
   const boost::math::binomial_distribution<double> b(total_rows, 0.05);
   EXPECT_GE(total_outside, boost::math::quantile(b, 0.0005));

@@ -71,13 +71,13 @@ TEST(ComparisonJson, HasExactlyTheContractFields) {
   EXPECT_EQ(j["family_wise"]["method"], "bonferroni");
   EXPECT_DOUBLE_EQ(j["family_wise"]["alpha"].get<double>(), 0.01);
   EXPECT_EQ(j["family_wise"]["rows_compared"], c.rows_compared);
-  EXPECT_EQ(keys_of(j["outside_95"]), (Keys{"count", "expected", "binomial_p"}));
+  EXPECT_EQ(keys_of(j["outside_95"]), (Keys{"binomial_p", "count", "distinct_rows", "expected"}));
   EXPECT_EQ(j["outside_95"]["count"], c.outside_95);
 
   ASSERT_EQ(j["rows"].size(), c.rows.size());
-  const Keys row_keys{"key_time",    "t_s",          "matrix",   "block",
-                      "component",   "lincov_sigma", "mc_sigma", "ratio",
-                      "interval_95", "interval_997", "inside",   "excluded"};
+  const Keys row_keys{"key_time",     "t_s",      "matrix", "block",       "component",
+                      "lincov_sigma", "mc_sigma", "ratio",  "interval_95", "interval_997",
+                      "inside",       "excluded", "same_as"};
   int outside = 0;
   for (std::size_t i = 0; i < c.rows.size(); ++i) {
     const auto& jr = j["rows"][i];

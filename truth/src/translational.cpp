@@ -9,43 +9,12 @@ using Eigen::MatrixXd;
 using Eigen::Vector3d;
 using I = TranslationalTruthIndex;
 
-Matrix3d skew(const Vector3d& v) { return core::cross_matrix(v); }
-
-/// ∂(T w)/∂r for fixed w, T = T_lvlh_i: row k is wᵀ ∂axis_k/∂r.
-Matrix3d d_T_times(const Matrix3d (&d_axis)[3], const Vector3d& w) {
-  Matrix3d J;
-  for (int k = 0; k < 3; ++k) J.row(k) = w.transpose() * d_axis[k];
-  return J;
-}
-
-/// ∂(Tᵀ u)/∂r for fixed u: Σ_k u_k ∂axis_k/∂r.
-Matrix3d d_Tt_times(const Matrix3d (&d_axis)[3], const Vector3d& u) {
-  return u(0) * d_axis[0] + u(1) * d_axis[1] + u(2) * d_axis[2];
-}
+using core::dcm_times_jacobian;
+using core::dcm_transpose_times_jacobian;
+using core::lvlh_axes_jacobians;
+using core::LvlhAxesJacobians;
 
 }  // namespace
-
-LvlhAxesJacobians lvlh_axes_jacobians(const Vector3d& r, const Vector3d& v) {
-  // z = r/|r|, h = r×v, y = h/|h|, x = y×z.
-  const double rn = r.norm();
-  const Vector3d z = r / rn;
-  const Vector3d h = r.cross(v);
-  const double hn = h.norm();
-  const Vector3d y = h / hn;
-  const Matrix3d dz_dr = (Matrix3d::Identity() - z * z.transpose()) / rn;
-  const Matrix3d dy_dh = (Matrix3d::Identity() - y * y.transpose()) / hn;
-  const Matrix3d dy_dr = dy_dh * (-skew(v));  // ∂(r×v)/∂r = −[v×]
-  const Matrix3d dy_dv = dy_dh * skew(r);     // ∂(r×v)/∂v = [r×]
-  LvlhAxesJacobians J;
-  // dx = dy × z + y × dz = −[z×] dy + [y×] dz.
-  J.d_axis_dr[0] = -skew(z) * dy_dr + skew(y) * dz_dr;
-  J.d_axis_dv[0] = -skew(z) * dy_dv;
-  J.d_axis_dr[1] = dy_dr;
-  J.d_axis_dv[1] = dy_dv;
-  J.d_axis_dr[2] = dz_dr;
-  J.d_axis_dv[2] = Matrix3d::Zero();
-  return J;
-}
 
 MatrixXd translational_truth_rate_jacobian(const Eigen::VectorXd& x,
                                            const TranslationalTruthParams& p) {
@@ -76,29 +45,9 @@ MatrixXd truth_relative_lvlh_jacobian(const Eigen::VectorXd& x, const Translatio
     J.block<6, 6>(0, I::kChaserR).setIdentity();
     return J;
   }
-  const Vector3d r_o = x.segment<3>(I::kObjectR);
-  const Vector3d v_o = x.segment<3>(I::kObjectV);
-  const Vector3d dr = x.segment<3>(I::kChaserR) - r_o;
-  const Vector3d dv = x.segment<3>(I::kChaserV) - v_o;
-  const Matrix3d T = core::dcm_lvlh_from_inertial(r_o, v_o);
-  const LvlhAxesJacobians A = lvlh_axes_jacobians(r_o, v_o);
-  // ω = r×v/|r|²: ∂ω/∂r = −[v×]/|r|² − 2 (r×v) rᵀ/|r|⁴, ∂ω/∂v = [r×]/|r|².
-  const double r2 = r_o.squaredNorm();
-  const Vector3d h = r_o.cross(v_o);
-  const Vector3d omega = h / r2;
-  const Matrix3d dw_dr = -skew(v_o) / r2 - 2.0 * h * r_o.transpose() / (r2 * r2);
-  const Matrix3d dw_dv = skew(r_o) / r2;
-  // ρ = T Δr.
-  J.block<3, 3>(0, I::kObjectR) = d_T_times(A.d_axis_dr, dr) - T;
-  J.block<3, 3>(0, I::kObjectV) = d_T_times(A.d_axis_dv, dr);
-  J.block<3, 3>(0, I::kChaserR) = T;
-  // ρ̇ = T w, w = Δv − ω×Δr = Δv + [Δr×] ω.
-  const Vector3d w = dv - omega.cross(dr);
-  J.block<3, 3>(3, I::kObjectR) = d_T_times(A.d_axis_dr, w) + T * (skew(dr) * dw_dr + skew(omega));
-  J.block<3, 3>(3, I::kObjectV) =
-      d_T_times(A.d_axis_dv, w) + T * (-Matrix3d::Identity() + skew(dr) * dw_dv);
-  J.block<3, 3>(3, I::kChaserR) = -T * skew(omega);
-  J.block<3, 3>(3, I::kChaserV) = T;
+  J.leftCols<12>() =
+      core::relative_state_lvlh_jacobian(x.segment<3>(I::kObjectR), x.segment<3>(I::kObjectV),
+                                         x.segment<3>(I::kChaserR), x.segment<3>(I::kChaserV));
   return J;
 }
 
@@ -144,8 +93,8 @@ TranslationalBurnJacobians translational_burn_jacobians(const Eigen::VectorXd& x
     const Vector3d v_o = x.segment<3>(I::kObjectV);
     R = core::dcm_lvlh_from_inertial(r_o, v_o).transpose();
     const LvlhAxesJacobians A = lvlh_axes_jacobians(r_o, v_o);
-    J.D_x.block<3, 3>(I::kChaserV, I::kObjectR) = d_Tt_times(A.d_axis_dr, dv_app);
-    J.D_x.block<3, 3>(I::kChaserV, I::kObjectV) = d_Tt_times(A.d_axis_dv, dv_app);
+    J.D_x.block<3, 3>(I::kChaserV, I::kObjectR) = dcm_transpose_times_jacobian(A.d_axis_dr, dv_app);
+    J.D_x.block<3, 3>(I::kChaserV, I::kObjectV) = dcm_transpose_times_jacobian(A.d_axis_dv, dv_app);
   }
   J.D_x.middleRows<3>(I::kChaserV) += R * J.dv_app_x;
   J.D_du = MatrixXd::Zero(I::kSize, 3);

@@ -214,6 +214,51 @@ void check_square(const Eigen::MatrixXd& m, long n, const std::string& engine,
   }
 }
 
+/// Marks rows that measure an earlier row's quantity again (ComparisonRow::same_as).
+void mark_repeated_rows(Comparison& out, const core::EngineResults& lincov,
+                        const ComparisonSetup& setup) {
+  constexpr double kSameSigmaRel = 1e-9;
+  constexpr double kSameCorrelation = 0.99;
+  auto same = [](double a, double b) {
+    return std::abs(a - b) <= kSameSigmaRel * std::max(std::abs(a), std::abs(b));
+  };
+  for (std::size_t j = 0; j < out.rows.size(); ++j) {
+    ComparisonRow& r = out.rows[j];
+    if (!r.excluded.empty()) continue;
+    // The same σ again at the same instant (before/after an event that leaves it unchanged).
+    for (std::size_t i = 0; i < j && r.same_as.empty(); ++i) {
+      const ComparisonRow& e = out.rows[i];
+      if (e.excluded.empty() && e.same_as.empty() && e.t_s == r.t_s && e.matrix == r.matrix &&
+          e.block == r.block && e.component == r.component && e.key_time != r.key_time &&
+          same(e.lincov_sigma, r.lincov_sigma) && same(e.mc_sigma, r.mc_sigma)) {
+        r.same_as = e.key_time + " " + e.matrix;
+      }
+    }
+    // D_nav against D_true: cov(δx, δx̂) = (D_true + D_nav − P_true)/2 (P_true = cov(δx̂ − δx)).
+    if (!r.same_as.empty() || r.matrix != "D_nav" || r.block.rfind("state:", 0) == 0) continue;
+    const core::KeyTimeResult* k = find_key_time(lincov, r.key_time);
+    if (k == nullptr || !setup.report_layout.contains(r.block)) continue;
+    const int c = setup.report_layout.block(r.block).error_offset + r.component;
+    const core::CovarianceSet& st = k->stats;
+    if (c >= st.report_D_true.rows() || c >= st.report_D_nav.rows() ||
+        c >= st.report_P_true.rows()) {
+      continue;
+    }
+    const double dt = st.report_D_true(c, c);
+    const double dn = st.report_D_nav(c, c);
+    const double rho = (dt + dn - st.report_P_true(c, c)) / (2.0 * std::sqrt(dt * dn));
+    if (!(dt > 0.0 && dn > 0.0) || !(rho >= kSameCorrelation)) continue;
+    for (std::size_t i = 0; i < j; ++i) {
+      const ComparisonRow& e = out.rows[i];
+      if (e.matrix == "D_true" && e.key_time == r.key_time && e.block == r.block &&
+          e.component == r.component && e.excluded.empty()) {
+        r.same_as = e.key_time + " D_true (LinCov correlation " + fmt_g(rho) + ")";
+        break;
+      }
+    }
+  }
+}
+
 /// Counts, family-wise levels and verdicts, once every row is in.
 void finalize(Comparison& out) {
   const double alpha = out.family_alpha;
@@ -222,16 +267,20 @@ void finalize(Comparison& out) {
   out.row_confidence = bonferroni_confidence(alpha, out.rows_compared);
   out.family_interval = sigma_ratio_interval(out.samples, out.row_confidence);
   out.rows_outside_family = 0;
+  out.rows_distinct = 0;
   out.outside_95 = 0;
   for (auto& r : out.rows) {
     r.inside = r.excluded.empty() && out.family_interval.contains(r.ratio);
     if (r.excluded.empty()) {
       out.rows_outside_family += r.inside ? 0 : 1;
-      out.outside_95 += r.inside_95 ? 0 : 1;
+      if (r.same_as.empty()) {
+        ++out.rows_distinct;
+        out.outside_95 += r.inside_95 ? 0 : 1;
+      }
     }
   }
-  out.expected_outside_95 = 0.05 * out.rows_compared;
-  out.binomial_p = binomial_upper_tail(out.outside_95, out.rows_compared, 0.05);
+  out.expected_outside_95 = 0.05 * out.rows_distinct;
+  out.binomial_p = binomial_upper_tail(out.outside_95, out.rows_distinct, 0.05);
   out.rows_agree = out.rows_compared > 0 && out.rows_outside_family == 0;
 
   out.blocks_compared = 0;
@@ -416,6 +465,7 @@ Comparison compare(const core::EngineResults& lincov, const core::EngineResults&
     }
   }
 
+  mark_repeated_rows(out, lincov, setup);
   finalize(out);
   return out;
 }

@@ -43,7 +43,8 @@ json to_json(const Comparison& c) {
                     {"interval_95", interval(r.interval_95)},
                     {"interval_997", interval(r.interval_997)},
                     {"inside", inside(r.inside, r.excluded)},
-                    {"excluded", reason(r.excluded)}});
+                    {"excluded", reason(r.excluded)},
+                    {"same_as", reason(r.same_as)}});
   }
 
   json tests = json::array();
@@ -101,6 +102,7 @@ json to_json(const Comparison& c) {
         {"interval", interval(c.family_interval)}}},
       {"outside_95",
        {{"count", c.outside_95},
+        {"distinct_rows", c.rows_distinct},
         {"expected", num(c.expected_outside_95)},
         {"binomial_p", num(c.binomial_p)}}},
       {"rows", rows},

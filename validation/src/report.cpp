@@ -231,7 +231,8 @@ std::string html_report(const Comparison& c, const core::EngineResults& lincov,
       << "; a correct LinCov passes with probability ≥ "
       << fmt(100.0 * (1.0 - c.family_alpha), "%.0f") << " %).";
   }
-  h << "<br>Outside their own 95 % interval: " << c.outside_95 << " rows, against "
+  h << "<br>Outside their own 95 % interval: " << c.outside_95 << " of " << c.rows_distinct
+    << " distinct rows (a row repeating an earlier quantity counted once), against "
     << fmt(c.expected_outside_95, "%.1f")
     << " expected (binomial P(X ≥ count) = " << fmt(c.binomial_p, "%.3g")
     << ", as if rows were independent; rows share the same samples, so this is a guide only).";
@@ -368,7 +369,8 @@ std::string markdown_summary(const Comparison& c) {
     << "| seed | " << c.seed << " |\n"
     << "| time LinCov / Monte Carlo | " << fmt(c.lincov_time_s) << " s / "
     << fmt(c.montecarlo_time_s) << " s |\n"
-    << "| outside 95 % | " << c.outside_95 << " (expected " << fmt(c.expected_outside_95, "%.1f")
+    << "| outside 95 % (distinct rows) | " << c.outside_95 << " of " << c.rows_distinct
+    << " (expected " << fmt(c.expected_outside_95, "%.1f")
     << ", binomial P(X ≥ count) = " << fmt(c.binomial_p, "%.3g") << ") |\n"
     << "| whole-block tests | " << verdict_word(c.blocks_agree) << " (" << c.blocks_compared
     << ") |\n"

@@ -112,6 +112,30 @@ InertialState<typename D1::Scalar> chaser_from_relative_lvlh(const Eigen::Matrix
   return chaser;
 }
 
+/// Partials of the LVLH axes (rows of T_lvlh_i = dcm_lvlh_from_inertial(r, v)) with respect to
+/// the object's r and v: d_axis_dr[k] = ∂(row k)ᵀ/∂r, d_axis_dv[k] = ∂(row k)ᵀ/∂v
+/// (docs/models/translational.md, "LVLH partials").
+struct LvlhAxesJacobians {
+  Eigen::Matrix3d d_axis_dr[3];
+  Eigen::Matrix3d d_axis_dv[3];
+};
+LvlhAxesJacobians lvlh_axes_jacobians(const Eigen::Vector3d& r_o_i, const Eigen::Vector3d& v_o_i);
+
+/// ∂(T_lvlh_i w)/∂(r or v) for a fixed w, from the axes' partials `d_axis` (d_axis_dr or
+/// d_axis_dv): row k is wᵀ ∂axis_k.
+Eigen::Matrix3d dcm_times_jacobian(const Eigen::Matrix3d (&d_axis)[3], const Eigen::Vector3d& w);
+
+/// ∂(T_lvlh_iᵀ u)/∂(r or v) for a fixed u: Σ_k u_k ∂axis_k.
+Eigen::Matrix3d dcm_transpose_times_jacobian(const Eigen::Matrix3d (&d_axis)[3],
+                                             const Eigen::Vector3d& u);
+
+/// ∂[r_lvlh; v_lvlh]/∂[r_o; v_o; r_c; v_c] of relative_state_lvlh(), 6×12, hand-written
+/// (tests/core/frames_test.cpp checks it against autodiff).
+Eigen::Matrix<double, 6, 12> relative_state_lvlh_jacobian(const Eigen::Vector3d& r_o_i,
+                                                          const Eigen::Vector3d& v_o_i,
+                                                          const Eigen::Vector3d& r_c_i,
+                                                          const Eigen::Vector3d& v_c_i);
+
 /// Mean motion `n = √(μ / a³)` [rad/s] of an orbit with semi-major axis a [m],
 /// gravitational parameter μ [m³/s²].
 template <typename T>

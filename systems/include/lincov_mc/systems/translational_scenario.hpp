@@ -37,9 +37,12 @@ TranslationalOptions translational_options_from_scenario(const core::Scenario& s
 
 /// The closed-loop system of a translational_3dof scenario.
 /// @param filter_override `--filter`: replaces `scenario.filter` when given
+/// @param error_scale `--error-scale K`: every input error scaled by K (scale_errors()), the
+///        reference unchanged — the nonlinearity diagnostic
 /// @throws std::invalid_argument as translational_options_from_scenario() and as the
 ///         TranslationalSystem constructor
 std::unique_ptr<core::ClosedLoopSystem> make_translational_system(
-    const core::Scenario& scenario, std::optional<core::FilterMode> filter_override);
+    const core::Scenario& scenario, std::optional<core::FilterMode> filter_override,
+    double error_scale = 1.0);
 
 }  // namespace lincov_mc::systems

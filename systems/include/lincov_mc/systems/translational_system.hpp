@@ -52,7 +52,7 @@ struct TranslationalOptions {
   Eigen::Vector3d v0_lvlh_m_per_s = Eigen::Vector3d(1.6970499804165335, 0.0, 0.0);
 
   // Timeline.
-  double duration_s = 1900.0;
+  double duration_s = 1800.0;  ///< ends at the arrival burn (translational.toml)
   double max_step_s = 1.0;
   double measurement_interval_s = 10.0;  ///< ≤ 0: no measurements ("no navigation")
   double output_interval_s = 10.0;
@@ -91,7 +91,8 @@ struct TranslationalOptions {
 };
 
 /// The Example-A-like plan: transfer at 600 s from x = −1300 m to (−10, 0, 0) m at 1800 s, a
-/// midcourse at 1500 s (T−5 min), the arrival velocity-nulling burn at 1800 s.
+/// midcourse at 1500 s (T−5 min), the arrival velocity-nulling burn at 1800 s, where the run ends
+/// (translational.toml; translational_coast.toml sets duration_s = 1900).
 TranslationalOptions translational_example_a_options();
 
 /// Every error source of `options` scaled by `factor` (σ of initial dispersions and knowledge,
@@ -154,6 +155,12 @@ class TranslationalSystem final : public core::ClosedLoopSystem {
  private:
   int measurement_index(double t_s) const;
   Eigen::MatrixXd process_psd_truth() const;
+  Eigen::MatrixXd process_psd_nav() const;
+  /// Covariance of (object r, object v, chaser r, chaser v) inertial from the object σ and the
+  /// given relative LVLH σ (independent); with relative_lvlh, of (object r, v, relative LVLH r, v).
+  Eigen::MatrixXd vehicle_covariance(const Eigen::Vector3d& sigma_rel_r_m,
+                                     const Eigen::Vector3d& sigma_rel_v_m_per_s,
+                                     bool relative_lvlh) const;
 
   TranslationalOptions options_;
   truth::TranslationalTruthParams truth_params_;

@@ -182,12 +182,7 @@ TranslationalBurnJacobians translational_burn_jacobians(const Eigen::VectorXd& x
                                                         const Eigen::Vector3d& dv_com_lvlh,
                                                         const TranslationalTruthParams& p);
 
-/// Partials of the LVLH axes (rows of T_lvlh_i = dcm_lvlh_from_inertial(r, v)) with respect to
-/// the object's r and v: d_axis_dr[k] = ∂(row k)ᵀ/∂r, d_axis_dv[k] = ∂(row k)ᵀ/∂v.
-struct LvlhAxesJacobians {
-  Eigen::Matrix3d d_axis_dr[3];
-  Eigen::Matrix3d d_axis_dv[3];
-};
-LvlhAxesJacobians lvlh_axes_jacobians(const Eigen::Vector3d& r_o_i, const Eigen::Vector3d& v_o_i);
+using core::lvlh_axes_jacobians;
+using core::LvlhAxesJacobians;
 
 }  // namespace lincov_mc::truth

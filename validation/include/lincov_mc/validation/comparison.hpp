@@ -78,6 +78,11 @@ struct ComparisonRow {
   bool inside = false;     ///< inside the family-wise interval (false if excluded)
   bool inside_95 = false;  ///< inside interval_95
   std::string excluded;    ///< empty if compared; else why it is left out
+  /// Empty, or the earlier row this one measures again (counted once in the 95 % share): the same
+  /// σ at a key time of the same instant (a burn that leaves position unchanged), or a D_nav
+  /// component whose LinCov correlation with the D_true one is ≥ 0.99 (the navigation error is
+  /// small against the dispersion, so both sample variances are nearly the same statistic).
+  std::string same_as;
 };
 
 /// Sample-mean check of one component: |mean_mc − mean_lincov| < z·σ_lincov/√N.
@@ -136,9 +141,12 @@ struct Comparison {
   double row_confidence = 0.0;  ///< 1 − α/m
   Interval family_interval;     ///< interval of the ratio at row_confidence
   int rows_outside_family = 0;
-  int outside_95 = 0;                ///< compared rows outside their 95 % interval
-  double expected_outside_95 = 0.0;  ///< 0.05·m
-  double binomial_p = 1.0;           ///< P(X ≥ outside_95), X ~ Binomial(m, 0.05)
+  /// The 95 % share, over the m_d distinct compared rows (same_as empty): a row that repeats an
+  /// earlier one would count one chance event twice and break the binomial's independence.
+  int rows_distinct = 0;             ///< m_d
+  int outside_95 = 0;                ///< distinct rows outside their 95 % interval
+  double expected_outside_95 = 0.0;  ///< 0.05·m_d
+  double binomial_p = 1.0;           ///< P(X ≥ outside_95), X ~ Binomial(m_d, 0.05)
   bool rows_agree = false;           ///< m > 0 and every compared row inside
 
   // Whole blocks and means (stated separately, same family-wise α).
