@@ -13,5 +13,7 @@ lincov_mc_add_layer(truth
     src/rigid_body.cpp
     src/translational.cpp
     src/jacobian_checks.cpp
+    src/rendezvous_truth.cpp
+    src/rendezvous_checks.cpp
   DEPS
     lincov_mc::core)

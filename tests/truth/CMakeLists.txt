@@ -15,3 +15,11 @@ lincov_mc_add_test(truth_translational_test
     translational_test.cpp
   DEPS
     lincov_mc::truth)
+
+# The assembled 6-DOF truth model: layout, Jacobians against autodiff, physics by integration.
+lincov_mc_add_test(truth_rendezvous_test
+  SOURCES
+    rendezvous_truth_test.cpp
+    rendezvous_physics_test.cpp
+  DEPS
+    lincov_mc::truth)

@@ -153,6 +153,20 @@ struct CameraPoint {
   OpticalCameraMount mount;
 };
 
+/// The chaser position from which the feature R_featr (object axes) is seen by the camera at a
+/// line of sight l of length log-uniform in 0.5 m – 20 km within ±11° of the boresight:
+/// l = δT(ε) T̄_optrk_c d_c, d_c = T_c_i (r_o + T_o_iᵀ R_f − r_c) − R_optrk_c, solved for r_c.
+inline Eigen::Vector3d chaser_position_seeing(
+    Rng& rng, const Eigen::Vector3d& r_o, const Eigen::Vector4d& q_o, const Eigen::Vector4d& q_c,
+    const Eigen::Vector3d& featr, const Eigen::Vector3d& eps, const OpticalCameraMount& mount) {
+  const Eigen::Vector3d l =
+      rng.log_uniform(0.5, 20e3) *
+      Eigen::Vector3d(rng.uniform(-0.2, 0.2), rng.uniform(-0.2, 0.2), 1.0).normalized();
+  const Eigen::Vector3d d_c = (core::delta_dcm(eps) * mount.T_optrk_c).transpose() * l;
+  return r_o + core::quat_to_dcm(q_o).transpose() * featr -
+         core::quat_to_dcm(q_c).transpose() * (d_c + mount.r_optrk_c);
+}
+
 /// A random optical-camera point (see CameraPoint).
 inline CameraPoint random_camera_point(Rng& rng, int k) {
   CameraPoint p;
@@ -163,13 +177,7 @@ inline CameraPoint random_camera_point(Rng& rng, int k) {
   const Eigen::Vector4d q_c = rng.quaternion();
   const Eigen::Vector3d featr = (k % 4 == 0) ? Eigen::Vector3d::Zero() : rng.box(2.0);
   const Eigen::Vector3d eps = rng.parameter(k, 1e-3);
-  const Eigen::Vector3d l =
-      rng.log_uniform(0.5, 20e3) *
-      Eigen::Vector3d(rng.uniform(-0.2, 0.2), rng.uniform(-0.2, 0.2), 1.0).normalized();
-  // l = δT(ε) T̄_optrk_c d_c,  d_c = T_c_i (r_o + T_o_iᵀ R_f − r_c) − R_optrk_c.
-  const Eigen::Vector3d d_c = (core::delta_dcm(eps) * p.mount.T_optrk_c).transpose() * l;
-  const Eigen::Vector3d r_c = r_o + core::quat_to_dcm(q_o).transpose() * featr -
-                              core::quat_to_dcm(q_c).transpose() * (d_c + p.mount.r_optrk_c);
+  const Eigen::Vector3d r_c = chaser_position_seeing(rng, r_o, q_o, q_c, featr, eps, p.mount);
   p.x.resize(20);
   p.x << r_o, q_o, r_c, q_c, featr, eps;
   return p;
