@@ -1,6 +1,6 @@
-// Tests of truth/actuators.hpp and truth/sensors.hpp: every hand-written Jacobian against
-// autodiff in error coordinates, a few identities, and two deliberately wrong Jacobians that the
-// checker must reject.
+// Tests of truth/actuators.hpp and truth/sensors.hpp: identities of the models, and a deliberately
+// wrong Jacobian that the checker must reject. The Jacobians themselves are checked against
+// autodiff by the library (truth::check_truth_jacobians, jacobian_checks_test.cpp), not here.
 
 #include <gtest/gtest.h>
 
@@ -21,59 +21,14 @@ using checks::random_dv_point;
 using checks::random_smb;
 using core::StateLayout;
 using core::VecX;
-using testing::check;
 using testing::kPoints;
-using testing::Passed;
 using testing::Rng;
-
-TEST(Actuators, WheelTorqueJacobiansMatchAutodiff) {
-  Rng rng(301);
-  StateLayout in;
-  in.add_vector("T_com", 3).add_vector("p_torque", 9);
-  StateLayout out;
-  out.add_vector("T_wheel", 3);
-  core::JacobianCheckResult total;
-  for (int k = 0; k < kPoints; ++k) {
-    Eigen::VectorXd x(12);
-    x << rng.box(1.0), random_smb(rng, k, 0.01, 1e-3, 1e-3);
-    auto f = [](const auto& xx) {
-      using T = typename std::decay_t<decltype(xx)>::Scalar;
-      return VecX<T>(wheel_torque_c(Vec3<T>(xx.template head<3>()),
-                                    ScaleMisalignBias<T>::from_vector(xx.template segment<9>(3))));
-    };
-    const auto J = wheel_torque_jacobians(Eigen::Vector3d(x.head<3>()),
-                                          ScaleMisalignBias<double>::from_vector(x.segment<9>(3)));
-    Eigen::MatrixXd J_hand(3, 12);
-    J_hand << J.J_torque_com, J.J_torque_p;
-    core::accumulate(total, check("J_torque_wheel", "(Eq. 70)", f, in, out, x, J_hand));
-  }
-  EXPECT_TRUE(Passed(total));
-}
 
 template <typename T>
 VecX<T> dv_model(const VecX<T>& xx) {
   return VecX<T>(impulsive_dv_i(Vec3<T>(xx.template head<3>()), Quat<T>(xx.template segment<4>(3)),
                                 ScaleMisalignBias<T>::from_vector(xx.template segment<9>(7)),
                                 Vec3<T>(xx.template segment<3>(16))));
-}
-
-TEST(Actuators, ImpulsiveDvJacobiansMatchAutodiff) {
-  Rng rng(302);
-  const StateLayout in = dv_input_layout();
-  StateLayout out;
-  out.add_vector("dv_i", 3);
-  core::JacobianCheckResult total;
-  for (int k = 0; k < kPoints; ++k) {
-    const Eigen::VectorXd x = random_dv_point(rng, k);
-    auto f = [](const auto& xx) { return dv_model(xx); };
-    const auto J = impulsive_dv_jacobians(
-        Eigen::Vector3d(x.head<3>()), Eigen::Vector4d(x.segment<4>(3)),
-        ScaleMisalignBias<double>::from_vector(x.segment<9>(7)), Eigen::Vector3d(x.segment<3>(16)));
-    Eigen::MatrixXd J_hand(3, 18);
-    J_hand << J.J_dv_com, J.J_dv_theta, J.J_dv_p, J.J_dv_noise;
-    core::accumulate(total, check("J_dv", "(Eqs. 71, A16-A17)", f, in, out, x, J_hand));
-  }
-  EXPECT_TRUE(Passed(total));
 }
 
 TEST(Actuators, ImpulsiveDvWithoutErrorsIsTheCommandInInertialAxes) {
@@ -85,57 +40,6 @@ TEST(Actuators, ImpulsiveDvWithoutErrorsIsTheCommandInInertialAxes) {
         impulsive_dv_i(dv_c, q_c_i, ScaleMisalignBias<double>{}, Eigen::Vector3d::Zero().eval());
     EXPECT_LT((core::quat_to_dcm(q_c_i) * dv_i - dv_c).norm(), 1e-14 * dv_c.norm());
   }
-}
-
-TEST(Sensors, GyroJacobiansMatchAutodiff) {
-  Rng rng(304);
-  StateLayout in;
-  in.add_vector("omega", 3).add_vector("p_gyro", 9);
-  StateLayout out;
-  out.add_vector("omega_meas", 3);
-  core::JacobianCheckResult total;
-  for (int k = 0; k < kPoints; ++k) {
-    Eigen::VectorXd x(12);
-    x << rng.body_rate(), random_smb(rng, k, 1e-3, 1e-3, 1e-5);
-    auto f = [](const auto& xx) {
-      using T = typename std::decay_t<decltype(xx)>::Scalar;
-      return VecX<T>(gyro_rate_c(Vec3<T>(xx.template head<3>()),
-                                 ScaleMisalignBias<T>::from_vector(xx.template segment<9>(3))));
-    };
-    const auto J = gyro_rate_jacobians(Eigen::Vector3d(x.head<3>()),
-                                       ScaleMisalignBias<double>::from_vector(x.segment<9>(3)));
-    Eigen::MatrixXd J_hand(3, 12);
-    J_hand << J.J_meas_omega, J.J_meas_p;
-    core::accumulate(total, check("J_gyro", "(Eqs. 74, A2)", f, in, out, x, J_hand));
-  }
-  EXPECT_TRUE(Passed(total));
-}
-
-TEST(Sensors, StarCameraJacobiansMatchAutodiff) {
-  Rng rng(305);
-  StateLayout in;
-  in.add_attitude("theta_c").add_vector("eps_sc", 3).add_vector("nu", 3);
-  StateLayout out;
-  out.add_attitude("theta_sc");
-  core::JacobianCheckResult total;
-  for (int k = 0; k < kPoints; ++k) {
-    const Eigen::Vector4d q_sc_c = rng.quaternion();
-    Eigen::VectorXd x(10);
-    x << rng.quaternion(), rng.parameter(k, 1e-3), rng.parameter(k + 1, 1e-4);
-    auto f = [&](const auto& xx) {
-      using T = typename std::decay_t<decltype(xx)>::Scalar;
-      return VecX<T>(star_camera_quat(Quat<T>(xx.template head<4>()), q_sc_c,
-                                      Vec3<T>(xx.template segment<3>(4)),
-                                      Vec3<T>(xx.template segment<3>(7))));
-    };
-    const auto J =
-        star_camera_jacobians(Eigen::Vector4d(x.head<4>()), q_sc_c,
-                              Eigen::Vector3d(x.segment<3>(4)), Eigen::Vector3d(x.segment<3>(7)));
-    Eigen::MatrixXd J_hand(3, 9);
-    J_hand << J.J_meas_theta, J.J_meas_eps, J.J_meas_nu;
-    core::accumulate(total, check("J_starcam", "(Eqs. 76, A10)", f, in, out, x, J_hand));
-  }
-  EXPECT_TRUE(Passed(total));
 }
 
 template <typename T>
@@ -161,53 +65,6 @@ OpticalCameraJacobians<double, 3> los_jacobians(const CameraPoint& p) {
       Eigen::Vector3d(x.segment<3>(14)), Eigen::Vector3d(x.segment<3>(17)), p.mount);
 }
 
-TEST(Sensors, OpticalLineOfSightJacobiansMatchAutodiff) {
-  Rng rng(306);
-  const StateLayout in = camera_input_layout();
-  StateLayout out;
-  out.add_vector("l", 3);
-  core::JacobianCheckResult total;
-  for (int k = 0; k < kPoints; ++k) {
-    const CameraPoint p = random_camera_point(rng, k);
-    auto f = [&](const auto& xx) {
-      return VecX<typename std::decay_t<decltype(xx)>::Scalar>(los_model(xx, p.mount));
-    };
-    core::accumulate(total,
-                     check("J_los", "(Eqs. 79, A13)", f, in, out, p.x, stack(los_jacobians(p))));
-  }
-  EXPECT_TRUE(Passed(total));
-}
-
-TEST(Sensors, OpticalFocalPlaneJacobiansMatchAutodiff) {
-  Rng rng(307);
-  const StateLayout in = camera_input_layout();
-  StateLayout out;
-  out.add_vector("z", 2);
-  core::JacobianCheckResult total;
-  for (int k = 0; k < kPoints; ++k) {
-    const CameraPoint p = random_camera_point(rng, k);
-    auto f = [&](const auto& xx) {
-      using T = typename std::decay_t<decltype(xx)>::Scalar;
-      return VecX<T>(focal_plane(los_model(xx, p.mount)));
-    };
-    const Eigen::VectorXd& x = p.x;
-    const auto J = optical_camera_jacobians(
-        Eigen::Vector3d(x.segment<3>(0)), Eigen::Vector4d(x.segment<4>(3)),
-        Eigen::Vector3d(x.segment<3>(7)), Eigen::Vector4d(x.segment<4>(10)),
-        Eigen::Vector3d(x.segment<3>(14)), Eigen::Vector3d(x.segment<3>(17)), p.mount);
-    core::accumulate(total, check("J_z", "(Eqs. 78, A12-A13)", f, in, out, x, stack(J)));
-    // The measurement equals the focal-plane projection of the line of sight.
-    const Eigen::Vector3d l = los_model(Eigen::VectorXd(x), p.mount);
-    const Eigen::Vector2d z = optical_camera_measurement(
-        Eigen::Vector3d(x.segment<3>(0)), Eigen::Vector4d(x.segment<4>(3)),
-        Eigen::Vector3d(x.segment<3>(7)), Eigen::Vector4d(x.segment<4>(10)),
-        Eigen::Vector3d(x.segment<3>(14)), Eigen::Vector3d(x.segment<3>(17)), p.mount);
-    EXPECT_NEAR(z(0), l(0) / l(2), 1e-15);
-    EXPECT_NEAR(z(1), l(1) / l(2), 1e-15);
-  }
-  EXPECT_TRUE(Passed(total));
-}
-
 TEST(Sensors, OpticalLineOfSightIsFeatureMinusCameraInCameraAxes) {
   Rng rng(308);
   for (int k = 0; k < kPoints; ++k) {
@@ -221,6 +78,21 @@ TEST(Sensors, OpticalLineOfSightIsFeatureMinusCameraInCameraAxes) {
                                      p.mount.T_optrk_c * T_c_i * (feature_i - camera_i);
     const Eigen::Vector3d l = los_model(Eigen::VectorXd(x), p.mount);
     EXPECT_LT((l - expected).norm(), 1e-8 + 1e-12 * l.norm());  // r ~ 7e6 m: ~1e-9 m rounding
+  }
+}
+
+TEST(Sensors, FocalPlaneIsTheProjectionOfTheLineOfSight) {
+  Rng rng(307);
+  for (int k = 0; k < kPoints; ++k) {
+    const CameraPoint p = random_camera_point(rng, k);
+    const Eigen::VectorXd& x = p.x;
+    const Eigen::Vector3d l = los_model(Eigen::VectorXd(x), p.mount);
+    const Eigen::Vector2d z = optical_camera_measurement(
+        Eigen::Vector3d(x.segment<3>(0)), Eigen::Vector4d(x.segment<4>(3)),
+        Eigen::Vector3d(x.segment<3>(7)), Eigen::Vector4d(x.segment<4>(10)),
+        Eigen::Vector3d(x.segment<3>(14)), Eigen::Vector3d(x.segment<3>(17)), p.mount);
+    EXPECT_NEAR(z(0), l(0) / l(2), 1e-15);
+    EXPECT_NEAR(z(1), l(1) / l(2), 1e-15);
   }
 }
 
@@ -248,28 +120,6 @@ TEST(JacobianCheckCatchesBugs, LineOfSightAttitudeJacobianWithCameraLeverArm) {
         core::check_jacobian("wrong J_los_theta_c", f, in, out, p.x, stack(J));
     EXPECT_FALSE(r.pass) << core::format_jacobian_check_line(r);
     EXPECT_GT(r.max_rel_error, 1e-6);
-  }
-}
-
-TEST(JacobianCheckCatchesBugs, DvAttitudeJacobianWithWrongSign) {
-  // The classic sign error: ∂Δv_i/∂δθ_c = +T_c_iᵀ [Δv_c×] instead of −T_c_iᵀ [Δv_c×].
-  Rng rng(310);
-  const StateLayout in = dv_input_layout();
-  StateLayout out;
-  out.add_vector("dv_i", 3);
-  for (int k = 0; k < kPoints; ++k) {
-    const Eigen::VectorXd x = random_dv_point(rng, k);
-    auto J = impulsive_dv_jacobians(Eigen::Vector3d(x.head<3>()), Eigen::Vector4d(x.segment<4>(3)),
-                                    ScaleMisalignBias<double>::from_vector(x.segment<9>(7)),
-                                    Eigen::Vector3d(x.segment<3>(16)));
-    J.J_dv_theta = -J.J_dv_theta;  // wrong
-    Eigen::MatrixXd J_hand(3, 18);
-    J_hand << J.J_dv_com, J.J_dv_theta, J.J_dv_p, J.J_dv_noise;
-    auto f = [](const auto& xx) { return dv_model(xx); };
-    const core::JacobianCheckResult r =
-        core::check_jacobian("wrong J_dv_theta", f, in, out, x, J_hand);
-    EXPECT_FALSE(r.pass) << core::format_jacobian_check_line(r);
-    EXPECT_GT(r.max_rel_error, 1.0);
   }
 }
 

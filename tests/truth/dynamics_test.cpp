@@ -1,6 +1,7 @@
 // Tests of truth/gravity.hpp and truth/rigid_body.hpp: J2 acceleration against its potential,
-// the gravity gradient (symmetric, traceless, against autodiff), the gravity-gradient torque, and
-// Euler's equation and the attitude kinematics with their Jacobians.
+// the gravity gradient (symmetric, traceless), the gravity-gradient torque's equilibrium, and
+// Euler's equation and the attitude kinematics. Their Jacobians are checked against autodiff by
+// the library (truth::check_truth_jacobians, jacobian_checks_test.cpp).
 
 #include <gtest/gtest.h>
 
@@ -15,9 +16,7 @@ namespace lincov_mc::truth {
 namespace {
 
 using core::StateLayout;
-using testing::check;
 using testing::kPoints;
-using testing::Passed;
 using testing::Rng;
 
 TEST(Gravity, AccelerationIsGradientOfPotentialByFiniteDifference) {
@@ -86,60 +85,6 @@ TEST(Gravity, GradientIsSymmetricAndTraceless) {
   }
 }
 
-TEST(Gravity, AccelerationJacobianMatchesAutodiff) {
-  Rng rng(104);
-  const GravityModel g;
-  StateLayout in;
-  in.add_vector("r", 3);
-  StateLayout out;
-  out.add_vector("a", 3);
-  core::JacobianCheckResult total;
-  for (int k = 0; k < kPoints; ++k) {
-    Eigen::Vector3d r = rng.leo_position();
-    if (k == 0) r = Eigen::Vector3d(0.0, 0.0, 6378137.0 + 400e3);  // over the pole
-    if (k == 1) r = Eigen::Vector3d(6378137.0 + 400e3, 0.0, 0.0);  // in the equator
-    auto f = [&](const auto& x) {
-      using T = typename std::decay_t<decltype(x)>::Scalar;
-      return core::VecX<T>(gravity_accel_i(Vec3<T>(x.template head<3>()), g));
-    };
-    core::accumulate(total,
-                     check("J_accel", "(Eq. 48)", f, in, out, r, gravity_accel_jacobian_r(r, g)));
-  }
-  EXPECT_TRUE(Passed(total));
-  EXPECT_GE(total.points, 20);
-}
-
-TEST(GravityGradientTorque, JacobiansMatchAutodiff) {
-  Rng rng(105);
-  StateLayout in;
-  in.add_vector("r", 3).add_attitude("theta");
-  StateLayout out;
-  out.add_vector("torque", 3);
-  core::JacobianCheckResult total;
-  for (int k = 0; k < kPoints; ++k) {
-    const Eigen::Vector3d d = rng.box(1.0);
-    const Eigen::Vector3d off = rng.box(0.3);
-    Eigen::Matrix3d inertia;  // positive definite, with products of inertia [kg m²]
-    inertia << 1200.0 + 100.0 * d(0), 40.0 * off(0), 30.0 * off(1),  //
-        40.0 * off(0), 1500.0 + 100.0 * d(1), 20.0 * off(2),         //
-        30.0 * off(1), 20.0 * off(2), 900.0 + 100.0 * d(2);
-    Eigen::VectorXd x(7);
-    x << rng.leo_position(), rng.quaternion();
-    auto f = [&](const auto& xx) {
-      using T = typename std::decay_t<decltype(xx)>::Scalar;
-      return core::VecX<T>(gravity_gradient_torque_b(
-          Vec3<T>(xx.template head<3>()), Quat<T>(xx.template segment<4>(3)), inertia, kEarthMu));
-    };
-    const auto J = gravity_gradient_torque_jacobians(
-        Eigen::Vector3d(x.head<3>()), Eigen::Vector4d(x.segment<4>(3)), inertia, kEarthMu);
-    Eigen::MatrixXd J_hand(3, 6);
-    J_hand << J.J_torque_r, J.J_torque_theta;
-    core::JacobianCheckResult r = check("J_torque_gg", "(Eqs. 50, A8)", f, in, out, x, J_hand);
-    core::accumulate(total, r);
-  }
-  EXPECT_TRUE(Passed(total));
-}
-
 TEST(GravityGradientTorque, VanishesWithPrincipalAxisAlongRadius) {
   Rng rng(106);
   for (int k = 0; k < kPoints; ++k) {
@@ -168,30 +113,6 @@ TEST(GravityGradientTorque, VanishesWithPrincipalAxisAlongRadius) {
 
 using checks::random_inertia;
 
-TEST(RigidBody, EulerRateJacobiansMatchAutodiff) {
-  Rng rng(107);
-  StateLayout in;
-  in.add_vector("omega", 3).add_vector("torque", 3);
-  StateLayout out;
-  out.add_vector("omegadot", 3);
-  core::JacobianCheckResult total;
-  for (int k = 0; k < kPoints; ++k) {
-    const Eigen::Matrix3d inertia = random_inertia(rng);
-    Eigen::VectorXd x(6);
-    x << rng.body_rate(), rng.box(1e-2);
-    auto f = [&](const auto& xx) {
-      using T = typename std::decay_t<decltype(xx)>::Scalar;
-      return core::VecX<T>(euler_rate_b(Vec3<T>(xx.template head<3>()), inertia,
-                                        Vec3<T>(xx.template segment<3>(3))));
-    };
-    const auto J = euler_rate_jacobians(Eigen::Vector3d(x.head<3>()), inertia);
-    Eigen::MatrixXd J_hand(3, 6);
-    J_hand << J.J_omegadot_omega, J.J_omegadot_torque;
-    core::accumulate(total, check("J_omegadot", "(Eqs. 50, 55, A8)", f, in, out, x, J_hand));
-  }
-  EXPECT_TRUE(Passed(total));
-}
-
 TEST(RigidBody, TorqueFreeMotionConservesEnergyAndMomentumMagnitude) {
   // d/dt(½ωᵀIω) = ωᵀ(T − ω × Iω) and d/dt|Iω|² = 2(Iω)ᵀ(T − ω × Iω): both 0 when T = 0.
   Rng rng(108);
@@ -203,31 +124,6 @@ TEST(RigidBody, TorqueFreeMotionConservesEnergyAndMomentumMagnitude) {
     EXPECT_LT(std::abs((inertia * w).dot(inertia * wdot)),
               1e-13 * (inertia * w).norm() * (inertia * wdot).norm() + 1e-300);
   }
-}
-
-TEST(RigidBody, AttitudeStepJacobiansMatchAutodiff) {
-  Rng rng(109);
-  StateLayout in;
-  in.add_attitude("theta").add_vector("omega", 3);
-  StateLayout out;
-  out.add_attitude("theta");
-  core::JacobianCheckResult total;
-  for (int k = 0; k < kPoints; ++k) {
-    // dt from 1e-6 s (Taylor branch of J) to 10 s (|ω| dt up to 1.7 rad).
-    const double dt = rng.log_uniform(1e-6, 10.0);
-    Eigen::VectorXd x(7);
-    x << rng.quaternion(), rng.body_rate();
-    auto f = [&](const auto& xx) {
-      using T = typename std::decay_t<decltype(xx)>::Scalar;
-      return core::VecX<T>(
-          attitude_step(Quat<T>(xx.template head<4>()), Vec3<T>(xx.template segment<3>(4)), dt));
-    };
-    const auto J = attitude_step_jacobians(Eigen::Vector3d(x.segment<3>(4)), dt);
-    Eigen::MatrixXd J_hand(3, 6);
-    J_hand << J.J_theta_theta, J.J_theta_omega;
-    core::accumulate(total, check("J_attstep", "(Eq. 49 exact step)", f, in, out, x, J_hand));
-  }
-  EXPECT_TRUE(Passed(total));
 }
 
 TEST(RigidBody, AttitudeStepAgreesWithContinuousKinematics) {

@@ -22,10 +22,11 @@ namespace {
 
 constexpr std::uint64_t kSeed = 20261214;
 
-/// Function × input block pairs checked by tests/truth/{aero,dynamics,actuators_sensors}_test:
-/// J_y 4, J_rho 2, J_force 4, J_rcp 1, J_torque_aero 5, J_accel 1, J_torque_gg 2, J_omegadot 2,
-/// J_attstep 2, J_torque_wheel 2, J_dv 4, J_gyro 2, J_starcam 3, J_los 6, J_z 6.
-constexpr int kBlocksCheckedByTests = 46;
+/// Function × input block pairs of check_truth_jacobians(), the only autodiff check of the
+/// function-level truth Jacobians (the other truth tests test the models' physics): J_y 4, J_rho 2,
+/// J_force 4, J_rcp 1, J_torque_aero 5, J_accel 1, J_torque_gg 2, J_omegadot 2, J_attstep 2,
+/// J_torque_wheel 2, J_dv 4, J_gyro 2, J_starcam 3, J_los 6, J_z 6.
+constexpr int kBlocks = 46;
 
 const core::JacobianCheckResult* find(const std::vector<core::JacobianCheckResult>& rs,
                                       const std::string& name) {
@@ -35,14 +36,15 @@ const core::JacobianCheckResult* find(const std::vector<core::JacobianCheckResul
   return nullptr;
 }
 
-TEST(CheckTruthJacobians, EveryJacobianPassesAt20Points) {
-  const std::vector<core::JacobianCheckResult> results = check_truth_jacobians(20, kSeed);
+TEST(CheckTruthJacobians, EveryJacobianPassesAtEveryPoint) {
+  const std::vector<core::JacobianCheckResult> results =
+      check_truth_jacobians(checks::kPoints, kSeed);
   std::printf("\n%s", core::format_jacobian_check_table(results).c_str());
-  EXPECT_GE(static_cast<int>(results.size()), kBlocksCheckedByTests);
+  EXPECT_EQ(static_cast<int>(results.size()), kBlocks);
   std::set<std::string> names;
   for (const auto& r : results) {
     EXPECT_TRUE(r.pass) << core::format_jacobian_check_line(r);
-    EXPECT_EQ(r.points, 20) << r.function;
+    EXPECT_EQ(r.points, checks::kPoints) << r.function;
     EXPECT_EQ(r.rel_tol, checks::kJacobianRelTol) << r.function;
     EXPECT_TRUE(names.insert(r.function).second) << "duplicate " << r.function;
   }
@@ -71,7 +73,7 @@ TEST(CheckTruthJacobians, IsDeterministicAndHonoursOptions) {
 }
 
 TEST(CheckTruthJacobians, BlockCheckCatchesDvAttitudeJacobianWithWrongSign) {
-  // The classic sign error of actuators_sensors_test: ∂Δv_i/∂δθ_c = +T_c_iᵀ [Δv_c×] instead of
+  // The classic sign error: ∂Δv_i/∂δθ_c = +T_c_iᵀ [Δv_c×] instead of
   // −T_c_iᵀ [Δv_c×]. Through the same per-block check as check_truth_jacobians(), only the θ_c
   // block must fail (by orders of magnitude: rel error 2 on the dominant entries), the others
   // still pass.
