@@ -214,9 +214,13 @@ RendezvousTruthOptions random_rendezvous_options(checks::Rng& rng) {
   return o;
 }
 
-std::vector<JacobianCheckResult> check_rendezvous_truth_jacobians(
-    const RendezvousTruth& model, int points, std::uint64_t seed,
-    const JacobianCheckOptions& options) {
+namespace {
+
+/// Checks `points` points, the k-th of model_at(rng) (a fixed model, or a new random one).
+template <typename ModelAt>
+std::vector<JacobianCheckResult> check_points(int points, std::uint64_t seed,
+                                              const JacobianCheckOptions& options,
+                                              ModelAt&& model_at) {
   if (points < 1) {
     throw std::invalid_argument("check_rendezvous_truth_jacobians: points is " +
                                 std::to_string(points) + ", expected >= 1");
@@ -224,26 +228,26 @@ std::vector<JacobianCheckResult> check_rendezvous_truth_jacobians(
   checks::Rng rng(seed);
   std::vector<JacobianCheckResult> results;
   for (int k = 0; k < points; ++k) {
+    const RendezvousTruth model = model_at(rng);
     const RendezvousCheckPoint p = random_rendezvous_point(model, rng, k);
     check_rendezvous_point(results, model, p, rendezvous_hand_jacobians(model, p), options);
   }
   return results;
 }
 
+}  // namespace
+
+std::vector<JacobianCheckResult> check_rendezvous_truth_jacobians(
+    const RendezvousTruth& model, int points, std::uint64_t seed,
+    const JacobianCheckOptions& options) {
+  return check_points(points, seed, options, [&](checks::Rng&) { return model; });
+}
+
 std::vector<JacobianCheckResult> check_rendezvous_truth_jacobians(
     int points, std::uint64_t seed, const JacobianCheckOptions& options) {
-  if (points < 1) {
-    throw std::invalid_argument("check_rendezvous_truth_jacobians: points is " +
-                                std::to_string(points) + ", expected >= 1");
-  }
-  checks::Rng rng(seed);
-  std::vector<JacobianCheckResult> results;
-  for (int k = 0; k < points; ++k) {
-    const RendezvousTruth model(random_rendezvous_options(rng));
-    const RendezvousCheckPoint p = random_rendezvous_point(model, rng, k);
-    check_rendezvous_point(results, model, p, rendezvous_hand_jacobians(model, p), options);
-  }
-  return results;
+  return check_points(points, seed, options, [](checks::Rng& rng) {
+    return RendezvousTruth(random_rendezvous_options(rng));
+  });
 }
 
 }  // namespace lincov_mc::truth
