@@ -4,6 +4,7 @@
 // 3 an internal error.
 
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <charconv>
 #include <exception>
 #include <filesystem>
@@ -12,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "check_jacobians.hpp"
 #include "lincov_mc/core/atomic_file.hpp"
 #include "lincov_mc/core/input_error.hpp"
 #include "lincov_mc/core/jacobian_check.hpp"
@@ -21,7 +23,10 @@
 #include "lincov_mc/lincov/lincov_output.hpp"
 #include "lincov_mc/montecarlo/monte_carlo.hpp"
 #include "lincov_mc/montecarlo/montecarlo_json.hpp"
+#include "lincov_mc/systems/translational_system.hpp"
 #include "lincov_mc/truth/jacobian_checks.hpp"
+#include "lincov_mc/truth/rendezvous_checks.hpp"
+#include "lincov_mc/truth/rendezvous_truth.hpp"
 #include "lincov_mc/validation/comparison.hpp"
 #include "lincov_mc/validation/comparison_json.hpp"
 #include "lincov_mc/validation/report.hpp"
@@ -189,15 +194,40 @@ int run_compare_command(const RunOptions& o) {
   return comparison.verdict() == "agree" ? kExitOk : kExitVerdictFailed;
 }
 
-/// `lincov-mc check-jacobians [SCENARIO] [--points K] [--json FILE]`: every hand-written truth
-/// model Jacobian against Ceres autodiff at K random points along and around rendezvous
-/// conditions; one line per function; exit 1 if any fails.
+/// `lincov-mc check-jacobians [SCENARIO] [--points K] [--json FILE]`: every hand-written
+/// Jacobian against Ceres autodiff, one line per function (points, max abs error, max rel error,
+/// verdict); exit 1 if any fails. Checked: the truth layer's model functions at K random points
+/// along and around rendezvous conditions; the assembled 6-DOF truth model (F_x, F_u, G_w, C_x,
+/// H_x, D_x, D_du, D_w) at K random states of the scenario's model (rendezvous_6dof) or, without
+/// a scenario, of K random models; and the closed-loop system's hand-written vs autodiff
+/// Jacobians along its reference run (the scenario's system if it runs, or, without a scenario,
+/// the translational 3-DOF system with its default options).
 int run_check_jacobians(const std::string& scenario_path, int points, std::uint64_t seed,
                         const std::string& json_path) {
-  if (!scenario_path.empty()) core::load_scenario(scenario_path);  // validated; models are generic
+  std::optional<core::Scenario> scenario;
+  if (!scenario_path.empty()) scenario = core::load_scenario(scenario_path);
   if (points < 1) throw bad_option("--points", "a count >= 1", std::to_string(points));
-  const std::vector<core::JacobianCheckResult> results =
+  std::vector<core::JacobianCheckResult> results =
       lincov_mc::truth::check_truth_jacobians(points, seed);
+  auto append = [&](const std::vector<core::JacobianCheckResult>& more) {
+    results.insert(results.end(), more.begin(), more.end());
+  };
+  if (!scenario) {
+    append(lincov_mc::truth::check_rendezvous_truth_jacobians(points, seed));
+    const lincov_mc::systems::TranslationalSystem translational;
+    append(lincov_mc::app::check_system_jacobians(translational, translational.name(), points));
+  } else {
+    if (scenario->info.system == core::SystemKind::kRendezvous6Dof) {
+      const lincov_mc::truth::RendezvousTruth model(
+          lincov_mc::truth::make_rendezvous_truth_options(*scenario));
+      append(lincov_mc::truth::check_rendezvous_truth_jacobians(model, points, seed));
+    }
+    const std::vector<std::string> runnable = lincov_mc::app::buildable_systems();
+    if (std::find(runnable.begin(), runnable.end(), scenario->info.system_name) != runnable.end()) {
+      const auto system = lincov_mc::app::make_system(*scenario, {});
+      append(lincov_mc::app::check_system_jacobians(*system, system->name(), points));
+    }
+  }
   std::cout << core::format_jacobian_check_table(results);
   bool all_pass = true;
   nlohmann::json list = nlohmann::json::array();

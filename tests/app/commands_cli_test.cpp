@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <set>
 #include <sstream>
 #include <string>
 
@@ -112,6 +113,17 @@ TEST(CommandsCli, LincovAndCheckJacobiansWriteTheirOutputs) {
   ASSERT_FALSE(j.empty());
   for (const char* key : {"function", "points", "max_abs_error", "max_rel_error", "pass"}) {
     EXPECT_TRUE(j[0].contains(key)) << key;
+  }
+  // Function-level truth Jacobians, the assembled 6-DOF truth model and the translational
+  // system's hand-written vs autodiff Jacobians are all listed, each passing.
+  std::set<std::string> names;
+  for (const auto& r : j) {
+    names.insert(r.at("function").get<std::string>());
+    EXPECT_TRUE(r.at("pass").get<bool>()) << r.dump();
+  }
+  for (const char* f : {"gravity.J_accel_r", "rendezvous.F_x", "rendezvous.H_camera_f1",
+                        "rendezvous.D_x", "translational_3dof.F_x", "translational_3dof.D_x"}) {
+    EXPECT_TRUE(names.count(f)) << "missing " << f;
   }
 }
 
