@@ -16,6 +16,9 @@
 /// F_x is the matrix of d(δx)/dt = F_x δx + F_u δu + G_w w (derivation and its autodiff check:
 /// docs/models/truth.md, "Assembled model").
 ///
+/// f has no explicit time dependence (Eq. 2's t): the frame is inertial with the J2 axis along
+/// inertial z, and the co-rotating atmosphere enters only through v_rel = v − ω_E × r.
+///
 /// Depends on core only (never on flight/); systems/ wires it to the flight software.
 
 #include <Eigen/Core>
