@@ -1,3 +1,9 @@
 lincov_mc_add_test(app_cli_test SOURCES validate_cli_test.cpp commands_cli_test.cpp
                    DEPS nlohmann_json::nlohmann_json)
 add_dependencies(app_cli_test lincov-mc)
+
+# The closed-loop part of check-jacobians (compiled from the app's source).
+lincov_mc_add_test(app_check_jacobians_test
+  SOURCES check_jacobians_test.cpp ${PROJECT_SOURCE_DIR}/app/check_jacobians.cpp
+  DEPS lincov_mc::systems)
+target_include_directories(app_check_jacobians_test PRIVATE ${PROJECT_SOURCE_DIR}/app)
