@@ -195,6 +195,34 @@ TEST(RendezvousTruthJacobians, ErrorRateMatchesFiniteDifferenceOfTheFlowMap) {
   }
 }
 
+TEST(RendezvousTruthJacobians, ErrorRateIsTheTimeDerivativeOfTheErrorAtLargeErrors) {
+  // e(x) = d/dt [φ_t(x) ⊖ φ_t(x̄)] holds for any x, not only near x̄ (J(∓φ)⁻¹ are exact): at
+  // attitude errors of 0.5 rad, e against the central difference in t of the Lie–Euler steps,
+  // t = 1e-4 s. Truncation ~t²|ω|³ ≈ 1e-11, rounding ~1e-16/t = 1e-12 [rad/s]: bound 1e-9.
+  checks::Rng rng(93);
+  const RendezvousTruth m(random_rendezvous_options(rng));
+  const RendezvousCheckPoint p = random_rendezvous_point(m, rng, 1);
+  Eigen::VectorXd delta = Eigen::VectorXd::Zero(m.layout().error_size());
+  delta.segment<3>(m.error_offsets().q_o) = 0.5 * rng.unit_vector();
+  delta.segment<3>(m.error_offsets().q_c) = 0.5 * rng.unit_vector();
+  delta.segment<3>(m.error_offsets().w_c) = rng.body_rate();
+  const Eigen::VectorXd x = m.layout().plus(p.x, delta);
+  const Eigen::VectorXd w = Eigen::VectorXd::Zero(m.noise_layout().error_size());
+  const Eigen::VectorXd e = error_rate(m.layout(), x, m.rate_tangent(x, p.torque_com_c, w), p.x,
+                                       m.rate_tangent(p.x, p.torque_com_c, w));
+  const double t = 1e-4;
+  auto err = [&](double tt) {
+    return m.layout().minus(euler_step(m, x, p.torque_com_c, tt),
+                            euler_step(m, p.x, p.torque_com_c, tt));
+  };
+  const Eigen::VectorXd fd = (err(t) - err(-t)) / (2.0 * t);
+  for (const char* q : {"object.q", "chaser.q"}) {
+    const int o = m.layout().block(q).error_offset;
+    EXPECT_LT((e.segment<3>(o) - fd.segment<3>(o)).norm(), 1e-9) << q;
+    EXPECT_GT(e.segment<3>(o).norm(), 1e-3) << q;  // not trivially zero
+  }
+}
+
 TEST(RendezvousTruthModel, ValueRateIsQuaternionKinematicsOfTheTangentRate) {
   checks::Rng rng(5);
   const RendezvousTruth m(random_rendezvous_options(rng));
