@@ -3,5 +3,10 @@
 lincov_mc_add_layer(flight
   SOURCES
     src/translational_nav.cpp
+    src/rendezvous_nav.cpp
+    src/rendezvous_guidance.cpp
+    src/rendezvous_control.cpp
+    src/nav_map.cpp
+    src/jacobian_checks.cpp
   DEPS
     lincov_mc::core)

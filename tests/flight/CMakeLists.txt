@@ -4,3 +4,10 @@ lincov_mc_add_test(flight_translational_test
     translational_nav_test.cpp
   DEPS
     lincov_mc::flight)
+
+# 6-DOF rendezvous flight software: partials against autodiff, filter, guidance, control.
+lincov_mc_add_test(flight_rendezvous_test
+  SOURCES
+    rendezvous_jacobians_test.cpp
+  DEPS
+    lincov_mc::flight)
