@@ -17,6 +17,7 @@
 #include "lincov_mc/core/jacobian_check.hpp"
 #include "lincov_mc/core/scenario.hpp"
 #include "lincov_mc/core/version.hpp"
+#include "lincov_mc/flight/jacobian_checks.hpp"
 #include "lincov_mc/lincov/lincov.hpp"
 #include "lincov_mc/lincov/lincov_output.hpp"
 #include "lincov_mc/montecarlo/monte_carlo.hpp"
@@ -190,14 +191,17 @@ int run_compare_command(const RunOptions& o) {
 }
 
 /// `lincov-mc check-jacobians [SCENARIO] [--points K] [--json FILE]`: every hand-written truth
-/// model Jacobian against Ceres autodiff at K random points along and around rendezvous
-/// conditions; one line per function; exit 1 if any fails.
+/// model and flight software Jacobian against Ceres autodiff at K random points along and around
+/// rendezvous conditions; one line per function; exit 1 if any fails.
 int run_check_jacobians(const std::string& scenario_path, int points, std::uint64_t seed,
                         const std::string& json_path) {
   if (!scenario_path.empty()) core::load_scenario(scenario_path);  // validated; models are generic
   if (points < 1) throw bad_option("--points", "a count >= 1", std::to_string(points));
-  const std::vector<core::JacobianCheckResult> results =
+  std::vector<core::JacobianCheckResult> results =
       lincov_mc::truth::check_truth_jacobians(points, seed);
+  for (core::JacobianCheckResult& r : lincov_mc::flight::check_flight_jacobians(points, seed)) {
+    results.push_back(std::move(r));
+  }
   std::cout << core::format_jacobian_check_table(results);
   bool all_pass = true;
   nlohmann::json list = nlohmann::json::array();

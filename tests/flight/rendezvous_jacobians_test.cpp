@@ -7,6 +7,7 @@
 
 #include "lincov_mc/core/jacobian_check.hpp"
 #include "lincov_mc/flight/jacobian_checks.hpp"
+#include "lincov_mc/flight/rendezvous_guidance.hpp"
 #include "lincov_mc/flight/rendezvous_nav.hpp"
 
 namespace lincov_mc::flight {
@@ -25,6 +26,73 @@ TEST(FlightJacobians, EveryPartialMatchesAutodiff) {
     EXPECT_GE(r.points, kPoints) << r.function;
     EXPECT_LE(r.max_rel_error, 1e-8) << r.function;
   }
+}
+
+TEST(FlightJacobians, CheckerCatchesABrokenPartial) {
+  // The same autodiff oracle against two deliberately wrong partials: F̂_x̂ with +[ω̂×] in the
+  // chaser attitude row (the classic sign error of the error-state kinematics), and ΔĜ_x̂
+  // without the rotation of the LVLH axes with the object's position (r_o columns short).
+  RendezvousNavParams p;
+  Eigen::VectorXd x = Eigen::VectorXd::Zero(NavIndex::kSize);
+  x << 6.778e6, 1e3, -2e3, 10.0, 7.6e3, 1.0, 0.1, 0.2, 0.3, 0.927, 1e-3, -2e-3, 5e-4,
+      6.778e6 - 800.0, 1e3 + 300.0, -2e3 - 500.0, 10.5, 7.6e3, 1.2, -0.3, 0.1, 0.2, 0.927,
+      Eigen::VectorXd::Constant(24, 1e-4);
+  for (const int q : {NavIndex::kOq, NavIndex::kCq}) x.segment<4>(q).normalize();
+  const Eigen::Vector3d w_meas(0.01, -0.02, 0.03);
+  const Eigen::VectorXd rate_bar = nav_tangent_rate<double>(x, w_meas, p);
+  const Eigen::Vector3d w_hat = compensated_rate<double>(x, w_meas);
+  auto f = [&](const auto& xx) {
+    using T = typename std::decay_t<decltype(xx)>::Scalar;
+    return nav_error_rate<T>(xx, nav_tangent_rate_given_rate<T>(xx, Vec3<T>(w_hat.cast<T>()), p), x,
+                             rate_bar);
+  };
+  core::StateLayout out;
+  out.add_vector("x", NavIndex::kErrorSize);
+  Eigen::MatrixXd F = nav_rate_jacobian(x, w_meas, p);
+  EXPECT_TRUE(core::check_jacobian("F", f, rendezvous_nav_layout(), out, x, F).pass);
+  F.block<3, 3>(NavIndex::eCth, NavIndex::eCth) *= -1.0;
+  EXPECT_FALSE(core::check_jacobian("F broken", f, rendezvous_nav_layout(), out, x, F).pass);
+
+  CwTargeting g{1.13e-3, 1200.0, Eigen::Vector3d(-10.0, 0.0, 0.0)};
+  auto fg = [&](const auto& xx) {
+    using T = typename std::decay_t<decltype(xx)>::Scalar;
+    return VecX<T>(cw_dv_command<T>(xx, 0.0, g));
+  };
+  core::StateLayout out3;
+  out3.add_vector("x", 3);
+  Eigen::MatrixXd G = cw_dv_command_jacobian(x, 0.0, g);
+  EXPECT_TRUE(core::check_jacobian("G", fg, rendezvous_nav_layout(), out3, x, G).pass);
+  G.block<3, 3>(0, NavIndex::eOr) = -G.block<3, 3>(0, NavIndex::eCr);  // frame rotation dropped
+  EXPECT_FALSE(core::check_jacobian("G broken", fg, rendezvous_nav_layout(), out3, x, G).pass);
+}
+
+TEST(FlightRendezvousFilter, ResidualGateRejectsOutliersAndLeavesStateAlone) {
+  // Gate: NIS ≤ χ²_m(0.9999). A star-camera residual of 3σ per axis (NIS ≈ 27 with P̂ ≪ R̂) is
+  // beyond χ²_3(0.9999) = 21.1 and must be rejected; 1σ per axis (NIS ≈ 3) accepted.
+  RendezvousNavParams p;
+  p.sigma_starcam_rad = 1e-4;
+  Eigen::VectorXd x = Eigen::VectorXd::Zero(NavIndex::kSize);
+  x(NavIndex::kOq + 3) = 1.0;
+  x(NavIndex::kCq + 3) = 1.0;
+  x(NavIndex::kOr + 2) = 7e6;
+  x(NavIndex::kCr + 2) = 7e6;
+  Eigen::MatrixXd P = 1e-14 * Eigen::MatrixXd::Identity(45, 45);
+  const Eigen::MatrixXd H = star_camera_jacobian(x, p);
+  const Eigen::MatrixXd R = 1e-8 * Eigen::MatrixXd::Identity(3, 3);
+  EXPECT_NEAR(residual_gate(3, 0.9999), 21.108, 1e-3);
+  Eigen::VectorXd x1 = x;
+  Eigen::MatrixXd P1 = P;
+  const UpdateOutcome rejected =
+      apply_update(x1, P1, Eigen::Vector3d::Constant(3e-4), H, R, p.gate_probability);
+  EXPECT_FALSE(rejected.accepted);
+  EXPECT_GT(rejected.nis, rejected.gate);
+  EXPECT_EQ(x1, x);
+  EXPECT_EQ(P1, P);
+  const UpdateOutcome accepted =
+      apply_update(x1, P1, Eigen::Vector3d::Constant(1e-4), H, R, p.gate_probability);
+  EXPECT_TRUE(accepted.accepted);
+  EXPECT_LT(P1.trace(), P.trace());
+  EXPECT_NEAR(x1.segment<4>(NavIndex::kCq).norm(), 1.0, 1e-15);  // multiplicative update
 }
 
 }  // namespace

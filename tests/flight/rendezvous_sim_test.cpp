@@ -216,5 +216,135 @@ TEST(FlightRendezvousFilter, UnmodeledErrorsLeaveTheBounds) {
   EXPECT_GT(anees.back(), hi);
 }
 
+// --- CW targeting of a nonlinear transfer -------------------------------------------------------
+
+/// Relative LVLH state of the chaser from a navigation-layout state.
+core::RelativeStateLvlh<double> relative(const VectorXd& x) {
+  return core::relative_state_lvlh(Vector3d(x.segment<3>(I::kOr)), Vector3d(x.segment<3>(I::kOv)),
+                                   Vector3d(x.segment<3>(I::kCr)), Vector3d(x.segment<3>(I::kCv)));
+}
+
+TEST(FlightRendezvousGuidance, CwTargetingOfTwoBodyJ2TransferMissesByWhatCwPredicts) {
+  // Example A's transfer: from (−1300, 0, −1000) m on the 1-km coelliptic (drifting at 1.5 n Δh)
+  // to 10 m behind the object on the v-bar, 20 min later. Truth = two-body + J2 (nav_gravity),
+  // both vehicles, no errors. The miss is compared with the CW model error it should equal to
+  // first order: by variation of constants, R(t_f) − R_CW(t_f) = ∫ Φrv(t_f − s) Δa(s) ds with
+  // Δa = R̈ − A_CW [R; V] the acceleration CW leaves out, evaluated along the true trajectory.
+  RendezvousNavParams p;
+  const core::InertialState<double> o = core::circular_orbit_state(kMu, kRadius, 0.9, 0.3, 0.2);
+  const double n = core::mean_motion(kMu, kRadius);
+  const core::InertialState<double> c = core::chaser_from_relative_lvlh(
+      o.r_i, o.v_i, Vector3d(-1300.0, 0.0, -1000.0), Vector3d(1.5 * n * 1000.0, 0.0, 0.0));
+  VectorXd x = VectorXd::Zero(I::kSize);
+  x << o.r_i, o.v_i, 0, 0, 0, 1, Vector3d::Zero(), c.r_i, c.v_i, 0, 0, 0, 1, VectorXd::Zero(24);
+  CwTargeting g;
+  g.mean_motion = n;
+  g.t_arrival_s = 1200.0;
+  g.aim_lvlh_m = Vector3d(-10.0, 0.0, 0.0);
+  const Vector3d dv_com = cw_dv_command<double>(x, 0.0, g);
+  x = nav_dv_correction<double>(x, dv_com);
+  const core::RelativeStateLvlh<double> rel0 = relative(x);
+  const core::CwBlocks<double> b_f = core::cw_blocks(n, g.t_arrival_s);
+  const Vector3d r_cw = b_f.rr * rel0.r_lvlh + b_f.rv * rel0.v_lvlh;
+  EXPECT_LT((r_cw - g.aim_lvlh_m).norm(), 1e-6);  // CW itself lands on the aim point
+  const double h = 1.0;
+  const int steps = static_cast<int>(g.t_arrival_s / h);
+  std::vector<core::RelativeStateLvlh<double>> traj{rel0};
+  for (int k = 0; k < steps; ++k) {
+    x = propagate_nav_state<double>(x, Vector3d::Zero().eval(), h, p);
+    traj.push_back(relative(x));
+  }
+  const Vector3d miss = traj.back().r_lvlh - g.aim_lvlh_m;
+  // With Ṙ the true rate of change of R (central differences; not V of Eq. 109, because the LVLH
+  // frame of a J2-perturbed orbit also turns about the orbit's radius-velocity plane, which
+  // Eq. 110's ω_orb = r × v/r² leaves out), R̈ = A_CW[R; Ṙ] + Δa exactly, so
+  //   R(t_f) − R_des = Φrv(t_f)(Ṙ₀ − V₀) + ∫ Φrv(t_f − s) Δa(s) ds      (trapezoid, interior
+  //   points)
+  const Eigen::Matrix<double, 6, 6> A = core::cw_dynamics_matrix(n);
+  const Vector3d rdot0 =
+      (-3.0 * traj[0].r_lvlh + 4.0 * traj[1].r_lvlh - traj[2].r_lvlh) / (2.0 * h);
+  Vector3d predicted = b_f.rv * (rdot0 - rel0.v_lvlh);
+  for (int k = 1; k < steps; ++k) {
+    Eigen::Matrix<double, 6, 1> s;
+    s << traj[k].r_lvlh, (traj[k + 1].r_lvlh - traj[k - 1].r_lvlh) / (2.0 * h);
+    const Vector3d acc = (traj[k + 1].r_lvlh - 2.0 * traj[k].r_lvlh + traj[k - 1].r_lvlh) / (h * h);
+    const Vector3d da = acc - (A * s).tail<3>();
+    predicted += core::cw_blocks(n, g.t_arrival_s - k * h).rv * da * h;
+  }
+  std::printf(
+      "CW-targeted two-body+J2 transfer: |dv| = %.4f m/s, miss = (%.3f, %.3f, %.3f) m, "
+      "|miss| = %.3f m; CW model error predicts (%.3f, %.3f, %.3f) m\n",
+      dv_com.norm(), miss(0), miss(1), miss(2), miss.norm(), predicted(0), predicted(1),
+      predicted(2));
+  // The end points (k = 0, steps) are left out of the trapezoid; their weight is h/2 of an
+  // acceleration of ~1e-5 m/s² times Φrv ≤ t_f: < 0.01 m. Bound: 2 % of the miss + 0.05 m.
+  EXPECT_LT((miss - predicted).norm(), 0.02 * miss.norm() + 0.05);
+  EXPECT_GT(miss.norm(), 0.1);  // the nonlinear + J2 truth does differ from CW
+}
+
+// --- attitude control ----------------------------------------------------------------------------
+
+TEST(FlightRendezvousControl, PointingCommandSettlesAndTracks) {
+  // A chaser (inertia Î_c) with perfect navigation points its camera (+z) at an object 1 km away
+  // that moves across the field at 1 m/s (line-of-sight rate 1 mrad/s); it starts 20° off.
+  // PD gains for ω_n = 0.1 rad/s, ζ = 0.8: K_θ = ω_n² Î, K_ω = −2ζω_n Î. Second-order settling to
+  // 2 %: 4/(ζω_n) = 50 s; bound 1.5× that (the pointing error enters as sin, not the angle).
+  // Steady error: the PD feeds the commanded rate forward but not its derivative, so the lag is
+  // e_ss ≈ |Î ω̇_com + ω × Îω|/k_θ; bound 2× that estimate taken along the run.
+  const Matrix3d inertia = Vector3d(400.0, 500.0, 300.0).asDiagonal();
+  const double wn = 0.1;
+  const double zeta = 0.8;
+  AttitudeControlParams ctl;
+  ctl.k_theta = wn * wn * inertia;
+  ctl.k_omega = -2.0 * zeta * wn * inertia;
+  ctl.boresight_c = Vector3d::UnitZ();
+  VectorXd x = VectorXd::Zero(I::kSize);
+  x.segment<3>(I::kOr) = Vector3d(0.0, 0.0, 1000.0);
+  x.segment<3>(I::kOv) = Vector3d(1.0, 0.0, 0.0);
+  x.segment<4>(I::kOq) << 0, 0, 0, 1;
+  x.segment<4>(I::kCq) = core::rotvec_to_quat(Vector3d(20.0 * kDeg, 0.0, 0.0));
+  Vector3d w = Vector3d::Zero();
+  const double dt = 0.01;
+  const double t_end = 300.0;
+  auto pointing_error = [&](const VectorXd& xx) {
+    const Matrix3d T_c = core::quat_to_dcm(Eigen::Vector4d(xx.segment<4>(I::kCq)));
+    const Vector3d los = (xx.segment<3>(I::kOr) - xx.segment<3>(I::kCr)).normalized();
+    return std::acos(std::min(1.0, (T_c.transpose() * Vector3d::UnitZ()).dot(los)));
+  };
+  const double e0 = pointing_error(x);
+  double t_settle = 0.0;
+  double e_ss = 0.0;
+  double lag_estimate = 0.0;
+  Vector3d w_com_prev = attitude_command<double>(x, ctl).omega;
+  for (int k = 1; k * dt <= t_end + 1e-9; ++k) {
+    const Vector3d torque = attitude_torque_command<double>(x, w, ctl);  // zero-order hold
+    // rigid body: ω̇ = Î⁻¹(T − ω × Îω), q(t + dt) = δq(ω dt) ⊗ q (RK2 midpoint rate)
+    const Vector3d w_dot = inertia.inverse() * (torque - w.cross(inertia * w));
+    const Vector3d w_mid = w + 0.5 * dt * w_dot;
+    const Vector3d w_new = w + dt * inertia.inverse() * (torque - w_mid.cross(inertia * w_mid));
+    x.segment<4>(I::kCq) = core::quat_multiply(core::delta_quat(Vector3d(w_mid * dt)),
+                                               Eigen::Vector4d(x.segment<4>(I::kCq)));
+    w = w_new;
+    x.segment<3>(I::kOr) += dt * x.segment<3>(I::kOv);
+    const double e = pointing_error(x);
+    if (e > 0.02 * e0) t_settle = k * dt;
+    const Vector3d w_com = attitude_command<double>(x, ctl).omega;
+    if (k * dt > t_end - 100.0) {
+      e_ss = std::max(e_ss, e);
+      const Vector3d w_com_dot = (w_com - w_com_prev) / dt;
+      lag_estimate = std::max(
+          lag_estimate, (inertia * w_com_dot + w.cross(inertia * w)).norm() / ctl.k_theta(0, 0));
+    }
+    w_com_prev = w_com;
+  }
+  std::printf(
+      "attitude pointing: initial error %.2f deg, 2%% settling time %.1f s (bound %.1f s), "
+      "steady error (last 100 s) %.3e rad (lag estimate %.3e rad)\n",
+      e0 / kDeg, t_settle, 1.5 * 4.0 / (zeta * wn), e_ss, lag_estimate);
+  EXPECT_GT(t_settle, 0.0);
+  EXPECT_LT(t_settle, 1.5 * 4.0 / (zeta * wn));
+  EXPECT_LT(e_ss, 2.0 * lag_estimate + 1e-6);
+}
+
 }  // namespace
 }  // namespace lincov_mc::flight
