@@ -67,11 +67,9 @@ struct NavIndex {
 /// The navigation layout: blocks named as in the file comment ("object.r", …, "dv.b").
 const core::StateLayout& rendezvous_nav_layout();
 
-/// Which point the filter's partials are evaluated at (paper Sec. II.A).
-enum class FilterLinearization {
-  kExtended,   ///< at the navigation state x̂ (extended Kalman filter, the default)
-  kReference,  ///< along the reference trajectory x̄ (linearized Kalman filter)
-};
+/// The two filter linearizations of the paper (Sec. II.A) are a choice of the point every
+/// partial below is evaluated at: x̂ (extended Kalman filter, the default) or the reference x̄
+/// (linearized Kalman filter); each Jacobian and covariance function takes that point.
 
 /// The flight computer's constants: its gravity and mass properties, its sensor and actuator
 /// models, and its noise values (hats in the paper). All 1σ unless named otherwise.
