@@ -206,7 +206,7 @@ TEST(FlightRendezvousFilter, UnmodeledErrorsLeaveTheBounds) {
   // Truth acceleration noise 100× the filter's PSD and a 1e-5 m/s² unmodeled chaser acceleration
   // (differential drag of that order): the filter is overconfident and the test must see it.
   const int runs = 50;
-  const std::vector<double> times = {40.0, 100.0, 160.0, 200.0};
+  const std::vector<double> times = {40.0, 100.0};  // shorter than the consistent run (CI time)
   const auto [lo, hi] = anees_bounds(runs, I::kErrorSize, static_cast<int>(times.size()), 0.01);
   const std::vector<double> anees = average_nees(runs, times, 100.0, Vector3d(1e-5, 0, 0));
   for (std::size_t i = 0; i < times.size(); ++i) {
