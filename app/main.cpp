@@ -22,6 +22,7 @@
 #include "lincov_mc/core/jacobian_check.hpp"
 #include "lincov_mc/core/scenario.hpp"
 #include "lincov_mc/core/version.hpp"
+#include "lincov_mc/flight/jacobian_checks.hpp"
 #include "lincov_mc/lincov/lincov.hpp"
 #include "lincov_mc/lincov/lincov_output.hpp"
 #include "lincov_mc/montecarlo/monte_carlo.hpp"
@@ -213,11 +214,12 @@ int run_compare_command(const RunOptions& o) {
 /// `lincov-mc check-jacobians [SCENARIO] [--points K] [--json FILE]`: every hand-written
 /// Jacobian against Ceres autodiff, one line per function (points, max abs error, max rel error,
 /// verdict); exit 1 if any fails. Checked: the truth layer's model functions at K random points
-/// along and around rendezvous conditions; the assembled 6-DOF truth model (F_x, F_u, G_w, C_x,
-/// H_x, D_x, D_du, D_w) at K random states of the scenario's model (rendezvous_6dof) or, without
-/// a scenario, of K random models; and the closed-loop system's hand-written vs autodiff
-/// Jacobians along its reference run (the scenario's system if it runs, or, without a scenario,
-/// the translational 3-DOF system with its default options).
+/// along and around rendezvous conditions; the flight software's 6-DOF partials at K random
+/// points; the assembled 6-DOF truth model (F_x, F_u, G_w, C_x, H_x, D_x, D_du, D_w) at K random
+/// states of the scenario's model (rendezvous_6dof) or, without a scenario, of K random models;
+/// and the closed-loop system's hand-written vs autodiff Jacobians along its reference run (the
+/// scenario's system if it runs, or, without a scenario, the translational 3-DOF system with its
+/// default options).
 int run_check_jacobians(const std::string& scenario_path, int points, std::uint64_t seed,
                         const std::string& json_path) {
   std::optional<core::Scenario> scenario;
@@ -228,6 +230,7 @@ int run_check_jacobians(const std::string& scenario_path, int points, std::uint6
   auto append = [&](const std::vector<core::JacobianCheckResult>& more) {
     results.insert(results.end(), more.begin(), more.end());
   };
+  append(lincov_mc::flight::check_flight_jacobians(points, seed));
   if (!scenario) {
     append(lincov_mc::truth::check_rendezvous_truth_jacobians(points, seed));
     const lincov_mc::systems::TranslationalSystem translational;

@@ -141,7 +141,9 @@ TEST(RendezvousTruthJacobians, CheckCatchesAWrongGravityGradientAttitudeCoupling
   EXPECT_GT(fx->max_rel_error, 1.0);
   EXPECT_EQ(fx->worst_input_block, "chaser.q");
   for (const auto& r : results) {
-    if (r.function != "rendezvous.F_x") EXPECT_TRUE(r.pass) << core::format_jacobian_check_line(r);
+    if (r.function != "rendezvous.F_x") {
+      EXPECT_TRUE(r.pass) << core::format_jacobian_check_line(r);
+    }
   }
 }
 
