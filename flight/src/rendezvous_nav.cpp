@@ -57,22 +57,7 @@ Matrix3d delta_dcm_jacobian(const Vector3d& eps) {
 }
 
 Matrix3d nav_gravity_jacobian(const Vector3d& r, const RendezvousNavParams& p) {
-  const double rn = r.norm();
-  const double r2 = rn * rn;
-  const double r3 = r2 * rn;
-  const double r5 = r3 * r2;
-  const double r7 = r5 * r2;
-  const double r9 = r7 * r2;
-  const double z = r(2);
-  const Vector3d ez = Vector3d::UnitZ();
-  const double k = -1.5 * p.mu * p.j2 * p.r_earth * p.r_earth;
-  const Matrix3d D = Vector3d(1.0, 1.0, 3.0).asDiagonal();
-  // point mass: −(μ/r³)(I − 3 r̂r̂ᵀ)
-  Matrix3d G = -(p.mu / r3) * (Matrix3d::Identity() - 3.0 * r * r.transpose() / r2);
-  // J2: k[D/r⁵ − 5 D r rᵀ/r⁷ − 5z² I/r⁷ − 10 z r e_zᵀ/r⁷ + 35 z² r rᵀ/r⁹]
-  G += k * (D / r5 - 5.0 * (D * r) * r.transpose() / r7 - 5.0 * z * z * Matrix3d::Identity() / r7 -
-            10.0 * z * r * ez.transpose() / r7 + 35.0 * z * z * r * r.transpose() / r9);
-  return G;
+  return core::gravity_accel_jacobian_r(r, nav_gravity_model(p));
 }
 
 MatrixXd nav_rate_jacobian(const VectorXd& xh, const Vector3d& omega_meas,

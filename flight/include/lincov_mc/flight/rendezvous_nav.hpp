@@ -37,6 +37,7 @@
 #include <cmath>
 #include <limits>
 
+#include "lincov_mc/core/gravity.hpp"
 #include "lincov_mc/core/rotation.hpp"
 #include "lincov_mc/core/state_layout.hpp"
 
@@ -113,19 +114,17 @@ struct RendezvousNavParams {
 
 // --- environment of the flight computer ---------------------------------------------------
 
+/// The flight computer's J2 field as core::GravityModel.
+inline core::GravityModel nav_gravity_model(const RendezvousNavParams& p) {
+  return {p.mu, p.r_earth, p.j2};
+}
+
 /// Point-mass + J2 gravitational acceleration (Eqs. 86, 90), inertial, z along the pole [m/s²]:
-/// a = −μr/r³ + k[Dr/r⁵ − 5z²r/r⁷], k = −(3/2)μJ2R², D = Diag(1, 1, 3).
+/// core::gravity_accel_i() with the flight computer's constants (the paper's flight computer models
+/// the same field as the truth).
 template <typename T>
 Vec3<T> nav_gravity(const Vec3<T>& r, const RendezvousNavParams& p) {
-  using std::sqrt;
-  const T r2 = r.squaredNorm();
-  const T rn = sqrt(r2);
-  const T r3 = r2 * rn;
-  const T r5 = r3 * r2;
-  const T r7 = r5 * r2;
-  const double k = -1.5 * p.mu * p.j2 * p.r_earth * p.r_earth;
-  Vec3<T> Dr(r(0), r(1), T(3.0) * r(2));
-  return Vec3<T>(-p.mu * r / r3 + k * (Dr / r5 - T(5.0) * r(2) * r(2) * r / r7));
+  return core::gravity_accel_i(r, nav_gravity_model(p));
 }
 
 /// ∂a/∂r of nav_gravity() (A8, A9): point mass −(μ/r³)(I − 3r̂r̂ᵀ) plus the J2 gradient.
