@@ -11,6 +11,8 @@ if(LINCOV_MC_NATIVE)
 endif()
 if(LINCOV_MC_TSAN)
   target_compile_options(lincov_mc_options INTERFACE $<BUILD_INTERFACE:-fsanitize=thread -g>)
+  # The Monte Carlo runner on std::thread instead of (uninstrumented) oneTBB: docs/montecarlo.md.
+  target_compile_definitions(lincov_mc_options INTERFACE $<BUILD_INTERFACE:LINCOV_MC_STD_THREADS>)
   target_link_options(lincov_mc_options INTERFACE $<BUILD_INTERFACE:-fsanitize=thread>)
 endif()
 

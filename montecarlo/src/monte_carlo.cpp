@@ -12,9 +12,11 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <exception>
 #include <mutex>
 #include <stdexcept>
 #include <string>
+#include <thread>
 #include <utility>
 
 #include "lincov_mc/core/closed_loop_driver.hpp"
@@ -439,7 +441,13 @@ MonteCarloRun run_monte_carlo(const core::ClosedLoopSystem& system,
   run.seed = options.seed;
   run.first_sample = options.first_sample;
   run.end_sample = options.end_sample;
+#if defined(LINCOV_MC_STD_THREADS)
+  run.threads = options.threads > 0
+                    ? options.threads
+                    : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
+#else
   run.threads = options.threads > 0 ? options.threads : tbb::this_task_arena::max_concurrency();
+#endif
   run.truth_blocks = block_infos(truth);
   run.nav_blocks = block_infos(nav);
   run.report_blocks = block_infos(system.report_layout());
@@ -464,10 +472,9 @@ MonteCarloRun run_monte_carlo(const core::ClosedLoopSystem& system,
   const long count = run.sample_count();
   std::vector<SampleRecord> records(static_cast<std::size_t>(count));
   const CovarianceSums zero = empty_sums(system, ref);
-  tbb::enumerable_thread_specific<CovarianceSums> local_sums(zero);
   Progress progress(options.progress, count);
 
-  auto fly_sample = [&](long slot) {
+  auto fly_sample = [&](long slot, CovarianceSums& sums) {
     const long index = options.first_sample + slot;
     std::unique_ptr<core::RandomDraws> draws =
         options.draws_factory
@@ -482,22 +489,49 @@ MonteCarloRun run_monte_carlo(const core::ClosedLoopSystem& system,
     s.x_hat = nav.plus(system.map_to_nav(s.x), de0);
     record.dx0 = truth.minus(s.x, ref.initial.x);
     record.de0 = nav.minus(s.x_hat, system.map_to_nav(s.x));
-    SampleObserver observer(system, ref, record, local_sums.local());
+    SampleObserver observer(system, ref, record, sums);
     core::fly(system, s, draws.get(), observer);
     observer.check_complete();
     progress.tick();
   };
 
+  // Exact sums: the combination order (threads) cannot change the result.
+  run.sums = zero;
+#if defined(LINCOV_MC_STD_THREADS)
+  // ThreadSanitizer builds: the same per-sample work on std::thread workers pulling slots from an
+  // atomic counter, so that every hand-off is visible to TSan (Debian's oneTBB is not
+  // instrumented; docs/montecarlo.md). Results are identical: sums are exact, records per slot.
+  const int workers = run.threads;
+  std::vector<CovarianceSums> parts(static_cast<std::size_t>(workers), zero);
+  std::vector<std::exception_ptr> errors(static_cast<std::size_t>(workers));
+  std::atomic<long> next_slot{0};
+  std::vector<std::thread> pool;
+  for (int w = 0; w < workers; ++w) {
+    pool.emplace_back([&, w] {
+      try {
+        for (long slot = next_slot++; slot < count; slot = next_slot++) {
+          fly_sample(slot, parts[static_cast<std::size_t>(w)]);
+        }
+      } catch (...) {
+        errors[static_cast<std::size_t>(w)] = std::current_exception();
+      }
+    });
+  }
+  for (std::thread& t : pool) t.join();
+  for (const std::exception_ptr& e : errors) {
+    if (e) std::rethrow_exception(e);
+  }
+  for (const CovarianceSums& part : parts) run.sums.add(part);
+#else
+  tbb::enumerable_thread_specific<CovarianceSums> local_sums(zero);
   tbb::task_arena arena(options.threads > 0 ? options.threads : tbb::task_arena::automatic);
   arena.execute([&] {
     tbb::parallel_for(tbb::blocked_range<long>(0, count), [&](const tbb::blocked_range<long>& r) {
-      for (long slot = r.begin(); slot != r.end(); ++slot) fly_sample(slot);
+      for (long slot = r.begin(); slot != r.end(); ++slot) fly_sample(slot, local_sums.local());
     });
   });
-
-  // Exact sums: the combination order (threads) cannot change the result.
-  run.sums = zero;
   for (const CovarianceSums& part : local_sums) run.sums.add(part);
+#endif
   run.samples = std::move(records);
   reduce_statistics(run);
   if (!options.keep_samples) run.samples.clear();
