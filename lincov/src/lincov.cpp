@@ -430,8 +430,47 @@ class LinCovObserver final : public core::FlightObserver {
 
 }  // namespace
 
+bool van_loan_taylor(const Eigen::MatrixXd& F, const Eigen::MatrixXd& Q_c, double dt_s,
+                     Eigen::MatrixXd& Phi, Eigen::MatrixXd& Q_d) {
+  // e^M for M = [[a, b], [0, c]], a = −FΔt, b = Q_cΔt, c = FᵀΔt: M^k = [[a^k, X_k], [0, c^k]],
+  // X_1 = b, X_{k+1} = a X_k + b c^k. Sum until both new terms are below 1e-17 of their sums.
+  constexpr int kMaxTerms = 24;
+  constexpr double kRelTol = 1e-17;
+  const Eigen::MatrixXd a = -F * dt_s;
+  const Eigen::MatrixXd b = Q_c * dt_s;
+  const Eigen::MatrixXd c = F.transpose() * dt_s;
+  Eigen::MatrixXd X = b;                                                    // X_k
+  Eigen::MatrixXd C = c;                                                    // c^k
+  Eigen::MatrixXd E12 = b;                                                  // Σ X_k / k!
+  Eigen::MatrixXd E22 = Eigen::MatrixXd::Identity(F.rows(), F.cols()) + c;  // Σ c^k / k!
+  double inv_fact = 1.0;                                                    // 1/k!
+  for (int k = 1; k < kMaxTerms; ++k) {
+    X = a * X + b * C;  // X_{k+1}
+    C = C * c;          // c^{k+1}
+    inv_fact /= static_cast<double>(k + 1);
+    const double t12 = inv_fact * X.cwiseAbs().maxCoeff();
+    const double t22 = inv_fact * C.cwiseAbs().maxCoeff();
+    E12 += inv_fact * X;
+    E22 += inv_fact * C;
+    if (!std::isfinite(t12) || !std::isfinite(t22)) return false;
+    const double s12 = E12.cwiseAbs().maxCoeff();
+    const double s22 = E22.cwiseAbs().maxCoeff();
+    if (t12 <= kRelTol * s12 && t22 <= kRelTol * s22) {
+      Phi = E22.transpose();
+      Q_d = Phi * E12;
+      core::symmetrize(Q_d);
+      return true;
+    }
+  }
+  return false;
+}
+
 void van_loan(const Eigen::MatrixXd& F, const Eigen::MatrixXd& Q_c, double dt_s,
               Eigen::MatrixXd& Phi, Eigen::MatrixXd& Q_d) {
+  // The Taylor series converges in a few terms for a step short against the dynamics (position-
+  // velocity blocks are nilpotent, gravity gradients ~n²Δt²): ~3× cheaper than Padé on the
+  // 2n×2n matrix. Padé (scaling and squaring) otherwise.
+  if (van_loan_taylor(F, Q_c, dt_s, Phi, Q_d)) return;
   const long n = F.rows();
   Eigen::MatrixXd M = Eigen::MatrixXd::Zero(2 * n, 2 * n);
   M.topLeftCorner(n, n) = -F * dt_s;

@@ -12,6 +12,7 @@
 #include <cstdio>
 #include <stdexcept>
 #include <string>
+#include <unsupported/Eigen/MatrixFunctions>
 #include <vector>
 
 #include "linear_toy_system.hpp"
@@ -590,6 +591,50 @@ TEST(LinCovTest, VanLoanMatchesScalarMarkovClosedForm) {
   van_loan(MatrixXd::Constant(1, 1, f), MatrixXd::Constant(1, 1, q), dt, Phi, Qd);
   EXPECT_NEAR(Phi(0, 0), std::exp(f * dt), 1e-15);
   EXPECT_NEAR(Qd(0, 0), q * (std::exp(2.0 * f * dt) - 1.0) / (2.0 * f), 1e-14);
+}
+
+// The Taylor form against Eigen's Padé exponential of the 2n×2n Van Loan matrix, on the
+// position-velocity structure of orbital dynamics (gravity gradients ~n², 1-s steps) and on a
+// dense random F with ‖FΔt‖ ~ 1: agreement to 1e-13 relative (rounding of the sums), and the
+// series gives up (returns false) when ‖FΔt‖ is large.
+TEST(LinCovTest, VanLoanTaylorMatchesPadeExponential) {
+  lincov_mc::testing::TestRng rng(7);
+  auto pade = [](const MatrixXd& F, const MatrixXd& Q, double dt, MatrixXd& Phi, MatrixXd& Qd) {
+    const long n = F.rows();
+    MatrixXd M = MatrixXd::Zero(2 * n, 2 * n);
+    M.topLeftCorner(n, n) = -F * dt;
+    M.topRightCorner(n, n) = Q * dt;
+    M.bottomRightCorner(n, n) = F.transpose() * dt;
+    const MatrixXd E = M.exp();
+    Phi = E.bottomRightCorner(n, n).transpose();
+    Qd = Phi * E.topRightCorner(n, n);
+  };
+  MatrixXd F_orbit = MatrixXd::Zero(6, 6);
+  F_orbit.topRightCorner(3, 3).setIdentity();
+  const MatrixXd G = 1.3e-6 * MatrixXd::Random(3, 3);
+  F_orbit.bottomLeftCorner(3, 3) = G + G.transpose();
+  MatrixXd Q_orbit = MatrixXd::Zero(6, 6);
+  Q_orbit.bottomRightCorner(3, 3) = 1.6e-9 * MatrixXd::Identity(3, 3);
+  MatrixXd F_dense(8, 8);
+  for (int i = 0; i < 8; ++i) {
+    for (int j = 0; j < 8; ++j) F_dense(i, j) = rng.uniform(-0.3, 0.3);
+  }
+  MatrixXd L(8, 8);
+  for (int i = 0; i < 8; ++i) {
+    for (int j = 0; j < 8; ++j) L(i, j) = rng.uniform(-1.0, 1.0);
+  }
+  const MatrixXd Q_dense = L * L.transpose();
+  for (const auto& [F, Q] : {std::pair{F_orbit, Q_orbit}, std::pair{F_dense, Q_dense}}) {
+    MatrixXd Phi_t, Qd_t, Phi_p, Qd_p;
+    ASSERT_TRUE(van_loan_taylor(F, Q, 1.0, Phi_t, Qd_t));
+    pade(F, Q, 1.0, Phi_p, Qd_p);
+    EXPECT_TRUE(lincov_mc::testing::CompareMatrices(
+        Phi_t, Phi_p, 1e-13, lincov_mc::testing::MatrixCompareType::kNormRelative));
+    EXPECT_TRUE(lincov_mc::testing::CompareMatrices(
+        Qd_t, Qd_p, 1e-13, lincov_mc::testing::MatrixCompareType::kNormRelative));
+  }
+  MatrixXd Phi, Qd;
+  EXPECT_FALSE(van_loan_taylor(50.0 * F_dense, Q_dense, 1.0, Phi, Qd));
 }
 
 /// A block-structured (F, Q_c) of size n: states i with i % 5 < 3 form `coupled` interleaved

@@ -116,8 +116,16 @@ LinCovResults run_lincov(const core::ClosedLoopSystem& system, const LinCovOptio
 
 /// Van Loan's method (NUMERICS.md): with M = [[−F, Q_c], [0, Fᵀ]]·Δt, Φ = ((e^M)₂₂)ᵀ and
 /// Q_d = Φ·(e^M)₁₂ = ∫₀^Δt Φ(s) Q_c Φ(s)ᵀ ds (symmetrised). Exact for constant F and Q_c.
+/// e^M by van_loan_taylor() when its series converges, else Eigen's Padé.
 void van_loan(const Eigen::MatrixXd& F, const Eigen::MatrixXd& Q_c, double dt_s,
               Eigen::MatrixXd& Phi, Eigen::MatrixXd& Q_d);
+
+/// van_loan() by the Taylor series of e^M, using its block-triangular structure
+/// (M^k = [[a^k, X_k], [0, c^k]], X_{k+1} = a X_k + b c^k): at most 24 terms, stopping when the
+/// next terms are below 1e-17 of the sums (max-abs). @return false (outputs unspecified) if it
+/// did not converge — the caller then uses Padé.
+bool van_loan_taylor(const Eigen::MatrixXd& F, const Eigen::MatrixXd& Q_c, double dt_s,
+                     Eigen::MatrixXd& Phi, Eigen::MatrixXd& Q_d);
 
 /// Van Loan's method applied separately to every group of states that F and Q_c couple: the
 /// connected components of the graph with an edge i–j wherever F_ij, F_ji or Q_c,ij is nonzero.
