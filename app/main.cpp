@@ -7,8 +7,10 @@
 #include <charconv>
 #include <exception>
 #include <filesystem>
+#include <fstream>
 #include <iostream>
 #include <optional>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -139,6 +141,41 @@ int run_montecarlo_command(const RunOptions& o) {
   return kExitOk;
 }
 
+/// What the report shows beyond the statistics: the samples and the scenario summary.
+lincov_mc::validation::ReportData report_data(
+    const core::Scenario& scenario, const RunOptions& o,
+    const std::vector<lincov_mc::montecarlo::SampleRecord>& samples) {
+  lincov_mc::validation::ReportData data;
+  data.samples = &samples;
+  auto& s = data.scenario;
+  s.file = scenario.source_path.string();
+  s.description = scenario.info.description;
+  s.program_version = std::string("lincov-mc ") + lincov_mc::kVersion;
+  const auto num = [](double x) {
+    std::ostringstream t;
+    t << x;
+    return t.str();
+  };
+  s.inputs = {
+      {"system", scenario.info.system_name},
+      {"navigation filter", !o.filter.empty() ? o.filter
+                            : scenario.info.filter == core::FilterMode::kEkf
+                                ? std::string("ekf")
+                                : std::string("reference")},
+      {"duration", num(scenario.timeline.duration_s) + " s"},
+      {"output grid step", num(scenario.timeline.output_interval_s) + " s"},
+      {"integration step", num(scenario.simulation.integration_step_s) + " s"},
+      {"LinCov Jacobians", o.autodiff ? "Ceres autodiff" : "hand-written"},
+      {"Monte Carlo threads",
+       o.threads == 0 ? std::string("all cores") : std::to_string(o.threads)},
+  };
+  std::ifstream in(scenario.source_path);
+  std::ostringstream text;
+  text << in.rdbuf();
+  s.text = text.str();
+  return data;
+}
+
 /// `lincov-mc compare SCENARIO [--samples N] [--seed S] [--threads T] [--out DIR]`: both engines
 /// on one system, then the comparison (comparison.json, report.html, summary.md). Exit 1 when
 /// the verdict is "disagree".
@@ -177,7 +214,8 @@ int run_compare_command(const RunOptions& o) {
   std::filesystem::create_directories(out);
   lincov_mc::lincov::write_lincov_outputs(lincov, out);
   lincov_mc::montecarlo::write_monte_carlo_json(mc, out / "montecarlo.json");
-  lincov_mc::validation::write_comparison_outputs(comparison, lincov, mc.results, setup, out);
+  lincov_mc::validation::write_comparison_outputs(comparison, lincov, mc.results, setup,
+                                                  report_data(scenario, o, mc.samples), out);
   std::cout << lincov_mc::validation::markdown_summary(comparison);
   std::cout << "compare: verdict " << comparison.verdict() << " (LinCov " << lincov.timing_s
             << " s, Monte Carlo " << mc.timing_s << " s for " << range.end << " samples); wrote "

@@ -2,7 +2,8 @@ find_package(GTest REQUIRED)
 include(GoogleTest)
 
 # Shared test helpers (CompareMatrices, JetClose, named tolerances).
-add_library(lincov_mc_test_support STATIC support/test_support.cpp support/linear_toy_system.cpp)
+add_library(lincov_mc_test_support STATIC support/test_support.cpp support/linear_toy_system.cpp
+            support/browser.cpp)
 target_include_directories(lincov_mc_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/support)
 target_link_libraries(lincov_mc_test_support PUBLIC lincov_mc::core GTest::gtest)
 

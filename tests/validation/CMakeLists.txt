@@ -1,3 +1,3 @@
 lincov_mc_add_test(validation_test
-  SOURCES statistics_test.cpp comparison_test.cpp report_test.cpp
+  SOURCES statistics_test.cpp comparison_test.cpp report_test.cpp report_browser_test.cpp
   DEPS lincov_mc::validation)

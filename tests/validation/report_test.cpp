@@ -48,6 +48,79 @@ Comparison scaled_comparison(test::Synthetic& s) {
   return compare(s.lincov, s.mc, s.setup);
 }
 
+std::size_t count_of(const std::string& text, const std::string& what) {
+  std::size_t n = 0;
+  for (std::size_t p = text.find(what); p != std::string::npos; p = text.find(what, p + 1)) ++n;
+  return n;
+}
+
+/// Everything a report can be given: samples, a scenario summary, a `plan` section with three
+/// options (one chosen, one failing) and two error-against-range plots — synthetic numbers.
+ReportData full_data(const std::vector<montecarlo::SampleRecord>& samples) {
+  ReportData d;
+  d.samples = &samples;
+  d.scenario.file = "scenarios/synthetic.toml";
+  d.scenario.description = "synthetic results for the report tests";
+  d.scenario.program_version = "lincov-mc 9.9-test";
+  d.scenario.inputs = {{"system", "synthetic"}, {"duration", "1200 s"}};
+  d.scenario.text = "[scenario]\nname = \"synthetic\"\n";
+  PlanSection plan;
+  plan.requirement = "arrival position within ±4 m 3σ per axis";
+  plan.requirement_3sigma_m = 4.0;
+  plan.chosen = "T-5 min";
+  const auto option = [](const std::string& name, double dv, double s0, double s1, double s2,
+                         bool meets) {
+    PlanOption o;
+    o.name = name;
+    o.dv_3sigma_mps = dv;
+    const Eigen::Vector3d sig(s0 / 3.0, s1 / 3.0, s2 / 3.0);
+    o.arrival_cov_m2 = sig.asDiagonal() * Eigen::Matrix3d::Identity() * sig.asDiagonal();
+    o.arrival_cov_m2(0, 2) = o.arrival_cov_m2(2, 0) = 0.5 * sig(0) * sig(2);
+    o.meets_requirement = meets;
+    return o;
+  };
+  plan.options = {option("T-2 min", 0.15, 2.0, 1.0, 3.0, true),
+                  option("T-5 min", 0.06, 3.0, 1.5, 3.5, true),
+                  option("T-10 min", 0.04, 6.0, 2.0, 7.0, false)};
+  d.plan = plan;
+  RangePlot att{"attitude", "relative attitude navigation error", "3σ error [rad]", {}, true,
+                false};
+  RangePlot pos{"position", "relative position navigation error", "3σ error [m]", {}, true, true};
+  for (double knowledge_cm : {0.0, 0.1, 1.0}) {
+    RangeSeries a{"feature knowledge " + std::to_string(knowledge_cm).substr(0, 3) + " cm", {}, {}};
+    RangeSeries p = a;
+    for (double r = 20.0; r >= 0.6; r *= 0.8) {
+      a.range_m.push_back(r);
+      a.value.push_back(0.015 + 0.04 * knowledge_cm / (1.0 + r));
+      p.range_m.push_back(r);
+      p.value.push_back(0.04 * r);
+    }
+    att.series.push_back(a);
+    pos.series.push_back(p);
+  }
+  d.error_vs_range = {att, pos};
+  return d;
+}
+
+/// The plots of the synthetic report (layout r, v; key times start, mid, burn-, end; maneuvers
+/// burn1, burn2), written out by hand: docs/report.md names them the same way.
+std::vector<std::string> expected_plot_ids() {
+  std::vector<std::string> ids;
+  for (const char* block : {"r", "v"}) {
+    for (const char* m : {"D_true", "D_nav", "P_true", "P_hat"}) {
+      ids.push_back(std::string("history-") + m + "-" + block);
+    }
+  }
+  for (const char* m : {"D_true", "P_true"}) {
+    for (const char* k : {"start", "mid", "burn-", "end"}) {
+      ids.push_back(std::string("ellipse-") + m + "-" + k);
+    }
+  }
+  ids.insert(ids.end(),
+             {"dv-burn1", "dv-burn2", "plan-arrival", "range-attitude", "range-position"});
+  return ids;
+}
+
 // comparison.json is the contract (docs/outputs.md): exactly these keys, at every level.
 TEST(ComparisonJson, HasExactlyTheContractFields) {
   test::Synthetic s;
@@ -128,27 +201,88 @@ TEST(HtmlReport, VerdictFirstWithSvgPlotsWhenGnuplotIsPresent) {
   if (!gnuplot_available()) GTEST_SKIP() << "gnuplot not installed (Debian: gnuplot-nox)";
   test::Synthetic s;
   const Comparison c = scaled_comparison(s);
+  const auto samples = test::make_sample_records(s, 60, 21);
+  const ReportData data = full_data(samples);
   const fs::path dir = fresh_dir("html");
-  write_html_report(c, s.lincov, s.mc, s.setup, dir / "report.html");
+  write_html_report(c, s.lincov, s.mc, s.setup, data, dir / "report.html");
   const std::string html = slurp(dir / "report.html");
   EXPECT_EQ(html.rfind("<!DOCTYPE html>", 0), 0u);
   const std::size_t verdict = html.find("Verdict: disagree");
   ASSERT_NE(verdict, std::string::npos);
   EXPECT_LT(verdict, html.find("<table"));
-  EXPECT_NE(html.find("<svg"), std::string::npos);
-  // One plot per report block of D_true, D_nav and P_true.
-  std::size_t svgs = 0;
-  for (std::size_t p = html.find("<svg"); p != std::string::npos; p = html.find("<svg", p + 1)) {
-    ++svgs;
+  // Every plot is one figure with one inline SVG, in plot_ids() order.
+  const std::vector<std::string> ids = plot_ids(c, s.lincov, s.mc, s.setup, data);
+  EXPECT_EQ(ids, expected_plot_ids());
+  EXPECT_EQ(count_of(html, "<svg"), ids.size());
+  std::size_t at = 0;
+  for (const std::string& id : ids) {
+    const std::size_t fig = html.find("<figure class=\"plot\" id=\"" + id + "\">", at);
+    ASSERT_NE(fig, std::string::npos) << id;
+    const std::size_t end = html.find("</figure>", fig);
+    EXPECT_NE(html.substr(fig, end - fig).find("<svg"), std::string::npos) << id;
+    at = end;
   }
-  EXPECT_EQ(svgs, 6u);
+  // The samples are drawn: trajectories, scatter (with the share inside LinCov's ellipse) and
+  // histograms; the scenario summary and the extra sections are there.
+  EXPECT_NE(html.find("samples (first 20)"), std::string::npos);
+  EXPECT_NE(html.find("inside LinCov 3σ:"), std::string::npos);
+  EXPECT_NE(html.find("Monte Carlo histogram"), std::string::npos);
+  EXPECT_EQ(html.find("no per-sample records"), std::string::npos);
+  EXPECT_NE(html.find("scenarios/synthetic.toml"), std::string::npos);
+  EXPECT_NE(html.find("lincov-mc 9.9-test"), std::string::npos);
+  EXPECT_NE(html.find("T-5 min (chosen)"), std::string::npos);
+  EXPECT_NE(html.find("id=\"range\""), std::string::npos);
   EXPECT_NE(html.find("class=\"fail\""), std::string::npos);  // the failing row is marked
   // Self-contained: nothing is loaded from elsewhere.
   EXPECT_EQ(html.find("<script src"), std::string::npos);
   EXPECT_EQ(html.find("<link"), std::string::npos);
   EXPECT_EQ(html.find("href=\"http"), std::string::npos);
   EXPECT_EQ(html.find("Plot not available"), std::string::npos);
+  // Many SVGs inline in one page: every id is unique (each SVG's own ids are prefixed).
+  std::set<std::string> seen;
+  for (const char* open : {"id=\"", "id='"}) {
+    const char close = open[3];
+    for (std::size_t p = html.find(open); p != std::string::npos; p = html.find(open, p + 1)) {
+      if (p > 0 && html[p - 1] != ' ' && html[p - 1] != '\n' && html[p - 1] != '\t') continue;
+      const std::size_t b = p + 4;
+      const std::string id = html.substr(b, html.find(close, b) - b);
+      EXPECT_TRUE(seen.insert(id).second) << "duplicate id " << id;
+    }
+  }
   fs::remove_all(dir);
+}
+
+TEST(HtmlReport, SaysWhySamplesAreNotShown) {
+  if (!gnuplot_available()) GTEST_SKIP() << "gnuplot not installed (Debian: gnuplot-nox)";
+  test::Synthetic s;
+  const Comparison c = scaled_comparison(s);
+  // No records: the pictures are drawn from the statistics alone, and the page says so.
+  const std::string none = html_report(c, s.lincov, s.mc, s.setup, ReportData{});
+  EXPECT_NE(none.find("no per-sample records were passed"), std::string::npos);
+  EXPECT_EQ(none.find("samples (first"), std::string::npos);
+  // Records that do not fit the results (a grid point missing) are refused, naming why.
+  auto samples = test::make_sample_records(s, 10, 3);
+  samples[4].grid.pop_back();
+  ReportData data;
+  data.samples = &samples;
+  const std::string bad = html_report(c, s.lincov, s.mc, s.setup, data);
+  EXPECT_NE(bad.find("do not match the Monte Carlo results (grid points of sample 4)"),
+            std::string::npos);
+  EXPECT_EQ(bad.find("samples (first"), std::string::npos);
+  // The same plots exist either way.
+  EXPECT_EQ(count_of(none, "<svg"), count_of(bad, "<svg"));
+}
+
+TEST(HtmlReport, DefaultAxesNameLvlhComponentsAndUnits) {
+  core::StateLayout l;
+  l.add_vector("rel.r", 3).add_vector("chaser.v", 3).add_vector("bias", 2);
+  const BlockAxes r = default_block_axes(l.block("rel.r"));
+  EXPECT_EQ(r.components, (std::vector<std::string>{"downrange", "crosstrack", "altitude"}));
+  EXPECT_EQ(r.unit, "m");
+  EXPECT_EQ(default_block_axes(l.block("chaser.v")).unit, "m/s");
+  const BlockAxes b = default_block_axes(l.block("bias"));
+  EXPECT_EQ(b.components, (std::vector<std::string>{"component 0", "component 1"}));
+  EXPECT_EQ(b.unit, "");
 }
 
 TEST(HtmlReport, SaysSoWhenGnuplotIsMissing) {
@@ -186,6 +320,21 @@ TEST(MarkdownSummary, VerdictAndFailingRows) {
   EXPECT_NE(md.find("## Rows outside the family-wise interval"), std::string::npos);
   EXPECT_NE(md.find("| end |"), std::string::npos);
   fs::remove_all(dir);
+}
+
+TEST(MarkdownSummary, DvPerManeuverAndPlanOptions) {
+  test::Synthetic s;
+  const Comparison c = scaled_comparison(s);
+  const auto samples = test::make_sample_records(s, 10, 2);
+  const std::string md = markdown_summary(c, s.lincov, s.mc, full_data(samples));
+  EXPECT_EQ(md.rfind(markdown_summary(c), 0), 0u);  // the comparison summary first
+  EXPECT_NE(md.find("Program: lincov-mc 9.9-test; scenario file scenarios/synthetic.toml"),
+            std::string::npos);
+  EXPECT_NE(md.find("## Δv per maneuver"), std::string::npos);
+  EXPECT_NE(md.find("| burn1 | 600 |"), std::string::npos);
+  EXPECT_NE(md.find("| burn2 | 900 |"), std::string::npos);
+  EXPECT_NE(md.find("Chosen: **T-5 min**"), std::string::npos);
+  EXPECT_NE(md.find("| T-10 min | 0.04 | 6 / 2 / 7 | NO |"), std::string::npos);
 }
 
 }  // namespace

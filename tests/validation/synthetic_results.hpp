@@ -8,6 +8,7 @@
 
 #include <Eigen/Core>
 #include <Eigen/Eigenvalues>
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <functional>
@@ -17,6 +18,7 @@
 #include <vector>
 
 #include "lincov_mc/core/engine_results.hpp"
+#include "lincov_mc/montecarlo/monte_carlo.hpp"
 #include "lincov_mc/validation/comparison.hpp"
 
 namespace lincov_mc::validation::test {
@@ -198,6 +200,48 @@ inline Synthetic make_synthetic(int n, std::uint64_t seed, const Perturbation& p
 inline void scale_component(Eigen::MatrixXd& sigma, int c, double f) {
   sigma.row(c) *= f;
   sigma.col(c) *= f;
+}
+
+/// A factor A with A Aᵀ = Σ (eigen-decomposition, so a singular Σ works).
+inline Eigen::MatrixXd covariance_factor(const Eigen::MatrixXd& sigma) {
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(sigma);
+  return eig.eigenvectors() * eig.eigenvalues().cwiseMax(0.0).cwiseSqrt().asDiagonal();
+}
+
+/// Per-sample records shaped like a Monte Carlo's for `s` — one KeyTimeSample per key time, one
+/// ManeuverSample per maneuver, one GridSample per grid point — with `count` samples drawn from
+/// the LinCov covariances. For the report's pictures (trajectories, scatter, histograms): the
+/// "Monte Carlo" statistics of make_synthetic() are drawn separately, not from these.
+inline std::vector<montecarlo::SampleRecord> make_sample_records(const Synthetic& s, int count,
+                                                                 std::uint64_t seed) {
+  Gauss g(seed);
+  const auto draw = [&g](const Eigen::MatrixXd& a) {
+    Eigen::VectorXd z(a.cols());
+    for (long k = 0; k < z.size(); ++k) z(k) = g.normal();
+    return Eigen::VectorXd(a * z);
+  };
+  std::vector<std::array<Eigen::MatrixXd, 3>> key, grid;
+  for (const auto& k : s.lincov.key_times) {
+    key.push_back({covariance_factor(k.stats.report_D_true),
+                   covariance_factor(k.stats.report_D_nav),
+                   covariance_factor(k.stats.report_P_true)});
+  }
+  for (const auto& p : s.lincov.grid) {
+    grid.push_back({covariance_factor(p.report_D_true), covariance_factor(p.report_D_nav),
+                    covariance_factor(p.report_P_true)});
+  }
+  std::vector<Eigen::MatrixXd> dv;
+  for (const auto& m : s.lincov.maneuvers) dv.push_back(covariance_factor(m.dv_applied_cov));
+  std::vector<montecarlo::SampleRecord> out(count);
+  for (int i = 0; i < count; ++i) {
+    auto& r = out[i];
+    r.index = i;
+    for (const auto& a : key)
+      r.key_times.push_back({{}, {}, {}, draw(a[0]), draw(a[1]), draw(a[2])});
+    for (const auto& a : dv) r.maneuvers.push_back({draw(a), draw(a)});
+    for (const auto& a : grid) r.grid.push_back({draw(a[0]), draw(a[1]), draw(a[2])});
+  }
+  return out;
 }
 
 }  // namespace lincov_mc::validation::test

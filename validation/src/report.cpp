@@ -1,72 +1,22 @@
 #include "lincov_mc/validation/report.hpp"
 
-#include <stdlib.h>
-#include <sys/wait.h>
-
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
-#include <fstream>
-#include <optional>
+#include <map>
 #include <sstream>
 #include <stdexcept>
 #include <system_error>
 
+#include "gnuplot.hpp"
+#include "lincov_mc/core/version.hpp"
 #include "lincov_mc/validation/comparison_json.hpp"
+#include "report_figures.hpp"
 
 namespace lincov_mc::validation {
 namespace {
 
-std::string fmt(double x, const char* f = "%.4g") {
-  if (std::isnan(x)) return "NaN";
-  char buf[48];
-  std::snprintf(buf, sizeof buf, f, x);
-  return buf;
-}
-
-std::string html_escape(const std::string& s) {
-  std::string out;
-  out.reserve(s.size());
-  for (char c : s) {
-    switch (c) {
-      case '&':
-        out += "&amp;";
-        break;
-      case '<':
-        out += "&lt;";
-        break;
-      case '>':
-        out += "&gt;";
-        break;
-      case '"':
-        out += "&quot;";
-        break;
-      default:
-        out += c;
-    }
-  }
-  return out;
-}
-
-/// Single-quotes a word for /bin/sh.
-std::string shell_quote(const std::string& s) {
-  std::string out = "'";
-  for (char c : s) {
-    if (c == '\'') {
-      out += "'\\''";
-    } else {
-      out += c;
-    }
-  }
-  return out + "'";
-}
-
-std::string read_file(const std::filesystem::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+using internal::fmt;
+using internal::html_escape;
 
 std::string interval_text(const Interval& i) { return fmt(i.lo, "%.3f") + "–" + fmt(i.hi, "%.3f"); }
 
@@ -74,152 +24,171 @@ std::string component_name(const ComparisonRow& r) {
   return r.label.empty() ? std::to_string(r.component) : r.label;
 }
 
-/// Runs gnuplot on `body` (after `set terminal svg` and `set output`) through a pipe; returns the
-/// SVG element, or nullopt with `error` set.
-std::optional<std::string> run_gnuplot(const std::string& gnuplot, const std::string& body,
-                                       int width, int height, std::string& error) {
-  std::error_code ec;
-  std::string tmpl = (std::filesystem::temp_directory_path(ec) / "lincov_mc_plot_XXXXXX").string();
-  if (ec || ::mkdtemp(tmpl.data()) == nullptr) {
-    error = "cannot create a temporary folder for gnuplot";
-    return std::nullopt;
+std::string verdict_word(bool ok) { return ok ? "agree" : "disagree"; }
+
+bool ends_with(const std::string& s, const std::string& tail) {
+  return s.size() >= tail.size() && s.compare(s.size() - tail.size(), tail.size(), tail) == 0;
+}
+
+/// Makes figure ids unique in page order: a repeated id gets "-2", "-3", ...
+class UniqueIds {
+ public:
+  std::string operator()(const std::string& id) {
+    const int n = ++seen_[id];
+    return n == 1 ? id : id + "-" + std::to_string(n);
   }
-  const std::filesystem::path dir(tmpl);
-  const std::filesystem::path script = dir / "plot.gp";
-  const std::filesystem::path svg = dir / "plot.svg";
-  const std::filesystem::path log = dir / "gnuplot.log";
-  {
-    std::ofstream out(script);
-    out << "set terminal svg size " << width << "," << height
-        << " noenhanced font 'sans,10' background rgb 'white'\n"
-        << "set output '" << svg.string() << "'\n"
-        << body << "\nunset output\n";
+
+ private:
+  std::map<std::string, int> seen_;
+};
+
+/// Collects the ids only (plot_ids()).
+class IdSink : public internal::FigureSink {
+ public:
+  void figure(const std::string& id, const std::string&, int, int,
+              const std::function<std::string()>&) override {
+    ids.push_back(unique_(id));
   }
-  // The script is loaded from a file, so the pipe carries one line: a gnuplot error cannot leave
-  // us writing into a closed pipe.
-  const std::string cmd = shell_quote(gnuplot) + " >/dev/null 2>" + shell_quote(log.string());
-  std::optional<std::string> result;
-  if (FILE* pipe = ::popen(cmd.c_str(), "w")) {
-    const std::string line = "load '" + script.string() + "'\n";
-    std::fputs(line.c_str(), pipe);
-    const int status = ::pclose(pipe);
-    const std::string text = read_file(svg);
-    const std::size_t start = text.find("<svg");
-    if (status == 0 && start != std::string::npos) {
-      result = text.substr(start);
+  void html(const std::string&) override {}
+  std::vector<std::string> ids;
+
+ private:
+  UniqueIds unique_;
+};
+
+/// Renders the page: text as given, each figure by gnuplot into an inline SVG.
+class HtmlSink : public internal::FigureSink {
+ public:
+  HtmlSink(std::ostringstream& out, const std::string& gnuplot, bool gnuplot_ok)
+      : out_(out), gnuplot_(gnuplot), gnuplot_ok_(gnuplot_ok) {}
+
+  void figure(const std::string& raw_id, const std::string& caption, int width, int height,
+              const std::function<std::string()>& draw) override {
+    const std::string id = unique_(raw_id);
+    out_ << "<figure class=\"plot\" id=\"" << html_escape(id) << "\">";
+    if (!gnuplot_ok_) {
+      out_ << "<p class=\"noplot\">Not drawn: no gnuplot.</p>";
     } else {
-      std::string msg = read_file(log);
-      if (msg.size() > 300) msg.resize(300);
-      error = "gnuplot failed (exit status " + std::to_string(WEXITSTATUS(status)) + ")" +
-              (msg.empty() ? "" : ": " + msg);
+      std::string error;
+      // A short prefix keeps the ids of each inline SVG unique (gnuplot names its own).
+      std::string prefix = std::to_string(++figures_);
+      prefix.insert(prefix.begin(), 'p');
+      prefix += '-';
+      if (auto svg = internal::run_gnuplot(gnuplot_, draw(), width, height, prefix, error)) {
+        out_ << *svg;
+      } else {
+        out_ << "<p class=\"noplot\">Plot not available: " << html_escape(error) << "</p>";
+      }
     }
-  } else {
-    error = "cannot start gnuplot";
+    out_ << "<figcaption>" << caption << " <span class=\"pid\">#" << html_escape(id)
+         << "</span></figcaption></figure>\n";
   }
-  std::filesystem::remove_all(dir, ec);
-  return result;
-}
+  void html(const std::string& text) override { out_ << text; }
 
-const Eigen::MatrixXd* grid_matrix(const core::GridPointResult& g, const std::string& matrix) {
-  if (matrix == "D_true") return &g.report_D_true;
-  if (matrix == "D_nav") return &g.report_D_nav;
-  if (matrix == "P_true") return &g.report_P_true;
-  if (matrix == "P_hat") return &g.report_P_hat;
-  return nullptr;
-}
+ private:
+  std::ostringstream& out_;
+  std::string gnuplot_;
+  bool gnuplot_ok_;
+  int figures_ = 0;
+  UniqueIds unique_;
+};
 
-/// gnuplot data block `$name` of (t, 3σ of every component of block b) from a grid.
-std::string data_block(const std::string& name, const std::vector<core::GridPointResult>& grid,
-                       const std::string& matrix, const core::StateBlock& b, int n,
-                       const Interval* band) {
-  std::ostringstream s;
-  s.precision(10);
-  s << "$" << name << " << EOD\n";
-  for (const auto& g : grid) {
-    const Eigen::MatrixXd* m = grid_matrix(g, matrix);
-    if (m == nullptr || m->rows() != n || m->cols() != n) continue;
-    s << g.t_s;
-    for (int c = 0; c < b.error_size; ++c) {
-      const double v = (*m)(b.error_offset + c, b.error_offset + c);
-      const double s3 = v >= 0.0 ? 3.0 * std::sqrt(v) : 0.0;
-      s << ' ' << s3;
-      if (band != nullptr) s << ' ' << s3 * band->lo << ' ' << s3 * band->hi;
-    }
-    s << '\n';
-  }
-  s << "EOD\n";
-  return s.str();
-}
-
-/// One plot per report block of `matrix`: a panel per component.
-std::string plot_block(const std::string& matrix, const core::StateBlock& b,
-                       const core::EngineResults& lincov, const core::EngineResults& mc,
-                       const ComparisonSetup& setup, const Comparison& cmp,
-                       const ReportOptions& options) {
-  const int n = setup.report_layout.error_size();
-  const Interval band = sigma_ratio_interval(cmp.samples, 0.9973);
-  std::ostringstream s;
-  s << data_block("lin", lincov.grid, matrix, b, n, &band)
-    << data_block("mc", mc.grid, matrix, b, n, nullptr);
-  s << "set multiplot layout 1," << b.error_size << " title '" << matrix << " " << b.name
-    << ": 3σ'\n"
-    << "set xlabel 't [s]'\nset key top left font ',8'\nset grid\n";
-  for (int c = 0; c < b.error_size; ++c) {
-    const int col = 2 + 3 * c;
-    s << "set title 'component " << c << "'\n"
-      << "plot $lin using 1:" << col + 1 << ":" << col + 2
-      << " with filledcurves fc rgb '#d8d8d8' fs solid 1.0 noborder title 'band', "
-      << "$lin using 1:" << col << " with lines lw 2 lc rgb '#1f4e9c' title 'LinCov', "
-      << "$mc using 1:" << 2 + c
-      << " with linespoints lw 1 dt 2 pt 7 ps 0.4 lc rgb '#c0392b' title 'MC'\n";
-  }
-  s << "unset multiplot\n";
-  std::string error;
-  const int width = std::max(420, 330 * b.error_size);
-  if (auto svg = run_gnuplot(options.gnuplot, s.str(), width, 320, error)) return *svg;
-  return "<p class=\"noplot\">Plot not available: " + html_escape(error) + "</p>";
+/// Every figure section, in page order.
+void figure_sections(const internal::ReportContext& ctx, internal::FigureSink& sink) {
+  internal::history_section(ctx, sink);
+  internal::ellipse_section(ctx, sink);
+  internal::dv_section(ctx, sink);
+  internal::plan_section(ctx, sink);
+  internal::range_section(ctx, sink);
 }
 
 const char* kCss = R"(
-body{font-family:sans-serif;margin:2em;max-width:1400px;color:#222}
-h1{font-size:1.5em} h2{font-size:1.2em;margin-top:1.6em;border-bottom:1px solid #ccc}
-.verdict{padding:1em;border-radius:6px;font-size:1.1em;margin-bottom:1em}
+body{font-family:sans-serif;margin:2em;max-width:1500px;color:#222;line-height:1.35}
+h1{font-size:1.5em} h2{font-size:1.25em;margin-top:1.8em;border-bottom:1px solid #ccc}
+h3{font-size:1.05em;margin-top:1.2em}
+.verdict{padding:1em;border-radius:6px;font-size:1.05em;margin-bottom:1em}
 .agree{background:#e3f4e1;border:2px solid #2e7d32}
 .disagree{background:#fbe3e1;border:2px solid #c62828}
+.verdict .word{font-size:1.3em;font-weight:bold}
+nav.toc{font-size:0.9em;margin:0.8em 0} nav.toc a{margin-right:1em}
 table{border-collapse:collapse;font-size:0.85em;margin:0.5em 0}
-td,th{border:1px solid #ccc;padding:2px 6px;text-align:right}
-th{background:#f0f0f0} td.l{text-align:left}
-tr.fail{background:#fbd0cc;font-weight:bold} tr.excl{color:#888}
-.noplot{color:#a00;font-style:italic}
+td,th{border:1px solid #ccc;padding:2px 6px;text-align:right;white-space:nowrap}
+th{background:#f0f0f0} td.l,th.l{text-align:left} td.wrap{white-space:normal;text-align:left}
+tr.fail{background:#fbd0cc;font-weight:bold} tr.excl{color:#888} tr.chosen{background:#e3f4e1;font-weight:bold}
+.noplot{color:#a00;font-style:italic} .note{color:#a00}
+figure.plot{margin:0.6em 0 1.2em 0} figure.plot svg{max-width:100%;height:auto;display:block}
+figcaption{font-size:0.85em;color:#444} .pid{color:#aaa;font-family:monospace}
+pre.scenario{background:#f7f7f7;border:1px solid #ddd;padding:0.6em;font-size:0.8em;overflow-x:auto}
+.filter{font-size:0.9em;margin:0.4em 0}
+.legend{white-space:normal} .sw{display:inline-block;width:24px;height:0;vertical-align:middle;
+ margin:0 5px 0 12px;border-top:2px solid #888} .legend .sw:first-child{margin-left:0}
+.sw.lin{border-top:3px solid #1f4e9c} .sw.mc{border-top:2px dashed #c0392b}
+.sw.band{height:10px;border:none;background:#dcdcdc} .sw.smp{border-top:1px solid #999}
+.sw.marker{border-top:2px dotted #999} .sw.dot{width:8px;height:8px;border:none;
+ border-radius:50%;background:#909090} .sw.dot.green{background:#2e7d32}
+.sw.hist{width:14px;height:10px;border:1px solid #7f9fbf;background:#b7cbe0}
 )";
 
-std::string verdict_word(bool ok) { return ok ? "agree" : "disagree"; }
+/// The only script: filters the ratio table and records how many figures hold an SVG
+/// (body data-plots-rendered), which the browser test reads back from the rendered DOM.
+const char* kScript = R"(
+(function () {
+  var table = document.getElementById('ratio-table');
+  var only = document.getElementById('only-failing');
+  var text = document.getElementById('row-filter');
+  var count = document.getElementById('row-count');
+  function apply() {
+    var rows = table.tBodies[0].rows, q = text.value.toLowerCase(), shown = 0;
+    for (var i = 0; i < rows.length; ++i) {
+      var r = rows[i];
+      var ok = (!only.checked || r.classList.contains('fail')) &&
+               (q === '' || r.textContent.toLowerCase().indexOf(q) >= 0);
+      r.style.display = ok ? '' : 'none';
+      if (ok) ++shown;
+    }
+    count.textContent = shown + ' of ' + rows.length + ' rows shown';
+  }
+  if (table && only && text && count) {
+    only.addEventListener('change', apply);
+    text.addEventListener('input', apply);
+    apply();
+  }
+  var figures = document.querySelectorAll('figure.plot'), drawn = 0;
+  for (var k = 0; k < figures.length; ++k) {
+    if (figures[k].querySelector('svg')) ++drawn;
+  }
+  document.body.setAttribute('data-plots-rendered', String(drawn));
+})();
+)";
 
-}  // namespace
-
-bool gnuplot_available(const std::string& gnuplot) {
-  const std::string cmd = shell_quote(gnuplot) + " --version 2>/dev/null";
-  FILE* pipe = ::popen(cmd.c_str(), "r");
-  if (pipe == nullptr) return false;
-  char buf[128];
-  std::string out;
-  while (std::fgets(buf, sizeof buf, pipe) != nullptr) out += buf;
-  const int status = ::pclose(pipe);
-  return status == 0 && out.rfind("gnuplot", 0) == 0;
+std::string row_table(const Comparison& c, bool failing_only, const std::string& id) {
+  std::ostringstream t;
+  t << "<table" << (id.empty() ? "" : " id=\"" + id + "\"")
+    << "><thead><tr><th class=\"l\">key time</th><th>t [s]</th><th class=\"l\">matrix</th><th "
+       "class=\"l\">block</th><th class=\"l\">comp.</th><th>LinCov σ</th><th>MC "
+       "σ</th><th>ratio</th>"
+       "<th>95 %</th><th>99.73 %</th><th class=\"l\">inside</th></tr></thead><tbody>\n";
+  for (const auto& r : c.rows) {
+    const bool fail = r.excluded.empty() && !r.inside;
+    if (failing_only && !fail) continue;
+    t << "<tr" << (fail ? " class=\"fail\"" : (r.excluded.empty() ? "" : " class=\"excl\""))
+      << "><td class=\"l\">" << html_escape(r.key_time) << "</td><td>" << fmt(r.t_s, "%.6g")
+      << "</td><td class=\"l\">" << r.matrix << "</td><td class=\"l\">" << html_escape(r.block)
+      << "</td><td class=\"l\">" << html_escape(component_name(r)) << "</td><td>"
+      << fmt(r.lincov_sigma) << "</td><td>" << fmt(r.mc_sigma) << "</td><td>"
+      << fmt(r.ratio, "%.4f") << "</td><td>" << interval_text(r.interval_95) << "</td><td>"
+      << interval_text(r.interval_997) << "</td><td class=\"l\">"
+      << (r.excluded.empty() ? (r.inside ? "yes" : "NO") : "excluded: " + html_escape(r.excluded))
+      << "</td></tr>\n";
+  }
+  t << "</tbody></table>\n";
+  return t.str();
 }
 
-std::string html_report(const Comparison& c, const core::EngineResults& lincov,
-                        const core::EngineResults& mc, const ComparisonSetup& setup,
-                        const ReportOptions& options) {
-  const std::string title =
-      options.title.empty() ? "LinCov vs Monte Carlo — " + c.scenario : options.title;
+std::string verdict_box(const Comparison& c) {
   std::ostringstream h;
-  h << "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>"
-    << html_escape(title) << "</title><style>" << kCss << "</style></head><body>\n";
-  h << "<h1>" << html_escape(title) << "</h1>\n";
-
-  // Verdict first.
-  h << "<div class=\"verdict " << c.verdict() << "\"><b>Verdict: " << c.verdict() << "</b> — ";
+  h << "<div class=\"verdict " << c.verdict()
+    << "\" id=\"verdict\"><span class=\"word\">Verdict: " << c.verdict() << "</span> — ";
   if (c.rows_compared == 0) {
     h << "no row could be compared.";
   } else {
@@ -239,61 +208,53 @@ std::string html_report(const Comparison& c, const core::EngineResults& lincov,
     << verdict_word(c.blocks_agree) << " (" << c.blocks_compared << " tests), means "
     << verdict_word(c.means_agree) << " (" << c.means_compared << "), correlations "
     << verdict_word(c.correlations_agree) << " (" << c.correlations_compared << ").</div>\n";
+  return h.str();
+}
 
-  // Setup.
-  h << "<h2>Setup</h2><table>"
-    << "<tr><th>scenario</th><td class=\"l\">" << html_escape(c.scenario) << "</td></tr>"
-    << "<tr><th>Monte Carlo samples N</th><td class=\"l\">" << c.samples << "</td></tr>"
-    << "<tr><th>seed</th><td class=\"l\">" << c.seed << "</td></tr>"
-    << "<tr><th>LinCov time</th><td class=\"l\">" << fmt(c.lincov_time_s) << " s</td></tr>"
-    << "<tr><th>Monte Carlo time</th><td class=\"l\">" << fmt(c.montecarlo_time_s)
-    << " s</td></tr>";
-  if (c.lincov_time_s > 0.0) {
-    h << "<tr><th>LinCov / Monte Carlo time</th><td class=\"l\">"
-      << fmt(100.0 * c.lincov_time_s / c.montecarlo_time_s, "%.3g") << " %</td></tr>";
-  }
-  h << "<tr><th>95 % / 99.73 % interval of s/σ</th><td class=\"l\">"
-    << interval_text(sigma_ratio_interval(c.samples, 0.95)) << " / "
-    << interval_text(sigma_ratio_interval(c.samples, 0.9973)) << "</td></tr></table>\n";
-
-  const auto row_table = [&](bool failing_only) {
-    std::ostringstream t;
-    t << "<table><tr><th>key time</th><th>t [s]</th><th>matrix</th><th>block</th>"
-         "<th>comp.</th><th>LinCov σ</th><th>MC σ</th><th>ratio</th><th>95 %</th>"
-         "<th>99.73 %</th><th>inside</th></tr>\n";
-    for (const auto& r : c.rows) {
-      const bool fail = r.excluded.empty() && !r.inside;
-      if (failing_only && !fail) continue;
-      t << "<tr" << (fail ? " class=\"fail\"" : (r.excluded.empty() ? "" : " class=\"excl\""))
-        << "><td class=\"l\">" << html_escape(r.key_time) << "</td><td>" << fmt(r.t_s, "%.6g")
-        << "</td><td class=\"l\">" << r.matrix << "</td><td class=\"l\">" << html_escape(r.block)
-        << "</td><td class=\"l\">" << html_escape(component_name(r)) << "</td><td>"
-        << fmt(r.lincov_sigma) << "</td><td>" << fmt(r.mc_sigma) << "</td><td>"
-        << fmt(r.ratio, "%.4f") << "</td><td>" << interval_text(r.interval_95) << "</td><td>"
-        << interval_text(r.interval_997) << "</td><td class=\"l\">"
-        << (r.excluded.empty() ? (r.inside ? "yes" : "NO") : "excluded: " + html_escape(r.excluded))
-        << "</td></tr>\n";
-    }
-    t << "</table>\n";
-    return t.str();
+std::string setup_table(const Comparison& c, const ReportData& data) {
+  const ScenarioSummary& s = data.scenario;
+  const auto row = [](const std::string& k, const std::string& v) {
+    return "<tr><th class=\"l\">" + html_escape(k) + "</th><td class=\"wrap\">" + html_escape(v) +
+           "</td></tr>";
   };
-  if (c.rows_outside_family > 0) {
-    h << "<h2>Rows outside the family-wise interval</h2>" << row_table(true);
+  std::ostringstream h;
+  h << "<h2 id=\"setup\">Scenario and run</h2><table>" << row("scenario", c.scenario);
+  if (!s.description.empty()) h << row("description", s.description);
+  if (!s.file.empty()) h << row("scenario file", s.file);
+  for (const auto& [k, v] : s.inputs) h << row(k, v);
+  h << row("Monte Carlo samples N", std::to_string(c.samples))
+    << row("seed", std::to_string(c.seed)) << row("LinCov time", fmt(c.lincov_time_s) + " s")
+    << row("Monte Carlo time", fmt(c.montecarlo_time_s) + " s");
+  if (c.lincov_time_s > 0.0 && c.montecarlo_time_s > 0.0) {
+    h << row("LinCov / Monte Carlo time",
+             fmt(100.0 * c.lincov_time_s / c.montecarlo_time_s, "%.3g") + " %");
   }
-  h << "<h2>σ ratios</h2><p>ratio = Monte Carlo sample σ / LinCov σ; intervals from χ² with N − 1 "
-       "= "
-    << c.samples - 1 << " degrees of freedom; <i>inside</i> is judged at the family-wise interval "
-    << interval_text(c.family_interval) << ".</p>" << row_table(false);
+  h << row("95 % / 99.73 % interval of s/σ",
+           interval_text(sigma_ratio_interval(c.samples, 0.95)) + " / " +
+               interval_text(sigma_ratio_interval(c.samples, 0.9973)))
+    << row("program",
+           s.program_version.empty() ? std::string("lincov-mc ") + kVersion : s.program_version)
+    << "</table>\n";
+  if (!s.text.empty()) {
+    h << "<details><summary>Scenario file " << html_escape(s.file)
+      << "</summary><pre class=\"scenario\">" << html_escape(s.text) << "</pre></details>\n";
+  }
+  return h.str();
+}
 
-  // Whole blocks and means.
-  h << "<h2>Whole-block tests</h2><p>Likelihood ratio λ = n·tr(Σ₀⁻¹S) − n·ln|Σ₀⁻¹S| − n·p "
-       "(n = N − 1) against χ² with p(p+1)/2 degrees of freedom; a block fails when its p-value "
-       "is below α/m = "
+std::string tests_section(const Comparison& c) {
+  std::ostringstream h;
+  h << "<h2 id=\"blocks\">Whole-block and mean tests</h2><p>Likelihood ratio λ = n·tr(Σ₀⁻¹S) − "
+       "n·ln|Σ₀⁻¹S| − n·p (n = N − 1) against χ² with p(p+1)/2 degrees of freedom; a block fails "
+       "when its p-value is below α/m = "
     << fmt(c.family_alpha / std::max(1, c.blocks_compared), "%.3g")
     << ". Means: |mean<sub>MC</sub> − mean<sub>LinCov</sub>| &lt; z·σ/√N with z = "
-    << fmt(c.mean_z, "%.3f") << ".</p>"
-    << "<table><tr><th>key time</th><th>matrix</th><th>block</th><th>p</th><th>λ</th>"
-       "<th>dof</th><th>p-value</th><th>inside</th><th>means outside</th></tr>\n";
+    << fmt(c.mean_z, "%.3f") << ". Verdicts: blocks " << verdict_word(c.blocks_agree) << ", means "
+    << verdict_word(c.means_agree) << ".</p>"
+    << "<details><summary>" << c.blocks.size()
+    << " block tests</summary><table><thead><tr><th class=\"l\">key time</th><th "
+       "class=\"l\">matrix</th><th class=\"l\">block</th><th>p</th><th>λ</th><th>dof</th>"
+       "<th>p-value</th><th class=\"l\">inside</th><th>means outside</th></tr></thead><tbody>\n";
   for (const auto& b : c.blocks) {
     int means_out = 0;
     for (const auto& m : b.means) means_out += (m.excluded.empty() && !m.inside) ? 1 : 0;
@@ -306,13 +267,15 @@ std::string html_report(const Comparison& c, const core::EngineResults& lincov,
       << (b.excluded.empty() ? (b.inside ? "yes" : "NO") : "excluded: " + html_escape(b.excluded))
       << "</td><td>" << means_out << " / " << b.means.size() << "</td></tr>\n";
   }
-  h << "</table>\n";
+  h << "</tbody></table></details>\n";
 
-  // Correlations.
-  h << "<h2>Correlations</h2><p>Fisher z: (atanh r − atanh ρ)·√(N − 3), |z| ≤ "
-    << fmt(c.correlation_z, "%.3f") << " (family-wise). " << c.correlations_compared
-    << " pairs compared.</p><table><tr><th>key time</th><th>matrix</th><th>block</th>"
-       "<th>pair</th><th>LinCov ρ</th><th>MC r</th><th>z</th><th>inside</th></tr>\n";
+  h << "<h2 id=\"correlations\">Correlations</h2><p>Fisher z: (atanh r − atanh ρ)·√(N − 3), |z| ≤ "
+    << fmt(c.correlation_z, "%.3f") << " (family-wise); " << c.correlations_compared
+    << " pairs compared, verdict " << verdict_word(c.correlations_agree)
+    << ".</p><details><summary>" << c.correlations.size()
+    << " pairs</summary><table><thead><tr><th class=\"l\">key time</th><th class=\"l\">matrix</th>"
+       "<th class=\"l\">block</th><th>pair</th><th>LinCov ρ</th><th>MC r</th><th>z</th><th "
+       "class=\"l\">inside</th></tr></thead><tbody>\n";
   for (const auto& k : c.correlations) {
     const bool fail = k.excluded.empty() && !k.inside;
     h << "<tr" << (fail ? " class=\"fail\"" : (k.excluded.empty() ? "" : " class=\"excl\""))
@@ -323,36 +286,103 @@ std::string html_report(const Comparison& c, const core::EngineResults& lincov,
       << (k.excluded.empty() ? (k.inside ? "yes" : "NO") : "excluded: " + html_escape(k.excluded))
       << "</td></tr>\n";
   }
-  h << "</table>\n";
+  h << "</tbody></table></details>\n";
+  return h.str();
+}
 
-  // Time histories.
-  h << "<h2>Time histories</h2>\n<p>Per component: LinCov 3σ (solid blue), the grey band where "
-       "a Monte Carlo 3σ of N = "
-    << c.samples
-    << " samples falls with 99.73 % probability if LinCov is right, and the Monte Carlo sample "
-       "3σ (red, dashed with points).</p>\n";
-  if (lincov.grid.empty() || mc.grid.empty()) {
-    h << "<p class=\"noplot\">No time-history grid in the "
-      << (lincov.grid.empty() ? "LinCov" : "Monte Carlo") << " results.</p>\n";
-  } else if (!gnuplot_available(options.gnuplot)) {
+}  // namespace
+
+BlockAxes default_block_axes(const core::StateBlock& block) {
+  const std::string& n = block.name;
+  const std::vector<std::string> lvlh = {"downrange", "crosstrack", "altitude"};
+  if (block.error_size == 3 && (n == "r" || ends_with(n, ".r"))) {
+    return {"position (LVLH)", lvlh, "m"};
+  }
+  if (block.error_size == 3 && (n == "v" || ends_with(n, ".v"))) {
+    return {"velocity (LVLH)", lvlh, "m/s"};
+  }
+  if (block.kind == core::BlockKind::kAttitude || ends_with(n, ".theta")) {
+    return {"attitude error", {"x", "y", "z"}, "rad"};
+  }
+  BlockAxes a{n, {}, ""};
+  for (int c = 0; c < block.error_size; ++c)
+    a.components.push_back("component " + std::to_string(c));
+  return a;
+}
+
+std::string html_report(const Comparison& c, const core::EngineResults& lincov,
+                        const core::EngineResults& mc, const ComparisonSetup& setup,
+                        const ReportData& data, const ReportOptions& options) {
+  internal::ReportContext ctx{c, lincov, mc, setup, data, options, nullptr, {}};
+  internal::attach_samples(ctx);
+  const std::string title =
+      options.title.empty() ? "LinCov vs Monte Carlo — " + c.scenario : options.title;
+  std::ostringstream h;
+  h << "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><meta "
+       "name=\"viewport\" content=\"width=device-width, initial-scale=1\"><title>"
+    << html_escape(title) << "</title><style>" << kCss << "</style></head><body>\n";
+  h << "<h1>" << html_escape(title) << "</h1>\n" << verdict_box(c);
+  if (c.rows_outside_family > 0) {
+    h << "<h3>Rows outside the family-wise interval</h3>" << row_table(c, true, "failing-table");
+  }
+  h << "<nav class=\"toc\">Contents: <a href=\"#setup\">scenario and run</a><a "
+       "href=\"#histories\">3σ time histories</a><a href=\"#ellipses\">dispersion ellipses</a><a "
+       "href=\"#dv\">Δv</a>"
+    << (data.plan ? "<a href=\"#plan\">plan options</a>" : "")
+    << (data.error_vs_range.empty() ? "" : "<a href=\"#range\">error against range</a>")
+    << "<a href=\"#ratios\">σ ratio table</a><a href=\"#blocks\">block and mean tests</a><a "
+       "href=\"#correlations\">correlations</a></nav>\n";
+  h << setup_table(c, data);
+
+  const bool gnuplot_ok = gnuplot_available(options.gnuplot);
+  if (!gnuplot_ok) {
     h << "<p class=\"noplot\">Plots not available: gnuplot (\"" << html_escape(options.gnuplot)
       << "\") was not found. Install the Debian package gnuplot-nox.</p>\n";
-  } else {
-    for (const char* matrix : {"D_true", "D_nav", "P_true"}) {
-      for (const auto& b : setup.report_layout.blocks()) {
-        h << "<h3>" << matrix << " — " << html_escape(b.name) << "</h3>\n"
-          << plot_block(matrix, b, lincov, mc, setup, c, options) << "\n";
-      }
-    }
   }
-  h << "</body></html>\n";
+  HtmlSink sink(h, options.gnuplot, gnuplot_ok);
+  figure_sections(ctx, sink);
+
+  h << "<h2 id=\"ratios\">σ ratios</h2><p>ratio = Monte Carlo sample σ / LinCov σ; intervals from "
+       "χ² with N − 1 = "
+    << c.samples - 1 << " degrees of freedom; <i>inside</i> is judged at the family-wise interval "
+    << interval_text(c.family_interval)
+    << ". Rows outside it are red; excluded rows (LinCov σ zero) grey.</p>"
+    << "<div class=\"filter\"><label><input type=\"checkbox\" id=\"only-failing\"> only rows "
+       "outside</label> <label>filter: <input type=\"text\" id=\"row-filter\" size=\"24\" "
+       "placeholder=\"e.g. P_true rel.r\"></label> <span id=\"row-count\"></span></div>"
+    << row_table(c, false, "ratio-table");
+  h << tests_section(c);
+  h << "<script>" << kScript << "</script>\n</body></html>\n";
   return h.str();
+}
+
+std::string html_report(const Comparison& comparison, const core::EngineResults& lincov,
+                        const core::EngineResults& mc, const ComparisonSetup& setup,
+                        const ReportOptions& options) {
+  return html_report(comparison, lincov, mc, setup, ReportData{}, options);
+}
+
+std::vector<std::string> plot_ids(const Comparison& c, const core::EngineResults& lincov,
+                                  const core::EngineResults& mc, const ComparisonSetup& setup,
+                                  const ReportData& data, const ReportOptions& options) {
+  internal::ReportContext ctx{c, lincov, mc, setup, data, options, nullptr, {}};
+  internal::attach_samples(ctx);
+  IdSink sink;
+  figure_sections(ctx, sink);
+  return sink.ids;
+}
+
+void write_html_report(const Comparison& comparison, const core::EngineResults& lincov,
+                       const core::EngineResults& mc, const ComparisonSetup& setup,
+                       const ReportData& data, const std::filesystem::path& path,
+                       const ReportOptions& options) {
+  write_file_atomically(path, html_report(comparison, lincov, mc, setup, data, options));
 }
 
 void write_html_report(const Comparison& comparison, const core::EngineResults& lincov,
                        const core::EngineResults& mc, const ComparisonSetup& setup,
                        const std::filesystem::path& path, const ReportOptions& options) {
-  write_file_atomically(path, html_report(comparison, lincov, mc, setup, options));
+  write_html_report(comparison, lincov, mc, setup, ReportData{}, path, options);
 }
 
 std::string markdown_summary(const Comparison& c) {
@@ -393,19 +423,72 @@ std::string markdown_summary(const Comparison& c) {
   return m.str();
 }
 
+std::string markdown_summary(const Comparison& c, const core::EngineResults& lincov,
+                             const core::EngineResults& mc, const ReportData& data) {
+  std::ostringstream m;
+  m << markdown_summary(c) << "\n";
+  m << "Program: "
+    << (data.scenario.program_version.empty() ? std::string("lincov-mc ") + kVersion
+                                              : data.scenario.program_version)
+    << (data.scenario.file.empty() ? "" : "; scenario file " + data.scenario.file) << ".\n\n";
+  if (!lincov.maneuvers.empty()) {
+    m << "## Δv per maneuver (applied, RSS 3σ = 3·√trace [m/s])\n\n"
+      << "| maneuver | t [s] | reference \\|Δv\\| | LinCov RSS 3σ | MC RSS 3σ |\n"
+      << "|---|---|---|---|---|\n";
+    for (const auto& l : lincov.maneuvers) {
+      const auto it = std::find_if(mc.maneuvers.begin(), mc.maneuvers.end(),
+                                   [&](const auto& x) { return x.name == l.name; });
+      const auto rss = [](const Eigen::MatrixXd& cov) {
+        return cov.size() ? 3.0 * std::sqrt(std::max(0.0, cov.trace())) : 0.0;
+      };
+      m << "| " << l.name << " | " << fmt(l.t_s, "%.6g") << " | "
+        << fmt(l.dv_applied_reference.norm()) << " | " << fmt(rss(l.dv_applied_cov)) << " | "
+        << (it == mc.maneuvers.end() ? std::string("—") : fmt(rss(it->dv_applied_cov))) << " |\n";
+    }
+    m << "\n";
+  }
+  if (data.plan) {
+    const PlanSection& p = *data.plan;
+    m << "## Plan options\n\nRequirement: " << p.requirement << ". Chosen: **"
+      << (p.chosen.empty() ? "none meets the requirement" : p.chosen) << "**.\n\n"
+      << "| option | 3σ Δv [m/s] | arrival 3σ " << p.axes.components[0] << " / "
+      << p.axes.components[1] << " / " << p.axes.components[2] << " [" << p.axes.unit
+      << "] | meets |\n|---|---|---|---|\n";
+    for (const auto& o : p.options) {
+      const auto s3 = [&](int i) {
+        return fmt(3.0 * std::sqrt(std::max(0.0, o.arrival_cov_m2(i, i))));
+      };
+      m << "| " << o.name << (o.name == p.chosen ? " (chosen)" : "") << " | "
+        << fmt(o.dv_3sigma_mps) << " | " << s3(0) << " / " << s3(1) << " / " << s3(2) << " | "
+        << (o.meets_requirement ? "yes" : "NO") << " |\n";
+    }
+    m << "\n";
+  }
+  m << "Plots, the full ratio table and the block, mean and correlation tests: report.html; "
+       "every number: comparison.json.\n";
+  return m.str();
+}
+
 void write_markdown_summary(const Comparison& comparison, const std::filesystem::path& path) {
   write_file_atomically(path, markdown_summary(comparison));
 }
 
 void write_comparison_outputs(const Comparison& comparison, const core::EngineResults& lincov,
                               const core::EngineResults& mc, const ComparisonSetup& setup,
-                              const std::filesystem::path& dir, const ReportOptions& options) {
+                              const ReportData& data, const std::filesystem::path& dir,
+                              const ReportOptions& options) {
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);
   if (ec) throw std::runtime_error("cannot create " + dir.string() + ": " + ec.message());
   write_comparison_json(comparison, dir / "comparison.json");
-  write_html_report(comparison, lincov, mc, setup, dir / "report.html", options);
-  write_markdown_summary(comparison, dir / "summary.md");
+  write_html_report(comparison, lincov, mc, setup, data, dir / "report.html", options);
+  write_file_atomically(dir / "summary.md", markdown_summary(comparison, lincov, mc, data));
+}
+
+void write_comparison_outputs(const Comparison& comparison, const core::EngineResults& lincov,
+                              const core::EngineResults& mc, const ComparisonSetup& setup,
+                              const std::filesystem::path& dir, const ReportOptions& options) {
+  write_comparison_outputs(comparison, lincov, mc, setup, ReportData{}, dir, options);
 }
 
 }  // namespace lincov_mc::validation

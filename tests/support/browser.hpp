@@ -1,0 +1,35 @@
+#pragma once
+
+/// @file
+/// Renders an HTML file in a real browser — headless Chromium (Debian package `chromium`) — for
+/// the report tests: the DOM after the page's scripts ran, and every message the page wrote to
+/// the console (an uncaught exception, console.error, a resource that failed to load).
+
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace lincov_mc::testing {
+
+/// The Chromium executable: $LINCOV_MC_CHROMIUM if set, else `chromium` or `chromium-browser`
+/// found on PATH; nullopt if none is there.
+std::optional<std::string> find_chromium();
+
+/// What one headless run saw.
+struct BrowserRender {
+  int exit_status = -1;                       ///< Chromium's exit status (0 on success)
+  std::string dom;                            ///< the serialized DOM (--dump-dom)
+  std::vector<std::string> console_messages;  ///< the page's console lines, from its log
+  std::string log;                            ///< Chromium's whole stderr (for failure messages)
+};
+
+/// Loads `html` (file://) in headless Chromium with `--dump-dom` and console logging to stderr
+/// (`--enable-logging=stderr --v=0`: each console message is a line with "CONSOLE"), in a fresh
+/// profile folder, under a 120 s timeout. If `screenshot` is given, a second run writes a PNG of
+/// the top `width`×`height` pixels of the page there.
+BrowserRender render_in_chromium(const std::string& chromium, const std::filesystem::path& html,
+                                 const std::optional<std::filesystem::path>& screenshot = {},
+                                 int width = 1400, int height = 2000);
+
+}  // namespace lincov_mc::testing
