@@ -11,6 +11,9 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
+#include <vector>
+
+#include "browser.hpp"
 
 namespace lincov_mc::app {
 namespace {
@@ -75,6 +78,56 @@ TEST(CommandsCli, CompareWritesTheComparisonContract) {
   for (const char* file : {"report.html", "summary.md", "lincov.json", "montecarlo.json"}) {
     EXPECT_TRUE(fs::exists(dir / "out" / file)) << file;
   }
+}
+
+// The report `compare` writes, in a real browser (headless Chromium): it loads with no console
+// message, its script ran, and every plot the translational system should have is drawn — the 3σ
+// histories of the two report blocks (rel.r, rel.v) for D_true, D_nav, P_true and P̂, the
+// D_true and P_true ellipses at each of the 8 key times, and the Δv of the 3 maneuvers.
+TEST(CommandsCli, CompareReportRendersInChromium) {
+  const auto chromium = lincov_mc::testing::find_chromium();
+  if (!chromium) GTEST_SKIP() << "chromium not found (Debian package chromium; CI installs it)";
+  const fs::path dir = Scratch("compare_browser");
+  const RunResult r =
+      RunCli(std::string("compare ") + kScenario + " --samples 40 --threads 2 --quiet" +
+                 " --out '" + (dir / "out").string() + "'",
+             dir);
+  ASSERT_TRUE(r.status == 0 || r.status == 1) << r.status << "\n" << r.err;
+  const std::string html = ReadAll(dir / "out" / "report.html");
+  if (html.find("Plots not available") != std::string::npos) {
+    GTEST_SKIP() << "gnuplot not installed (Debian: gnuplot-nox)";
+  }
+  std::vector<std::string> ids;
+  for (const char* block : {"rel.r", "rel.v"}) {
+    for (const char* m : {"D_true", "D_nav", "P_true", "P_hat"}) {
+      ids.push_back(std::string("history-") + m + "-" + block);
+    }
+  }
+  for (const char* m : {"D_true", "P_true"}) {
+    for (const char* k : {"start", "transfer-", "transferplus", "midcourse-", "midcourseplus",
+                          "arrival-", "arrivalplus", "end"}) {
+      ids.push_back(std::string("ellipse-") + m + "-" + k);
+    }
+  }
+  for (const char* m : {"transfer", "midcourse", "arrival"}) ids.push_back(std::string("dv-") + m);
+  const auto page = lincov_mc::testing::render_in_chromium(*chromium, dir / "out" / "report.html");
+  ASSERT_EQ(page.exit_status, 0) << page.log;
+  std::string console;
+  for (const auto& line : page.console_messages) console += line + "\n";
+  EXPECT_TRUE(page.console_messages.empty()) << console;
+  EXPECT_NE(page.dom.find("data-plots-rendered=\"" + std::to_string(ids.size()) + "\""),
+            std::string::npos);
+  for (const std::string& id : ids) {
+    const std::size_t fig = page.dom.find("id=\"" + id + "\"");
+    ASSERT_NE(fig, std::string::npos) << "plot " << id << " missing";
+    const std::size_t end = page.dom.find("</figure>", fig);
+    EXPECT_NE(page.dom.substr(fig, end - fig).find("<svg"), std::string::npos) << id;
+  }
+  // The samples were passed: faint trajectories are drawn.
+  EXPECT_NE(html.find("samples (first 20)"), std::string::npos);
+  const std::string md = ReadAll(dir / "out" / "summary.md");
+  EXPECT_NE(md.find("## Δv per maneuver"), std::string::npos);
+  EXPECT_NE(md.find("scenario file scenarios/translational.toml"), std::string::npos);
 }
 
 TEST(CommandsCli, ShardsMergeToTheWholeRun) {
