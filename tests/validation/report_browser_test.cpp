@@ -110,6 +110,30 @@ TEST(ReportInBrowser, LoadsWithoutConsoleMessagesAndShowsEveryPlot) {
   fs::remove_all(dir);
 }
 
+TEST(ReportInBrowser, LincovReportLoadsWithoutConsoleMessagesAndShowsEveryPlot) {
+  const auto chromium = testing::find_chromium();
+  if (!chromium) GTEST_SKIP() << "chromium not found (Debian package chromium; CI installs it)";
+  if (!gnuplot_available()) GTEST_SKIP() << "gnuplot not installed (Debian: gnuplot-nox)";
+  const Page page = make_page();
+  const std::vector<std::string> ids = lincov_plot_ids(page.s.lincov, page.s.setup, page.data);
+  // plan-arrival, 8 time histories, 8 ellipse figures, 1 range; no Δv histogram without samples.
+  ASSERT_EQ(ids.size(), 18u);
+  const fs::path dir = scratch("lincov");
+  write(dir / "report.html", lincov_html_report(page.s.lincov, page.s.setup, page.data));
+  const testing::BrowserRender r = testing::render_in_chromium(*chromium, dir / "report.html");
+  ASSERT_EQ(r.exit_status, 0) << r.log;
+  EXPECT_TRUE(r.console_messages.empty()) << joined(r.console_messages);
+  EXPECT_NE(r.dom.find("data-plots-rendered=\"" + std::to_string(ids.size()) + "\""),
+            std::string::npos);
+  for (const std::string& id : ids) {
+    const std::size_t fig = r.dom.find("id=\"" + id + "\"");
+    ASSERT_NE(fig, std::string::npos) << "plot " << id << " missing from the rendered DOM";
+    EXPECT_NE(r.dom.substr(fig, r.dom.find("</figure>", fig) - fig).find("<svg"), std::string::npos)
+        << id;
+  }
+  fs::remove_all(dir);
+}
+
 TEST(ReportInBrowser, AnInjectedScriptErrorIsSeen) {
   const auto chromium = testing::find_chromium();
   if (!chromium) GTEST_SKIP() << "chromium not found (Debian package chromium; CI installs it)";

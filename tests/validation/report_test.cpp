@@ -285,6 +285,46 @@ TEST(HtmlReport, DefaultAxesNameLvlhComponentsAndUnits) {
   EXPECT_EQ(b.unit, "");
 }
 
+// The report of LinCov alone (for `plan`): the decision first, then the plan, then LinCov's
+// plots only — no Monte Carlo curve, histogram or ratio table.
+TEST(LincovReport, PlanDecisionFirstAndLincovPlotsOnly) {
+  if (!gnuplot_available()) GTEST_SKIP() << "gnuplot not installed (Debian: gnuplot-nox)";
+  test::Synthetic s = test::make_synthetic(50, 4);
+  const auto samples = test::make_sample_records(s, 10, 2);
+  const ReportData data = full_data(samples);  // samples are ignored without a Monte Carlo
+  const std::string html = lincov_html_report(s.lincov, s.setup, data);
+  const std::size_t decision = html.find("Plan: T-5 min</span>");
+  ASSERT_NE(decision, std::string::npos);
+  EXPECT_LT(decision, html.find("<table"));
+  EXPECT_NE(html.find("the least 3σ Δv (0.06 m/s)"), std::string::npos);
+  std::vector<std::string> expected = {"plan-arrival"};
+  for (const std::string& id : expected_plot_ids()) {
+    if (id.rfind("history-", 0) == 0 || id.rfind("ellipse-", 0) == 0 ||
+        id.rfind("range-", 0) == 0) {
+      expected.push_back(id);
+    }
+  }
+  const std::vector<std::string> ids = lincov_plot_ids(s.lincov, s.setup, data);
+  EXPECT_EQ(ids, expected);
+  EXPECT_EQ(count_of(html, "<svg"), ids.size());
+  for (const std::string& id : ids) {
+    EXPECT_NE(html.find("<figure class=\"plot\" id=\"" + id + "\">"), std::string::npos) << id;
+  }
+  EXPECT_EQ(html.find("Monte Carlo ±3σ"), std::string::npos);
+  EXPECT_EQ(html.find("samples (first"), std::string::npos);
+  EXPECT_EQ(html.find("id=\"ratio-table\""), std::string::npos);
+  EXPECT_NE(html.find("LinCov alone: no Monte Carlo"), std::string::npos);
+  EXPECT_NE(html.find("<td class=\"l\">burn1</td>"), std::string::npos);
+  // No option meets the requirement: said so, in red.
+  ReportData failing = data;
+  failing.plan->chosen.clear();
+  for (auto& o : failing.plan->options) o.meets_requirement = false;
+  const std::string none = lincov_html_report(s.lincov, s.setup, failing);
+  EXPECT_NE(none.find("class=\"verdict disagree\" id=\"verdict\"><span class=\"word\">Plan: no "
+                      "option</span> — none of the 3 options meets"),
+            std::string::npos);
+}
+
 TEST(HtmlReport, SaysSoWhenGnuplotIsMissing) {
   test::Synthetic s;
   const Comparison c = scaled_comparison(s);

@@ -211,28 +211,33 @@ std::string verdict_box(const Comparison& c) {
   return h.str();
 }
 
-std::string setup_table(const Comparison& c, const ReportData& data) {
+/// The scenario and run table; `c` null for LinCov alone (no Monte Carlo rows).
+std::string setup_table(const std::string& scenario, const Comparison* c, double lincov_time_s,
+                        const ReportData& data) {
   const ScenarioSummary& s = data.scenario;
   const auto row = [](const std::string& k, const std::string& v) {
     return "<tr><th class=\"l\">" + html_escape(k) + "</th><td class=\"wrap\">" + html_escape(v) +
            "</td></tr>";
   };
   std::ostringstream h;
-  h << "<h2 id=\"setup\">Scenario and run</h2><table>" << row("scenario", c.scenario);
+  h << "<h2 id=\"setup\">Scenario and run</h2><table>" << row("scenario", scenario);
   if (!s.description.empty()) h << row("description", s.description);
   if (!s.file.empty()) h << row("scenario file", s.file);
   for (const auto& [k, v] : s.inputs) h << row(k, v);
-  h << row("Monte Carlo samples N", std::to_string(c.samples))
-    << row("seed", std::to_string(c.seed)) << row("LinCov time", fmt(c.lincov_time_s) + " s")
-    << row("Monte Carlo time", fmt(c.montecarlo_time_s) + " s");
-  if (c.lincov_time_s > 0.0 && c.montecarlo_time_s > 0.0) {
-    h << row("LinCov / Monte Carlo time",
-             fmt(100.0 * c.lincov_time_s / c.montecarlo_time_s, "%.3g") + " %");
+  h << row("LinCov time", fmt(lincov_time_s) + " s");
+  if (c != nullptr) {
+    h << row("Monte Carlo samples N", std::to_string(c->samples))
+      << row("seed", std::to_string(c->seed))
+      << row("Monte Carlo time", fmt(c->montecarlo_time_s) + " s");
+    if (c->lincov_time_s > 0.0 && c->montecarlo_time_s > 0.0) {
+      h << row("LinCov / Monte Carlo time",
+               fmt(100.0 * c->lincov_time_s / c->montecarlo_time_s, "%.3g") + " %");
+    }
+    h << row("95 % / 99.73 % interval of s/σ",
+             interval_text(sigma_ratio_interval(c->samples, 0.95)) + " / " +
+                 interval_text(sigma_ratio_interval(c->samples, 0.9973)));
   }
-  h << row("95 % / 99.73 % interval of s/σ",
-           interval_text(sigma_ratio_interval(c.samples, 0.95)) + " / " +
-               interval_text(sigma_ratio_interval(c.samples, 0.9973)))
-    << row("program",
+  h << row("program",
            s.program_version.empty() ? std::string("lincov-mc ") + kVersion : s.program_version)
     << "</table>\n";
   if (!s.text.empty()) {
@@ -313,7 +318,7 @@ BlockAxes default_block_axes(const core::StateBlock& block) {
 std::string html_report(const Comparison& c, const core::EngineResults& lincov,
                         const core::EngineResults& mc, const ComparisonSetup& setup,
                         const ReportData& data, const ReportOptions& options) {
-  internal::ReportContext ctx{c, lincov, mc, setup, data, options, nullptr, {}};
+  internal::ReportContext ctx{c, lincov, mc, setup, data, options, false, nullptr, {}};
   internal::attach_samples(ctx);
   const std::string title =
       options.title.empty() ? "LinCov vs Monte Carlo — " + c.scenario : options.title;
@@ -332,7 +337,7 @@ std::string html_report(const Comparison& c, const core::EngineResults& lincov,
     << (data.error_vs_range.empty() ? "" : "<a href=\"#range\">error against range</a>")
     << "<a href=\"#ratios\">σ ratio table</a><a href=\"#blocks\">block and mean tests</a><a "
        "href=\"#correlations\">correlations</a></nav>\n";
-  h << setup_table(c, data);
+  h << setup_table(c.scenario, &c, c.lincov_time_s, data);
 
   const bool gnuplot_ok = gnuplot_available(options.gnuplot);
   if (!gnuplot_ok) {
@@ -362,10 +367,96 @@ std::string html_report(const Comparison& comparison, const core::EngineResults&
   return html_report(comparison, lincov, mc, setup, ReportData{}, options);
 }
 
+namespace {
+
+/// The page of LinCov alone (`plan`, or a LinCov run): no Monte Carlo, no ratio tables.
+std::string lincov_page(const core::EngineResults& lincov, const ComparisonSetup& setup,
+                        const ReportData& data, const ReportOptions& options) {
+  const Comparison none;
+  const core::EngineResults no_mc;
+  internal::ReportContext ctx{none, lincov, no_mc, setup, data, options, true, nullptr, {}};
+  internal::attach_samples(ctx);
+  const std::string title = options.title.empty() ? "LinCov — " + setup.scenario : options.title;
+  std::ostringstream h;
+  h << "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><meta "
+       "name=\"viewport\" content=\"width=device-width, initial-scale=1\"><title>"
+    << html_escape(title) << "</title><style>" << kCss << "</style></head><body>\n"
+    << "<h1>" << html_escape(title) << "</h1>\n";
+  if (data.plan) {
+    // The decision first, as the verdict is first in a comparison.
+    const PlanSection& p = *data.plan;
+    const auto chosen = std::find_if(p.options.begin(), p.options.end(),
+                                     [&](const PlanOption& o) { return o.name == p.chosen; });
+    h << "<div class=\"verdict " << (chosen != p.options.end() ? "agree" : "disagree")
+      << "\" id=\"verdict\"><span class=\"word\">Plan: "
+      << (chosen != p.options.end() ? html_escape(p.chosen) : std::string("no option"))
+      << "</span> — ";
+    if (chosen != p.options.end()) {
+      h << "the least 3σ Δv (" << fmt(chosen->dv_3sigma_mps) << " m/s) among the options that "
+        << "meet the requirement: " << html_escape(p.requirement) << ".";
+    } else {
+      h << "none of the " << p.options.size()
+        << " options meets the requirement: " << html_escape(p.requirement) << ".";
+    }
+    h << "</div>\n";
+  } else {
+    h << "<p>LinCov alone: no Monte Carlo, so no comparison and no verdict.</p>\n";
+  }
+  h << "<nav class=\"toc\">Contents: " << (data.plan ? "<a href=\"#plan\">plan options</a>" : "")
+    << "<a href=\"#setup\">scenario and run</a><a href=\"#histories\">3σ time histories</a><a "
+       "href=\"#ellipses\">dispersion ellipses</a><a href=\"#dv\">Δv</a>"
+    << (data.error_vs_range.empty() ? "" : "<a href=\"#range\">error against range</a>")
+    << "</nav>\n";
+  const bool gnuplot_ok = gnuplot_available(options.gnuplot);
+  if (!gnuplot_ok) {
+    h << "<p class=\"noplot\">Plots not available: gnuplot (\"" << html_escape(options.gnuplot)
+      << "\") was not found. Install the Debian package gnuplot-nox.</p>\n";
+  }
+  HtmlSink sink(h, options.gnuplot, gnuplot_ok);
+  // The plan right after the decision; then what the comparison page shows, LinCov only.
+  internal::plan_section(ctx, sink);
+  h << setup_table(setup.scenario, nullptr, setup.lincov_time_s, data);
+  internal::history_section(ctx, sink);
+  internal::ellipse_section(ctx, sink);
+  internal::dv_section(ctx, sink);
+  internal::range_section(ctx, sink);
+  h << "<script>" << kScript << "</script>\n</body></html>\n";
+  return h.str();
+}
+
+}  // namespace
+
+std::string lincov_html_report(const core::EngineResults& lincov, const ComparisonSetup& setup,
+                               const ReportData& data, const ReportOptions& options) {
+  return lincov_page(lincov, setup, data, options);
+}
+
+std::vector<std::string> lincov_plot_ids(const core::EngineResults& lincov,
+                                         const ComparisonSetup& setup, const ReportData& data,
+                                         const ReportOptions& options) {
+  const Comparison none;
+  const core::EngineResults no_mc;
+  internal::ReportContext ctx{none, lincov, no_mc, setup, data, options, true, nullptr, {}};
+  internal::attach_samples(ctx);
+  IdSink sink;
+  internal::plan_section(ctx, sink);
+  internal::history_section(ctx, sink);
+  internal::ellipse_section(ctx, sink);
+  internal::dv_section(ctx, sink);
+  internal::range_section(ctx, sink);
+  return sink.ids;
+}
+
+void write_lincov_report(const core::EngineResults& lincov, const ComparisonSetup& setup,
+                         const ReportData& data, const std::filesystem::path& path,
+                         const ReportOptions& options) {
+  write_file_atomically(path, lincov_page(lincov, setup, data, options));
+}
+
 std::vector<std::string> plot_ids(const Comparison& c, const core::EngineResults& lincov,
                                   const core::EngineResults& mc, const ComparisonSetup& setup,
                                   const ReportData& data, const ReportOptions& options) {
-  internal::ReportContext ctx{c, lincov, mc, setup, data, options, nullptr, {}};
+  internal::ReportContext ctx{c, lincov, mc, setup, data, options, false, nullptr, {}};
   internal::attach_samples(ctx);
   IdSink sink;
   figure_sections(ctx, sink);

@@ -169,7 +169,9 @@ std::string time_tics(const ReportContext& ctx) {
 std::string history_script(const ReportContext& ctx, const core::StateBlock& b,
                            const BlockAxes& axes, const std::string& matrix) {
   const int n = ctx.setup.report_layout.error_size();
-  const Interval band = sigma_ratio_interval(ctx.comparison.samples, 0.9973);
+  const bool with_mc = !ctx.lincov_only;
+  const Interval band =
+      with_mc ? sigma_ratio_interval(ctx.comparison.samples, 0.9973) : Interval{1.0, 1.0};
   const bool p_hat = matrix == "P_hat";
   std::ostringstream s;
   s.precision(10);
@@ -184,8 +186,9 @@ std::string history_script(const ReportContext& ctx, const core::StateBlock& b,
     }
     s << '\n';
   }
+  // The P̂ panels set P̂ against P_true: the Monte Carlo's, or LinCov's own when alone.
   s << "EOD\n$mc << EOD\n";
-  for (const auto& g : ctx.mc.grid) {
+  for (const auto& g : with_mc ? ctx.mc.grid : ctx.lincov.grid) {
     const Eigen::MatrixXd* m = grid_matrix(g, matrix);
     if (!square_of(*m, n)) continue;
     s << g.t_s;
@@ -220,7 +223,11 @@ std::string history_script(const ReportContext& ctx, const core::StateBlock& b,
     << time_tics(ctx) << maneuver_markers(ctx);
   for (int c = 0; c < b.error_size; ++c) {
     s << "set title " << gp_string(axes.components[c] + unit_suffix(axes.unit)) << "\n"
-      << "set ylabel " << gp_string((p_hat ? "3σ" : "±3σ and samples") + unit_suffix(axes.unit))
+      << "set ylabel "
+      << gp_string((p_hat       ? "3σ"
+                    : shown > 0 ? "±3σ and samples"
+                                : "±3σ") +
+                   unit_suffix(axes.unit))
       << "\n";
     if (p_hat) {
       s << "plot $lin using 1:" << 2 + 3 * c << " with lines lw 2 lc rgb '" << kLinCovColour
@@ -230,6 +237,12 @@ std::string history_script(const ReportContext& ctx, const core::StateBlock& b,
       continue;
     }
     const int col = 2 + 3 * c;
+    if (!with_mc) {
+      s << "plot $lin using 1:" << col << " with lines lw 2 lc rgb '" << kLinCovColour
+        << "' title 'LinCov ±3σ', $lin using 1:(-column(" << col << ")) with lines lw 2 lc rgb '"
+        << kLinCovColour << "' notitle\n";
+      continue;
+    }
     s << "plot $lin using 1:" << col + 1 << ":" << col + 2 << " with filledcurves fc rgb '"
       << kBandColour
       << "' fs solid 1.0 noborder title 'MC 3σ band (99.73 %)', $lin using 1:(-column(" << col + 1
@@ -254,7 +267,8 @@ std::string history_script(const ReportContext& ctx, const core::StateBlock& b,
 std::string ellipse_script(const ReportContext& ctx, const std::string& matrix, std::size_t ki,
                            int mi) {
   const auto& lin = ctx.lincov.key_times[ki];
-  const auto& mc = ctx.mc.key_times[mi];
+  // LinCov alone (mi < 0): its own statistics stand in for the Monte Carlo's and are not drawn.
+  const auto& mc = mi >= 0 ? ctx.mc.key_times[mi] : lin;
   const Eigen::MatrixXd& lc = *key_matrix(lin.stats, matrix);
   const Eigen::MatrixXd& mcv = *key_matrix(mc.stats, matrix);
   const Eigen::VectorXd* mean = key_mean(mc.stats, matrix);
@@ -266,7 +280,7 @@ std::string ellipse_script(const ReportContext& ctx, const std::string& matrix, 
   s << "set multiplot layout 1," << 2 * blocks.size() << " title "
     << gp_string(matrix + " at " + lin.name + " (t = " + fmt(lin.t_s, "%.6g") +
                  " s): " + matrix_meaning(matrix))
-    << "\nset grid\nunset key\n";
+    << "\nset grid\nunset key\nset offsets graph 0.04, graph 0.04, graph 0.04, graph 0.04\n";
   int panel = 0;
   for (const core::StateBlock* b : blocks) {
     const BlockAxes axes = axes_of(ctx, *b);
@@ -320,9 +334,12 @@ std::string ellipse_script(const ReportContext& ctx, const std::string& matrix, 
         s << "$sc" << panel << " with points pt 7 ps 0.25 lc rgb '" << kScatterColour
           << "' title 'MC samples', ";
       }
-      s << "$eL" << panel << " with lines lw 2 lc rgb '" << kLinCovColour
-        << "' title 'LinCov 3σ', $eM" << panel << " with lines lw 1.5 dt 2 lc rgb '" << kMcColour
-        << "' title 'MC 3σ (about its mean)'\n";
+      s << "$eL" << panel << " with lines lw 2 lc rgb '" << kLinCovColour << "' title 'LinCov 3σ'";
+      if (mi >= 0) {
+        s << ", $eM" << panel << " with lines lw 1.5 dt 2 lc rgb '" << kMcColour
+          << "' title 'MC 3σ (about its mean)'";
+      }
+      s << "\n";
       ++panel;
     }
   }
@@ -428,14 +445,19 @@ std::string plan_script(const PlanSection& plan) {
   std::ostringstream s;
   s.precision(8);
   s << "set multiplot layout 1,2 title 'arrival position dispersion of each option (LinCov 3σ)'\n"
-    << "set grid\nset key top left opaque font ',8' samplen 2\n";
+    << "set grid\nset key top left opaque font ',8' samplen 2\n"
+    << "set offsets graph 0.05, graph 0.05, graph 0.05, graph 0.05\n";
   const double r = plan.requirement_3sigma_m;
+  if (std::isfinite(r)) {
+    // The requirement box as data, so the autoscaled axes always hold it.
+    s << "$box << EOD\n"
+      << -r << ' ' << -r << '\n'
+      << r << ' ' << -r << '\n'
+      << r << ' ' << r << '\n'
+      << -r << ' ' << r << '\n'
+      << -r << ' ' << -r << "\nEOD\n";
+  }
   for (const Plane& pl : kPlanes) {
-    s << "unset object\n";
-    if (std::isfinite(r)) {
-      s << "set object 1 rect from " << -r << "," << -r << " to " << r << "," << r
-        << " fs empty border lc rgb '#000000' dashtype 3 lw 1.5\n";
-    }
     s << "set title " << gp_string(plan.axes.components[pl.a] + "–" + plan.axes.components[pl.b])
       << "\nset xlabel " << gp_string(plan.axes.components[pl.a] + unit_suffix(plan.axes.unit))
       << "\nset ylabel " << gp_string(plan.axes.components[pl.b] + unit_suffix(plan.axes.unit))
@@ -455,7 +477,8 @@ std::string plan_script(const PlanSection& plan) {
     }
     if (std::isfinite(r)) {
       cmd << (plan.options.empty() ? "plot " : ", ")
-          << "NaN with lines dt 3 lw 1.5 lc rgb '#000000' title 'requirement ±" << fmt(r) << "'";
+          << "$box with lines dt 3 lw 1.5 lc rgb '#000000' title "
+          << gp_string("requirement ±" + fmt(r) + unit_suffix(plan.axes.unit));
     }
     if (plan.options.empty() && !std::isfinite(r)) cmd << "plot NaN notitle";
     s << cmd.str() << "\n";
@@ -471,7 +494,7 @@ std::string range_script(const RangePlot& p) {
   s.precision(10);
   s << "set title " << gp_string(p.title) << "\nset grid\nset key top right opaque font ',8'\n"
     << "set xlabel 'range [m] (approach: left to right)'\nset ylabel " << gp_string(p.y_label)
-    << "\nset xrange [*:*] reverse\n";
+    << "\nset xrange [*:*] reverse\nset autoscale xfix\nset offsets 0, 0, graph 0.05, graph 0.05\n";
   if (p.log_x) s << "set logscale x\n";
   if (p.log_y) s << "set logscale y\n";
   std::ostringstream cmd;
@@ -529,6 +552,10 @@ BlockAxes axes_of(const ReportContext& ctx, const core::StateBlock& block) {
 
 void attach_samples(ReportContext& ctx) {
   ctx.samples = nullptr;
+  if (ctx.lincov_only) {
+    ctx.samples_note = "LinCov alone: no Monte Carlo";
+    return;
+  }
   const auto* s = ctx.data.samples;
   if (s == nullptr || s->empty()) {
     ctx.samples_note = "no per-sample records were passed (Monte Carlo keep_samples)";
@@ -572,30 +599,37 @@ void attach_samples(ReportContext& ctx) {
 
 void history_section(const ReportContext& ctx, FigureSink& sink) {
   sink.html("<h2 id=\"histories\">3σ time histories</h2>\n");
-  if (ctx.lincov.grid.empty() || ctx.mc.grid.empty()) {
+  if (ctx.lincov.grid.empty() || (!ctx.lincov_only && ctx.mc.grid.empty())) {
     sink.html(std::string("<p class=\"noplot\">No time-history grid in the ") +
               (ctx.lincov.grid.empty() ? "LinCov" : "Monte Carlo") + " results.</p>\n");
     return;
   }
   const int shown = sample_count_shown(ctx, ctx.options.trajectory_samples);
   std::ostringstream intro;
-  intro << "<p>Per report block and component, on the output grid: LinCov ±3σ (solid blue), "
-           "the Monte Carlo sample ±3σ of N = "
-        << ctx.comparison.samples
-        << " (red, dashed), and the grey band where a Monte Carlo 3σ of N samples falls with "
-           "99.73 % probability if LinCov is right (3σ × the χ² interval "
-        << fmt(sigma_ratio_interval(ctx.comparison.samples, 0.9973).lo, "%.3f") << "–"
-        << fmt(sigma_ratio_interval(ctx.comparison.samples, 0.9973).hi, "%.3f") << "). ";
-  if (shown > 0) {
-    intro << "Faint grey lines: the first " << shown << " samples themselves. ";
+  if (ctx.lincov_only) {
+    intro << "<p>Per report block and component, on the output grid: LinCov ±3σ. P̂ panels: "
+             "the filter's own P̂ against LinCov's P_true, the error it actually makes — P̂ "
+             "below P_true is an overconfident filter. Dotted verticals mark the maneuvers.</p>\n";
   } else {
-    intro << "<span class=\"note\">No sample trajectories: " << html_escape(ctx.samples_note)
-          << ".</span> ";
-  }
-  intro << "A Monte Carlo curve leaving the band for a stretch is a model difference; a point out "
+    intro << "<p>Per report block and component, on the output grid: LinCov ±3σ (solid blue), "
+             "the Monte Carlo sample ±3σ of N = "
+          << ctx.comparison.samples
+          << " (red, dashed), and the grey band where a Monte Carlo 3σ of N samples falls with "
+             "99.73 % probability if LinCov is right (3σ × the χ² interval "
+          << fmt(sigma_ratio_interval(ctx.comparison.samples, 0.9973).lo, "%.3f") << "–"
+          << fmt(sigma_ratio_interval(ctx.comparison.samples, 0.9973).hi, "%.3f") << "). ";
+    if (shown > 0) {
+      intro << "Faint grey lines: the first " << shown << " samples themselves. ";
+    } else {
+      intro << "<span class=\"note\">No sample trajectories: " << html_escape(ctx.samples_note)
+            << ".</span> ";
+    }
+    intro
+        << "A Monte Carlo curve leaving the band for a stretch is a model difference; a point out "
            "is sampling. P̂ panels: LinCov's P̂ along the reference, the samples' average P̂ and "
            "the Monte Carlo P_true — a filter whose P̂ lies below its actual error is "
            "overconfident. Dotted verticals mark the maneuvers.</p>\n";
+  }
   sink.html(intro.str());
   for (const auto& b : ctx.setup.report_layout.blocks()) {
     const BlockAxes axes = axes_of(ctx, b);
@@ -603,9 +637,14 @@ void history_section(const ReportContext& ctx, FigureSink& sink) {
     for (const char* matrix : {"D_true", "D_nav", "P_true", "P_hat"}) {
       const std::string m = matrix;
       std::string caption = "<span class=\"legend\">";
-      if (m == "P_hat") {
+      if (m == "P_hat" && ctx.lincov_only) {
+        caption += legend("lin", "LinCov P̂ 3σ") + legend("mc", "LinCov P_true 3σ") +
+                   legend("dot green", "(same, points)");
+      } else if (m == "P_hat") {
         caption += legend("lin", "LinCov P̂ 3σ") + legend("mc", "Monte Carlo mean P̂ 3σ") +
                    legend("dot green", "Monte Carlo P_true 3σ (actual error)");
+      } else if (ctx.lincov_only) {
+        caption += legend("lin", "LinCov ±3σ");
       } else {
         caption += legend("band", "Monte Carlo 3σ band (99.73 %)");
         if (shown > 0) caption += legend("smp", "samples (first " + std::to_string(shown) + ")");
@@ -633,7 +672,9 @@ void ellipse_section(const ReportContext& ctx, FigureSink& sink) {
            "downrange–altitude and downrange–crosstrack planes, LinCov's 3σ ellipse about the "
            "reference (solid blue), the Monte Carlo sample covariance's 3σ ellipse about the "
            "sample mean (red, dashed)";
-  if (shown > 0) {
+  if (ctx.lincov_only) {
+    intro << " (LinCov alone: no Monte Carlo ellipse or scatter).";
+  } else if (shown > 0) {
     intro << " and the scatter of the first " << shown
           << " samples. A 2-D Gaussian puts 1 − e<sup>−9/2</sup> = 98.9 % of its samples "
              "inside its 3σ ellipse; each panel gives the share of the scatter inside LinCov's.";
@@ -652,14 +693,15 @@ void ellipse_section(const ReportContext& ctx, FigureSink& sink) {
               "</h3>\n");
     for (std::size_t k = 0; k < ctx.lincov.key_times.size(); ++k) {
       const auto& key = ctx.lincov.key_times[k];
-      const int mi = match_by_name(ctx.mc.key_times, k, key.name);
-      if (mi < 0) continue;
+      const int mi = ctx.lincov_only ? -1 : match_by_name(ctx.mc.key_times, k, key.name);
+      if (mi < 0 && !ctx.lincov_only) continue;
       sink.figure("ellipse-" + matrix + "-" + id_part(key.name),
                   "<span class=\"legend\">" +
                       (shown > 0 ? legend("dot", "Monte Carlo samples") : std::string()) +
                       legend("lin", "LinCov 3σ (about the reference)") +
-                      legend("mc", "Monte Carlo 3σ (about the sample mean)") + "</span><br>" +
-                      html_escape(matrix) + " at " + html_escape(key.name) +
+                      (ctx.lincov_only ? std::string()
+                                       : legend("mc", "Monte Carlo 3σ (about the sample mean)")) +
+                      "</span><br>" + html_escape(matrix) + " at " + html_escape(key.name) +
                       " (t = " + fmt(key.t_s, "%.6g") + " s).",
                   std::max(480, 330 * 2 * static_cast<int>(blocks.size())), 360,
                   [&ctx, matrix, k, mi] { return ellipse_script(ctx, matrix, k, mi); });
@@ -697,17 +739,26 @@ void dv_section(const ReportContext& ctx, FigureSink& sink) {
   for (std::size_t m = 0; m < ctx.lincov.maneuvers.size(); ++m) {
     const auto& l = ctx.lincov.maneuvers[m];
     const int mi = match_by_name(ctx.mc.maneuvers, m, l.name);
-    if (mi < 0) continue;
-    const auto& c = ctx.mc.maneuvers[mi];
+    if (mi < 0 && !ctx.lincov_only) continue;
+    // LinCov alone: the Monte Carlo columns are empty.
+    const core::ManeuverResultStats none;
+    const auto& c = mi >= 0 ? ctx.mc.maneuvers[mi] : none;
+    const auto mc_text = [&](const std::string& text) { return mi >= 0 ? text : std::string("—"); };
     t << "<tr><td class=\"l\">" << html_escape(l.name) << "</td><td>" << fmt(l.t_s, "%.6g")
       << "</td><td>" << vec(l.dv_applied_reference) << "</td><td>"
       << fmt(l.dv_applied_reference.norm()) << "</td><td>" << vec(sig3(l.dv_applied_cov))
-      << "</td><td>" << vec(sig3(c.dv_applied_cov)) << "</td><td>" << fmt(rss3(l.dv_applied_cov))
-      << "</td><td>" << fmt(rss3(c.dv_applied_cov)) << "</td><td>" << fmt(rss3(l.dv_commanded_cov))
-      << " / " << fmt(rss3(c.dv_commanded_cov)) << "</td></tr>\n";
+      << "</td><td>" << mc_text(vec(sig3(c.dv_applied_cov))) << "</td><td>"
+      << fmt(rss3(l.dv_applied_cov)) << "</td><td>" << mc_text(fmt(rss3(c.dv_applied_cov)))
+      << "</td><td>" << fmt(rss3(l.dv_commanded_cov)) << " / "
+      << mc_text(fmt(rss3(c.dv_commanded_cov))) << "</td></tr>\n";
   }
   t << "</tbody></table>\n<p>Components: ";
   for (int i = 0; i < p; ++i) t << (i ? ", " : "") << html_escape(ctx.setup.dv_labels[i]);
+  if (ctx.lincov_only) {
+    t << ".</p>\n";
+    sink.html(t.str());
+    return;  // no histogram without a Monte Carlo
+  }
   t << ". Histograms: the applied Δv dispersion of every sample";
   if (ctx.samples == nullptr)
     t << " (<span class=\"note\">" << html_escape(ctx.samples_note) << "</span>)";

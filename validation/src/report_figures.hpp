@@ -19,6 +19,8 @@ struct ReportContext {
   const ComparisonSetup& setup;
   const ReportData& data;
   const ReportOptions& options;
+  /// LinCov alone (lincov_html_report()): `comparison` and `mc` are empty and not drawn.
+  bool lincov_only = false;
   /// data.samples if they match the results (sizes of key times, maneuvers, grid and vectors),
   /// else null; `samples_note` says why they are not used.
   const std::vector<montecarlo::SampleRecord>* samples = nullptr;

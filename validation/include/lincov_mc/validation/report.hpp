@@ -134,6 +134,24 @@ std::vector<std::string> plot_ids(const Comparison& comparison, const core::Engi
                                   const core::EngineResults& mc, const ComparisonSetup& setup,
                                   const ReportData& data, const ReportOptions& options = {});
 
+/// The report of LinCov alone — for `plan` (and a LinCov run): the plan decision first when
+/// data.plan is given, then the plan options and their arrival ellipses, the scenario summary,
+/// the LinCov 3σ time histories (P̂ against LinCov's P_true), LinCov's dispersion ellipses at the
+/// key times, the Δv table, and error against range when given. No Monte Carlo, no ratio tables;
+/// data.samples is not used. `setup` gives the layouts, Δv labels, scenario name and LinCov time.
+std::string lincov_html_report(const core::EngineResults& lincov, const ComparisonSetup& setup,
+                               const ReportData& data, const ReportOptions& options = {});
+
+/// The ids of the plots lincov_html_report() draws, in page order.
+std::vector<std::string> lincov_plot_ids(const core::EngineResults& lincov,
+                                         const ComparisonSetup& setup, const ReportData& data,
+                                         const ReportOptions& options = {});
+
+/// Writes lincov_html_report() to `path`, atomically.
+void write_lincov_report(const core::EngineResults& lincov, const ComparisonSetup& setup,
+                         const ReportData& data, const std::filesystem::path& path,
+                         const ReportOptions& options = {});
+
 /// Writes html_report() to `path`, atomically.
 void write_html_report(const Comparison& comparison, const core::EngineResults& lincov,
                        const core::EngineResults& mc, const ComparisonSetup& setup,
