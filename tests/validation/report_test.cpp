@@ -325,6 +325,24 @@ TEST(LincovReport, PlanDecisionFirstAndLincovPlotsOnly) {
             std::string::npos);
 }
 
+TEST(LincovReport, OutputsAreReportAndSummary) {
+  test::Synthetic s = test::make_synthetic(50, 4);
+  const std::vector<montecarlo::SampleRecord> none;
+  const ReportData data = full_data(none);
+  const fs::path dir = fresh_dir("lincov_outputs") / "plan";
+  ReportOptions options;
+  options.gnuplot = "/nonexistent/gnuplot";  // fast: the plots are tested above
+  write_lincov_outputs(s.lincov, s.setup, data, dir, options);
+  EXPECT_EQ(std::distance(fs::directory_iterator(dir), fs::directory_iterator()), 2);
+  EXPECT_NE(slurp(dir / "report.html").find("Plan: T-5 min"), std::string::npos);
+  const std::string md = slurp(dir / "summary.md");
+  EXPECT_EQ(md.rfind("# LinCov — synthetic\n\n**Plan: T-5 min** — the least 3σ Δv", 0), 0u);
+  EXPECT_NE(md.find("| burn1 | 600 |"), std::string::npos);
+  EXPECT_EQ(md.find("MC RSS"), std::string::npos);
+  EXPECT_NE(md.find("| T-5 min (chosen) | 0.06 | 3 / 1.5 / 3.5 | yes |"), std::string::npos);
+  fs::remove_all(dir.parent_path());
+}
+
 TEST(HtmlReport, SaysSoWhenGnuplotIsMissing) {
   test::Synthetic s;
   const Comparison c = scaled_comparison(s);

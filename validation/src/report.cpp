@@ -514,27 +514,33 @@ std::string markdown_summary(const Comparison& c) {
   return m.str();
 }
 
-std::string markdown_summary(const Comparison& c, const core::EngineResults& lincov,
-                             const core::EngineResults& mc, const ReportData& data) {
+namespace {
+
+/// Program, Δv per maneuver (`mc` null: LinCov alone) and the plan options, for summary.md.
+std::string markdown_details(const core::EngineResults& lincov, const core::EngineResults* mc,
+                             const ReportData& data) {
   std::ostringstream m;
-  m << markdown_summary(c) << "\n";
   m << "Program: "
     << (data.scenario.program_version.empty() ? std::string("lincov-mc ") + kVersion
                                               : data.scenario.program_version)
     << (data.scenario.file.empty() ? "" : "; scenario file " + data.scenario.file) << ".\n\n";
   if (!lincov.maneuvers.empty()) {
     m << "## Δv per maneuver (applied, RSS 3σ = 3·√trace [m/s])\n\n"
-      << "| maneuver | t [s] | reference \\|Δv\\| | LinCov RSS 3σ | MC RSS 3σ |\n"
-      << "|---|---|---|---|---|\n";
+      << "| maneuver | t [s] | reference \\|Δv\\| | LinCov RSS 3σ |" << (mc ? " MC RSS 3σ |" : "")
+      << "\n|---|---|---|---|" << (mc ? "---|" : "") << "\n";
+    const auto rss = [](const Eigen::MatrixXd& cov) {
+      return cov.size() ? 3.0 * std::sqrt(std::max(0.0, cov.trace())) : 0.0;
+    };
     for (const auto& l : lincov.maneuvers) {
-      const auto it = std::find_if(mc.maneuvers.begin(), mc.maneuvers.end(),
-                                   [&](const auto& x) { return x.name == l.name; });
-      const auto rss = [](const Eigen::MatrixXd& cov) {
-        return cov.size() ? 3.0 * std::sqrt(std::max(0.0, cov.trace())) : 0.0;
-      };
       m << "| " << l.name << " | " << fmt(l.t_s, "%.6g") << " | "
-        << fmt(l.dv_applied_reference.norm()) << " | " << fmt(rss(l.dv_applied_cov)) << " | "
-        << (it == mc.maneuvers.end() ? std::string("—") : fmt(rss(it->dv_applied_cov))) << " |\n";
+        << fmt(l.dv_applied_reference.norm()) << " | " << fmt(rss(l.dv_applied_cov)) << " |";
+      if (mc) {
+        const auto it = std::find_if(mc->maneuvers.begin(), mc->maneuvers.end(),
+                                     [&](const auto& x) { return x.name == l.name; });
+        m << " " << (it == mc->maneuvers.end() ? std::string("—") : fmt(rss(it->dv_applied_cov)))
+          << " |";
+      }
+      m << "\n";
     }
     m << "\n";
   }
@@ -555,9 +561,42 @@ std::string markdown_summary(const Comparison& c, const core::EngineResults& lin
     }
     m << "\n";
   }
-  m << "Plots, the full ratio table and the block, mean and correlation tests: report.html; "
-       "every number: comparison.json.\n";
   return m.str();
+}
+
+}  // namespace
+
+std::string markdown_summary(const Comparison& c, const core::EngineResults& lincov,
+                             const core::EngineResults& mc, const ReportData& data) {
+  return markdown_summary(c) + "\n" + markdown_details(lincov, &mc, data) +
+         "Plots, the full ratio table and the block, mean and correlation tests: report.html; "
+         "every number: comparison.json.\n";
+}
+
+std::string lincov_markdown_summary(const core::EngineResults& lincov, const ComparisonSetup& setup,
+                                    const ReportData& data) {
+  std::ostringstream m;
+  m << "# LinCov — " << setup.scenario << "\n\n";
+  if (data.plan) {
+    const PlanSection& p = *data.plan;
+    m << "**Plan: " << (p.chosen.empty() ? std::string("no option") : p.chosen) << "** — "
+      << (p.chosen.empty() ? "none of the options meets the requirement: "
+                           : "the least 3σ Δv among the options that meet the requirement: ")
+      << p.requirement << ".\n\n";
+  }
+  m << "LinCov time: " << fmt(setup.lincov_time_s) << " s. "
+    << markdown_details(lincov, nullptr, data) << "Plots: report.html.\n";
+  return m.str();
+}
+
+void write_lincov_outputs(const core::EngineResults& lincov, const ComparisonSetup& setup,
+                          const ReportData& data, const std::filesystem::path& dir,
+                          const ReportOptions& options) {
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec) throw std::runtime_error("cannot create " + dir.string() + ": " + ec.message());
+  write_lincov_report(lincov, setup, data, dir / "report.html", options);
+  write_file_atomically(dir / "summary.md", lincov_markdown_summary(lincov, setup, data));
 }
 
 void write_markdown_summary(const Comparison& comparison, const std::filesystem::path& path) {

@@ -152,6 +152,17 @@ void write_lincov_report(const core::EngineResults& lincov, const ComparisonSetu
                          const ReportData& data, const std::filesystem::path& path,
                          const ReportOptions& options = {});
 
+/// The Markdown summary of LinCov alone: the plan decision, Δv per maneuver, the plan options.
+std::string lincov_markdown_summary(const core::EngineResults& lincov, const ComparisonSetup& setup,
+                                    const ReportData& data);
+
+/// Writes report.html (write_lincov_report()) and summary.md (lincov_markdown_summary()) into
+/// `dir` (created if missing) — what `plan` writes for people.
+/// @throws std::runtime_error naming the file if one cannot be written.
+void write_lincov_outputs(const core::EngineResults& lincov, const ComparisonSetup& setup,
+                          const ReportData& data, const std::filesystem::path& dir,
+                          const ReportOptions& options = {});
+
 /// Writes html_report() to `path`, atomically.
 void write_html_report(const Comparison& comparison, const core::EngineResults& lincov,
                        const core::EngineResults& mc, const ComparisonSetup& setup,
