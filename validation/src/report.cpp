@@ -115,6 +115,7 @@ table{border-collapse:collapse;font-size:0.85em;margin:0.5em 0}
 td,th{border:1px solid #ccc;padding:2px 6px;text-align:right;white-space:nowrap}
 th{background:#f0f0f0} td.l,th.l{text-align:left} td.wrap{white-space:normal;text-align:left}
 tr.fail{background:#fbd0cc;font-weight:bold} tr.excl{color:#888} tr.chosen{background:#e3f4e1;font-weight:bold}
+tr.total td{border-bottom:2px solid #999;font-style:italic}
 .noplot{color:#a00;font-style:italic} .note{color:#a00}
 figure.plot{margin:0.6em 0 1.2em 0} figure.plot svg{max-width:100%;height:auto;display:block}
 figcaption{font-size:0.85em;color:#444} .pid{color:#aaa;font-family:monospace}

@@ -715,26 +715,20 @@ void dv_section(const ReportContext& ctx, FigureSink& sink) {
     sink.html("<p>No maneuvers.</p>\n");
     return;
   }
-  const int p = static_cast<int>(ctx.setup.dv_labels.size());
   std::ostringstream t;
-  t << "<p>Δv in the system's Δv frame [m/s]. 3σ of the dispersion from the reference Δv, "
-       "LinCov against the Monte Carlo sample; RSS 3σ = 3·√(trace of the covariance), the 3σ "
-       "of the Δv magnitude dispersion when it is small against the reference Δv.</p>\n"
-    << "<table><thead><tr><th>maneuver</th><th>t [s]</th><th>reference applied Δv</th>"
-       "<th>|Δv| ref.</th><th>applied 3σ LinCov</th><th>applied 3σ MC</th><th>RSS 3σ "
-       "LinCov</th><th>RSS 3σ MC</th><th>commanded RSS 3σ LinCov / MC</th></tr></thead><tbody>\n";
-  const auto vec = [](const Eigen::VectorXd& v) {
-    std::string s = "(";
-    for (int i = 0; i < v.size(); ++i) s += (i ? ", " : "") + fmt(v(i));
-    return s + ")";
-  };
-  const auto sig3 = [](const Eigen::MatrixXd& c) {
-    Eigen::VectorXd v(c.rows());
-    for (int i = 0; i < c.rows(); ++i) v(i) = 3.0 * std::sqrt(std::max(0.0, c(i, i)));
-    return v;
+  t << "<p>Δv in the system's Δv frame [m/s]: per maneuver and component, the reference applied "
+       "Δv and the 3σ of the dispersion from the reference Δv, LinCov against the Monte Carlo "
+       "sample, applied and commanded. The last row of each maneuver: the magnitude of the "
+       "reference Δv and the RSS 3σ = 3·√(trace of the covariance), the 3σ of the Δv magnitude "
+       "dispersion while it is small against the reference Δv.</p>\n"
+    << "<table><thead><tr><th class=\"l\">maneuver</th><th>t [s]</th><th "
+       "class=\"l\">component</th><th>reference Δv</th><th>applied 3σ LinCov</th><th>applied 3σ "
+       "MC</th><th>commanded 3σ LinCov</th><th>commanded 3σ MC</th></tr></thead><tbody>\n";
+  const auto s3 = [](const Eigen::MatrixXd& c, int i) {
+    return i < c.rows() ? 3.0 * std::sqrt(std::max(0.0, c(i, i))) : std::nan("");
   };
   const auto rss3 = [](const Eigen::MatrixXd& c) {
-    return c.size() ? 3.0 * std::sqrt(std::max(0.0, c.trace())) : 0.0;
+    return c.size() ? 3.0 * std::sqrt(std::max(0.0, c.trace())) : std::nan("");
   };
   for (std::size_t m = 0; m < ctx.lincov.maneuvers.size(); ++m) {
     const auto& l = ctx.lincov.maneuvers[m];
@@ -743,23 +737,27 @@ void dv_section(const ReportContext& ctx, FigureSink& sink) {
     // LinCov alone: the Monte Carlo columns are empty.
     const core::ManeuverResultStats none;
     const auto& c = mi >= 0 ? ctx.mc.maneuvers[mi] : none;
-    const auto mc_text = [&](const std::string& text) { return mi >= 0 ? text : std::string("—"); };
-    t << "<tr><td class=\"l\">" << html_escape(l.name) << "</td><td>" << fmt(l.t_s, "%.6g")
-      << "</td><td>" << vec(l.dv_applied_reference) << "</td><td>"
-      << fmt(l.dv_applied_reference.norm()) << "</td><td>" << vec(sig3(l.dv_applied_cov))
-      << "</td><td>" << mc_text(vec(sig3(c.dv_applied_cov))) << "</td><td>"
-      << fmt(rss3(l.dv_applied_cov)) << "</td><td>" << mc_text(fmt(rss3(c.dv_applied_cov)))
-      << "</td><td>" << fmt(rss3(l.dv_commanded_cov)) << " / "
-      << mc_text(fmt(rss3(c.dv_commanded_cov))) << "</td></tr>\n";
+    const auto mc_text = [&](double x) { return mi >= 0 ? fmt(x) : std::string("—"); };
+    const int rows = static_cast<int>(l.dv_applied_reference.size());
+    for (int i = 0; i <= rows; ++i) {
+      const bool total = i == rows;
+      t << "<tr" << (total ? " class=\"total\"" : "") << "><td class=\"l\">"
+        << (i == 0 ? html_escape(l.name) : "") << "</td><td>" << (i == 0 ? fmt(l.t_s, "%.6g") : "")
+        << "</td><td class=\"l\">" << (total ? "|Δv| / RSS" : html_escape(dv_label(ctx.setup, i)))
+        << "</td><td>" << fmt(total ? l.dv_applied_reference.norm() : l.dv_applied_reference(i))
+        << "</td><td>" << fmt(total ? rss3(l.dv_applied_cov) : s3(l.dv_applied_cov, i))
+        << "</td><td>" << mc_text(total ? rss3(c.dv_applied_cov) : s3(c.dv_applied_cov, i))
+        << "</td><td>" << fmt(total ? rss3(l.dv_commanded_cov) : s3(l.dv_commanded_cov, i))
+        << "</td><td>" << mc_text(total ? rss3(c.dv_commanded_cov) : s3(c.dv_commanded_cov, i))
+        << "</td></tr>\n";
+    }
   }
-  t << "</tbody></table>\n<p>Components: ";
-  for (int i = 0; i < p; ++i) t << (i ? ", " : "") << html_escape(ctx.setup.dv_labels[i]);
+  t << "</tbody></table>\n";
   if (ctx.lincov_only) {
-    t << ".</p>\n";
     sink.html(t.str());
     return;  // no histogram without a Monte Carlo
   }
-  t << ". Histograms: the applied Δv dispersion of every sample";
+  t << "<p>Histograms: the applied Δv dispersion of every sample";
   if (ctx.samples == nullptr)
     t << " (<span class=\"note\">" << html_escape(ctx.samples_note) << "</span>)";
   t << ", LinCov's Gaussian density and ±3σ (blue), the Monte Carlo mean ± 3σ (red, dashed).</p>\n";
