@@ -233,6 +233,14 @@ TEST(HtmlReport, VerdictFirstWithSvgPlotsWhenGnuplotIsPresent) {
   EXPECT_NE(html.find("T-5 min (chosen)"), std::string::npos);
   EXPECT_NE(html.find("id=\"range\""), std::string::npos);
   EXPECT_NE(html.find("class=\"fail\""), std::string::npos);  // the failing row is marked
+  // At a glance, under the verdict: the perturbed D_nav at "end" is a red cell.
+  const std::size_t glance = html.find("<table id=\"glance\">");
+  ASSERT_NE(glance, std::string::npos);
+  EXPECT_LT(glance, html.find("id=\"setup\""));
+  const std::size_t end_row = html.find("<tr><td class=\"l\">end</td>", glance);
+  ASSERT_NE(end_row, std::string::npos);
+  const std::string row = html.substr(end_row, html.find("</tr>", end_row) - end_row);
+  EXPECT_NE(row.find("<td class=\"bad\">"), std::string::npos) << row;
   // Self-contained: nothing is loaded from elsewhere.
   EXPECT_EQ(html.find("<script src"), std::string::npos);
   EXPECT_EQ(html.find("<link"), std::string::npos);

@@ -116,6 +116,8 @@ td,th{border:1px solid #ccc;padding:2px 6px;text-align:right;white-space:nowrap}
 th{background:#f0f0f0} td.l,th.l{text-align:left} td.wrap{white-space:normal;text-align:left}
 tr.fail{background:#fbd0cc;font-weight:bold} tr.excl{color:#888} tr.chosen{background:#e3f4e1;font-weight:bold}
 tr.total td{border-bottom:2px solid #999;font-style:italic}
+#glance td.good{background:#e3f4e1;text-align:center} #glance td.bad{background:#f4a9a1;
+ font-weight:bold;text-align:center} #glance td.none{color:#bbb;text-align:center}
 .noplot{color:#a00;font-style:italic} .note{color:#a00}
 figure.plot{margin:0.6em 0 1.2em 0} figure.plot svg{max-width:100%;height:auto;display:block}
 figcaption{font-size:0.85em;color:#444} .pid{color:#aaa;font-family:monospace}
@@ -181,6 +183,46 @@ std::string row_table(const Comparison& c, bool failing_only, const std::string&
       << interval_text(r.interval_997) << "</td><td class=\"l\">"
       << (r.excluded.empty() ? (r.inside ? "yes" : "NO") : "excluded: " + html_escape(r.excluded))
       << "</td></tr>\n";
+  }
+  t << "</tbody></table>\n";
+  return t.str();
+}
+
+/// At a glance: rows outside the family-wise interval / rows compared, per key time (or
+/// maneuver, for Δv) and matrix, in the order the rows come.
+std::string glance_table(const Comparison& c) {
+  std::vector<std::string> keys;
+  std::vector<std::string> matrices;
+  std::map<std::pair<std::string, std::string>, std::pair<int, int>> cells;  // outside, compared
+  std::map<std::string, double> times;
+  for (const auto& r : c.rows) {
+    if (std::find(keys.begin(), keys.end(), r.key_time) == keys.end()) keys.push_back(r.key_time);
+    if (std::find(matrices.begin(), matrices.end(), r.matrix) == matrices.end()) {
+      matrices.push_back(r.matrix);
+    }
+    times.emplace(r.key_time, r.t_s);
+    if (!r.excluded.empty()) continue;
+    auto& cell = cells[{r.key_time, r.matrix}];
+    cell.first += r.inside ? 0 : 1;
+    cell.second += 1;
+  }
+  std::ostringstream t;
+  t << "<table id=\"glance\"><thead><tr><th class=\"l\">key time / maneuver</th><th>t [s]</th>";
+  for (const auto& m : matrices) t << "<th>" << html_escape(m) << "</th>";
+  t << "</tr></thead><tbody>\n";
+  for (const auto& k : keys) {
+    t << "<tr><td class=\"l\">" << html_escape(k) << "</td><td>" << fmt(times[k], "%.6g")
+      << "</td>";
+    for (const auto& m : matrices) {
+      const auto it = cells.find({k, m});
+      if (it == cells.end()) {
+        t << "<td class=\"none\">—</td>";
+      } else {
+        t << "<td class=\"" << (it->second.first > 0 ? "bad" : "good") << "\">" << it->second.first
+          << " / " << it->second.second << "</td>";
+      }
+    }
+    t << "</tr>\n";
   }
   t << "</tbody></table>\n";
   return t.str();
@@ -328,6 +370,10 @@ std::string html_report(const Comparison& c, const core::EngineResults& lincov,
        "name=\"viewport\" content=\"width=device-width, initial-scale=1\"><title>"
     << html_escape(title) << "</title><style>" << kCss << "</style></head><body>\n";
   h << "<h1>" << html_escape(title) << "</h1>\n" << verdict_box(c);
+  if (!c.rows.empty()) {
+    h << "<h3>At a glance: rows outside the family-wise interval / rows compared</h3>"
+      << glance_table(c);
+  }
   if (c.rows_outside_family > 0) {
     h << "<h3>Rows outside the family-wise interval</h3>" << row_table(c, true, "failing-table");
   }
