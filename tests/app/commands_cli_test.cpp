@@ -117,12 +117,7 @@ TEST(CommandsCli, CompareReportRendersInChromium) {
   EXPECT_TRUE(page.console_messages.empty()) << console;
   EXPECT_NE(page.dom.find("data-plots-rendered=\"" + std::to_string(ids.size()) + "\""),
             std::string::npos);
-  for (const std::string& id : ids) {
-    const std::size_t fig = page.dom.find("id=\"" + id + "\"");
-    ASSERT_NE(fig, std::string::npos) << "plot " << id << " missing";
-    const std::size_t end = page.dom.find("</figure>", fig);
-    EXPECT_NE(page.dom.substr(fig, end - fig).find("<svg"), std::string::npos) << id;
-  }
+  EXPECT_TRUE(lincov_mc::testing::EveryPlotDrawn(page.dom, ids));
   // The samples were passed: faint trajectories are drawn.
   EXPECT_NE(html.find("samples (first 20)"), std::string::npos);
   const std::string md = ReadAll(dir / "out" / "summary.md");

@@ -88,4 +88,19 @@ BrowserRender render_in_chromium(const std::string& chromium, const fs::path& ht
   return r;
 }
 
+::testing::AssertionResult EveryPlotDrawn(const std::string& dom,
+                                          const std::vector<std::string>& ids) {
+  for (const std::string& id : ids) {
+    const std::size_t at = dom.find("id=\"" + id + "\"");
+    if (at == std::string::npos) {
+      return ::testing::AssertionFailure() << "plot " << id << " is not in the DOM";
+    }
+    const std::size_t end = dom.find("</figure>", at);
+    if (dom.substr(at, end - at).find("<svg") == std::string::npos) {
+      return ::testing::AssertionFailure() << "plot " << id << " has no SVG in the DOM";
+    }
+  }
+  return ::testing::AssertionSuccess() << ids.size() << " plots drawn";
+}
+
 }  // namespace lincov_mc::testing

@@ -5,6 +5,8 @@
 /// the report tests: the DOM after the page's scripts ran, and every message the page wrote to
 /// the console (an uncaught exception, console.error, a resource that failed to load).
 
+#include <gtest/gtest.h>
+
 #include <filesystem>
 #include <optional>
 #include <string>
@@ -31,5 +33,10 @@ struct BrowserRender {
 BrowserRender render_in_chromium(const std::string& chromium, const std::filesystem::path& html,
                                  const std::optional<std::filesystem::path>& screenshot = {},
                                  int width = 1400, int height = 2000);
+
+/// Every id of `ids` is in `dom` as an element whose next `</figure>` comes after an `<svg`: a
+/// report plot (docs/report.md, "Plot ids") that was drawn. The failure names the first missing.
+::testing::AssertionResult EveryPlotDrawn(const std::string& dom,
+                                          const std::vector<std::string>& ids);
 
 }  // namespace lincov_mc::testing

@@ -100,13 +100,7 @@ TEST(ReportInBrowser, LoadsWithoutConsoleMessagesAndShowsEveryPlot) {
   // The page's script ran in the browser and counted a drawn SVG in every figure.
   EXPECT_NE(r.dom.find("data-plots-rendered=\"" + std::to_string(page.ids.size()) + "\""),
             std::string::npos);
-  for (const std::string& id : page.ids) {
-    const std::size_t fig = r.dom.find("id=\"" + id + "\"");
-    ASSERT_NE(fig, std::string::npos) << "plot " << id << " missing from the rendered DOM";
-    const std::size_t end = r.dom.find("</figure>", fig);
-    EXPECT_NE(r.dom.substr(fig, end - fig).find("<svg"), std::string::npos)
-        << "plot " << id << " has no SVG in the rendered DOM";
-  }
+  EXPECT_TRUE(testing::EveryPlotDrawn(r.dom, page.ids));
   fs::remove_all(dir);
 }
 
@@ -125,12 +119,7 @@ TEST(ReportInBrowser, LincovReportLoadsWithoutConsoleMessagesAndShowsEveryPlot) 
   EXPECT_TRUE(r.console_messages.empty()) << joined(r.console_messages);
   EXPECT_NE(r.dom.find("data-plots-rendered=\"" + std::to_string(ids.size()) + "\""),
             std::string::npos);
-  for (const std::string& id : ids) {
-    const std::size_t fig = r.dom.find("id=\"" + id + "\"");
-    ASSERT_NE(fig, std::string::npos) << "plot " << id << " missing from the rendered DOM";
-    EXPECT_NE(r.dom.substr(fig, r.dom.find("</figure>", fig) - fig).find("<svg"), std::string::npos)
-        << id;
-  }
+  EXPECT_TRUE(testing::EveryPlotDrawn(r.dom, ids));
   fs::remove_all(dir);
 }
 
