@@ -142,11 +142,10 @@ int run_montecarlo_command(const RunOptions& o) {
 }
 
 /// What the report shows beyond the statistics: the samples and the scenario summary.
-lincov_mc::validation::ReportData report_data(
-    const core::Scenario& scenario, const RunOptions& o,
-    const std::vector<lincov_mc::montecarlo::SampleRecord>& samples) {
+lincov_mc::validation::ReportData report_data(const core::Scenario& scenario, const RunOptions& o,
+                                              const lincov_mc::montecarlo::MonteCarloRun& mc) {
   lincov_mc::validation::ReportData data;
-  data.samples = &samples;
+  data.samples = &mc.samples;
   auto& s = data.scenario;
   s.file = scenario.source_path.string();
   s.description = scenario.info.description;
@@ -168,6 +167,12 @@ lincov_mc::validation::ReportData report_data(
       {"LinCov Jacobians", o.autodiff ? "Ceres autodiff" : "hand-written"},
       {"Monte Carlo threads",
        o.threads == 0 ? std::string("all cores") : std::to_string(o.threads)},
+      {"Monte Carlo draw check",
+       mc.draws_consistent()
+           ? std::string("the drawn initial dispersions and knowledge errors match D0 and P0 "
+                         "(every σ inside its 99.73 % interval)")
+           : std::string("WARNING: the drawn initial dispersions or errors do not match D0 and "
+                         "P0 (draw_check in montecarlo.json)")},
   };
   std::ifstream in(scenario.source_path);
   std::ostringstream text;
@@ -215,7 +220,7 @@ int run_compare_command(const RunOptions& o) {
   lincov_mc::lincov::write_lincov_outputs(lincov, out);
   lincov_mc::montecarlo::write_monte_carlo_json(mc, out / "montecarlo.json");
   lincov_mc::validation::write_comparison_outputs(comparison, lincov, mc.results, setup,
-                                                  report_data(scenario, o, mc.samples), out);
+                                                  report_data(scenario, o, mc), out);
   std::cout << lincov_mc::validation::markdown_summary(comparison);
   std::cout << "compare: verdict " << comparison.verdict() << " (LinCov " << lincov.timing_s
             << " s, Monte Carlo " << mc.timing_s << " s for " << range.end << " samples); wrote "
