@@ -111,7 +111,8 @@ struct ReportData {
 /// Whether `gnuplot` runs (`gnuplot --version` exits 0).
 bool gnuplot_available(const std::string& gnuplot = "gnuplot");
 
-/// The HTML report (docs/report.md): the verdict first; the rows outside their interval; the
+/// The HTML report (docs/report.md): the verdict first; at a glance, the rows outside the
+/// family-wise interval per key time and matrix; the rows outside their interval; the
 /// scenario summary; per report block the 3σ time histories of D_true, D_nav, P_true and P̂
 /// (LinCov against the Monte Carlo, with faint sample trajectories); dispersion ellipses at the
 /// key times with the Monte Carlo scatter; Δv per maneuver (LinCov 3σ against the Monte Carlo
