@@ -11,8 +11,10 @@
 #include <cmath>
 #include <exception>
 #include <filesystem>
+#include <fstream>
 #include <iostream>
 #include <optional>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -161,6 +163,46 @@ int run_montecarlo_command(const RunOptions& o) {
   return kExitOk;
 }
 
+/// What the report shows beyond the statistics: the samples and the scenario summary.
+lincov_mc::validation::ReportData report_data(const core::Scenario& scenario, const RunOptions& o,
+                                              const lincov_mc::montecarlo::MonteCarloRun& mc) {
+  lincov_mc::validation::ReportData data;
+  data.samples = &mc.samples;
+  auto& s = data.scenario;
+  s.file = scenario.source_path.string();
+  s.description = scenario.info.description;
+  s.program_version = std::string("lincov-mc ") + lincov_mc::kVersion;
+  const auto num = [](double x) {
+    std::ostringstream t;
+    t << x;
+    return t.str();
+  };
+  s.inputs = {
+      {"system", scenario.info.system_name},
+      {"navigation filter", !o.filter.empty() ? o.filter
+                            : scenario.info.filter == core::FilterMode::kEkf
+                                ? std::string("ekf")
+                                : std::string("reference")},
+      {"duration", num(scenario.timeline.duration_s) + " s"},
+      {"output grid step", num(scenario.timeline.output_interval_s) + " s"},
+      {"integration step", num(scenario.simulation.integration_step_s) + " s"},
+      {"LinCov Jacobians", o.autodiff ? "Ceres autodiff" : "hand-written"},
+      {"Monte Carlo threads",
+       o.threads == 0 ? std::string("all cores") : std::to_string(o.threads)},
+      {"Monte Carlo draw check",
+       mc.draws_consistent()
+           ? std::string("the drawn initial dispersions and knowledge errors match D0 and P0 "
+                         "(every σ inside its 99.73 % interval)")
+           : std::string("WARNING: the drawn initial dispersions or errors do not match D0 and "
+                         "P0 (draw_check in montecarlo.json)")},
+  };
+  std::ifstream in(scenario.source_path);
+  std::ostringstream text;
+  text << in.rdbuf();
+  s.text = text.str();
+  return data;
+}
+
 /// `lincov-mc compare SCENARIO [--samples N] [--seed S] [--threads T] [--out DIR]`: both engines
 /// on one system, then the comparison (comparison.json, report.html, summary.md). Exit 1 when
 /// the verdict is "disagree".
@@ -199,7 +241,8 @@ int run_compare_command(const RunOptions& o) {
   std::filesystem::create_directories(out);
   lincov_mc::lincov::write_lincov_outputs(lincov, out);
   lincov_mc::montecarlo::write_monte_carlo_json(mc, out / "montecarlo.json");
-  lincov_mc::validation::write_comparison_outputs(comparison, lincov, mc.results, setup, out);
+  lincov_mc::validation::write_comparison_outputs(comparison, lincov, mc.results, setup,
+                                                  report_data(scenario, o, mc), out);
   std::cout << lincov_mc::validation::markdown_summary(comparison);
   std::cout << "compare: verdict " << comparison.verdict() << " (LinCov " << lincov.timing_s
             << " s, Monte Carlo " << mc.timing_s << " s for " << range.end << " samples); wrote "
