@@ -5,6 +5,7 @@ lincov_mc_add_layer(flight
     src/translational_nav.cpp
     src/rendezvous_nav.cpp
     src/rendezvous_guidance.cpp
+    src/rendezvous_proximity.cpp
     src/rendezvous_control.cpp
     src/nav_map.cpp
     src/jacobian_checks.cpp

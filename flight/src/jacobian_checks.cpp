@@ -14,6 +14,7 @@
 #include "lincov_mc/flight/rendezvous_control.hpp"
 #include "lincov_mc/flight/rendezvous_guidance.hpp"
 #include "lincov_mc/flight/rendezvous_nav.hpp"
+#include "lincov_mc/flight/rendezvous_proximity.hpp"
 
 namespace lincov_mc::flight {
 namespace {
@@ -75,13 +76,14 @@ RendezvousNavParams random_params(Rng& rng) {
 }
 
 /// A navigation state of rendezvous conditions; the chaser's camera roughly on the object (within
-/// ±10° of the boresight) so that l_z > 0; range log-uniform in [range_lo, 20 km].
-VectorXd random_nav_state(Rng& rng, int k, const RendezvousNavParams& p, double range_lo) {
+/// ±10° of the boresight) so that l_z > 0; range log-uniform in [range_lo, range_hi].
+VectorXd random_nav_state(Rng& rng, int k, const RendezvousNavParams& p, double range_lo,
+                          double range_hi = 20e3) {
   VectorXd x(I::kSize);
   const Vector3d r_o = (6378137.0 + rng.uniform(300e3, 800e3)) * rng.unit();
   const Vector3d along = r_o.cross(rng.unit()).normalized();
   const Vector3d v_o = std::sqrt(p.mu / r_o.norm()) * rng.uniform(0.99, 1.01) * along + rng.box(5);
-  const double range = std::exp(rng.uniform(std::log(range_lo), std::log(20e3)));
+  const double range = std::exp(rng.uniform(std::log(range_lo), std::log(range_hi)));
   const Vector3d rho = range * rng.unit();  // object relative to chaser
   const Vector3d r_c = r_o - rho;
   const Vector3d v_c = v_o + rng.box(2.0);
@@ -261,6 +263,45 @@ void check_control(Collector& c, int n, std::uint64_t seed) {
   }
 }
 
+/// A gain matrix −(s·I + a full random part of size s/3): negative definite, not symmetric.
+Matrix3d random_negative_gain(Rng& rng, double s) {
+  Matrix3d K;
+  for (int j = 0; j < 3; ++j) K.col(j) = rng.box(s / 3.0);
+  return -(s * Matrix3d::Identity() + K);
+}
+
+void check_proximity(Collector& c, int n, std::uint64_t seed) {
+  Rng rng(seed);
+  const core::StateLayout& nav = rendezvous_nav_layout();
+  for (int k = 0; k < n; ++k) {
+    const RendezvousNavParams p = random_params(rng);
+    ProximityControlParams ctl;
+    ctl.k_r = random_negative_gain(rng, rng.uniform(1e-3, 5e-2));
+    ctl.k_v = random_negative_gain(rng, rng.uniform(0.05, 0.8));
+    ctl.r_dock_o = rng.box(3.0);
+    ctl.T_o_d = core::quat_to_dcm(rng.quaternion());
+    ctl.r_attach_c = rng.box(2.0);
+    ctl.q_des_o = rng.quaternion();
+    ctl.q_com_i = rng.quaternion();
+    ctl.w_com_c = rng.uniform(0.0, 2.0) * kDeg * rng.unit();
+    ProximityTrajectoryPoint d;
+    d.r_des_d = rng.box(100.0);
+    d.v_des_d = rng.box(0.5);
+    for (const bool from_object : {true, false}) {
+      ctl.attitude_from_object = from_object;
+      const VectorXd x = random_nav_state(rng, k, p, 0.5, 100.0);
+      auto f = [&](const auto& xx) {
+        using T = typename std::decay_t<decltype(xx)>::Scalar;
+        return VecX<T>(proximity_dv_command<T>(xx, d, ctl));
+      };
+      c.check(from_object ? 13 : 14,
+              from_object ? "flight.DeltaG_xhat proximity (Eqs. 113-116, 120, 122)"
+                          : "flight.DeltaG_xhat proximity, given q_com (Eqs. 113-116)",
+              f, nav, additive(3), x, proximity_dv_command_jacobian(x, d, ctl));
+    }
+  }
+}
+
 void check_nav_map(Collector& c, int n, std::uint64_t seed) {
   Rng rng(seed);
   const core::StateLayout truth = rendezvous_truth_layout_for_nav_map(2);
@@ -290,6 +331,7 @@ std::vector<core::JacobianCheckResult> check_flight_jacobians(
   check_correction_and_guidance(c, points, seed + 2);
   check_control(c, points, seed + 3);
   check_nav_map(c, points, seed + 4);
+  check_proximity(c, points, seed + 5);
   return c.take();
 }
 

@@ -101,6 +101,13 @@ MatrixXd dv_command_jacobian_fixed_request(const VectorXd& xh, const Vector3d& d
   return J;
 }
 
+Matrix3d dv_command_request_jacobian(const VectorXd& xh) {
+  // Δv_com = δT(−ε)[I − Diag f] T_c Δv_req^i − b
+  const Matrix3d T_c = core::quat_to_dcm(Eigen::Vector4d(xh.segment<4>(I::kCq)));
+  return core::delta_dcm(Vector3d(-xh.segment<3>(I::kDvEps))) *
+         (Matrix3d::Identity() - Matrix3d(Vector3d(xh.segment<3>(I::kDvF)).asDiagonal())) * T_c;
+}
+
 MatrixXd cw_dv_command_jacobian(const VectorXd& xh, double t_s, const CwTargeting& g) {
   const Vector3d r_o = xh.segment<3>(I::kOr);
   const Vector3d v_o = xh.segment<3>(I::kOv);
@@ -117,13 +124,8 @@ MatrixXd cw_dv_command_jacobian(const VectorXd& xh, double t_s, const CwTargetin
       relative_state_lvlh_jacobian(r_o, v_o, xh.segment<3>(I::kCr), xh.segment<3>(I::kCv));
   Eigen::Matrix<double, 3, 12> dreqi_dx = T_lvlh_i.transpose() * dreq_dx;
   dreqi_dx.leftCols<6>() += lvlh_to_inertial_jacobian(r_o, v_o, dv_req);
-  // Δv_com = δT(−ε)[I − Diag f] T_c Δv_req^i − b
-  const Matrix3d T_c = core::quat_to_dcm(Eigen::Vector4d(xh.segment<4>(I::kCq)));
-  const Matrix3d A =
-      core::delta_dcm(Vector3d(-xh.segment<3>(I::kDvEps))) *
-      (Matrix3d::Identity() - Matrix3d(Vector3d(xh.segment<3>(I::kDvF)).asDiagonal())) * T_c;
   MatrixXd J = dv_command_jacobian_fixed_request(xh, dv_req_i);
-  const Eigen::Matrix<double, 3, 12> Jx = A * dreqi_dx;
+  const Eigen::Matrix<double, 3, 12> Jx = dv_command_request_jacobian(xh) * dreqi_dx;
   J.block<3, 6>(0, I::eOr) += Jx.leftCols<6>();   // object r, v
   J.block<3, 6>(0, I::eCr) += Jx.rightCols<6>();  // chaser r, v
   return J;

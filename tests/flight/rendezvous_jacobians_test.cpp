@@ -9,6 +9,7 @@
 #include "lincov_mc/flight/jacobian_checks.hpp"
 #include "lincov_mc/flight/rendezvous_guidance.hpp"
 #include "lincov_mc/flight/rendezvous_nav.hpp"
+#include "lincov_mc/flight/rendezvous_proximity.hpp"
 
 namespace lincov_mc::flight {
 namespace {
@@ -20,7 +21,7 @@ constexpr int kPoints = 24;
 TEST(FlightJacobians, EveryPartialMatchesAutodiff) {
   const auto results = check_flight_jacobians(kPoints, 20240605);
   std::cout << core::format_jacobian_check_table(results);
-  ASSERT_EQ(results.size(), 13u);
+  ASSERT_EQ(results.size(), 15u);
   for (const auto& r : results) {
     EXPECT_TRUE(r.pass) << core::format_jacobian_check_line(r);
     EXPECT_GE(r.points, kPoints) << r.function;
@@ -64,6 +65,40 @@ TEST(FlightJacobians, CheckerCatchesABrokenPartial) {
   EXPECT_TRUE(core::check_jacobian("G", fg, rendezvous_nav_layout(), out3, x, G).pass);
   G.block<3, 3>(0, NavIndex::eOr) = -G.block<3, 3>(0, NavIndex::eCr);  // frame rotation dropped
   EXPECT_FALSE(core::check_jacobian("G broken", fg, rendezvous_nav_layout(), out3, x, G).pass);
+
+  // Proximity ΔĜ_x̂ (Eqs. 113-116) with the commanded attitude of Eq. 120 (so the attach-point
+  // terms of Eqs. 114-115 move with the object's attitude and rate): broken by taking the
+  // partial of the given-attitude mode, i.e. forgetting that q̂_com and ω̂_com depend on x̂,
+  // and separately by a sign error in the ω̂_o × ρ term's column.
+  ProximityControlParams pc;
+  pc.k_r = -0.01 * Eigen::Matrix3d::Identity();
+  pc.k_v = -0.3 * Eigen::Matrix3d::Identity();
+  pc.r_dock_o = Eigen::Vector3d(-2.0, 0.5, 0.0);
+  pc.r_attach_c = Eigen::Vector3d(0.0, 0.0, 1.5);
+  pc.q_des_o = Eigen::Vector4d(0.1, -0.3, 0.2, 0.9).normalized();
+  const ProximityTrajectoryPoint d{Eigen::Vector3d(20.0, -3.0, 5.0), Eigen::Vector3d(-0.1, 0, 0)};
+  auto fp = [&](const auto& xx) {
+    using T = typename std::decay_t<decltype(xx)>::Scalar;
+    return VecX<T>(proximity_dv_command<T>(xx, d, pc));
+  };
+  const Eigen::MatrixXd Gp = proximity_dv_command_jacobian(x, d, pc);
+  EXPECT_TRUE(core::check_jacobian("Gp", fp, rendezvous_nav_layout(), out3, x, Gp).pass);
+  ProximityControlParams given = pc;
+  given.attitude_from_object = false;
+  given.q_com_i = core::quat_multiply(pc.q_des_o, Eigen::Vector4d(x.segment<4>(NavIndex::kOq)));
+  given.w_com_c = core::quat_to_dcm(pc.q_des_o) * x.segment<3>(NavIndex::kOw);
+  const Eigen::MatrixXd Gp_given = proximity_dv_command_jacobian(x, d, given);
+  EXPECT_LT(
+      (proximity_dv_command<double>(x, d, given) - proximity_dv_command<double>(x, d, pc)).norm(),
+      1e-15);  // same command, so only the partial differs
+  EXPECT_FALSE(
+      core::check_jacobian("Gp broken: q_com fixed", fp, rendezvous_nav_layout(), out3, x, Gp_given)
+          .pass);
+  Eigen::MatrixXd Gp_sign = Gp;
+  Gp_sign.block<3, 3>(0, NavIndex::eOw) *= -1.0;
+  EXPECT_FALSE(
+      core::check_jacobian("Gp broken: w_o sign", fp, rendezvous_nav_layout(), out3, x, Gp_sign)
+          .pass);
 }
 
 TEST(FlightRendezvousFilter, ResidualGateRejectsOutliersAndLeavesStateAlone) {

@@ -74,6 +74,10 @@ Eigen::Matrix<double, 3, 6> lvlh_to_inertial_jacobian(const Eigen::Vector3d& r_o
 Eigen::MatrixXd dv_command_jacobian_fixed_request(const Eigen::VectorXd& xh,
                                                   const Eigen::Vector3d& dv_req_i);
 
+/// ∂Δv̂_com/∂Δv_req^i of dv_command_from_inertial() (Eqs. 112, 116):
+/// δT(−ε̂_Δv)[I − Diag(f̂_Δv)]T(q̂_c_i) (3×3).
+Eigen::Matrix3d dv_command_request_jacobian(const Eigen::VectorXd& xh);
+
 /// ΔĜ_x̂ of cw_dv_command() (3×45).
 Eigen::MatrixXd cw_dv_command_jacobian(const Eigen::VectorXd& xh, double t_s, const CwTargeting& g);
 
