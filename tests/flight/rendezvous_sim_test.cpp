@@ -1,6 +1,7 @@
 // Closed-loop checks of the 6-DOF flight software that need a simulation (issue 5, "Checks"):
 // the filter's NEES over a 50-run Monte Carlo, CW targeting of a nonlinear two-body + J2
-// transfer, and attitude-controller tracking of a pointing command. The "truth" here is a small
+// transfer, attitude-controller tracking of a pointing command, and the proximity translation
+// control (Eqs. 113-116) flying a v-bar approach. The "truth" here is a small
 // self-contained simulator built from the flight computer's own models (the truth reduced to what
 // the filter models); the truth/ integrator is another engineer's work in progress.
 
@@ -17,6 +18,7 @@
 #include "lincov_mc/flight/rendezvous_control.hpp"
 #include "lincov_mc/flight/rendezvous_guidance.hpp"
 #include "lincov_mc/flight/rendezvous_nav.hpp"
+#include "lincov_mc/flight/rendezvous_proximity.hpp"
 
 namespace lincov_mc::flight {
 namespace {
@@ -344,6 +346,151 @@ TEST(FlightRendezvousControl, PointingCommandSettlesAndTracks) {
   EXPECT_GT(t_settle, 0.0);
   EXPECT_LT(t_settle, 1.5 * 4.0 / (zeta * wn));
   EXPECT_LT(e_ss, 2.0 * lag_estimate + 1e-6);
+}
+
+// --- proximity translation control --------------------------------------------------------------
+
+/// A v-bar approach flown by the proximity PD law (Eqs. 113-116) with impulses every kProxDt on
+/// two-body + J2 motion of both vehicles (propagate_nav_state, 1 s RK4 steps), perfect navigation
+/// and a chaser attitude equal to the commanded one (Eq. 120). The object (spherical inertia, so
+/// no gravity-gradient torque) is LVLH-aligned and turns at the orbit rate, its docking port at
+/// R_dock = (−2, 0, 0) m on the v-bar side, the docking frame turned 180° about z_o (x_d = −x_o).
+/// The chaser's attach point is 1.5 m out along its +z, which Eq. 120 turns toward the object.
+/// Desired trajectory (docking axes): R_des = (s, 0, 0), s from 78 m down to 8 m at 0.1 m/s
+/// (t ≤ 700 s), then held at 8 m.
+struct ProximityRun {
+  std::vector<double> t;         ///< impulse times [s]
+  std::vector<Vector3d> e_lvlh;  ///< r̂_c − r̂_des just before each impulse, LVLH axes [m]
+  std::vector<double> range;     ///< chaser–object range [m]
+  double dv_total = 0.0;         ///< Σ|Δv| [m/s]
+  ProximityControlParams ctl;
+  double n = 0.0;  ///< mean motion [rad/s]
+};
+
+constexpr double kProxDt = 10.0;          // impulse period [s]
+constexpr double kProxSpeed = 0.1;        // approach speed [m/s]
+constexpr double kProxApproachEnd = 700;  // end of the constant-speed leg [s]
+
+ProximityTrajectoryPoint proximity_trajectory(double t) {
+  ProximityTrajectoryPoint d;
+  const double tt = std::min(t, kProxApproachEnd);
+  d.r_des_d = Vector3d(78.0 - kProxSpeed * tt, 0.0, 0.0);
+  d.v_des_d = Vector3d(t < kProxApproachEnd ? -kProxSpeed : 0.0, 0.0, 0.0);
+  return d;
+}
+
+ProximityRun fly_proximity(double omega_n, double zeta, double gain_sign, double t_end) {
+  ProximityRun run;
+  RendezvousNavParams p;  // spherical object inertia (1000 I)
+  const core::InertialState<double> o = core::circular_orbit_state(kMu, kRadius, 0.9, 0.3, 0.2);
+  run.n = core::mean_motion(kMu, kRadius);
+  const Matrix3d T_lvlh_i = core::dcm_lvlh_from_inertial(o.r_i, o.v_i);
+  ProximityControlParams& ctl = run.ctl;
+  const ProximityGains g = proximity_pd_gains(omega_n, zeta, kProxDt);
+  ctl.k_r = gain_sign * g.k_r * Matrix3d::Identity();
+  ctl.k_v = gain_sign * g.k_v * Matrix3d::Identity();
+  ctl.r_dock_o = Vector3d(-2.0, 0.0, 0.0);
+  ctl.T_o_d = Vector3d(-1.0, -1.0, 1.0).asDiagonal();
+  ctl.r_attach_c = Vector3d(0.0, 0.0, 1.5);
+  Matrix3d T_c_o;  // chaser z = +x_o (toward the object), x = −z_o, y = y_o
+  T_c_o << 0, 0, -1, 0, 1, 0, 1, 0, 0;
+  ctl.q_des_o = core::dcm_to_quat(T_c_o);
+  // start: desired CM position (object = LVLH axes) + (3, −2, 4) m, rotating-frame velocity
+  // desired + (0.02, 0.01, −0.03) m/s
+  const ProximityTrajectoryPoint d0 = proximity_trajectory(0.0);
+  const Vector3d R0 = ctl.r_dock_o + ctl.T_o_d * d0.r_des_d - T_c_o.transpose() * ctl.r_attach_c;
+  const core::InertialState<double> c = core::chaser_from_relative_lvlh(
+      o.r_i, o.v_i, Vector3d(R0 + Vector3d(3.0, -2.0, 4.0)),
+      Vector3d(ctl.T_o_d * d0.v_des_d + Vector3d(0.02, 0.01, -0.03)));
+  VectorXd x = VectorXd::Zero(I::kSize);
+  x << o.r_i, o.v_i, core::dcm_to_quat(T_lvlh_i), Vector3d(0.0, run.n, 0.0), c.r_i, c.v_i, 0, 0, 0,
+      1, VectorXd::Zero(24);
+  const double h = 1.0;
+  const int sub = static_cast<int>(kProxDt / h);
+  for (int k = 0; k * kProxDt <= t_end + 1e-9; ++k) {
+    const double t = k * kProxDt;
+    const auto [q_com, w_com] = proximity_commanded_attitude<double>(x, ctl);
+    x.segment<4>(I::kCq) = q_com;  // perfect attitude control
+    const ProximityTrajectoryPoint d = proximity_trajectory(t);
+    const auto [r_des, v_des] = proximity_desired_state<double>(x, d, ctl);
+    const Matrix3d T_l = core::dcm_lvlh_from_inertial(Vector3d(x.segment<3>(I::kOr)),
+                                                      Vector3d(x.segment<3>(I::kOv)));
+    run.t.push_back(t);
+    run.e_lvlh.push_back(T_l * (x.segment<3>(I::kCr) - r_des));
+    run.range.push_back((x.segment<3>(I::kCr) - x.segment<3>(I::kOr)).norm());
+    const Vector3d dv = proximity_dv_command<double>(x, d, ctl);
+    run.dv_total += dv.norm();
+    x = nav_dv_correction<double>(x, dv);
+    for (int j = 0; j < sub; ++j) x = propagate_nav_state<double>(x, w_com, h, p);
+  }
+  return run;
+}
+
+TEST(FlightRendezvousProximity, PdLawFliesAVbarApproachAndHold) {
+  // Gains: proximity_pd_gains(ω_n = 0.04 rad/s, ζ = 0.8, Δt = 10 s) put the poles of the sampled
+  // error loop (double integrator between impulses) at exp(s Δt). Bounds, from that loop:
+  // - settling: the transient |e − e_ss| decays as e^{−ζω_n t}; 2 % of |e₀| after
+  //   ln(50)/(ζω_n) ≈ 122 s (second-order overshoot adds a little); bound 1.5 × 4/(ζω_n) = 188 s.
+  // - steady error on the constant-speed leg: a constant disturbance acceleration a (here the
+  //   relative acceleration CW says the desired motion lacks, A_CW[R_des; V_des]: the Coriolis
+  //   2nẋ along z) gives, just before each impulse, e_ss = −a Δt (1 + K_v/2)/K_r (fixed point of
+  //   impulse + coast, docs/models/flight.md). Bound on the mean over 400–700 s: 5 % + 2 mm
+  //   (the error is regulated in inertial axes while a turns with LVLH at n, ≈ n/(ζω_n) ≈ 3.5 %;
+  //   gravity gradient on the error, 3n²/(|K_r|/Δt) ≈ 0.3 %).
+  // - hold on the v-bar (a CW equilibrium, a = 0): the step in V_des at 700 s decays with the
+  //   same e^{−ζω_n t}; 400 s later e^{−12.8} ≈ 3e-6 of the 0.15 m step; J2's differential
+  //   acceleration over 12 m is ≲ 1e-8 m/s², i.e. e_ss ≲ 1e-5 m. Bound on |e| over 1100–1400 s:
+  //   1 mm.
+  const double wn = 0.04, zeta = 0.8;
+  const ProximityRun run = fly_proximity(wn, zeta, 1.0, 1400.0);
+  const double k_r = run.ctl.k_r(0, 0), k_v = run.ctl.k_v(0, 0);
+  EXPECT_LT(k_r, 0.0);
+  EXPECT_LT(k_v, 0.0);
+  // predicted steady error on the approach leg
+  const ProximityTrajectoryPoint d = proximity_trajectory(500.0);
+  Matrix3d T_c_o = core::quat_to_dcm(run.ctl.q_des_o);
+  Eigen::Matrix<double, 6, 1> s;
+  s << run.ctl.r_dock_o + run.ctl.T_o_d * d.r_des_d - T_c_o.transpose() * run.ctl.r_attach_c,
+      run.ctl.T_o_d * d.v_des_d;
+  const Vector3d a = (core::cw_dynamics_matrix(run.n) * s).tail<3>();
+  const Vector3d e_ss = -a * kProxDt * (1.0 + 0.5 * k_v) / k_r;
+  const double e0 = run.e_lvlh.front().norm();
+  double t_settle = 0.0, range_max = 0.0, hold_max = 0.0;
+  Vector3d e_mean = Vector3d::Zero();
+  int n_mean = 0;
+  for (std::size_t i = 0; i < run.t.size(); ++i) {
+    const double t = run.t[i];
+    range_max = std::max(range_max, run.range[i]);
+    if (t < kProxApproachEnd && (run.e_lvlh[i] - e_ss).norm() > 0.02 * e0) t_settle = t;
+    if (t >= 400.0 && t < kProxApproachEnd) {
+      e_mean += run.e_lvlh[i];
+      ++n_mean;
+    }
+    if (t >= 1100.0) hold_max = std::max(hold_max, run.e_lvlh[i].norm());
+  }
+  e_mean /= n_mean;
+  std::printf(
+      "proximity PD (w_n %.3f rad/s, zeta %.2f, dt %.0f s): K_r = %.5f 1/s, K_v = %.4f; "
+      "|e0| = %.2f m, 2%% settling %.0f s (bound %.0f s); approach-leg mean error (%.4f, %.4f, "
+      "%.4f) m vs predicted (%.4f, %.4f, %.4f) m; hold |e| max %.2e m; max range %.1f m; "
+      "sum |dv| %.3f m/s\n",
+      wn, zeta, kProxDt, k_r, k_v, e0, t_settle, 1.5 * 4.0 / (zeta * wn), e_mean(0), e_mean(1),
+      e_mean(2), e_ss(0), e_ss(1), e_ss(2), hold_max, range_max, run.dv_total);
+  EXPECT_LT(range_max, 100.0);
+  EXPECT_LT(t_settle, 1.5 * 4.0 / (zeta * wn));
+  EXPECT_GT(e_ss.norm(), 0.05);  // the leg's steady error is measurable, not rounding
+  EXPECT_LT((e_mean - e_ss).norm(), 0.05 * e_ss.norm() + 2e-3);
+  EXPECT_LT(hold_max, 1e-3);
+}
+
+TEST(FlightRendezvousProximity, PositiveGainsAsAMisreadEq113Diverge) {
+  // Eq. 113 as printed adds K_r(r̂_c − r̂_des) + K_v(v̂_c − v̂_des) to the velocity: with the
+  // gains' signs flipped to positive the sampled loop has det = 1 + |K_v| > 1, so a pole outside
+  // the unit circle; within 300 s the error must have grown past 10× its start.
+  const ProximityRun run = fly_proximity(0.04, 0.8, -1.0, 300.0);
+  std::printf("proximity PD with positive gains: |e| %.2f m -> %.2f m in %.0f s\n",
+              run.e_lvlh.front().norm(), run.e_lvlh.back().norm(), run.t.back());
+  EXPECT_GT(run.e_lvlh.back().norm(), 10.0 * run.e_lvlh.front().norm());
 }
 
 }  // namespace
