@@ -44,14 +44,16 @@ struct ProximityTrajectoryPoint {
   Eigen::Vector3d v_des_d = Eigen::Vector3d::Zero();  ///< V_des^d(t) = dR_des^d/dt [m/s]
 };
 
-/// Diagonal gains K_r = k_r I, K_v = k_v I of Eq. 113 for impulses every dt that place the poles
-/// of the sampled error loop (a double integrator between impulses) at z = exp(s dt),
-/// s² + 2ζω_n s + ω_n² = 0: K_v = e^{−2ζω_n dt} − 1, K_r = (z₁ + z₂ − 1 − e^{−2ζω_n dt})/dt
-/// (docs/models/flight.md). Both come out negative. @pre omega_n > 0, zeta > 0, dt > 0.
+/// Scalar gains of proximity_pd_gains().
 struct ProximityGains {
   double k_r = 0.0;  ///< [1/s]
   double k_v = 0.0;  ///< [-]
 };
+
+/// Diagonal gains K_r = k_r I, K_v = k_v I of Eq. 113 for impulses every dt that place the poles
+/// of the sampled error loop (a double integrator between impulses) at z = exp(s dt),
+/// s² + 2ζω_n s + ω_n² = 0: K_v = e^{−2ζω_n dt} − 1, K_r = (z₁ + z₂ − 1 − e^{−2ζω_n dt})/dt
+/// (docs/models/flight.md). Both come out negative. @pre omega_n > 0, zeta > 0, dt > 0.
 ProximityGains proximity_pd_gains(double omega_n, double zeta, double dt);
 
 /// Commanded chaser attitude q̂_com_i (Eq. 120, or the given one) and rate ω̂_com^c (Eq. 122).
