@@ -3,6 +3,8 @@ lincov_mc_add_layer(systems
   SOURCES
     src/translational_system.cpp
     src/translational_scenario.cpp
+    src/rendezvous_system.cpp
+    src/rendezvous_scenario.cpp
   DEPS
     lincov_mc::truth
     lincov_mc::flight)

@@ -29,8 +29,11 @@ NavMap::NavMap(const core::StateLayout& truth_layout) : truth_(truth_layout) {
       {"dv.f", "p.dv"},         {"dv.eps", "p.dv"},           {"dv.b", "p.dv"}};
   int group_offset = 0;
   std::string last_group;
-  for (const auto& [nav_name, truth_name] : map) {
+  for (const auto& [nav_name, group_name] : map) {
     const core::StateBlock& nb = nav.block(nav_name);
+    // A truth layout that names the block as the navigation layout does (truth/'s
+    // RendezvousTruth: "gyro.f", ...) supplies it whole; otherwise it is a slice of the group.
+    const std::string& truth_name = truth_.contains(nav_name) ? nav_name : group_name;
     const core::StateBlock& tb = truth_.block(truth_name);
     group_offset = (truth_name == last_group) ? group_offset + nb.size : 0;
     last_group = truth_name;

@@ -1,0 +1,126 @@
+// The 6-DOF rendezvous system from a validated scenario (rendezvous_scenario.hpp).
+
+#include "lincov_mc/systems/rendezvous_scenario.hpp"
+
+#include <stdexcept>
+#include <string>
+
+#include "lincov_mc/core/rotation.hpp"
+
+namespace lincov_mc::systems {
+
+namespace {
+
+RendezvousFilter filter_of(core::FilterMode mode) {
+  return mode == core::FilterMode::kEkf ? RendezvousFilter::kEkf : RendezvousFilter::kReference;
+}
+
+RendezvousInitialSigma sigma_of(const core::InitialKnowledge& k, double chaser_rate_sigma) {
+  RendezvousInitialSigma s;
+  s.object_r_m = k.object_position_sigma_m;
+  s.object_v_m_per_s = k.object_velocity_sigma_m_per_s;
+  s.rel_r_m = k.relative_position_sigma_m;
+  s.rel_v_m_per_s = k.relative_velocity_sigma_m_per_s;
+  s.object_theta_rad = k.object_attitude_sigma_rad;
+  s.object_w_rad_per_s = k.object_rate_sigma_rad_per_s;
+  s.chaser_theta_rad = k.chaser_attitude_sigma_rad;
+  s.chaser_w_rad_per_s = chaser_rate_sigma;
+  return s;
+}
+
+}  // namespace
+
+flight::RendezvousNavParams matched_nav_params(const truth::RendezvousTruth& truth) {
+  const truth::RendezvousTruthOptions& t = truth.options();
+  flight::RendezvousNavParams p;
+  p.mu = t.gravity.mu;
+  p.r_earth = t.gravity.radius;
+  p.j2 = t.gravity.j2;
+  p.inertia_o = t.object.inertia_kg_m2;
+  // Each navigation parameter block has the truth block of the same name (σ̂ = σ, τ̂ = τ).
+  const core::StateLayout& nav = flight::rendezvous_nav_layout();
+  const core::StateLayout& tl = truth.layout();
+  const int nav_params = flight::NavIndex::eParams;
+  const int truth_params = truth.error_offsets().params;
+  for (const core::StateBlock& b : nav.blocks()) {
+    if (b.error_offset < nav_params) continue;
+    const core::StateBlock& tb = tl.block(b.name);
+    for (int i = 0; i < b.error_size; ++i) {
+      const auto k = static_cast<std::size_t>(b.error_offset - nav_params + i);
+      p.sigma[k] = truth.parameter_sigma()(tb.error_offset - truth_params + i);
+      p.tau_s[k] = truth.parameter_tau_s()(tb.error_offset - truth_params + i);
+    }
+  }
+  p.psd_grav = 0.0;  // the vehicles' white accelerations carry S_w_grav + S_w_aero (truth.md)
+  p.psd_aero_o = t.object.accel_psd_m2_per_s3;
+  p.psd_aero_c = t.chaser.accel_psd_m2_per_s3;
+  const Eigen::Matrix3d I_inv = t.object.inertia_kg_m2.inverse();
+  p.psd_torque_o = (I_inv * t.object.torque_psd_n2_m2_s * I_inv.transpose()).trace() / 3.0;
+  p.psd_gyro_arw = t.gyro_arw_psd_rad2_per_s;
+  p.q_sc_c = t.q_starcam_c;
+  p.sigma_starcam_rad = t.starcam_noise_sigma_rad;
+  p.T_optrk_c = t.camera.T_optrk_c;
+  p.r_optrk_c = t.camera.r_optrk_c;
+  p.sigma_optrk = t.camera_noise_sigma_rad;
+  p.sigma_dv_quant = Eigen::Vector3d::Constant(t.dv_noise_sigma_m_per_s);
+  return p;
+}
+
+RendezvousOptions rendezvous_options_from_scenario(const core::Scenario& s) {
+  if (s.info.system != core::SystemKind::kRendezvous6Dof || !s.control.attitude) {
+    throw std::invalid_argument("rendezvous_options_from_scenario: scenario '" + s.info.name +
+                                "' is not a rendezvous_6dof scenario with [control.attitude]");
+  }
+  RendezvousOptions o;
+  o.truth = truth::make_rendezvous_truth_options(s);
+  o.nav = matched_nav_params(truth::RendezvousTruth(o.truth));
+  const core::AttitudeControl& ac = *s.control.attitude;
+  o.control.k_theta = ac.attitude_gain_n_m_per_rad;
+  o.control.k_omega = ac.rate_gain_n_m_s_per_rad;
+  o.control.switch_range_m = ac.pointing_range_m;
+  o.control.boresight_c = o.truth.camera.T_optrk_c.transpose() * Eigen::Vector3d::UnitZ();
+  o.control.q_des_o = core::rotvec_to_quat(ac.desired_offset_object_rotvec_rad);
+  o.filter = filter_of(s.info.filter);
+
+  o.altitude_m = s.orbit.altitude_m;
+  o.inclination_rad = s.orbit.inclination_rad;
+  o.raan_rad = s.orbit.raan_rad;
+  o.arg_latitude_rad = s.orbit.arg_latitude_rad;
+  o.object_attitude_lvlh_rotvec_rad = s.initial.object_attitude_lvlh_rotvec_rad;
+  o.object_rate_wrt_lvlh_rad_per_s = s.initial.object_rate_wrt_lvlh_rad_per_s;
+  o.r0_lvlh_m = s.initial.position_lvlh_m;
+  o.v0_lvlh_m_per_s = s.initial.velocity_lvlh_m_per_s;
+
+  o.duration_s = s.timeline.duration_s;
+  o.covariance_step_s = s.simulation.covariance_step_s;
+  o.control_step_s = s.simulation.integration_step_s;
+  o.star_camera_interval_s = s.sensors.star_camera->interval_s;
+  o.optical_camera_interval_s = s.sensors.optical_camera->interval_s;
+  o.output_interval_s = s.timeline.output_interval_s;
+  o.guidance_mean_motion = s.orbit.mean_motion_rad_per_s;
+  for (const core::Maneuver& m : s.maneuvers) {
+    RendezvousManeuverOptions mo;
+    mo.name = m.name;
+    mo.t_s = m.t_s;
+    mo.kind = m.kind == core::ManeuverKind::kNullVelocity ? RendezvousManeuverKind::kNullVelocity
+                                                          : RendezvousManeuverKind::kCwTarget;
+    mo.aim_lvlh_m = m.aim_lvlh_m;
+    mo.t_arrival_s = m.arrival_t_s;
+    o.maneuvers.push_back(std::move(mo));
+  }
+  o.dispersion = sigma_of(s.errors.initial_dispersion,
+                          s.errors.initial_dispersion.chaser_rate_sigma_rad_per_s);
+  o.knowledge = sigma_of(s.errors.initial_knowledge, 0.0);
+  return o;
+}
+
+std::unique_ptr<core::ClosedLoopSystem> make_rendezvous_system(
+    const core::Scenario& scenario, std::optional<core::FilterMode> filter_override,
+    double error_scale) {
+  RendezvousOptions options = rendezvous_options_from_scenario(scenario);
+  if (filter_override) options.filter = filter_of(*filter_override);
+  if (error_scale != 1.0) options = scale_errors(options, error_scale);
+  return std::make_unique<RendezvousSystem>(options);
+}
+
+}  // namespace lincov_mc::systems

@@ -1,0 +1,857 @@
+// The closed-loop 6-DOF rendezvous system (rendezvous_system.hpp); derivations and measured
+// figures in docs/models/rendezvous_system.md.
+
+#include "lincov_mc/systems/rendezvous_system.hpp"
+
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+
+#include "lincov_mc/core/closed_loop_driver.hpp"
+#include "lincov_mc/core/frames.hpp"
+#include "lincov_mc/core/jacobian_check.hpp"
+#include "lincov_mc/core/kalman.hpp"
+#include "lincov_mc/truth/rendezvous_checks.hpp"
+
+namespace lincov_mc::systems {
+
+namespace {
+
+using core::Quat;
+using core::Vec3;
+using core::VecX;
+using Eigen::Matrix3d;
+using Eigen::MatrixXd;
+using Eigen::Vector3d;
+using Eigen::VectorXd;
+using NI = flight::NavIndex;
+
+core::StateLayout additive(int n) {
+  core::StateLayout l;
+  l.add_vector("y", n);
+  return l;
+}
+
+core::StateLayout attitude_layout() {
+  core::StateLayout l;
+  l.add_attitude("q");
+  return l;
+}
+
+/// A symmetric square root S = L Lᵀ of a PSD 3×3 matrix (eigen-decomposition; zero is fine).
+Matrix3d sqrt_psd(const Matrix3d& S) {
+  const Eigen::SelfAdjointEigenSolver<Matrix3d> es(S);
+  return es.eigenvectors() * es.eigenvalues().cwiseMax(0.0).cwiseSqrt().asDiagonal();
+}
+
+/// Rotation matrix taking unit vector a to unit vector b (Rodrigues, vector rotation).
+Matrix3d rotation_between(const Vector3d& a, const Vector3d& b) {
+  const Vector3d k = a.cross(b);
+  const double s = k.norm();
+  const double c = a.dot(b);
+  if (s < 1e-15) return Matrix3d::Identity();  // aligned (the antiparallel case is not used)
+  const Matrix3d K = core::cross_matrix(Vector3d(k / s));
+  return Matrix3d::Identity() + s * K + (1.0 - c) * K * K;
+}
+
+/// The guidance command Δĝ(x̂, t) of a maneuver, chaser axes (Eqs. 111–112).
+template <typename T>
+Vec3<T> guidance_command(const VecX<T>& xh, double t_s, const RendezvousManeuverOptions& m,
+                         double n) {
+  if (m.kind == RendezvousManeuverKind::kCwTarget) {
+    return flight::cw_dv_command<T>(xh, t_s, flight::CwTargeting{n, m.t_arrival_s, m.aim_lvlh_m});
+  }
+  const Vec3<T> r_o = xh.template segment<3>(NI::kOr);
+  const Vec3<T> v_o = xh.template segment<3>(NI::kOv);
+  const core::RelativeStateLvlh<T> rel = core::relative_state_lvlh(
+      r_o, v_o, Vec3<T>(xh.template segment<3>(NI::kCr)), Vec3<T>(xh.template segment<3>(NI::kCv)));
+  const Vec3<T> req_i = core::dcm_lvlh_from_inertial(r_o, v_o).transpose() * Vec3<T>(-rel.v_lvlh);
+  return flight::dv_command_from_inertial<T>(xh, req_i);
+}
+
+/// Report quantities [R^lvlh; V^lvlh; q_c_o] from (r_o, v_o, q_o, r_c, v_c, q_c).
+template <typename T>
+VecX<T> relative_report(const Vec3<T>& r_o, const Vec3<T>& v_o, const Quat<T>& q_o,
+                        const Vec3<T>& r_c, const Vec3<T>& v_c, const Quat<T>& q_c) {
+  const core::RelativeStateLvlh<T> rel = core::relative_state_lvlh(r_o, v_o, r_c, v_c);
+  VecX<T> out(10);
+  out << rel.r_lvlh, rel.v_lvlh, core::quat_multiply(q_c, core::quat_conjugate(q_o));
+  return out;
+}
+
+/// Records the reference x̂ at step starts and events (for the linearized Kalman filter).
+class ReferenceRecorder final : public core::FlightObserver {
+ public:
+  void before_step(const core::ClosedLoopState& s, double /*t_end_s*/) override { add(s); }
+  void before_measurement(const core::ClosedLoopState& s, int /*sensor*/) override { add(s); }
+  void before_maneuver(const core::ClosedLoopState& s, int /*maneuver*/) override { add(s); }
+  void add(const core::ClosedLoopState& s) {
+    if (!t.empty() && t.back() == s.t_s) {
+      x_hat.back() = s.x_hat;  // the latest state at that time (after any correction)
+      return;
+    }
+    t.push_back(s.t_s);
+    x_hat.push_back(s.x_hat);
+  }
+  std::vector<double> t;
+  std::vector<VectorXd> x_hat;
+};
+
+}  // namespace
+
+RendezvousOptions scale_errors(RendezvousOptions o, double k) {
+  truth::RendezvousTruthOptions& t = o.truth;
+  for (truth::RendezvousVehicle* v : {&t.object, &t.chaser}) {
+    v->accel_psd_m2_per_s3 *= k * k;
+    v->torque_psd_n2_m2_s *= k * k;
+    for (truth::MarkovStats* m : {&v->b_cd, &v->b_area, &v->f_cp, &v->eps_cp, &v->b_cp}) {
+      m->sigma *= k;
+    }
+  }
+  for (truth::MarkovStats* m :
+       {&t.atm_b_hs, &t.atm_b_rho0, &t.gyro_f, &t.gyro_eps, &t.gyro_b, &t.starcam_eps, &t.optrk_eps,
+        &t.torque_f, &t.torque_eps, &t.torque_b, &t.dv_f, &t.dv_eps, &t.dv_b}) {
+    m->sigma *= k;
+  }
+  t.starcam_noise_sigma_rad *= k;
+  t.camera_noise_sigma_rad *= k;
+  t.feature_knowledge_sigma_m *= k;
+  t.gyro_arw_psd_rad2_per_s *= k * k;
+  t.wheel_noise_psd_n2_m2_s *= k * k;
+  t.dv_noise_sigma_m_per_s *= k;
+  flight::RendezvousNavParams& n = o.nav;
+  for (double& s : n.sigma) s *= k;
+  n.psd_grav *= k * k;
+  n.psd_aero_o *= k * k;
+  n.psd_aero_c *= k * k;
+  n.psd_torque_o *= k * k;
+  n.psd_gyro_arw *= k * k;
+  n.sigma_starcam_rad *= k;
+  n.sigma_optrk *= k;
+  n.sigma_dv_quant *= k;
+  for (RendezvousInitialSigma* s : {&o.dispersion, &o.knowledge}) {
+    s->object_r_m *= k;
+    s->object_v_m_per_s *= k;
+    s->rel_r_m *= k;
+    s->rel_v_m_per_s *= k;
+    s->object_theta_rad *= k;
+    s->object_w_rad_per_s *= k;
+    s->chaser_theta_rad *= k;
+    s->chaser_w_rad_per_s *= k;
+  }
+  return o;
+}
+
+namespace {
+truth::RendezvousTruthOptions with_aero(truth::RendezvousTruthOptions t, bool aero) {
+  t.aerodynamics = aero;
+  return t;
+}
+}  // namespace
+
+RendezvousSystem::RendezvousSystem(const RendezvousOptions& options)
+    : options_(options),
+      truth_(with_aero(options.truth, options.truth_aerodynamics)),
+      nav_map_(truth_.layout()) {
+  const RendezvousOptions& o = options_;
+  if (!(o.duration_s > 0.0) || !(o.covariance_step_s > 0.0) || !(o.control_step_s > 0.0)) {
+    throw std::invalid_argument(
+        "RendezvousSystem: duration_s, covariance_step_s and control_step_s must be > 0");
+  }
+  const double a = o.truth.gravity.radius + o.altitude_m;
+  mean_motion_ = o.guidance_mean_motion > 0.0 ? o.guidance_mean_motion
+                                              : core::mean_motion(o.truth.gravity.mu, a);
+  report_.add_vector("rel.r", 3).add_vector("rel.v", 3).add_attitude("rel.q");
+  noise_psd_ = truth_.continuous_jacobians(truth_.layout().zero_value(), Vector3d::Zero()).S_noise;
+
+  timeline_.duration_s = o.duration_s;
+  timeline_.max_step_s = o.covariance_step_s;
+  timeline_.sensor_names = {"star_camera", "optical_camera"};
+  timeline_.key_time_names = {"start"};
+  timeline_.events.push_back({0.0, core::EventKind::kKeyTime, 0, core::kOrderKeyAfter});
+  const double intervals[2] = {o.star_camera_interval_s, o.optical_camera_interval_s};
+  for (int sensor = 0; sensor < 2; ++sensor) {
+    if (!(intervals[sensor] > 0.0)) continue;
+    for (long k = 1; static_cast<double>(k) * intervals[sensor] <= o.duration_s + 1e-9; ++k) {
+      timeline_.events.push_back({static_cast<double>(k) * intervals[sensor],
+                                  core::EventKind::kMeasurement, sensor, core::kOrderMeasurement});
+    }
+  }
+  for (std::size_t m = 0; m < o.maneuvers.size(); ++m) {
+    const RendezvousManeuverOptions& mo = o.maneuvers[m];
+    if (!(mo.t_s > 0.0 && mo.t_s <= o.duration_s)) {
+      std::ostringstream msg;
+      msg << "RendezvousSystem: maneuver '" << mo.name << "' at t_s = " << mo.t_s
+          << " is outside (0, duration_s = " << o.duration_s << "]";
+      throw std::invalid_argument(msg.str());
+    }
+    if (mo.kind == RendezvousManeuverKind::kCwTarget && !(mo.t_arrival_s > mo.t_s)) {
+      throw std::invalid_argument("RendezvousSystem: maneuver '" + mo.name +
+                                  "' has t_arrival_s not after its burn time");
+    }
+    const int id = static_cast<int>(m);
+    timeline_.maneuver_names.push_back(mo.name);
+    timeline_.events.push_back({mo.t_s, core::EventKind::kManeuver, id, core::kOrderManeuver});
+    const int before = static_cast<int>(timeline_.key_time_names.size());
+    timeline_.key_time_names.push_back(mo.name + "-");
+    timeline_.key_time_names.push_back(mo.name + "+");
+    timeline_.events.push_back({mo.t_s, core::EventKind::kKeyTime, before, core::kOrderKeyBefore});
+    timeline_.events.push_back(
+        {mo.t_s, core::EventKind::kKeyTime, before + 1, core::kOrderKeyAfter});
+  }
+  timeline_.events.push_back({o.duration_s, core::EventKind::kKeyTime,
+                              static_cast<int>(timeline_.key_time_names.size()),
+                              core::kOrderKeyAfter});
+  timeline_.key_time_names.push_back("end");
+  core::sort_events(timeline_.events);
+  if (o.output_interval_s > 0.0) {
+    for (long k = 1; static_cast<double>(k) * o.output_interval_s <= o.duration_s + 1e-9; ++k) {
+      timeline_.output_grid_s.push_back(static_cast<double>(k) * o.output_interval_s);
+    }
+  }
+  if (o.filter == RendezvousFilter::kReference) {
+    // The reference flight (EKF and LKF coincide on it: x̂ = x̂̄) gives the linearization points.
+    ReferenceRecorder rec;
+    core::ClosedLoopState s = reference_initial_state();
+    core::fly(*this, s, nullptr, rec);
+    reference_t_s_ = std::move(rec.t);
+    reference_x_hat_ = std::move(rec.x_hat);
+  }
+}
+
+std::vector<std::string> RendezvousSystem::noise_streams() const {
+  return {"process", "gyro", "star_camera", "optical_camera", "burn"};
+}
+
+std::vector<std::string> RendezvousSystem::dv_labels() const {
+  return {"chaser_x", "chaser_y", "chaser_z"};
+}
+
+const VectorXd& RendezvousSystem::linearization_point(const core::ClosedLoopState& s) const {
+  if (reference_t_s_.empty()) return s.x_hat;
+  const auto it = std::lower_bound(reference_t_s_.begin(), reference_t_s_.end(), s.t_s - 1e-9);
+  if (it == reference_t_s_.end() || std::abs(*it - s.t_s) > 1e-9) return s.x_hat;
+  return reference_x_hat_[static_cast<std::size_t>(it - reference_t_s_.begin())];
+}
+
+core::ClosedLoopState RendezvousSystem::reference_initial_state() const {
+  const RendezvousOptions& o = options_;
+  const truth::RendezvousOffsets& v = truth_.value_offsets();
+  const core::InertialState<double> obj =
+      core::circular_orbit_state(o.truth.gravity.mu, o.truth.gravity.radius + o.altitude_m,
+                                 o.inclination_rad, o.raan_rad, o.arg_latitude_rad);
+  const Matrix3d T_lvlh_i = core::dcm_lvlh_from_inertial(obj.r_i, obj.v_i);
+  const core::InertialState<double> ch =
+      core::chaser_from_relative_lvlh(obj.r_i, obj.v_i, o.r0_lvlh_m, o.v0_lvlh_m_per_s);
+  VectorXd x = truth_.layout().zero_value();
+  x.segment<3>(v.r_o) = obj.r_i;
+  x.segment<3>(v.v_o) = obj.v_i;
+  const Matrix3d T_o_i = core::rotvec_to_dcm(o.object_attitude_lvlh_rotvec_rad) * T_lvlh_i;
+  x.segment<4>(v.q_o) = core::dcm_to_quat(T_o_i);
+  x.segment<3>(v.w_o) =
+      T_o_i * core::orbit_rate_inertial(obj.r_i, obj.v_i) + o.object_rate_wrt_lvlh_rad_per_s;
+  x.segment<3>(v.r_c) = ch.r_i;
+  x.segment<3>(v.v_c) = ch.v_i;
+  // The chaser points its camera boresight at the object (Eq. 118) with the LOS rate (Eq. 119).
+  const Vector3d rho = obj.r_i - ch.r_i;
+  const Vector3d rho_dot = obj.v_i - ch.v_i;
+  const Vector3d b = o.control.boresight_c.normalized();
+  const Matrix3d T_c_i = rotation_between(Vector3d(T_lvlh_i * rho.normalized()), b) * T_lvlh_i;
+  x.segment<4>(v.q_c) = core::dcm_to_quat(T_c_i);
+  x.segment<3>(v.w_c) = T_c_i * (rho.cross(rho_dot) / rho.squaredNorm());
+  core::ClosedLoopState s;
+  s.t_s = 0.0;
+  s.x = x;
+  s.x_hat = map_to_nav(x);
+  s.P_hat = initial_knowledge_covariance();
+  s.discrete = VectorXd::Zero(1);  // (0): measurements rejected by the residual gate
+  return s;
+}
+
+namespace {
+/// Covariance of (r_o, v_o, r_c, v_c) inertial from σ of the object (per LVLH axis) and of the
+/// relative LVLH state, independent; first-order map through chaser_from_relative_lvlh().
+MatrixXd vehicles_covariance(const VectorXd& xbar12, const RendezvousInitialSigma& s) {
+  const Matrix3d T_i_lvlh =
+      core::dcm_lvlh_from_inertial(Vector3d(xbar12.segment<3>(0)), Vector3d(xbar12.segment<3>(3)))
+          .transpose();
+  MatrixXd D = MatrixXd::Zero(12, 12);
+  D.block<3, 3>(0, 0) = T_i_lvlh * s.object_r_m.cwiseAbs2().asDiagonal() * T_i_lvlh.transpose();
+  D.block<3, 3>(3, 3) =
+      T_i_lvlh * s.object_v_m_per_s.cwiseAbs2().asDiagonal() * T_i_lvlh.transpose();
+  D.block<3, 3>(6, 6) = s.rel_r_m.cwiseAbs2().asDiagonal();
+  D.block<3, 3>(9, 9) = s.rel_v_m_per_s.cwiseAbs2().asDiagonal();
+  auto g = [](const auto& q) {
+    using T = typename std::decay_t<decltype(q)>::Scalar;
+    const core::InertialState<T> c =
+        core::chaser_from_relative_lvlh(q.template segment<3>(0), q.template segment<3>(3),
+                                        q.template segment<3>(6), q.template segment<3>(9));
+    VecX<T> out(12);
+    out << q.template head<6>(), c.r_i, c.v_i;
+    return out;
+  };
+  const MatrixXd J = core::autodiff_jacobian(g, 12, 12, xbar12);
+  return (J * D) * J.transpose();
+}
+
+/// Places the 12×12 (r_o, v_o, r_c, v_c) covariance at the given error offsets of P.
+void place_vehicles(MatrixXd& P, const MatrixXd& V, const int (&offsets)[4]) {
+  for (int i = 0; i < 4; ++i) {
+    for (int j = 0; j < 4; ++j) {
+      P.block<3, 3>(offsets[i], offsets[j]) = V.block<3, 3>(3 * i, 3 * j);
+    }
+  }
+}
+}  // namespace
+
+MatrixXd RendezvousSystem::initial_dispersion_covariance() const {
+  const core::ClosedLoopState s0 = reference_initial_state();
+  const truth::RendezvousOffsets& v = truth_.value_offsets();
+  const truth::RendezvousOffsets& e = truth_.error_offsets();
+  VectorXd xbar(12);
+  xbar << s0.x.segment<3>(v.r_o), s0.x.segment<3>(v.v_o), options_.r0_lvlh_m,
+      options_.v0_lvlh_m_per_s;
+  const int n = truth_.layout().error_size();
+  MatrixXd D = MatrixXd::Zero(n, n);
+  place_vehicles(D, vehicles_covariance(xbar, options_.dispersion), {e.r_o, e.v_o, e.r_c, e.v_c});
+  const RendezvousInitialSigma& d = options_.dispersion;
+  for (int i = 0; i < 3; ++i) {
+    D(e.q_o + i, e.q_o + i) = d.object_theta_rad * d.object_theta_rad;
+    D(e.w_o + i, e.w_o + i) = d.object_w_rad_per_s * d.object_w_rad_per_s;
+    D(e.q_c + i, e.q_c + i) = d.chaser_theta_rad * d.chaser_theta_rad;
+    D(e.w_c + i, e.w_c + i) = d.chaser_w_rad_per_s * d.chaser_w_rad_per_s;
+  }
+  const VectorXd& sp = truth_.parameter_sigma();
+  for (int i = 0; i < truth_.parameter_count(); ++i) D(e.params + i, e.params + i) = sp(i) * sp(i);
+  core::symmetrize(D);
+  return D;
+}
+
+MatrixXd RendezvousSystem::initial_knowledge_covariance() const {
+  const core::InertialState<double> obj = core::circular_orbit_state(
+      options_.truth.gravity.mu, options_.truth.gravity.radius + options_.altitude_m,
+      options_.inclination_rad, options_.raan_rad, options_.arg_latitude_rad);
+  VectorXd xbar(12);
+  xbar << obj.r_i, obj.v_i, options_.r0_lvlh_m, options_.v0_lvlh_m_per_s;
+  MatrixXd P = MatrixXd::Zero(NI::kErrorSize, NI::kErrorSize);
+  place_vehicles(P, vehicles_covariance(xbar, options_.knowledge),
+                 {NI::eOr, NI::eOv, NI::eCr, NI::eCv});
+  const RendezvousInitialSigma& k = options_.knowledge;
+  for (int i = 0; i < 3; ++i) {
+    P(NI::eOth + i, NI::eOth + i) = k.object_theta_rad * k.object_theta_rad;
+    P(NI::eOw + i, NI::eOw + i) = k.object_w_rad_per_s * k.object_w_rad_per_s;
+    P(NI::eCth + i, NI::eCth + i) = k.chaser_theta_rad * k.chaser_theta_rad;
+  }
+  for (int i = 0; i < NI::kNumParams; ++i) {
+    const double s = options_.nav.sigma[static_cast<std::size_t>(i)];
+    P(NI::eParams + i, NI::eParams + i) = s * s;
+  }
+  core::symmetrize(P);
+  return P;
+}
+
+void RendezvousSystem::propagate(core::ClosedLoopState& s, double t_end_s,
+                                 core::RandomDraws* draws) const {
+  const double dt = t_end_s - s.t_s;
+  if (!(dt > 0.0)) return;
+  const core::StateLayout& layout = truth_.layout();
+  const core::StateLayout& nl = truth_.noise_layout();
+  const truth::RendezvousOffsets& v = truth_.value_offsets();
+  const truth::RendezvousOffsets& e = truth_.error_offsets();
+  const VectorXd x_hat_lin = linearization_point(s);  // copy: s.x_hat changes below
+  const VectorXd w_zero = VectorXd::Zero(nl.error_size());
+  const int n_sub = std::max(1, static_cast<int>(std::ceil(dt / options_.control_step_s - 1e-9)));
+  const double h = dt / n_sub;
+  Vector3d omega_sum = Vector3d::Zero();
+  for (int k = 0; k < n_sub; ++k) {
+    const VectorXd x0 = s.x;
+    // Flight software: wheel torque from x̂ and the gyro's rate output (Eq. 117), held over h.
+    const Vector3d torque =
+        flight::attitude_torque_command<double>(s.x_hat, truth_.gyro<double>(x0), options_.control);
+    // Truth: RK4 of the value rate (Eqs. 47–56) with the torque held, quaternions renormalised.
+    auto f = [&](const VectorXd& x) { return truth_.rate<double>(x, torque, w_zero); };
+    const VectorXd k1 = f(x0);
+    const VectorXd k2 = f(x0 + 0.5 * h * k1);
+    const VectorXd k3 = f(x0 + 0.5 * h * k2);
+    const VectorXd k4 = f(x0 + h * k3);
+    VectorXd x = x0 + (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+    for (const int q : {v.q_o, v.q_c}) {
+      x.segment<4>(q) = core::quat_normalized(Quat<double>(x.segment<4>(q)));
+    }
+    if (draws != nullptr) {
+      // White accelerations and torques as double integrators (exact discrete covariance
+      // S [[h³/3, h²/2], [h²/2, h]]); Markov parameters by their exact discrete noise.
+      const VectorXd n = draws->normal(kStreamProcess, 24 + truth_.parameter_count());
+      VectorXd dx = VectorXd::Zero(layout.error_size());
+      const double a11 = std::sqrt(h * h * h / 3.0);
+      const double a21 = 0.5 * std::sqrt(3.0 * h);
+      const double a22 = 0.5 * std::sqrt(h);
+      struct Pair {
+        const char* noise;
+        int pos, vel;
+        const Matrix3d* inv_inertia;
+      };
+      const Matrix3d I_o_inv = options_.truth.object.inertia_kg_m2.inverse();
+      const Matrix3d I_c_inv = options_.truth.chaser.inertia_kg_m2.inverse();
+      const Matrix3d ident = Matrix3d::Identity();
+      const Pair pairs[4] = {{"object.accel", e.r_o, e.v_o, &ident},
+                             {"object.torque", e.q_o, e.w_o, &I_o_inv},
+                             {"chaser.accel", e.r_c, e.v_c, &ident},
+                             {"chaser.torque", e.q_c, e.w_c, &I_c_inv}};
+      for (int p = 0; p < 4; ++p) {
+        const core::StateBlock& nb = nl.block(pairs[p].noise);
+        const Matrix3d S = noise_psd_.block<3, 3>(nb.error_offset, nb.error_offset);
+        const Matrix3d L = sqrt_psd(*pairs[p].inv_inertia * S * pairs[p].inv_inertia->transpose());
+        // two independent 3-vectors per pair: n(3p..), n(12 + 3p..)
+        const Vector3d m1 = n.segment<3>(3 * p);
+        const Vector3d m2 = n.segment<3>(12 + 3 * p);
+        dx.segment<3>(pairs[p].pos) += L * (a11 * m1);
+        dx.segment<3>(pairs[p].vel) += L * (a21 * m1 + a22 * m2);
+      }
+      const VectorXd& tau = truth_.parameter_tau_s();
+      const VectorXd& sig = truth_.parameter_sigma();
+      for (int i = 0; i < truth_.parameter_count(); ++i) {
+        if (std::isinf(tau(i))) continue;
+        dx(e.params + i) += std::sqrt(-sig(i) * sig(i) * std::expm1(-2.0 * h / tau(i))) * n(24 + i);
+      }
+      x = layout.plus(x, dx);
+    }
+    s.x = x;
+    // Gyro delta-angle output over h (rate-integrating gyro): the chaser's rotation over the
+    // period, through the gyro's scale factor, misalignment and bias (Eq. 74), plus ARW.
+    VectorXd x_g = x0;
+    x_g.segment<3>(v.w_c) = core::quat_to_rotvec(core::quat_multiply(
+                                Quat<double>(x.segment<4>(v.q_c)),
+                                core::quat_conjugate(Quat<double>(x0.segment<4>(v.q_c))))) /
+                            h;
+    Vector3d omega_meas = truth_.gyro<double>(x_g);
+    if (draws != nullptr) {
+      omega_meas += std::sqrt(options_.truth.gyro_arw_psd_rad2_per_s / h) *
+                    Vector3d(draws->normal(kStreamGyro, 3));
+    }
+    s.x_hat = flight::propagate_nav_state<double>(s.x_hat, omega_meas, h, options_.nav);
+    omega_sum += h * omega_meas;
+    s.t_s += h;
+  }
+  s.t_s = t_end_s;
+  s.P_hat = flight::propagate_nav_covariance(s.P_hat, x_hat_lin, Vector3d(omega_sum / dt), dt,
+                                             options_.nav);
+}
+
+void RendezvousSystem::measure_and_update(core::ClosedLoopState& s, int sensor,
+                                          core::RandomDraws* draws) const {
+  const VectorXd xl = linearization_point(s);
+  const bool lkf = options_.filter == RendezvousFilter::kReference;
+  const core::StateLayout& nav = flight::rendezvous_nav_layout();
+  VectorXd r;
+  MatrixXd H;
+  MatrixXd R;
+  if (sensor == kSensorStarCamera) {
+    Quat<double> q_meas = truth_.star_camera<double>(s.x);
+    if (draws != nullptr) {
+      const Vector3d nu =
+          options_.truth.starcam_noise_sigma_rad * Vector3d(draws->normal(kStreamStarCamera, 3));
+      q_meas = core::quat_multiply(core::delta_quat(nu), q_meas);
+    }
+    H = flight::star_camera_jacobian(xl, options_.nav);
+    r = flight::star_camera_residual(lkf ? xl : s.x_hat, q_meas, options_.nav);
+    if (lkf) r -= H * nav.minus(s.x_hat, xl);
+    const double sr = options_.nav.sigma_starcam_rad;
+    R = sr * sr * MatrixXd::Identity(3, 3);
+  } else {
+    const int K = truth_.camera_targets();
+    r.resize(2 * K);
+    H.resize(2 * K, NI::kErrorSize);
+    for (int k = 0; k < K; ++k) {
+      const Vector3d r_f =
+          options_.truth.features.empty()
+              ? Vector3d::Zero()
+              : Vector3d(options_.truth.features[static_cast<std::size_t>(k)].position_object_m);
+      Eigen::Vector2d z = truth_.optical_camera<double>(s.x, k);
+      if (draws != nullptr) {
+        z += options_.truth.camera_noise_sigma_rad *
+             Eigen::Vector2d(draws->normal(kStreamOpticalCamera, 2));
+      }
+      const MatrixXd Hk = flight::optical_jacobian(xl, r_f, options_.nav);
+      Eigen::Vector2d z_hat =
+          flight::optical_prediction<double>(lkf ? xl : s.x_hat, r_f, options_.nav);
+      if (lkf) z_hat += Hk * nav.minus(s.x_hat, xl);
+      r.segment<2>(2 * k) = z - z_hat;
+      H.middleRows(2 * k, 2) = Hk;
+    }
+    const double so = options_.nav.sigma_optrk;
+    R = so * so * MatrixXd::Identity(2 * K, 2 * K);
+  }
+  const flight::UpdateOutcome out =
+      flight::apply_update(s.x_hat, s.P_hat, r, H, R, options_.nav.gate_probability);
+  if (!out.accepted && s.discrete.size() > 0) s.discrete(0) += 1.0;
+}
+
+Vector3d RendezvousSystem::dv_command(const VectorXd& x_hat, double t_s, int maneuver) const {
+  return guidance_command<double>(
+      x_hat, t_s, options_.maneuvers.at(static_cast<std::size_t>(maneuver)), mean_motion_);
+}
+
+MatrixXd RendezvousSystem::dv_command_jacobian(const VectorXd& xh, double t_s, int maneuver) const {
+  const RendezvousManeuverOptions& m = options_.maneuvers.at(static_cast<std::size_t>(maneuver));
+  if (m.kind == RendezvousManeuverKind::kCwTarget) {
+    return flight::cw_dv_command_jacobian(
+        xh, t_s, flight::CwTargeting{mean_motion_, m.t_arrival_s, m.aim_lvlh_m});
+  }
+  // Null velocity: Δv_req^i = −T_lvlh_iᵀ V̂, commanded by Eq. 112 (the pattern of
+  // cw_dv_command_jacobian with ∂Δv_req^lvlh/∂(R, V) = [0, −I]).
+  const Vector3d r_o = xh.segment<3>(NI::kOr);
+  const Vector3d v_o = xh.segment<3>(NI::kOv);
+  const Matrix3d T_lvlh_i = core::dcm_lvlh_from_inertial(r_o, v_o);
+  const core::RelativeStateLvlh<double> rel = core::relative_state_lvlh(
+      r_o, v_o, Vector3d(xh.segment<3>(NI::kCr)), Vector3d(xh.segment<3>(NI::kCv)));
+  const Vector3d dv_req = -rel.v_lvlh;
+  const Vector3d dv_req_i = T_lvlh_i.transpose() * dv_req;
+  const Eigen::Matrix<double, 3, 12> dreq_dx =
+      -flight::relative_state_lvlh_jacobian(r_o, v_o, xh.segment<3>(NI::kCr),
+                                            xh.segment<3>(NI::kCv))
+           .bottomRows<3>();
+  Eigen::Matrix<double, 3, 12> dreqi_dx = T_lvlh_i.transpose() * dreq_dx;
+  dreqi_dx.leftCols<6>() += flight::lvlh_to_inertial_jacobian(r_o, v_o, dv_req);
+  const Matrix3d T_c = core::quat_to_dcm(Eigen::Vector4d(xh.segment<4>(NI::kCq)));
+  const Matrix3d A =
+      core::delta_dcm(Vector3d(-xh.segment<3>(NI::kDvEps))) *
+      (Matrix3d::Identity() - Matrix3d(Vector3d(xh.segment<3>(NI::kDvF)).asDiagonal())) * T_c;
+  MatrixXd J = flight::dv_command_jacobian_fixed_request(xh, dv_req_i);
+  const Eigen::Matrix<double, 3, 12> Jx = A * dreqi_dx;
+  J.block<3, 6>(0, NI::eOr) += Jx.leftCols<6>();
+  J.block<3, 6>(0, NI::eCr) += Jx.rightCols<6>();
+  return J;
+}
+
+core::ManeuverResult RendezvousSystem::maneuver(core::ClosedLoopState& s, int maneuver,
+                                                core::RandomDraws* draws) const {
+  const VectorXd xl = linearization_point(s);
+  const truth::RendezvousOffsets& v = truth_.value_offsets();
+  const Vector3d dv_com = dv_command(s.x_hat, s.t_s, maneuver);
+  Vector3d dw = Vector3d::Zero();
+  if (draws != nullptr) {
+    dw = options_.truth.dv_noise_sigma_m_per_s * Vector3d(draws->normal(kStreamBurn, 3));
+  }
+  const VectorXd x_plus = truth_.apply_impulse<double>(s.x, dv_com, dw);
+  const Matrix3d T_c = core::quat_to_dcm(Eigen::Vector4d(s.x.segment<4>(v.q_c)));
+  core::ManeuverResult result;
+  result.dv_commanded = dv_com;
+  result.dv_applied = T_c * (x_plus.segment<3>(v.v_c) - s.x.segment<3>(v.v_c));
+  s.x = x_plus;
+  flight::apply_dv_correction(s.x_hat, s.P_hat, dv_com, xl, options_.nav);  // Eqs. 103, 106
+  return result;
+}
+
+VectorXd RendezvousSystem::map_to_nav(const VectorXd& x) const { return nav_map_(x); }
+
+VectorXd RendezvousSystem::report_truth(const VectorXd& x) const {
+  const truth::RendezvousOffsets& v = truth_.value_offsets();
+  return relative_report<double>(x.segment<3>(v.r_o), x.segment<3>(v.v_o), x.segment<4>(v.q_o),
+                                 x.segment<3>(v.r_c), x.segment<3>(v.v_c), x.segment<4>(v.q_c));
+}
+
+VectorXd RendezvousSystem::report_nav(const VectorXd& xh) const {
+  return relative_report<double>(xh.segment<3>(NI::kOr), xh.segment<3>(NI::kOv),
+                                 xh.segment<4>(NI::kOq), xh.segment<3>(NI::kCr),
+                                 xh.segment<3>(NI::kCv), xh.segment<4>(NI::kCq));
+}
+
+core::ContinuousJacobians RendezvousSystem::continuous_jacobians(
+    const core::ClosedLoopState& ref, core::JacobianSource source) const {
+  const core::StateLayout& layout = truth_.layout();
+  const core::StateLayout& nav = flight::rendezvous_nav_layout();
+  const int n = layout.error_size();
+  const VectorXd& x = ref.x;
+  const VectorXd& xh = ref.x_hat;
+  const Vector3d omega = truth_.gyro<double>(x);  // ω̃ on the reference (no noise)
+  const Vector3d torque = flight::attitude_torque_command<double>(xh, omega, options_.control);
+  const truth::RendezvousContinuousJacobians tj = truth_.continuous_jacobians(x, torque);
+  core::ContinuousJacobians J;
+  J.F_u = tj.F_u;
+  J.S_w = tj.S_w;
+  J.S_eta = truth_.gyro_noise_psd();
+  J.F_hat_u = MatrixXd::Zero(NI::kErrorSize, 3);
+  J.S_hat_eta = options_.nav.psd_gyro_arw * MatrixXd::Identity(3, 3);
+  flight::RendezvousNavParams no_arw = options_.nav;
+  no_arw.psd_gyro_arw = 0.0;
+  J.S_hat_w = flight::nav_process_noise_psd(xh, no_arw);
+  J.C_hat_xhat = flight::gyro_rate_jacobian(xh, omega);
+  if (source == core::JacobianSource::kAutodiff) {
+    const flight::AttitudeControlParams& c = options_.control;
+    const VectorXd w0 = VectorXd::Zero(truth_.noise_layout().error_size());
+    const VectorXd tangent_bar = truth_.rate_tangent<double>(x, torque, w0);
+    // Closed-loop truth rate: the torque reads the gyro of the dispersed truth, x̂ held.
+    auto f_x = [&](const auto& xx) {
+      using T = typename std::decay_t<decltype(xx)>::Scalar;
+      const Vec3<T> u =
+          flight::attitude_torque_command<T>(VecX<T>(xh.cast<T>()), truth_.gyro<T>(xx), c);
+      const VecX<T> t = truth_.rate_tangent<T>(xx, u, VecX<T>(w0.cast<T>()));
+      return truth::error_rate<T>(layout, xx, t, x, tangent_bar);
+    };
+    J.F_x = core::autodiff_jacobian(f_x, layout, additive(n), x);
+    auto f_u = [&](const auto& uu) {
+      using T = typename std::decay_t<decltype(uu)>::Scalar;
+      const VecX<T> xx = x.cast<T>();
+      const VecX<T> t = truth_.rate_tangent<T>(xx, Vec3<T>(uu), VecX<T>(w0.cast<T>()));
+      return truth::error_rate<T>(layout, xx, t, x, tangent_bar);
+    };
+    J.F_u = core::autodiff_jacobian(f_u, 3, n, torque);
+    auto g = [&](const auto& xx) {
+      using T = typename std::decay_t<decltype(xx)>::Scalar;
+      return VecX<T>(flight::attitude_torque_command<T>(xx, Vec3<T>(omega.cast<T>()), c));
+    };
+    J.G_hat_xhat = core::autodiff_jacobian(g, nav, additive(3), xh);
+    const VectorXd rate_bar = flight::nav_tangent_rate<double>(xh, omega, options_.nav);
+    auto fh = [&](const auto& xx) {
+      using T = typename std::decay_t<decltype(xx)>::Scalar;
+      const VecX<T> rate = flight::nav_tangent_rate<T>(xx, Vec3<T>(omega.cast<T>()), options_.nav);
+      return flight::nav_error_rate<T>(xx, rate, xh, rate_bar);
+    };
+    J.F_hat_xhat = core::autodiff_jacobian(fh, nav, additive(NI::kErrorSize), xh);
+    auto fy = [&](const auto& ww) {
+      using T = typename std::decay_t<decltype(ww)>::Scalar;
+      const VecX<T> xx = xh.cast<T>();
+      const VecX<T> rate = flight::nav_tangent_rate<T>(xx, Vec3<T>(ww), options_.nav);
+      return flight::nav_error_rate<T>(xx, rate, xh, rate_bar);
+    };
+    J.F_hat_y = core::autodiff_jacobian(fy, 3, NI::kErrorSize, omega);
+    auto cx = [&](const auto& xx) {
+      using T = typename std::decay_t<decltype(xx)>::Scalar;
+      return VecX<T>(truth_.gyro<T>(xx));
+    };
+    J.C_x = core::autodiff_jacobian(cx, layout, additive(3), x);
+  } else {
+    J.C_x = truth_.gyro_jacobian(x);
+    J.G_hat_xhat = flight::attitude_torque_jacobian(xh, omega, options_.control);
+    const Matrix3d G_y = flight::attitude_torque_rate_jacobian(xh, options_.control);
+    J.F_x = tj.F_x + tj.F_u * G_y * J.C_x;  // the torque's gyro path (file comment)
+    J.F_hat_xhat = flight::nav_dynamics_matrix(xh, omega, options_.nav);
+    J.F_hat_y = flight::nav_rate_measurement_jacobian(xh);
+  }
+  return J;
+}
+
+core::MeasurementJacobians RendezvousSystem::measurement_jacobians(
+    const core::ClosedLoopState& ref, int sensor, core::JacobianSource source) const {
+  const core::StateLayout& layout = truth_.layout();
+  const core::StateLayout& nav = flight::rendezvous_nav_layout();
+  const bool ad = source == core::JacobianSource::kAutodiff;
+  const VectorXd& x = ref.x;
+  const VectorXd& xh = ref.x_hat;
+  core::MeasurementJacobians J;
+  if (sensor == kSensorStarCamera) {
+    if (ad) {
+      auto h = [&](const auto& xx) {
+        using T = typename std::decay_t<decltype(xx)>::Scalar;
+        return VecX<T>(truth_.star_camera<T>(xx));
+      };
+      J.H_x = core::autodiff_jacobian(h, layout, attitude_layout(), x);
+      auto hh = [&](const auto& xx) {
+        using T = typename std::decay_t<decltype(xx)>::Scalar;
+        return VecX<T>(flight::star_camera_prediction<T>(xx, options_.nav));
+      };
+      J.H_hat_xhat = core::autodiff_jacobian(hh, nav, attitude_layout(), xh);
+    } else {
+      J.H_x = truth_.star_camera_jacobian(x);
+      J.H_hat_xhat = flight::star_camera_jacobian(xh, options_.nav);
+    }
+    J.R_nu = truth_.star_camera_noise_covariance();
+    const double sr = options_.nav.sigma_starcam_rad;
+    J.R_hat_nu = sr * sr * MatrixXd::Identity(3, 3);
+  } else {
+    const int K = truth_.camera_targets();
+    J.H_x.resize(2 * K, layout.error_size());
+    J.H_hat_xhat.resize(2 * K, NI::kErrorSize);
+    J.R_nu = MatrixXd::Zero(2 * K, 2 * K);
+    for (int k = 0; k < K; ++k) {
+      const Vector3d r_f =
+          options_.truth.features.empty()
+              ? Vector3d::Zero()
+              : Vector3d(options_.truth.features[static_cast<std::size_t>(k)].position_object_m);
+      if (ad) {
+        auto h = [&](const auto& xx) {
+          using T = typename std::decay_t<decltype(xx)>::Scalar;
+          return VecX<T>(truth_.optical_camera<T>(xx, k));
+        };
+        J.H_x.middleRows(2 * k, 2) = core::autodiff_jacobian(h, layout, additive(2), x);
+        auto hh = [&](const auto& xx) {
+          using T = typename std::decay_t<decltype(xx)>::Scalar;
+          return VecX<T>(flight::optical_prediction<T>(xx, r_f, options_.nav));
+        };
+        J.H_hat_xhat.middleRows(2 * k, 2) = core::autodiff_jacobian(hh, nav, additive(2), xh);
+      } else {
+        J.H_x.middleRows(2 * k, 2) = truth_.optical_camera_jacobian(x, k);
+        J.H_hat_xhat.middleRows(2 * k, 2) = flight::optical_jacobian(xh, r_f, options_.nav);
+      }
+      J.R_nu.block<2, 2>(2 * k, 2 * k) = truth_.optical_camera_noise_covariance();
+    }
+    const double so = options_.nav.sigma_optrk;
+    J.R_hat_nu = so * so * MatrixXd::Identity(2 * K, 2 * K);
+  }
+  if (!core::kalman_gain(ref.P_hat, J.H_hat_xhat, J.R_hat_nu, J.K_hat)) {
+    J.K_hat = MatrixXd::Zero(NI::kErrorSize, J.H_hat_xhat.rows());
+  }
+  return J;
+}
+
+core::ManeuverJacobians RendezvousSystem::maneuver_jacobians(const core::ClosedLoopState& ref,
+                                                             int maneuver,
+                                                             core::JacobianSource source) const {
+  const core::StateLayout& layout = truth_.layout();
+  const core::StateLayout& nav = flight::rendezvous_nav_layout();
+  const truth::RendezvousOffsets& v = truth_.value_offsets();
+  const truth::RendezvousOffsets& e = truth_.error_offsets();
+  const int n = layout.error_size();
+  const VectorXd& x = ref.x;
+  const VectorXd& xh = ref.x_hat;
+  const Vector3d dv_com = dv_command(xh, ref.t_s, maneuver);
+  const truth::RendezvousImpulseJacobians ij = truth_.impulse_jacobians(x, dv_com);
+  core::ManeuverJacobians J;
+  if (source == core::JacobianSource::kAutodiff) {
+    const RendezvousManeuverOptions& m = options_.maneuvers.at(static_cast<std::size_t>(maneuver));
+    const double t = ref.t_s;
+    const double nm = mean_motion_;
+    auto g = [&](const auto& xx) {
+      using T = typename std::decay_t<decltype(xx)>::Scalar;
+      return VecX<T>(guidance_command<T>(xx, t, m, nm));
+    };
+    J.DeltaG_hat_xhat = core::autodiff_jacobian(g, nav, additive(3), xh);
+    auto d_x = [&](const auto& xx) {
+      using T = typename std::decay_t<decltype(xx)>::Scalar;
+      return truth_.apply_impulse<T>(xx, Vec3<T>(dv_com.cast<T>()), Vec3<T>(Vec3<T>::Zero()));
+    };
+    J.D_x = core::autodiff_jacobian(d_x, layout, layout, x) - MatrixXd::Identity(n, n);
+    auto d_u = [&](const auto& uu) {
+      using T = typename std::decay_t<decltype(uu)>::Scalar;
+      return truth_.apply_impulse<T>(VecX<T>(x.cast<T>()), Vec3<T>(uu), Vec3<T>(Vec3<T>::Zero()));
+    };
+    J.D_du = core::autodiff_jacobian(d_u, additive(3), layout, dv_com);
+    auto d_w = [&](const auto& ww) {
+      using T = typename std::decay_t<decltype(ww)>::Scalar;
+      return truth_.apply_impulse<T>(VecX<T>(x.cast<T>()), Vec3<T>(dv_com.cast<T>()), Vec3<T>(ww));
+    };
+    const MatrixXd D_w = core::autodiff_jacobian(d_w, additive(3), layout, Vector3d::Zero());
+    J.S_dw = D_w * ij.S_dw * D_w.transpose();
+    auto dh = [&](const auto& xx) {
+      using T = typename std::decay_t<decltype(xx)>::Scalar;
+      return flight::nav_dv_correction<T>(xx, dv_com);
+    };
+    J.D_hat_xhat = core::autodiff_jacobian(dh, nav, nav, xh) -
+                   MatrixXd::Identity(NI::kErrorSize, NI::kErrorSize);
+    // Δv applied in chaser axes, a_c = T(q_c) Δv_act^i(x, u, w).
+    auto a_c = [&](const auto& xx, const auto& uu, const auto& ww) {
+      using T = typename std::decay_t<decltype(xx)>::Scalar;
+      const VecX<T> xp = truth_.apply_impulse<T>(xx, uu, ww);
+      return VecX<T>(core::quat_to_dcm(Quat<T>(xx.template segment<4>(v.q_c))) *
+                     Vec3<T>(xp.template segment<3>(v.v_c) - xx.template segment<3>(v.v_c)));
+    };
+    J.dv_app_x = core::autodiff_jacobian(
+        [&](const auto& xx) {
+          using T = typename std::decay_t<decltype(xx)>::Scalar;
+          return a_c(xx, Vec3<T>(dv_com.cast<T>()), Vec3<T>(Vec3<T>::Zero()));
+        },
+        layout, additive(3), x);
+    const MatrixXd a_u = core::autodiff_jacobian(
+        [&](const auto& uu) {
+          using T = typename std::decay_t<decltype(uu)>::Scalar;
+          return a_c(VecX<T>(x.cast<T>()), Vec3<T>(uu), Vec3<T>(Vec3<T>::Zero()));
+        },
+        3, 3, dv_com);
+    const MatrixXd a_w = core::autodiff_jacobian(
+        [&](const auto& ww) {
+          using T = typename std::decay_t<decltype(ww)>::Scalar;
+          return a_c(VecX<T>(x.cast<T>()), Vec3<T>(dv_com.cast<T>()), Vec3<T>(ww));
+        },
+        3, 3, Vector3d::Zero());
+    J.dv_app_xhat = a_u * J.DeltaG_hat_xhat;
+    J.dv_app_noise = a_w * ij.S_dw * a_w.transpose();
+  } else {
+    J.DeltaG_hat_xhat = dv_command_jacobian(xh, ref.t_s, maneuver);
+    J.D_x = ij.D_x;
+    J.D_du = ij.D_du;
+    J.S_dw = ij.D_w * ij.S_dw * ij.D_w.transpose();
+    J.D_hat_xhat = flight::dv_correction_jacobian(xh, dv_com);
+    // a_c = T(q_c) Δv_act^i: rows of chaser.v rotated into chaser axes, plus ∂T(q)w/∂δθ = [(T̄w)×]
+    // in chaser.q (docs/models/flight.md fact 1), which cancels D_x's −T̄ᵀ[Δv_c×] there.
+    const Matrix3d T_c = core::quat_to_dcm(Eigen::Vector4d(x.segment<4>(v.q_c)));
+    const Vector3d dv_c =
+        T_c * (truth_.apply_impulse<double>(x, dv_com, Vector3d::Zero()).segment<3>(v.v_c) -
+               x.segment<3>(v.v_c));
+    J.dv_app_x = T_c * ij.D_x.middleRows<3>(e.v_c);
+    J.dv_app_x.block<3, 3>(0, e.q_c) += core::cross_matrix(dv_c);
+    const MatrixXd a_u = T_c * ij.D_du.middleRows<3>(e.v_c);
+    const MatrixXd a_w = T_c * ij.D_w.middleRows<3>(e.v_c);
+    J.dv_app_xhat = a_u * J.DeltaG_hat_xhat;
+    J.dv_app_noise = a_w * ij.S_dw * a_w.transpose();
+  }
+  // ∂(nav Δv_act^i)/∂Δv_com: Eq. 104 is linear in Δv_com, so its columns are exact differences.
+  J.D_hat_du = MatrixXd::Zero(NI::kErrorSize, 3);
+  const Vector3d a0 = flight::nav_dv_actual<double>(xh, Vector3d::Zero());
+  for (int i = 0; i < 3; ++i) {
+    J.D_hat_du.block<3, 1>(NI::eCv, i) = flight::nav_dv_actual<double>(xh, Vector3d::Unit(i)) - a0;
+  }
+  J.D_hat_dy = MatrixXd::Zero(NI::kErrorSize, 0);
+  J.DeltaC_x = MatrixXd::Zero(0, n);
+  J.S_deta = MatrixXd::Zero(0, 0);
+  J.dv_com_xhat = J.DeltaG_hat_xhat;
+  return J;
+}
+
+MatrixXd RendezvousSystem::nav_map_jacobian(const core::ClosedLoopState& ref,
+                                            core::JacobianSource source) const {
+  if (source == core::JacobianSource::kAutodiff) {
+    auto m = [&](const auto& xx) { return nav_map_(xx); };
+    return core::autodiff_jacobian(m, truth_.layout(), flight::rendezvous_nav_layout(), ref.x);
+  }
+  return nav_map_.jacobian();  // a 0/1 selection (nav_map.hpp)
+}
+
+core::ReportJacobians RendezvousSystem::report_jacobians(const core::ClosedLoopState& ref,
+                                                         core::JacobianSource source) const {
+  const core::StateLayout& layout = truth_.layout();
+  const core::StateLayout& nav = flight::rendezvous_nav_layout();
+  const truth::RendezvousOffsets& v = truth_.value_offsets();
+  const truth::RendezvousOffsets& e = truth_.error_offsets();
+  core::ReportJacobians J;
+  if (source == core::JacobianSource::kAutodiff) {
+    auto rt = [&](const auto& xx) {
+      using T = typename std::decay_t<decltype(xx)>::Scalar;
+      return relative_report<T>(xx.template segment<3>(v.r_o), xx.template segment<3>(v.v_o),
+                                xx.template segment<4>(v.q_o), xx.template segment<3>(v.r_c),
+                                xx.template segment<3>(v.v_c), xx.template segment<4>(v.q_c));
+    };
+    J.R_x = core::autodiff_jacobian(rt, layout, report_, ref.x);
+    auto rn = [&](const auto& xx) {
+      using T = typename std::decay_t<decltype(xx)>::Scalar;
+      return relative_report<T>(xx.template segment<3>(NI::kOr), xx.template segment<3>(NI::kOv),
+                                xx.template segment<4>(NI::kOq), xx.template segment<3>(NI::kCr),
+                                xx.template segment<3>(NI::kCv), xx.template segment<4>(NI::kCq));
+    };
+    J.R_hat_xhat = core::autodiff_jacobian(rn, nav, report_, ref.x_hat);
+    return J;
+  }
+  // [R; V] by the LVLH partials; q_c_o = q_c ⊗ q_o*: δq(δθ_c) enters on the left (I), and
+  // q_o = δq(b) ⊗ q̄_o gives q_c_o = δq(−T(q̄_c_o) b) ⊗ q̄_c_o (fact 3), so −T(q̄_c_o).
+  auto fill = [](MatrixXd& R, const VectorXd& s, int vr_o, int vv_o, int vq_o, int vr_c, int vv_c,
+                 int vq_c, int er_o, int ev_o, int eq_o, int er_c, int ev_c, int eq_c, int cols) {
+    R = MatrixXd::Zero(9, cols);
+    const Eigen::Matrix<double, 6, 12> L = flight::relative_state_lvlh_jacobian(
+        s.segment<3>(vr_o), s.segment<3>(vv_o), s.segment<3>(vr_c), s.segment<3>(vv_c));
+    const int c[4] = {er_o, ev_o, er_c, ev_c};
+    for (int i = 0; i < 4; ++i) R.block<6, 3>(0, c[i]) = L.middleCols<3>(3 * i);
+    const Quat<double> q_co = core::quat_multiply(
+        Quat<double>(s.segment<4>(vq_c)), core::quat_conjugate(Quat<double>(s.segment<4>(vq_o))));
+    R.block<3, 3>(6, eq_c) = Matrix3d::Identity();
+    R.block<3, 3>(6, eq_o) = -core::quat_to_dcm(q_co);
+  };
+  fill(J.R_x, ref.x, v.r_o, v.v_o, v.q_o, v.r_c, v.v_c, v.q_c, e.r_o, e.v_o, e.q_o, e.r_c, e.v_c,
+       e.q_c, layout.error_size());
+  fill(J.R_hat_xhat, ref.x_hat, NI::kOr, NI::kOv, NI::kOq, NI::kCr, NI::kCv, NI::kCq, NI::eOr,
+       NI::eOv, NI::eOth, NI::eCr, NI::eCv, NI::eCth, NI::kErrorSize);
+  return J;
+}
+
+}  // namespace lincov_mc::systems
