@@ -719,11 +719,16 @@ core::ManeuverJacobians RendezvousSystem::maneuver_jacobians(const core::ClosedL
       return VecX<T>(guidance_command<T>(xx, t, m, nm));
     };
     J.DeltaG_hat_xhat = core::autodiff_jacobian(g, nav, additive(3), xh);
+    // x⁺ = x with v_c += Δv_act^i (Eq. 57): D_x is ∂Δv_act^i/∂δx in the chaser.v rows (autodiff
+    // of the increment itself, so no I − I rounding residue on the diagonal).
     auto d_x = [&](const auto& xx) {
       using T = typename std::decay_t<decltype(xx)>::Scalar;
-      return truth_.apply_impulse<T>(xx, Vec3<T>(dv_com.cast<T>()), Vec3<T>(Vec3<T>::Zero()));
+      const VecX<T> xp =
+          truth_.apply_impulse<T>(xx, Vec3<T>(dv_com.cast<T>()), Vec3<T>(Vec3<T>::Zero()));
+      return VecX<T>(xp.template segment<3>(v.v_c) - xx.template segment<3>(v.v_c));
     };
-    J.D_x = core::autodiff_jacobian(d_x, layout, layout, x) - MatrixXd::Identity(n, n);
+    J.D_x = MatrixXd::Zero(n, n);
+    J.D_x.middleRows<3>(e.v_c) = core::autodiff_jacobian(d_x, layout, additive(3), x);
     auto d_u = [&](const auto& uu) {
       using T = typename std::decay_t<decltype(uu)>::Scalar;
       return truth_.apply_impulse<T>(VecX<T>(x.cast<T>()), Vec3<T>(uu), Vec3<T>(Vec3<T>::Zero()));
@@ -737,10 +742,10 @@ core::ManeuverJacobians RendezvousSystem::maneuver_jacobians(const core::ClosedL
     J.S_dw = D_w * ij.S_dw * D_w.transpose();
     auto dh = [&](const auto& xx) {
       using T = typename std::decay_t<decltype(xx)>::Scalar;
-      return flight::nav_dv_correction<T>(xx, dv_com);
+      return VecX<T>(flight::nav_dv_actual<T>(xx, dv_com));  // Eq. 103's increment of v̂_c
     };
-    J.D_hat_xhat = core::autodiff_jacobian(dh, nav, nav, xh) -
-                   MatrixXd::Identity(NI::kErrorSize, NI::kErrorSize);
+    J.D_hat_xhat = MatrixXd::Zero(NI::kErrorSize, NI::kErrorSize);
+    J.D_hat_xhat.middleRows<3>(NI::eCv) = core::autodiff_jacobian(dh, nav, additive(3), xh);
     // Δv applied in chaser axes, a_c = T(q_c) Δv_act^i(x, u, w).
     auto a_c = [&](const auto& xx, const auto& uu, const auto& ww) {
       using T = typename std::decay_t<decltype(xx)>::Scalar;

@@ -132,11 +132,11 @@ TEST(CommandsCli, BadOptionsExitTwoAndWriteNothing) {
   const fs::path out = dir / "out";
   const std::string out_opt = " --out '" + out.string() + "'";
   const std::string scenario = kScenario;
-  for (const std::string& args :
-       {"compare " + scenario + " --samples 0" + out_opt,
-        "compare " + scenario + " --filter kalman" + out_opt,
-        "montecarlo " + scenario + " --samples 9:3" + out_opt,
-        "lincov scenarios/example_a.toml" + out_opt, std::string("check-jacobians --points 0")}) {
+  for (const std::string& args : {"compare " + scenario + " --samples 0" + out_opt,
+                                  "compare " + scenario + " --filter kalman" + out_opt,
+                                  "montecarlo " + scenario + " --samples 9:3" + out_opt,
+                                  "lincov scenarios/no_such_scenario.toml" + out_opt,
+                                  std::string("check-jacobians --points 0")}) {
     const RunResult r = RunCli(args, dir);
     EXPECT_EQ(r.status, 2) << args << "\n" << r.err;
     EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << args << "\n" << r.err;

@@ -47,7 +47,8 @@ RendezvousOptions short_example_a(double duration_s, double burn_s) {
   return o;
 }
 
-/// Records reference states: every `stride`-th step start, measurement, every maneuver and key.
+/// Records reference states: every `stride`-th step start, two of every 30 measurements, every
+/// maneuver and key time; and the reference navigation error at every event.
 class Recorder final : public core::FlightObserver {
  public:
   Recorder(const core::ClosedLoopSystem& sys, int stride) : sys_(sys), stride_(stride) {}
@@ -55,7 +56,7 @@ class Recorder final : public core::FlightObserver {
     if (step_++ % stride_ == 0) steps.push_back(s);
   }
   void before_measurement(const core::ClosedLoopState& s, int sensor) override {
-    if (meas_++ % stride_ < 2) measurements.push_back({s, sensor});
+    if (meas_++ % 30 < 2) measurements.push_back({s, sensor});
     note(s);
   }
   void before_maneuver(const core::ClosedLoopState& s, int m) override {
@@ -115,6 +116,71 @@ TEST(RendezvousSystem, ExampleAReferenceFlightArrivesAtTheAimPointWithNavErrorAt
   EXPECT_LT(rec.max_nav_r_m, 1e-6);
   EXPECT_LT(rec.max_nav_v_m_per_s, 1e-8);
   EXPECT_LT(rec.max_nav_theta_rad, 1e-10);
+}
+
+// Every Jacobian struct the engines read, hand-written against Ceres autodiff of the same model
+// functions (error coordinates, core's norm), along the Example A reference: every 150th step,
+// two of every 30 measurements (both sensors), every maneuver (CW transfer, midcourse, null).
+TEST(RendezvousSystem, HandWrittenAndAutodiffJacobianStructsAgree) {
+  const RendezvousSystem sys(example_a());
+  core::ClosedLoopState s = sys.reference_initial_state();
+  Recorder rec(sys, 150);
+  core::fly(sys, s, nullptr, rec);
+  core::JacobianCheckOptions opt;
+  opt.rel_tol = 1e-9;
+  core::JacobianCheckResult total;
+  std::map<std::string, double> worst;
+  auto cmp = [&](const std::string& what, const MatrixXd& a, const MatrixXd& h) {
+    ASSERT_EQ(a.rows(), h.rows()) << what;
+    ASSERT_EQ(a.cols(), h.cols()) << what;
+    if (a.size() == 0) return;
+    const core::JacobianCheckResult r = core::compare_jacobians(what, a, h, opt);
+    EXPECT_TRUE(r.pass) << core::format_jacobian_check_line(r);
+    worst[what] = std::max(worst[what], r.max_rel_error);
+    core::accumulate(total, r);
+  };
+  const auto H = core::JacobianSource::kHandWritten;
+  const auto A = core::JacobianSource::kAutodiff;
+  ASSERT_GE(rec.steps.size(), 12u);
+  for (const core::ClosedLoopState& r : rec.steps) {
+    const core::ContinuousJacobians a = sys.continuous_jacobians(r, A);
+    const core::ContinuousJacobians h = sys.continuous_jacobians(r, H);
+    cmp("F_x", a.F_x, h.F_x);
+    cmp("F_u", a.F_u, h.F_u);
+    cmp("G_hat_xhat", a.G_hat_xhat, h.G_hat_xhat);
+    cmp("F_hat_xhat", a.F_hat_xhat, h.F_hat_xhat);
+    cmp("F_hat_y", a.F_hat_y, h.F_hat_y);
+    cmp("C_x", a.C_x, h.C_x);
+    cmp("M_x", sys.nav_map_jacobian(r, A), sys.nav_map_jacobian(r, H));
+    const core::ReportJacobians ra = sys.report_jacobians(r, A);
+    const core::ReportJacobians rh = sys.report_jacobians(r, H);
+    cmp("R_x", ra.R_x, rh.R_x);
+    cmp("R_hat_xhat", ra.R_hat_xhat, rh.R_hat_xhat);
+  }
+  ASSERT_GE(rec.measurements.size(), 20u);
+  for (const auto& [r, sensor] : rec.measurements) {
+    const core::MeasurementJacobians a = sys.measurement_jacobians(r, sensor, A);
+    const core::MeasurementJacobians h = sys.measurement_jacobians(r, sensor, H);
+    const std::string name = sys.timeline().sensor_names[static_cast<std::size_t>(sensor)];
+    cmp("H_x " + name, a.H_x, h.H_x);
+    cmp("H_hat_xhat " + name, a.H_hat_xhat, h.H_hat_xhat);
+  }
+  ASSERT_EQ(rec.maneuvers.size(), 3u);
+  for (const auto& [r, m] : rec.maneuvers) {
+    const core::ManeuverJacobians a = sys.maneuver_jacobians(r, m, A);
+    const core::ManeuverJacobians h = sys.maneuver_jacobians(r, m, H);
+    cmp("D_x", a.D_x, h.D_x);
+    cmp("D_du", a.D_du, h.D_du);
+    cmp("DeltaG_hat_xhat", a.DeltaG_hat_xhat, h.DeltaG_hat_xhat);
+    cmp("D_hat_xhat", a.D_hat_xhat, h.D_hat_xhat);
+    cmp("S_dw", a.S_dw, h.S_dw);
+    cmp("dv_app_x", a.dv_app_x, h.dv_app_x);
+    cmp("dv_app_xhat", a.dv_app_xhat, h.dv_app_xhat);
+    cmp("dv_app_noise", a.dv_app_noise, h.dv_app_noise);
+  }
+  for (const auto& [name, e] : worst) std::printf("[ rendezvous ]   %-28s %.2e\n", name.c_str(), e);
+  std::printf("[ rendezvous ] hand vs autodiff: %d matrices, max rel error %.2e\n", total.points,
+              total.max_rel_error);
 }
 
 }  // namespace
