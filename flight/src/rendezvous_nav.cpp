@@ -6,6 +6,7 @@
 #include <Eigen/Cholesky>
 #include <boost/math/distributions/chi_squared.hpp>
 #include <unsupported/Eigen/MatrixFunctions>
+#include <vector>
 
 #include "lincov_mc/core/kalman.hpp"
 
@@ -147,14 +148,39 @@ MatrixXd propagate_nav_covariance(const MatrixXd& P, const VectorXd& xh_lin,
   constexpr int n = I::kErrorSize;
   const MatrixXd A = nav_dynamics_matrix(xh_lin, omega_meas, p);
   const MatrixXd Q = nav_process_noise_psd(xh_lin, p);
+  // States with zero rows of A and Q that no other row of A reads (random-constant parameters
+  // that do not enter the propagation: star-camera, camera and Δv errors) have Φ = I and Q_d = 0
+  // exactly, so the exponential is taken over the others only (same result, (2m)³ not (2n)³).
+  std::vector<int> dyn;
+  for (int i = 0; i < n; ++i) {
+    const bool still = A.row(i).isZero(0.0) && Q.row(i).isZero(0.0) && A.col(i).isZero(0.0);
+    if (!still) dyn.push_back(i);
+  }
+  const int m = static_cast<int>(dyn.size());
+  MatrixXd Ad(m, m);
+  MatrixXd Qc(m, m);
+  for (int i = 0; i < m; ++i) {
+    for (int j = 0; j < m; ++j) {
+      Ad(i, j) = A(dyn[i], dyn[j]);
+      Qc(i, j) = Q(dyn[i], dyn[j]);
+    }
+  }
   // Van Loan: M = [[−A, Q], [0, Aᵀ]] dt, e^M = [[·, Φ⁻¹Q_d], [0, Φᵀ]].
-  MatrixXd M = MatrixXd::Zero(2 * n, 2 * n);
-  M.topLeftCorner(n, n) = -A * dt;
-  M.topRightCorner(n, n) = Q * dt;
-  M.bottomRightCorner(n, n) = A.transpose() * dt;
+  MatrixXd M = MatrixXd::Zero(2 * m, 2 * m);
+  M.topLeftCorner(m, m) = -Ad * dt;
+  M.topRightCorner(m, m) = Qc * dt;
+  M.bottomRightCorner(m, m) = Ad.transpose() * dt;
   const MatrixXd E = M.exp();
-  const MatrixXd Phi = E.bottomRightCorner(n, n).transpose();
-  const MatrixXd Qd = Phi * E.topRightCorner(n, n);
+  const MatrixXd Phi_d = E.bottomRightCorner(m, m).transpose();
+  const MatrixXd Qd_d = Phi_d * E.topRightCorner(m, m);
+  MatrixXd Phi = MatrixXd::Identity(n, n);
+  MatrixXd Qd = MatrixXd::Zero(n, n);
+  for (int i = 0; i < m; ++i) {
+    for (int j = 0; j < m; ++j) {
+      Phi(dyn[i], dyn[j]) = Phi_d(i, j);
+      Qd(dyn[i], dyn[j]) = Qd_d(i, j);
+    }
+  }
   MatrixXd out = (Phi * P) * Phi.transpose() + Qd;
   core::symmetrize(out);
   return out;

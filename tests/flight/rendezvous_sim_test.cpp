@@ -11,6 +11,7 @@
 #include <cmath>
 #include <cstdio>
 #include <random>
+#include <unsupported/Eigen/MatrixFunctions>
 
 #include "lincov_mc/core/cw.hpp"
 #include "lincov_mc/core/frames.hpp"
@@ -187,6 +188,33 @@ std::pair<double, double> anees_bounds(int runs, int n, int times, double alpha)
   const boost::math::chi_squared chi(static_cast<double>(runs * n));
   const double a = alpha / times;
   return {boost::math::quantile(chi, a / 2) / runs, boost::math::quantile(chi, 1 - a / 2) / runs};
+}
+
+// propagate_nav_covariance() takes the exponential over the states that move only: with star-
+// camera, camera and Δv errors random constants (zero rows and columns of A and Q) it must equal
+// the full 90×90 Van Loan exponential (NUMERICS.md) to rounding; with every τ finite nothing is
+// left out and the two are the same computation.
+TEST(FlightRendezvousFilter, CovarianceStepEqualsTheFullVanLoanExponential) {
+  NeesSetup s = nees_setup();
+  for (const bool all_markov : {false, true}) {
+    if (all_markov) s.p.tau_s.fill(900.0);
+    const double dt = 1.0;
+    const MatrixXd A = nav_dynamics_matrix(s.x_ref, s.w_ref, s.p);
+    const MatrixXd Q = nav_process_noise_psd(s.x_ref, s.p);
+    const int n = I::kErrorSize;
+    MatrixXd M = MatrixXd::Zero(2 * n, 2 * n);
+    M.topLeftCorner(n, n) = -A * dt;
+    M.topRightCorner(n, n) = Q * dt;
+    M.bottomRightCorner(n, n) = A.transpose() * dt;
+    const MatrixXd E = M.exp();
+    const MatrixXd Phi = E.bottomRightCorner(n, n).transpose();
+    const MatrixXd full = Phi * s.P0 * Phi.transpose() + Phi * E.topRightCorner(n, n);
+    const MatrixXd fast = propagate_nav_covariance(s.P0, s.x_ref, s.w_ref, dt, s.p);
+    const double rel = (fast - full).cwiseAbs().maxCoeff() / full.cwiseAbs().maxCoeff();
+    std::printf("[ flight ] covariance step vs full Van Loan (all Markov %d): rel %.2e\n",
+                all_markov ? 1 : 0, rel);
+    EXPECT_LT(rel, 1e-13);
+  }
 }
 
 TEST(FlightRendezvousFilter, AverageNeesInsideChiSquareBoundsFor50Runs) {
