@@ -183,5 +183,66 @@ TEST(RendezvousSystem, HandWrittenAndAutodiffJacobianStructsAgree) {
               total.max_rel_error);
 }
 
+montecarlo::MonteCarloRun run_mc(const core::ClosedLoopSystem& sys, long n, std::uint64_t seed) {
+  montecarlo::MonteCarloOptions mo;
+  mo.seed = seed;
+  mo.end_sample = n;
+  mo.threads = 0;
+  mo.keep_samples = false;
+  return montecarlo::run_monte_carlo(sys, mo);
+}
+
+/// Compares and prints the verdict's figures and every row outside the family-wise band.
+validation::Comparison compare_runs(const core::ClosedLoopSystem& sys,
+                                    const lincov::LinCovResults& lc,
+                                    const montecarlo::MonteCarloRun& mc, const char* what) {
+  const validation::ComparisonSetup setup =
+      validation::make_setup(sys, static_cast<int>(mc.sample_count()), 11, "short_example_a");
+  const validation::Comparison c = validation::compare(lc, mc.results, setup);
+  std::printf(
+      "[ rendezvous ] %s, N = %ld: %d of %d rows outside the family-wise [%.3f, %.3f]; %d of %d "
+      "distinct rows outside 95 %% (expected %.1f)\n",
+      what, static_cast<long>(mc.sample_count()), c.rows_outside_family, c.rows_compared,
+      c.family_interval.lo, c.family_interval.hi, c.outside_95, c.rows_distinct,
+      c.expected_outside_95);
+  int shown = 0;
+  for (const auto& r : c.rows) {
+    if (r.excluded.empty() && !r.inside && shown++ < 8) {
+      std::printf("[ rendezvous ]   outside: %s %s %s %d ratio %.3f\n", r.key_time.c_str(),
+                  r.matrix.c_str(), r.block.c_str(), r.component, r.ratio);
+    }
+  }
+  return c;
+}
+
+// The CI compare of the 6-DOF system: Example A's first 160 s with the transfer burn at 80 s
+// (both cameras, the gyro, the attitude control, one CW burn), the filter linearized along the
+// reference, every input error ×0.01 (scale_errors), N = 200. At Table 1's errors the engines
+// differ beyond sampling (attitude and line-of-sight errors of 0.03–0.1 rad make the
+// measurement models visibly nonlinear; docs/models/rendezvous_system.md gives the figures at
+// K = 1, 0.1, 0.01); at ×0.01 the nonlinearity is gone and what remains is the linear algebra of
+// the two engines, which must agree. Bound: each row's s/σ inside the family-wise chi-square
+// interval of a sample σ, Bonferroni at α = 1 % over all rows (validation/, NUMERICS.md): a correct
+// LinCov passes with probability ≥ 0.99; for this fixed seed it does. Then LinCov of the same
+// system with the optical camera's noise σ ×0.5 (truth and filter) must disagree with the same
+// samples.
+TEST(RendezvousSystem, ShortCompareAgreesAtSmallErrorsAndCatchesAWrongCameraNoise) {
+  RendezvousOptions o = scale_errors(short_example_a(160.0, 80.0), 0.01);
+  o.filter = RendezvousFilter::kReference;
+  const RendezvousSystem sys(o);
+  const lincov::LinCovResults lc = lincov::run_lincov(sys);
+  const montecarlo::MonteCarloRun mc = run_mc(sys, 200, 11);
+  const validation::Comparison c = compare_runs(sys, lc, mc, "LKF x0.01");
+  EXPECT_EQ(c.verdict(), "agree");
+  EXPECT_GT(c.rows_compared, 100);
+  RendezvousOptions wrong = o;
+  wrong.truth.camera_noise_sigma_rad *= 0.5;
+  wrong.nav.sigma_optrk *= 0.5;
+  const RendezvousSystem wrong_sys(wrong);
+  const validation::Comparison w =
+      compare_runs(sys, lincov::run_lincov(wrong_sys), mc, "LinCov camera noise x0.5");
+  EXPECT_EQ(w.verdict(), "disagree");
+}
+
 }  // namespace
 }  // namespace lincov_mc::systems
