@@ -244,5 +244,25 @@ TEST(RendezvousSystem, ShortCompareAgreesAtSmallErrorsAndCatchesAWrongCameraNois
   EXPECT_EQ(w.verdict(), "disagree");
 }
 
+// Why truth_aerodynamics is off by default: the paper's flight computer models gravity only, so
+// the truth's nominal drag (and the object's aerodynamic torque) make the noise-free reference's
+// navigation error grow — the reference residual LinCov cannot represent. Measured and bounded
+// from below so that the default is revisited if the flight model ever gains drag.
+TEST(RendezvousSystem, NominalDragLeavesAReferenceResidual) {
+  RendezvousOptions o = example_a();
+  o.truth_aerodynamics = true;
+  const RendezvousSystem sys(o);
+  core::ClosedLoopState s = sys.reference_initial_state();
+  Recorder rec(sys, 1000000);
+  core::fly(sys, s, nullptr, rec);
+  const VectorXd rel = sys.report_truth(rec.keys["arrival-"].x);
+  std::printf(
+      "[ rendezvous ] with nominal drag: reference nav error up to %.3f m, %.2e m/s, %.2e rad; "
+      "arrival miss %.3f m\n",
+      rec.max_nav_r_m, rec.max_nav_v_m_per_s, rec.max_nav_theta_rad,
+      (rel.head<3>() - Vector3d(-10.0, 0.0, 0.0)).norm());
+  EXPECT_GT(rec.max_nav_r_m, 1e-3);  // ≫ the 1e-6 m of the drag-free reference
+}
+
 }  // namespace
 }  // namespace lincov_mc::systems
