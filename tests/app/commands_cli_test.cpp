@@ -127,6 +127,27 @@ TEST(CommandsCli, LincovAndCheckJacobiansWriteTheirOutputs) {
   }
 }
 
+// check-jacobians of a rendezvous_6dof scenario lists the closed-loop 6-DOF system's hand-written
+// vs autodiff Jacobians along its reference (systems/rendezvous_system.hpp), each passing.
+TEST(CommandsCli, CheckJacobiansOfExampleAListsTheRendezvousSystem) {
+  const fs::path dir = Scratch("jacobians_a");
+  const RunResult c = RunCli("check-jacobians scenarios/example_a.toml --points 2 --json '" +
+                                 (dir / "jacobians.json").string() + "'",
+                             dir);
+  ASSERT_EQ(c.status, 0) << c.out << c.err;
+  const auto j = nlohmann::json::parse(ReadAll(dir / "jacobians.json"));
+  std::set<std::string> names;
+  for (const auto& r : j) {
+    names.insert(r.at("function").get<std::string>());
+    EXPECT_TRUE(r.at("pass").get<bool>()) << r.dump();
+  }
+  for (const char* f : {"rendezvous_6dof.F_x", "rendezvous_6dof.F_hat_xhat",
+                        "rendezvous_6dof.H_x_optical_camera", "rendezvous_6dof.H_x_star_camera",
+                        "rendezvous_6dof.D_x", "rendezvous_6dof.DeltaG_hat_xhat"}) {
+    EXPECT_TRUE(names.count(f)) << "missing " << f;
+  }
+}
+
 TEST(CommandsCli, BadOptionsExitTwoAndWriteNothing) {
   const fs::path dir = Scratch("bad");
   const fs::path out = dir / "out";
