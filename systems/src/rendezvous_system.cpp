@@ -81,22 +81,24 @@ VecX<T> relative_report(const Vec3<T>& r_o, const Vec3<T>& v_o, const Quat<T>& q
   return out;
 }
 
-/// Records the reference x̂ at step starts and events (for the linearized Kalman filter).
+/// Records the reference x̂ at step starts (after any event at that time) and before the first
+/// event at each event time (for the linearized Kalman filter).
 class ReferenceRecorder final : public core::FlightObserver {
  public:
-  void before_step(const core::ClosedLoopState& s, double /*t_end_s*/) override { add(s); }
-  void before_measurement(const core::ClosedLoopState& s, int /*sensor*/) override { add(s); }
-  void before_maneuver(const core::ClosedLoopState& s, int /*maneuver*/) override { add(s); }
-  void add(const core::ClosedLoopState& s) {
-    if (!t.empty() && t.back() == s.t_s) {
-      x_hat.back() = s.x_hat;  // the latest state at that time (after any correction)
-      return;
-    }
-    t.push_back(s.t_s);
-    x_hat.push_back(s.x_hat);
+  void before_step(const core::ClosedLoopState& s, double /*t_end_s*/) override {
+    step.t.push_back(s.t_s);
+    step.x_hat.push_back(s.x_hat);
   }
-  std::vector<double> t;
-  std::vector<VectorXd> x_hat;
+  void before_measurement(const core::ClosedLoopState& s, int /*sensor*/) override { event_at(s); }
+  void before_maneuver(const core::ClosedLoopState& s, int /*maneuver*/) override { event_at(s); }
+  RendezvousReference step, event;
+
+ private:
+  void event_at(const core::ClosedLoopState& s) {
+    if (!event.t.empty() && event.t.back() == s.t_s) return;  // the first event's state
+    event.t.push_back(s.t_s);
+    event.x_hat.push_back(s.x_hat);
+  }
 };
 
 }  // namespace
@@ -216,8 +218,8 @@ RendezvousSystem::RendezvousSystem(const RendezvousOptions& options)
     ReferenceRecorder rec;
     core::ClosedLoopState s = reference_initial_state();
     core::fly(*this, s, nullptr, rec);
-    reference_t_s_ = std::move(rec.t);
-    reference_x_hat_ = std::move(rec.x_hat);
+    reference_steps_ = std::move(rec.step);
+    reference_events_ = std::move(rec.event);
   }
 }
 
@@ -229,11 +231,12 @@ std::vector<std::string> RendezvousSystem::dv_labels() const {
   return {"chaser_x", "chaser_y", "chaser_z"};
 }
 
-const VectorXd& RendezvousSystem::linearization_point(const core::ClosedLoopState& s) const {
-  if (reference_t_s_.empty()) return s.x_hat;
-  const auto it = std::lower_bound(reference_t_s_.begin(), reference_t_s_.end(), s.t_s - 1e-9);
-  if (it == reference_t_s_.end() || std::abs(*it - s.t_s) > 1e-9) return s.x_hat;
-  return reference_x_hat_[static_cast<std::size_t>(it - reference_t_s_.begin())];
+const VectorXd& RendezvousSystem::linearization_point(const core::ClosedLoopState& s,
+                                                      bool step) const {
+  const RendezvousReference& r = step ? reference_steps_ : reference_events_;
+  const auto it = std::lower_bound(r.t.begin(), r.t.end(), s.t_s - 1e-9);
+  if (it == r.t.end() || std::abs(*it - s.t_s) > 1e-9) return s.x_hat;  // EKF (or no reference)
+  return r.x_hat[static_cast<std::size_t>(it - r.t.begin())];
 }
 
 core::ClosedLoopState RendezvousSystem::reference_initial_state() const {
@@ -360,7 +363,7 @@ void RendezvousSystem::propagate(core::ClosedLoopState& s, double t_end_s,
   const core::StateLayout& nl = truth_.noise_layout();
   const truth::RendezvousOffsets& v = truth_.value_offsets();
   const truth::RendezvousOffsets& e = truth_.error_offsets();
-  const VectorXd x_hat_lin = linearization_point(s);  // copy: s.x_hat changes below
+  const VectorXd x_hat_lin = linearization_point(s, true);  // copy: s.x_hat changes below
   const VectorXd w_zero = VectorXd::Zero(nl.error_size());
   const int n_sub = std::max(1, static_cast<int>(std::ceil(dt / options_.control_step_s - 1e-9)));
   const double h = dt / n_sub;
@@ -442,7 +445,7 @@ void RendezvousSystem::propagate(core::ClosedLoopState& s, double t_end_s,
 
 void RendezvousSystem::measure_and_update(core::ClosedLoopState& s, int sensor,
                                           core::RandomDraws* draws) const {
-  const VectorXd xl = linearization_point(s);
+  const VectorXd xl = linearization_point(s, false);
   const bool lkf = options_.filter == RendezvousFilter::kReference;
   const core::StateLayout& nav = flight::rendezvous_nav_layout();
   VectorXd r;
@@ -528,7 +531,7 @@ MatrixXd RendezvousSystem::dv_command_jacobian(const VectorXd& xh, double t_s, i
 
 core::ManeuverResult RendezvousSystem::maneuver(core::ClosedLoopState& s, int maneuver,
                                                 core::RandomDraws* draws) const {
-  const VectorXd xl = linearization_point(s);
+  const VectorXd xl = linearization_point(s, false);
   const truth::RendezvousOffsets& v = truth_.value_offsets();
   const Vector3d dv_com = dv_command(s.x_hat, s.t_s, maneuver);
   Vector3d dw = Vector3d::Zero();

@@ -115,6 +115,12 @@ struct RendezvousOptions {
 /// unchanged (the nonlinearity diagnostic, NUMERICS.md).
 RendezvousOptions scale_errors(RendezvousOptions options, double factor);
 
+/// The reference navigation state at a sorted list of times (the LKF's linearization points).
+struct RendezvousReference {
+  std::vector<double> t;
+  std::vector<Eigen::VectorXd> x_hat;
+};
+
 class RendezvousSystem final : public core::ClosedLoopSystem {
  public:
   /// @throws std::invalid_argument on an inconsistent timeline (burn outside the run, arrival
@@ -168,8 +174,9 @@ class RendezvousSystem final : public core::ClosedLoopSystem {
   /// The command Δĝ(x̂, t) of maneuver j (chaser axes) and its partial ΔĜ_x̂.
   Eigen::Vector3d dv_command(const Eigen::VectorXd& x_hat, double t_s, int maneuver) const;
   Eigen::MatrixXd dv_command_jacobian(const Eigen::VectorXd& x_hat, double t_s, int maneuver) const;
-  /// The linearization point of the filter at time t: x̂ (EKF) or the stored reference x̂̄.
-  const Eigen::VectorXd& linearization_point(const core::ClosedLoopState& s) const;
+  /// The linearization point of the filter at s.t_s: x̂ (EKF) or the stored reference x̂̄ at a
+  /// step start (`step`) or before the events at that time.
+  const Eigen::VectorXd& linearization_point(const core::ClosedLoopState& s, bool step) const;
 
   RendezvousOptions options_;
   truth::RendezvousTruth truth_;
@@ -179,8 +186,8 @@ class RendezvousSystem final : public core::ClosedLoopSystem {
   double mean_motion_ = 0.0;
   Eigen::MatrixXd noise_psd_;  ///< S of the truth's white-noise input w (noise_layout())
   /// Reference x̂ by time (LKF), filled by a reference pre-pass; empty for the EKF.
-  std::vector<double> reference_t_s_;
-  std::vector<Eigen::VectorXd> reference_x_hat_;
+  RendezvousReference reference_steps_;
+  RendezvousReference reference_events_;
 };
 
 }  // namespace lincov_mc::systems
