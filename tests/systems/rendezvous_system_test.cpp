@@ -1,0 +1,268 @@
+// The closed-loop 6-DOF rendezvous system (systems/rendezvous_system.hpp) from
+// scenarios/example_a.toml: the reference flight, the reference navigation error, hand-written vs
+// autodiff Jacobian structs along the reference, and a short small-N compare of both engines.
+
+#include "lincov_mc/systems/rendezvous_system.hpp"
+
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "lincov_mc/core/closed_loop_driver.hpp"
+#include "lincov_mc/core/jacobian_check.hpp"
+#include "lincov_mc/core/scenario.hpp"
+#include "lincov_mc/lincov/lincov.hpp"
+#include "lincov_mc/montecarlo/monte_carlo.hpp"
+#include "lincov_mc/systems/rendezvous_scenario.hpp"
+#include "lincov_mc/validation/comparison.hpp"
+
+namespace lincov_mc::systems {
+namespace {
+
+using Eigen::MatrixXd;
+using Eigen::Vector3d;
+using Eigen::VectorXd;
+
+RendezvousOptions example_a() {
+  const core::Scenario s = core::load_scenario(std::filesystem::path(LINCOV_MC_SOURCE_DIR) /
+                                               "scenarios" / "example_a.toml");
+  return rendezvous_options_from_scenario(s);
+}
+
+/// Example A cut to its first `duration_s`, with the transfer burn moved to `burn_s` (same aim
+/// point and 20-min transfer): the short case of the CI tests.
+RendezvousOptions short_example_a(double duration_s, double burn_s) {
+  RendezvousOptions o = example_a();
+  o.duration_s = duration_s;
+  RendezvousManeuverOptions transfer = o.maneuvers.front();
+  transfer.t_s = burn_s;
+  transfer.t_arrival_s = burn_s + 1200.0;
+  o.maneuvers = {transfer};
+  return o;
+}
+
+/// Records reference states: every `stride`-th step start, two of every 30 measurements, every
+/// maneuver and key time; and the reference navigation error at every event.
+class Recorder final : public core::FlightObserver {
+ public:
+  Recorder(const core::ClosedLoopSystem& sys, int stride) : sys_(sys), stride_(stride) {}
+  void before_step(const core::ClosedLoopState& s, double /*t_end*/) override {
+    if (step_++ % stride_ == 0) steps.push_back(s);
+  }
+  void before_measurement(const core::ClosedLoopState& s, int sensor) override {
+    if (meas_++ % 30 < 2) measurements.push_back({s, sensor});
+    note(s);
+  }
+  void before_maneuver(const core::ClosedLoopState& s, int m) override {
+    maneuvers.push_back({s, m});
+    note(s);
+  }
+  void at_key_time(const core::ClosedLoopState& s, int key) override {
+    keys[sys_.timeline().key_time_names[static_cast<std::size_t>(key)]] = s;
+  }
+  std::vector<core::ClosedLoopState> steps;
+  std::vector<std::pair<core::ClosedLoopState, int>> measurements, maneuvers;
+  std::map<std::string, core::ClosedLoopState> keys;
+  double max_nav_r_m = 0.0, max_nav_v_m_per_s = 0.0, max_nav_theta_rad = 0.0;
+  int events = 0;
+
+ private:
+  /// Navigation error x̂ ⊖ m(x) of the relative report (position, velocity, attitude).
+  void note(const core::ClosedLoopState& s) {
+    const VectorXd e = sys_.report_layout().minus(sys_.report_nav(s.x_hat), sys_.report_truth(s.x));
+    max_nav_r_m = std::max(max_nav_r_m, e.head<3>().norm());
+    max_nav_v_m_per_s = std::max(max_nav_v_m_per_s, e.segment<3>(3).norm());
+    max_nav_theta_rad = std::max(max_nav_theta_rad, e.tail<3>().norm());
+    ++events;
+  }
+  const core::ClosedLoopSystem& sys_;
+  int stride_;
+  long step_ = 0;
+  long meas_ = 0;
+};
+
+TEST(RendezvousSystem, ExampleAReferenceFlightArrivesAtTheAimPointWithNavErrorAtRounding) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const RendezvousSystem sys(example_a());
+  core::ClosedLoopState s = sys.reference_initial_state();
+  Recorder rec(sys, 1000000);
+  core::fly(sys, s, nullptr, rec);
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  ASSERT_TRUE(rec.keys.count("arrival-"));
+  const VectorXd rel = sys.report_truth(rec.keys["arrival-"].x);
+  const Vector3d miss = rel.head<3>() - Vector3d(-10.0, 0.0, 0.0);
+  const VectorXd end = sys.report_truth(rec.keys["end"].x);
+  std::printf(
+      "[ rendezvous ] reference (%.1f s wall): arrival miss (%.3f, %.3f, %.3f) m, |v| after null "
+      "%.2e m/s, end offset %.3f m, rejected %g\n",
+      wall, miss(0), miss(1), miss(2),
+      sys.report_truth(rec.keys["arrival+"].x).segment<3>(3).norm(),
+      (end.head<3>() - Vector3d(-10.0, 0.0, 0.0)).norm(), s.discrete(0));
+  std::printf("[ rendezvous ] reference nav error over %d events: %.2e m, %.2e m/s, %.2e rad\n",
+              rec.events, rec.max_nav_r_m, rec.max_nav_v_m_per_s, rec.max_nav_theta_rad);
+  EXPECT_EQ(rec.maneuvers.size(), 3u);
+  EXPECT_EQ(s.discrete(0), 0.0);  // no measurement gated out on the reference
+  // A CW-targeted 1.3-km transfer flown against J2 truth misses by metres without the midcourse
+  // (tests/flight: 4.6 m); the T−5 min midcourse re-targets from 1/4 of the way.
+  EXPECT_LT(miss.norm(), 1.0);
+  EXPECT_LT(sys.report_truth(rec.keys["arrival+"].x).segment<3>(3).norm(), 1e-3);
+  // The flight models reproduce the truth on the reference (file comment of rendezvous_system.hpp).
+  EXPECT_LT(rec.max_nav_r_m, 1e-6);
+  EXPECT_LT(rec.max_nav_v_m_per_s, 1e-8);
+  EXPECT_LT(rec.max_nav_theta_rad, 1e-10);
+}
+
+// Every Jacobian struct the engines read, hand-written against Ceres autodiff of the same model
+// functions (error coordinates, core's norm), along the Example A reference: every 150th step,
+// two of every 30 measurements (both sensors), every maneuver (CW transfer, midcourse, null).
+TEST(RendezvousSystem, HandWrittenAndAutodiffJacobianStructsAgree) {
+  const RendezvousSystem sys(example_a());
+  core::ClosedLoopState s = sys.reference_initial_state();
+  Recorder rec(sys, 150);
+  core::fly(sys, s, nullptr, rec);
+  core::JacobianCheckOptions opt;
+  opt.rel_tol = 1e-9;
+  core::JacobianCheckResult total;
+  std::map<std::string, double> worst;
+  auto cmp = [&](const std::string& what, const MatrixXd& a, const MatrixXd& h) {
+    ASSERT_EQ(a.rows(), h.rows()) << what;
+    ASSERT_EQ(a.cols(), h.cols()) << what;
+    if (a.size() == 0) return;
+    const core::JacobianCheckResult r = core::compare_jacobians(what, a, h, opt);
+    EXPECT_TRUE(r.pass) << core::format_jacobian_check_line(r);
+    worst[what] = std::max(worst[what], r.max_rel_error);
+    core::accumulate(total, r);
+  };
+  const auto H = core::JacobianSource::kHandWritten;
+  const auto A = core::JacobianSource::kAutodiff;
+  ASSERT_GE(rec.steps.size(), 12u);
+  for (const core::ClosedLoopState& r : rec.steps) {
+    const core::ContinuousJacobians a = sys.continuous_jacobians(r, A);
+    const core::ContinuousJacobians h = sys.continuous_jacobians(r, H);
+    cmp("F_x", a.F_x, h.F_x);
+    cmp("F_u", a.F_u, h.F_u);
+    cmp("G_hat_xhat", a.G_hat_xhat, h.G_hat_xhat);
+    cmp("F_hat_xhat", a.F_hat_xhat, h.F_hat_xhat);
+    cmp("F_hat_y", a.F_hat_y, h.F_hat_y);
+    cmp("C_x", a.C_x, h.C_x);
+    cmp("M_x", sys.nav_map_jacobian(r, A), sys.nav_map_jacobian(r, H));
+    const core::ReportJacobians ra = sys.report_jacobians(r, A);
+    const core::ReportJacobians rh = sys.report_jacobians(r, H);
+    cmp("R_x", ra.R_x, rh.R_x);
+    cmp("R_hat_xhat", ra.R_hat_xhat, rh.R_hat_xhat);
+  }
+  ASSERT_GE(rec.measurements.size(), 20u);
+  for (const auto& [r, sensor] : rec.measurements) {
+    const core::MeasurementJacobians a = sys.measurement_jacobians(r, sensor, A);
+    const core::MeasurementJacobians h = sys.measurement_jacobians(r, sensor, H);
+    const std::string name = sys.timeline().sensor_names[static_cast<std::size_t>(sensor)];
+    cmp("H_x " + name, a.H_x, h.H_x);
+    cmp("H_hat_xhat " + name, a.H_hat_xhat, h.H_hat_xhat);
+  }
+  ASSERT_EQ(rec.maneuvers.size(), 3u);
+  for (const auto& [r, m] : rec.maneuvers) {
+    const core::ManeuverJacobians a = sys.maneuver_jacobians(r, m, A);
+    const core::ManeuverJacobians h = sys.maneuver_jacobians(r, m, H);
+    cmp("D_x", a.D_x, h.D_x);
+    cmp("D_du", a.D_du, h.D_du);
+    cmp("DeltaG_hat_xhat", a.DeltaG_hat_xhat, h.DeltaG_hat_xhat);
+    cmp("D_hat_xhat", a.D_hat_xhat, h.D_hat_xhat);
+    cmp("S_dw", a.S_dw, h.S_dw);
+    cmp("dv_app_x", a.dv_app_x, h.dv_app_x);
+    cmp("dv_app_xhat", a.dv_app_xhat, h.dv_app_xhat);
+    cmp("dv_app_noise", a.dv_app_noise, h.dv_app_noise);
+  }
+  for (const auto& [name, e] : worst) std::printf("[ rendezvous ]   %-28s %.2e\n", name.c_str(), e);
+  std::printf("[ rendezvous ] hand vs autodiff: %d matrices, max rel error %.2e\n", total.points,
+              total.max_rel_error);
+}
+
+montecarlo::MonteCarloRun run_mc(const core::ClosedLoopSystem& sys, long n, std::uint64_t seed) {
+  montecarlo::MonteCarloOptions mo;
+  mo.seed = seed;
+  mo.end_sample = n;
+  mo.threads = 0;
+  mo.keep_samples = false;
+  return montecarlo::run_monte_carlo(sys, mo);
+}
+
+/// Compares and prints the verdict's figures and every row outside the family-wise band.
+validation::Comparison compare_runs(const core::ClosedLoopSystem& sys,
+                                    const lincov::LinCovResults& lc,
+                                    const montecarlo::MonteCarloRun& mc, const char* what) {
+  const validation::ComparisonSetup setup =
+      validation::make_setup(sys, static_cast<int>(mc.sample_count()), 11, "short_example_a");
+  const validation::Comparison c = validation::compare(lc, mc.results, setup);
+  std::printf(
+      "[ rendezvous ] %s, N = %ld: %d of %d rows outside the family-wise [%.3f, %.3f]; %d of %d "
+      "distinct rows outside 95 %% (expected %.1f)\n",
+      what, static_cast<long>(mc.sample_count()), c.rows_outside_family, c.rows_compared,
+      c.family_interval.lo, c.family_interval.hi, c.outside_95, c.rows_distinct,
+      c.expected_outside_95);
+  int shown = 0;
+  for (const auto& r : c.rows) {
+    if (r.excluded.empty() && !r.inside && shown++ < 8) {
+      std::printf("[ rendezvous ]   outside: %s %s %s %d ratio %.3f\n", r.key_time.c_str(),
+                  r.matrix.c_str(), r.block.c_str(), r.component, r.ratio);
+    }
+  }
+  return c;
+}
+
+// The CI compare of the 6-DOF system: Example A's first 160 s with the transfer burn at 80 s
+// (both cameras, the gyro, the attitude control, one CW burn), the filter linearized along the
+// reference, every input error ×0.01 (scale_errors), N = 200. At Table 1's errors the engines
+// differ beyond sampling (attitude and line-of-sight errors of 0.03–0.1 rad make the
+// measurement models visibly nonlinear; docs/models/rendezvous_system.md gives the figures at
+// K = 1, 0.1, 0.01); at ×0.01 the nonlinearity is gone and what remains is the linear algebra of
+// the two engines, which must agree. Bound: each row's s/σ inside the family-wise chi-square
+// interval of a sample σ, Bonferroni at α = 1 % over all rows (validation/, NUMERICS.md): a correct
+// LinCov passes with probability ≥ 0.99; for this fixed seed it does. Then LinCov of the same
+// system with the optical camera's noise σ ×0.5 (truth and filter) must disagree with the same
+// samples.
+TEST(RendezvousSystem, ShortCompareAgreesAtSmallErrorsAndCatchesAWrongCameraNoise) {
+  RendezvousOptions o = scale_errors(short_example_a(160.0, 80.0), 0.01);
+  o.filter = RendezvousFilter::kReference;
+  const RendezvousSystem sys(o);
+  const lincov::LinCovResults lc = lincov::run_lincov(sys);
+  const montecarlo::MonteCarloRun mc = run_mc(sys, 200, 11);
+  const validation::Comparison c = compare_runs(sys, lc, mc, "LKF x0.01");
+  EXPECT_EQ(c.verdict(), "agree");
+  EXPECT_GT(c.rows_compared, 100);
+  RendezvousOptions wrong = o;
+  wrong.truth.camera_noise_sigma_rad *= 0.5;
+  wrong.nav.sigma_optrk *= 0.5;
+  const RendezvousSystem wrong_sys(wrong);
+  const validation::Comparison w =
+      compare_runs(sys, lincov::run_lincov(wrong_sys), mc, "LinCov camera noise x0.5");
+  EXPECT_EQ(w.verdict(), "disagree");
+}
+
+// Why truth_aerodynamics is off by default: the paper's flight computer models gravity only, so
+// the truth's nominal drag (and the object's aerodynamic torque) make the noise-free reference's
+// navigation error grow — the reference residual LinCov cannot represent. Measured and bounded
+// from below so that the default is revisited if the flight model ever gains drag.
+TEST(RendezvousSystem, NominalDragLeavesAReferenceResidual) {
+  RendezvousOptions o = example_a();
+  o.truth_aerodynamics = true;
+  const RendezvousSystem sys(o);
+  core::ClosedLoopState s = sys.reference_initial_state();
+  Recorder rec(sys, 1000000);
+  core::fly(sys, s, nullptr, rec);
+  const VectorXd rel = sys.report_truth(rec.keys["arrival-"].x);
+  std::printf(
+      "[ rendezvous ] with nominal drag: reference nav error up to %.3f m, %.2e m/s, %.2e rad; "
+      "arrival miss %.3f m\n",
+      rec.max_nav_r_m, rec.max_nav_v_m_per_s, rec.max_nav_theta_rad,
+      (rel.head<3>() - Vector3d(-10.0, 0.0, 0.0)).norm());
+  EXPECT_GT(rec.max_nav_r_m, 1e-3);  // ≫ the 1e-6 m of the drag-free reference
+}
+
+}  // namespace
+}  // namespace lincov_mc::systems
