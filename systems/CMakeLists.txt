@@ -5,6 +5,7 @@ lincov_mc_add_layer(systems
     src/translational_scenario.cpp
     src/rendezvous_system.cpp
     src/rendezvous_scenario.cpp
+    src/event_timeline.cpp
   DEPS
     lincov_mc::truth
     lincov_mc::flight)

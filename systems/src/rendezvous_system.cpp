@@ -13,6 +13,7 @@
 #include "lincov_mc/core/frames.hpp"
 #include "lincov_mc/core/jacobian_check.hpp"
 #include "lincov_mc/core/kalman.hpp"
+#include "lincov_mc/systems/event_timeline.hpp"
 #include "lincov_mc/truth/rendezvous_checks.hpp"
 
 namespace lincov_mc::systems {
@@ -158,9 +159,8 @@ RendezvousSystem::RendezvousSystem(const RendezvousOptions& options)
       truth_(with_aero(options.truth, options.truth_aerodynamics)),
       nav_map_(truth_.layout()) {
   const RendezvousOptions& o = options_;
-  if (!(o.duration_s > 0.0) || !(o.covariance_step_s > 0.0) || !(o.control_step_s > 0.0)) {
-    throw std::invalid_argument(
-        "RendezvousSystem: duration_s, covariance_step_s and control_step_s must be > 0");
+  if (!(o.control_step_s > 0.0)) {
+    throw std::invalid_argument("RendezvousSystem: control_step_s must be > 0");
   }
   const double a = o.truth.gravity.radius + o.altitude_m;
   mean_motion_ = o.guidance_mean_motion > 0.0 ? o.guidance_mean_motion
@@ -168,51 +168,18 @@ RendezvousSystem::RendezvousSystem(const RendezvousOptions& options)
   report_.add_vector("rel.r", 3).add_vector("rel.v", 3).add_attitude("rel.q");
   noise_psd_ = truth_.continuous_jacobians(truth_.layout().zero_value(), Vector3d::Zero()).S_noise;
 
-  timeline_.duration_s = o.duration_s;
-  timeline_.max_step_s = o.covariance_step_s;
-  timeline_.sensor_names = {"star_camera", "optical_camera"};
-  timeline_.key_time_names = {"start"};
-  timeline_.events.push_back({0.0, core::EventKind::kKeyTime, 0, core::kOrderKeyAfter});
-  const double intervals[2] = {o.star_camera_interval_s, o.optical_camera_interval_s};
-  for (int sensor = 0; sensor < 2; ++sensor) {
-    if (!(intervals[sensor] > 0.0)) continue;
-    for (long k = 1; static_cast<double>(k) * intervals[sensor] <= o.duration_s + 1e-9; ++k) {
-      timeline_.events.push_back({static_cast<double>(k) * intervals[sensor],
-                                  core::EventKind::kMeasurement, sensor, core::kOrderMeasurement});
-    }
-  }
-  for (std::size_t m = 0; m < o.maneuvers.size(); ++m) {
-    const RendezvousManeuverOptions& mo = o.maneuvers[m];
-    if (!(mo.t_s > 0.0 && mo.t_s <= o.duration_s)) {
-      std::ostringstream msg;
-      msg << "RendezvousSystem: maneuver '" << mo.name << "' at t_s = " << mo.t_s
-          << " is outside (0, duration_s = " << o.duration_s << "]";
-      throw std::invalid_argument(msg.str());
-    }
+  std::vector<TimedManeuver> burns;
+  for (const RendezvousManeuverOptions& mo : o.maneuvers) {
     if (mo.kind == RendezvousManeuverKind::kCwTarget && !(mo.t_arrival_s > mo.t_s)) {
       throw std::invalid_argument("RendezvousSystem: maneuver '" + mo.name +
                                   "' has t_arrival_s not after its burn time");
     }
-    const int id = static_cast<int>(m);
-    timeline_.maneuver_names.push_back(mo.name);
-    timeline_.events.push_back({mo.t_s, core::EventKind::kManeuver, id, core::kOrderManeuver});
-    const int before = static_cast<int>(timeline_.key_time_names.size());
-    timeline_.key_time_names.push_back(mo.name + "-");
-    timeline_.key_time_names.push_back(mo.name + "+");
-    timeline_.events.push_back({mo.t_s, core::EventKind::kKeyTime, before, core::kOrderKeyBefore});
-    timeline_.events.push_back(
-        {mo.t_s, core::EventKind::kKeyTime, before + 1, core::kOrderKeyAfter});
+    burns.push_back({mo.name, mo.t_s});
   }
-  timeline_.events.push_back({o.duration_s, core::EventKind::kKeyTime,
-                              static_cast<int>(timeline_.key_time_names.size()),
-                              core::kOrderKeyAfter});
-  timeline_.key_time_names.push_back("end");
-  core::sort_events(timeline_.events);
-  if (o.output_interval_s > 0.0) {
-    for (long k = 1; static_cast<double>(k) * o.output_interval_s <= o.duration_s + 1e-9; ++k) {
-      timeline_.output_grid_s.push_back(static_cast<double>(k) * o.output_interval_s);
-    }
-  }
+  timeline_ = make_event_timeline(
+      "RendezvousSystem", o.duration_s, o.covariance_step_s, o.output_interval_s,
+      {{"star_camera", o.star_camera_interval_s}, {"optical_camera", o.optical_camera_interval_s}},
+      burns);
   if (o.filter == RendezvousFilter::kReference) {
     // The reference flight (EKF and LKF coincide on it: x̂ = x̂̄) gives the linearization points.
     ReferenceRecorder rec;

@@ -10,6 +10,7 @@
 #include "lincov_mc/core/frames.hpp"
 #include "lincov_mc/core/jacobian_check.hpp"
 #include "lincov_mc/core/kalman.hpp"
+#include "lincov_mc/systems/event_timeline.hpp"
 
 namespace lincov_mc::systems {
 
@@ -135,55 +136,20 @@ TranslationalSystem::TranslationalSystem(const TranslationalOptions& options) : 
   nav_.add_vector("sensor.range_bias", 1).add_vector("sensor.angle_bias", 2);
   report_.add_vector("rel.r", 3).add_vector("rel.v", 3);
 
-  if (!(options_.duration_s > 0.0) || !(options_.max_step_s > 0.0)) {
-    throw std::invalid_argument("TranslationalSystem: duration_s and max_step_s must be > 0");
-  }
-  timeline_.duration_s = options_.duration_s;
-  timeline_.max_step_s = options_.max_step_s;
-  timeline_.sensor_names = {"range_angles"};
-  timeline_.key_time_names = {"start"};
-  timeline_.events.push_back({0.0, core::EventKind::kKeyTime, 0, core::kOrderKeyAfter});
-  if (options_.measurement_interval_s > 0.0) {
-    const double dt = options_.measurement_interval_s;
-    for (long k = 1; static_cast<double>(k) * dt <= options_.duration_s + 1e-9; ++k) {
-      const double t = static_cast<double>(k) * dt;
-      measurement_times_s_.push_back(t);
-      timeline_.events.push_back({t, core::EventKind::kMeasurement, 0, core::kOrderMeasurement});
-    }
-  }
-  for (std::size_t m = 0; m < options_.maneuvers.size(); ++m) {
-    const TranslationalManeuverOptions& mo = options_.maneuvers[m];
-    if (!(mo.t_s > 0.0 && mo.t_s <= options_.duration_s)) {
-      std::ostringstream msg;
-      msg << "TranslationalSystem: maneuver '" << mo.name << "' at t_s = " << mo.t_s
-          << " is outside (0, duration_s = " << options_.duration_s << "]";
-      throw std::invalid_argument(msg.str());
-    }
+  std::vector<TimedManeuver> burns;
+  for (const TranslationalManeuverOptions& mo : options_.maneuvers) {
     if (mo.guidance.kind != flight::TranslationalManeuverKind::kNullVelocity &&
         !(mo.guidance.t_arrival_s > mo.t_s)) {
       throw std::invalid_argument("TranslationalSystem: maneuver '" + mo.name +
                                   "' has t_arrival_s not after its burn time");
     }
-    const int id = static_cast<int>(m);
-    timeline_.maneuver_names.push_back(mo.name);
-    timeline_.events.push_back({mo.t_s, core::EventKind::kManeuver, id, core::kOrderManeuver});
-    const int before = static_cast<int>(timeline_.key_time_names.size());
-    timeline_.key_time_names.push_back(mo.name + "-");
-    timeline_.key_time_names.push_back(mo.name + "+");
-    timeline_.events.push_back({mo.t_s, core::EventKind::kKeyTime, before, core::kOrderKeyBefore});
-    timeline_.events.push_back(
-        {mo.t_s, core::EventKind::kKeyTime, before + 1, core::kOrderKeyAfter});
+    burns.push_back({mo.name, mo.t_s});
   }
-  timeline_.events.push_back({options_.duration_s, core::EventKind::kKeyTime,
-                              static_cast<int>(timeline_.key_time_names.size()),
-                              core::kOrderKeyAfter});
-  timeline_.key_time_names.push_back("end");
-  core::sort_events(timeline_.events);
-  if (options_.output_interval_s > 0.0) {
-    for (long k = 1;
-         static_cast<double>(k) * options_.output_interval_s <= options_.duration_s + 1e-9; ++k) {
-      timeline_.output_grid_s.push_back(static_cast<double>(k) * options_.output_interval_s);
-    }
+  timeline_ = make_event_timeline("TranslationalSystem", options_.duration_s, options_.max_step_s,
+                                  options_.output_interval_s,
+                                  {{"range_angles", options_.measurement_interval_s}}, burns);
+  for (const core::Event& e : timeline_.events) {
+    if (e.kind == core::EventKind::kMeasurement) measurement_times_s_.push_back(e.t_s);
   }
 
   if (!measurement_times_s_.empty()) {

@@ -1,0 +1,60 @@
+// The shared event timeline of the closed-loop systems (event_timeline.hpp).
+
+#include "lincov_mc/systems/event_timeline.hpp"
+
+#include <sstream>
+#include <stdexcept>
+
+namespace lincov_mc::systems {
+
+core::EventTimeline make_event_timeline(const std::string& who, double duration_s,
+                                        double max_step_s, double output_interval_s,
+                                        const std::vector<PeriodicSensor>& sensors,
+                                        const std::vector<TimedManeuver>& maneuvers) {
+  if (!(duration_s > 0.0) || !(max_step_s > 0.0)) {
+    throw std::invalid_argument(who + ": duration_s and max_step_s must be > 0");
+  }
+  core::EventTimeline tl;
+  tl.duration_s = duration_s;
+  tl.max_step_s = max_step_s;
+  tl.key_time_names = {"start"};
+  tl.events.push_back({0.0, core::EventKind::kKeyTime, 0, core::kOrderKeyAfter});
+  for (std::size_t i = 0; i < sensors.size(); ++i) {
+    tl.sensor_names.push_back(sensors[i].name);
+    const double dt = sensors[i].interval_s;
+    if (!(dt > 0.0)) continue;
+    for (long k = 1; static_cast<double>(k) * dt <= duration_s + 1e-9; ++k) {
+      tl.events.push_back({static_cast<double>(k) * dt, core::EventKind::kMeasurement,
+                           static_cast<int>(i), core::kOrderMeasurement});
+    }
+  }
+  for (std::size_t m = 0; m < maneuvers.size(); ++m) {
+    const TimedManeuver& mo = maneuvers[m];
+    if (!(mo.t_s > 0.0 && mo.t_s <= duration_s)) {
+      std::ostringstream msg;
+      msg << who << ": maneuver '" << mo.name << "' at t_s = " << mo.t_s
+          << " is outside (0, duration_s = " << duration_s << "]";
+      throw std::invalid_argument(msg.str());
+    }
+    const int id = static_cast<int>(m);
+    tl.maneuver_names.push_back(mo.name);
+    tl.events.push_back({mo.t_s, core::EventKind::kManeuver, id, core::kOrderManeuver});
+    const int before = static_cast<int>(tl.key_time_names.size());
+    tl.key_time_names.push_back(mo.name + "-");
+    tl.key_time_names.push_back(mo.name + "+");
+    tl.events.push_back({mo.t_s, core::EventKind::kKeyTime, before, core::kOrderKeyBefore});
+    tl.events.push_back({mo.t_s, core::EventKind::kKeyTime, before + 1, core::kOrderKeyAfter});
+  }
+  tl.events.push_back({duration_s, core::EventKind::kKeyTime,
+                       static_cast<int>(tl.key_time_names.size()), core::kOrderKeyAfter});
+  tl.key_time_names.push_back("end");
+  core::sort_events(tl.events);
+  if (output_interval_s > 0.0) {
+    for (long k = 1; static_cast<double>(k) * output_interval_s <= duration_s + 1e-9; ++k) {
+      tl.output_grid_s.push_back(static_cast<double>(k) * output_interval_s);
+    }
+  }
+  return tl;
+}
+
+}  // namespace lincov_mc::systems
