@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "compare_runs.hpp"
 #include "lincov_mc/core/closed_loop_driver.hpp"
 #include "lincov_mc/core/jacobian_check.hpp"
 #include "lincov_mc/core/scenario.hpp"
@@ -183,36 +184,11 @@ TEST(RendezvousSystem, HandWrittenAndAutodiffJacobianStructsAgree) {
               total.max_rel_error);
 }
 
-montecarlo::MonteCarloRun run_mc(const core::ClosedLoopSystem& sys, long n, std::uint64_t seed) {
-  montecarlo::MonteCarloOptions mo;
-  mo.seed = seed;
-  mo.end_sample = n;
-  mo.threads = 0;
-  mo.keep_samples = false;
-  return montecarlo::run_monte_carlo(sys, mo);
-}
-
-/// Compares and prints the verdict's figures and every row outside the family-wise band.
+/// The short case's comparison (seed 11), printing at most 8 failing rows.
 validation::Comparison compare_runs(const core::ClosedLoopSystem& sys,
                                     const lincov::LinCovResults& lc,
                                     const montecarlo::MonteCarloRun& mc, const char* what) {
-  const validation::ComparisonSetup setup =
-      validation::make_setup(sys, static_cast<int>(mc.sample_count()), 11, "short_example_a");
-  const validation::Comparison c = validation::compare(lc, mc.results, setup);
-  std::printf(
-      "[ rendezvous ] %s, N = %ld: %d of %d rows outside the family-wise [%.3f, %.3f]; %d of %d "
-      "distinct rows outside 95 %% (expected %.1f)\n",
-      what, static_cast<long>(mc.sample_count()), c.rows_outside_family, c.rows_compared,
-      c.family_interval.lo, c.family_interval.hi, c.outside_95, c.rows_distinct,
-      c.expected_outside_95);
-  int shown = 0;
-  for (const auto& r : c.rows) {
-    if (r.excluded.empty() && !r.inside && shown++ < 8) {
-      std::printf("[ rendezvous ]   outside: %s %s %s %d ratio %.3f\n", r.key_time.c_str(),
-                  r.matrix.c_str(), r.block.c_str(), r.component, r.ratio);
-    }
-  }
-  return c;
+  return test::compare_runs(sys, lc, mc, 11, "short_example_a", "rendezvous", what, 8);
 }
 
 // The CI compare of the 6-DOF system: Example A's first 160 s with the transfer burn at 80 s
@@ -231,7 +207,7 @@ TEST(RendezvousSystem, ShortCompareAgreesAtSmallErrorsAndCatchesAWrongCameraNois
   o.filter = RendezvousFilter::kReference;
   const RendezvousSystem sys(o);
   const lincov::LinCovResults lc = lincov::run_lincov(sys);
-  const montecarlo::MonteCarloRun mc = run_mc(sys, 200, 11);
+  const montecarlo::MonteCarloRun mc = test::run_mc(sys, 200, 11);
   const validation::Comparison c = compare_runs(sys, lc, mc, "LKF x0.01");
   EXPECT_EQ(c.verdict(), "agree");
   EXPECT_GT(c.rows_compared, 100);

@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "compare_runs.hpp"
 #include "lincov_mc/core/closed_loop_driver.hpp"
 #include "lincov_mc/core/jacobian_check.hpp"
 #include "lincov_mc/lincov/lincov.hpp"
@@ -366,36 +367,11 @@ class MisreportedNoiseSystem final : public core::ClosedLoopSystem {
   double r_scale_;
 };
 
-montecarlo::MonteCarloRun run_mc(const core::ClosedLoopSystem& sys, long n, std::uint64_t seed) {
-  montecarlo::MonteCarloOptions mo;
-  mo.seed = seed;
-  mo.end_sample = n;
-  mo.threads = 0;
-  mo.keep_samples = false;
-  return montecarlo::run_monte_carlo(sys, mo);
-}
-
 validation::Comparison compare_runs(const core::ClosedLoopSystem& sys,
                                     const lincov::LinCovResults& lc,
-                                    const montecarlo::MonteCarloRun& mc, std::uint64_t seed) {
-  const validation::ComparisonSetup setup =
-      validation::make_setup(sys, static_cast<int>(mc.sample_count()), seed, "translational");
-  return validation::compare(lc, mc.results, setup);
-}
-
-void print_comparison(const char* what, const validation::Comparison& c) {
-  std::printf(
-      "[ translational ] %s seed %llu: %d of %d rows outside the family-wise [%.3f, %.3f]; %d of "
-      "%d distinct rows outside 95 %% (expected %.1f, binomial P = %.3g)\n",
-      what, static_cast<unsigned long long>(c.seed), c.rows_outside_family, c.rows_compared,
-      c.family_interval.lo, c.family_interval.hi, c.outside_95, c.rows_distinct,
-      c.expected_outside_95, c.binomial_p);
-  for (const auto& r : c.rows) {
-    if (r.excluded.empty() && !r.inside) {
-      std::printf("[ translational ]   outside: %s %s %s %d ratio %.3f\n", r.key_time.c_str(),
-                  r.matrix.c_str(), r.block.c_str(), r.component, r.ratio);
-    }
-  }
+                                    const montecarlo::MonteCarloRun& mc, std::uint64_t seed,
+                                    const char* what) {
+  return test::compare_runs(sys, lc, mc, seed, "translational", "translational", what);
 }
 
 // The campaign, as the scenario file runs it (translational.toml is exactly
@@ -414,17 +390,16 @@ TEST(TranslationalSystem, CompareAgreesForSeveralSeedsAndCatchesAWrongNoise) {
   int pooled_outside = 0;
   int pooled_rows = 0;
   for (std::uint64_t seed : {1u, 2u, 3u}) {
-    const montecarlo::MonteCarloRun mc = run_mc(sys, 2000, seed);
-    const validation::Comparison c = compare_runs(sys, lc, mc, seed);
-    print_comparison("EKF", c);
+    const montecarlo::MonteCarloRun mc = test::run_mc(sys, 2000, seed);
+    const validation::Comparison c = compare_runs(sys, lc, mc, seed, "EKF");
     EXPECT_EQ(c.verdict(), "agree") << "seed " << seed;
     EXPECT_GT(c.rows_distinct, c.rows_compared / 3);
     pooled_outside += c.outside_95;
     pooled_rows += c.rows_distinct;
     if (seed == 1) {
       const MisreportedNoiseSystem wrong(sys, 0.5);
-      const validation::Comparison w = compare_runs(sys, lincov::run_lincov(wrong), mc, seed);
-      print_comparison("R x 0.5 in LinCov", w);
+      const validation::Comparison w =
+          compare_runs(sys, lincov::run_lincov(wrong), mc, seed, "R x 0.5 in LinCov");
       EXPECT_EQ(w.verdict(), "disagree");
     }
   }
@@ -448,8 +423,8 @@ TEST(TranslationalSystem, CoastNonlinearityShrinksWithTheErrors) {
   for (double k : {1.0, 0.1}) {
     const TranslationalSystem sys(scale_errors(o, k));
     const validation::Comparison c =
-        compare_runs(sys, lincov::run_lincov(sys), run_mc(sys, 1000, 7), 7);
-    print_comparison(k == 1.0 ? "coast, errors x1" : "coast, errors x0.1", c);
+        compare_runs(sys, lincov::run_lincov(sys), test::run_mc(sys, 1000, 7), 7,
+                     k == 1.0 ? "coast, errors x1" : "coast, errors x0.1");
     double end_cross_los = 0.0;
     for (const auto& r : c.rows) {
       if (r.key_time == "end" && r.matrix == "P_true" && r.block == "rel.r" && r.component == 2) {
