@@ -454,8 +454,19 @@ void RendezvousSystem::measure_and_update(core::ClosedLoopState& s, int sensor,
     const double so = options_.nav.sigma_optrk;
     R = so * so * MatrixXd::Identity(2 * K, 2 * K);
   }
+  // The EKF applies K r at x̂ (multiplicative attitude update, Eq. 102). The linearized filter
+  // keeps its estimate as a deviation from the reference, δx̂ = x̂ ⊖ x̂̄, and updates that deviation
+  // linearly, δx̂⁺ = δx̂ + K r (docs/models/rendezvous_system.md, "Linearized filter"): composing
+  // the correction at x̂ instead would add the cross term ½ K r × δθ̂ of the attitude
+  // composition, second order in the reference deviation.
+  VectorXd x_upd = s.x_hat;
   const flight::UpdateOutcome out =
-      flight::apply_update(s.x_hat, s.P_hat, r, H, R, options_.nav.gate_probability);
+      flight::apply_update(x_upd, s.P_hat, r, H, R, options_.nav.gate_probability);
+  if (lkf && out.accepted) {
+    s.x_hat = nav.plus(xl, VectorXd(nav.minus(s.x_hat, xl) + nav.minus(x_upd, s.x_hat)));
+  } else {
+    s.x_hat = x_upd;
+  }
   if (!out.accepted && s.discrete.size() > 0) s.discrete(0) += 1.0;
 }
 

@@ -6,8 +6,10 @@
 
 #include <gtest/gtest.h>
 
+#include <Eigen/Cholesky>
 #include <chrono>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <filesystem>
 #include <map>
@@ -20,6 +22,7 @@
 #include "lincov_mc/core/scenario.hpp"
 #include "lincov_mc/lincov/lincov.hpp"
 #include "lincov_mc/montecarlo/monte_carlo.hpp"
+#include "lincov_mc/montecarlo/random_streams.hpp"
 #include "lincov_mc/systems/rendezvous_scenario.hpp"
 #include "lincov_mc/validation/comparison.hpp"
 
@@ -218,6 +221,69 @@ TEST(RendezvousSystem, ShortCompareAgreesAtSmallErrorsAndCatchesAWrongCameraNois
   const validation::Comparison w =
       compare_runs(sys, lincov::run_lincov(wrong_sys), mc, "LinCov camera noise x0.5");
   EXPECT_EQ(w.verdict(), "disagree");
+}
+
+/// Counts the measurements of one sensor that the residual gate rejected (the system counts
+/// rejections in ClosedLoopState::discrete(0)).
+class RejectionCounter final : public core::FlightObserver {
+ public:
+  explicit RejectionCounter(int sensor) : sensor_(sensor) {}
+  void before_measurement(const core::ClosedLoopState& s, int /*sensor*/) override {
+    before_ = s.discrete(0);
+  }
+  void after_measurement(const core::ClosedLoopState& s, int sensor) override {
+    if (sensor != sensor_) return;
+    ++updates;
+    if (s.discrete(0) > before_) {
+      ++rejected;
+      std::printf("[ rendezvous ]   gated at t = %.0f s\n", s.t_s);
+    }
+  }
+  int updates = 0, rejected = 0;
+
+ private:
+  int sensor_;
+  double before_ = 0.0;
+};
+
+// The linearized filter updates its deviation from the reference linearly, δx̂⁺ = δx̂ + K r
+// (LinCov's Eq. 37), not by composing K r at x̂. At Table 1's errors (0.1 rad 3σ chaser attitude
+// knowledge against a 1-mrad star camera) the composition adds a cross term ½ K r × δθ̂ of about
+// 1e-3 rad at the first update, 4σ of the camera noise: the filter then carries an attitude error
+// P̂ does not know of, and the gate rejects the following star-camera updates (with the
+// composition, 39 of these 500 updates are gated, in runs of up to 13 consecutive ones after the
+// first update). The linear update leaves 1 (at 230 s): the linearized filter is still not linear
+// at Table 1's errors (docs/models/rendezvous_system.md), so this is a regression bound, not a
+// statistical one: at most 5 of 500 (a consistent residual would be gated with probability 1e-4
+// per update, 0.05 expected).
+TEST(RendezvousSystem, LinearizedFilterStarCameraUpdatesAreNotGatedAtTableOneErrors) {
+  RendezvousOptions o = short_example_a(250.0, 240.0);
+  o.filter = RendezvousFilter::kReference;
+  const RendezvousSystem sys(o);
+  const core::StateLayout& truth = sys.truth_layout();
+  const core::StateLayout& nav = sys.nav_layout();
+  const Eigen::LLT<MatrixXd> D0(sys.initial_dispersion_covariance());
+  const Eigen::LLT<MatrixXd> P0(sys.initial_knowledge_covariance());
+  ASSERT_EQ(D0.info(), Eigen::Success);
+  ASSERT_EQ(P0.info(), Eigen::Success);
+  int updates = 0, rejected = 0;
+  for (std::uint64_t i = 0; i < 20; ++i) {
+    montecarlo::SampleDraws draws(1, i);
+    core::ClosedLoopState s = sys.reference_initial_state();
+    s.x = truth.plus(
+        s.x, D0.matrixL() * draws.normal(montecarlo::kStreamInitialDispersion, truth.error_size()));
+    s.x_hat = nav.plus(
+        sys.map_to_nav(s.x),
+        P0.matrixL() * draws.normal(montecarlo::kStreamInitialKnowledge, nav.error_size()));
+    RejectionCounter counter(RendezvousSystem::kSensorStarCamera);
+    core::fly(sys, s, &draws, counter);
+    updates += counter.updates;
+    rejected += counter.rejected;
+  }
+  std::printf("[ rendezvous ] LKF at Table 1 errors: %d of %d star-camera updates gated\n",
+              rejected, updates);
+  EXPECT_EQ(updates, 500);
+  EXPECT_LE(rejected, 5);  // of 500
 }
 
 // Why truth_aerodynamics is off by default: the paper's flight computer models gravity only, so

@@ -46,7 +46,7 @@ namespace lincov_mc::systems {
 
 /// How the filter linearizes (DESIGN.md, NUMERICS.md "Lessons"): at x̂ (extended Kalman filter)
 /// or along the stored reference x̂̄ (linearized Kalman filter: ĥ(x̂̄) + Ĥ(x̂̄)(x̂ ⊖ x̂̄), every
-/// partial at x̂̄).
+/// partial at x̂̄, and the update applied to the deviation, x̂⁺ = x̂̄ ⊕ ((x̂ ⊖ x̂̄) + K r)).
 enum class RendezvousFilter { kEkf, kReference };
 
 /// The guidance law of one impulsive maneuver.
