@@ -204,6 +204,9 @@ TEST(CommandsCli, BadOptionsExitTwoAndWriteNothing) {
   for (const std::string& args : {"compare " + scenario + " --samples 0" + out_opt,
                                   "compare " + scenario + " --filter kalman" + out_opt,
                                   "montecarlo " + scenario + " --samples 9:3" + out_opt,
+                                  "compare " + scenario + " --error-scale -1" + out_opt,
+                                  "lincov " + scenario + " --error-scale nan" + out_opt,
+                                  "montecarlo " + scenario + " --error-scale 0" + out_opt,
                                   "lincov scenarios/no_such_scenario.toml" + out_opt,
                                   std::string("check-jacobians --points 0")}) {
     const RunResult r = RunCli(args, dir);
