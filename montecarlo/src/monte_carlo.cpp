@@ -284,14 +284,20 @@ bool MonteCarloRun::draws_consistent() const {
 std::vector<DrawCheckRow> check_draws(const std::string& quantity,
                                       const std::vector<BlockInfo>& blocks,
                                       const Eigen::MatrixXd& expected_cov,
-                                      const Eigen::MatrixXd& sample_cov, long samples) {
+                                      const Eigen::MatrixXd& sample_cov, long samples,
+                                      int family_size) {
   std::vector<DrawCheckRow> rows;
   if (samples < 2) return rows;
+  if (family_size <= 0) {
+    family_size = 0;
+    for (const BlockInfo& b : blocks) family_size += b.error_size;
+  }
   const double dof = static_cast<double>(samples - 1);
   const boost::math::chi_squared chi2(dof);
-  // Two-sided 99.73 % (±3σ-equivalent): 0.135 % in each tail.
-  const double lo = std::sqrt(boost::math::quantile(chi2, 0.00135) / dof);
-  const double hi = std::sqrt(boost::math::quantile(chi2, 0.99865) / dof);
+  // Two-sided, 99.73 % (±3σ-equivalent) for the whole family: Bonferroni, α/(2m) in each tail.
+  const double tail = 0.5 * (1.0 - kDrawCheckConfidence) / std::max(family_size, 1);
+  const double lo = std::sqrt(boost::math::quantile(chi2, tail) / dof);
+  const double hi = std::sqrt(boost::math::quantile(boost::math::complement(chi2, tail)) / dof);
   const double max_sigma = std::sqrt(std::max(expected_cov.diagonal().maxCoeff(), 0.0));
   for (const BlockInfo& b : blocks) {
     for (int c = 0; c < b.error_size; ++c) {
@@ -411,11 +417,13 @@ void reduce_statistics(MonteCarloRun& run) {
       N, n, [&](std::size_t i) -> const Eigen::VectorXd& { return S[i].dx0; }, mean0, cov_dx0);
   mean_cov(
       N, nn, [&](std::size_t i) -> const Eigen::VectorXd& { return S[i].de0; }, mean0, cov_de0);
-  run.draw_check = check_draws("initial_dispersion", run.truth_blocks,
-                               run.initial_dispersion_covariance, cov_dx0, static_cast<long>(N));
+  const int family = static_cast<int>(n + nn);  // every row of both checks, one 99.73 % family
+  run.draw_check =
+      check_draws("initial_dispersion", run.truth_blocks, run.initial_dispersion_covariance,
+                  cov_dx0, static_cast<long>(N), family);
   const auto knowledge =
       check_draws("initial_knowledge", run.nav_blocks, run.initial_knowledge_covariance, cov_de0,
-                  static_cast<long>(N));
+                  static_cast<long>(N), family);
   run.draw_check.insert(run.draw_check.end(), knowledge.begin(), knowledge.end());
 }
 

@@ -239,8 +239,9 @@ nlohmann::ordered_json monte_carlo_to_json(const MonteCarloRun& run) {
                      {"ratio_interval", {r.ratio_low, r.ratio_high}},
                      {"inside", r.inside}});
   }
-  j["draw_check"] = {
-      {"confidence", 0.9973}, {"consistent", run.draws_consistent()}, {"rows", std::move(check)}};
+  j["draw_check"] = {{"confidence", kDrawCheckConfidence},
+                     {"consistent", run.draws_consistent()},
+                     {"rows", std::move(check)}};
 
   const ReferenceEvents& ev = run.reference;
   Json ref;

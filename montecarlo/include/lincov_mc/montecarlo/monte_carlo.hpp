@@ -98,17 +98,23 @@ struct CovarianceSums {
   void add(const CovarianceSums& other);
 };
 
+/// Family-wise confidence of the draw check: all rows of δx₀ and δe₀ together.
+inline constexpr double kDrawCheckConfidence = 0.9973;
+
 /// One row of the check of what was drawn: a diagonal element of the sample covariance of the
 /// applied δx₀ (or δe₀) against D₀ (or P₀). With N samples about the sample mean,
-/// (N−1)s²/σ² ~ χ²(N−1), so s/σ lies in [√(χ²₀.₀₀₁₃₅/(N−1)), √(χ²₀.₉₉₈₆₅/(N−1))] with 99.73 %
-/// probability (boost::math::chi_squared). A dispersion silently not applied gives s ≈ 0.
+/// (N−1)s²/σ² ~ χ²(N−1), so s/σ lies in [√(χ²_{a}/(N−1)), √(χ²_{1−a}/(N−1))] with probability
+/// 1 − 2a (boost::math::chi_squared); a = 0.00135/m (Bonferroni over the m rows of the family)
+/// makes a correct draw pass every row with probability ≥ 99.73 %. (With a per-row 99.73 %, the
+/// 126 rows of Example A false-alarmed in about 29 % of runs.) A dispersion silently not applied
+/// gives s ≈ 0.
 struct DrawCheckRow {
   std::string quantity;         ///< "initial_dispersion" (δx₀ vs D₀) or "initial_knowledge"
   std::string block;            ///< layout block name
   int component = 0;            ///< component within the block
   double expected_sigma = 0.0;  ///< √(D₀)ᵢᵢ
   double sample_sigma = 0.0;    ///< √Sᵢᵢ
-  double ratio_low = 0.0;       ///< 99.73 % interval of s/σ
+  double ratio_low = 0.0;       ///< interval of s/σ (family-wise 99.73 %)
   double ratio_high = 0.0;
   bool inside = false;  ///< s/σ in the interval (σ = 0: s = 0 up to rounding)
   bool operator==(const DrawCheckRow&) const = default;
@@ -178,10 +184,12 @@ MonteCarloRun merge_monte_carlo(std::vector<MonteCarloRun> shards);
 /// @throws std::invalid_argument if run.samples does not hold every sample of the range.
 void reduce_statistics(MonteCarloRun& run);
 
-/// The check of what was drawn for one quantity (see DrawCheckRow).
+/// The check of what was drawn for one quantity (see DrawCheckRow); `family_size` rows share the
+/// 99.73 % (0: this quantity's own rows).
 std::vector<DrawCheckRow> check_draws(const std::string& quantity,
                                       const std::vector<BlockInfo>& blocks,
                                       const Eigen::MatrixXd& expected_cov,
-                                      const Eigen::MatrixXd& sample_cov, long samples);
+                                      const Eigen::MatrixXd& sample_cov, long samples,
+                                      int family_size = 0);
 
 }  // namespace lincov_mc::montecarlo
