@@ -36,6 +36,8 @@
 #include "lincov_mc/validation/comparison.hpp"
 #include "lincov_mc/validation/comparison_json.hpp"
 #include "lincov_mc/validation/report.hpp"
+#include "plan_command.hpp"
+#include "report_inputs.hpp"
 #include "system_factory.hpp"
 
 namespace {
@@ -168,38 +170,17 @@ lincov_mc::validation::ReportData report_data(const core::Scenario& scenario, co
                                               const lincov_mc::montecarlo::MonteCarloRun& mc) {
   lincov_mc::validation::ReportData data;
   data.samples = &mc.samples;
-  auto& s = data.scenario;
-  s.file = scenario.source_path.string();
-  s.description = scenario.info.description;
-  s.program_version = std::string("lincov-mc ") + lincov_mc::kVersion;
-  const auto num = [](double x) {
-    std::ostringstream t;
-    t << x;
-    return t.str();
-  };
-  s.inputs = {
-      {"system", scenario.info.system_name},
-      {"navigation filter", !o.filter.empty() ? o.filter
-                            : scenario.info.filter == core::FilterMode::kEkf
-                                ? std::string("ekf")
-                                : std::string("reference")},
-      {"duration", num(scenario.timeline.duration_s) + " s"},
-      {"output grid step", num(scenario.timeline.output_interval_s) + " s"},
-      {"integration step", num(scenario.simulation.integration_step_s) + " s"},
-      {"LinCov Jacobians", o.autodiff ? "Ceres autodiff" : "hand-written"},
-      {"Monte Carlo threads",
-       o.threads == 0 ? std::string("all cores") : std::to_string(o.threads)},
-      {"Monte Carlo draw check",
-       mc.draws_consistent()
-           ? std::string("the drawn initial dispersions and knowledge errors match D0 and P0 "
-                         "(every σ inside its 99.73 % interval)")
-           : std::string("WARNING: the drawn initial dispersions or errors do not match D0 and "
-                         "P0 (draw_check in montecarlo.json)")},
-  };
-  std::ifstream in(scenario.source_path);
-  std::ostringstream text;
-  text << in.rdbuf();
-  s.text = text.str();
+  data.scenario = lincov_mc::app::scenario_summary(scenario, o.filter, o.autodiff);
+  data.scenario.inputs.insert(
+      data.scenario.inputs.end(),
+      {{"Monte Carlo threads",
+        o.threads == 0 ? std::string("all cores") : std::to_string(o.threads)},
+       {"Monte Carlo draw check",
+        mc.draws_consistent()
+            ? std::string("the drawn initial dispersions and knowledge errors match D0 and P0 "
+                          "(every σ inside its 99.73 % interval)")
+            : std::string("WARNING: the drawn initial dispersions or errors do not match D0 and "
+                          "P0 (draw_check in montecarlo.json)")}});
   return data;
 }
 
@@ -392,6 +373,16 @@ int main(int argc, char** argv) {
   compare->add_flag("--autodiff", o.autodiff,
                     "LinCov with Ceres autodiff Jacobians instead of the hand-written ones");
 
+  CLI::App* plan = app.add_subcommand(
+      "plan",
+      "Choose the midcourse by LinCov: each [planning] option, the least-Δv one that meets "
+      "the arrival requirement (plan.json, report.html, summary.md)");
+  add_scenario(plan);
+  add_filter(plan);
+  plan->add_option("--out", o.out_dir, "Output folder");
+  plan->add_flag("--autodiff", o.autodiff,
+                 "Use Ceres autodiff Jacobians instead of the hand-written ones");
+
   std::string check_scenario;
   int check_points = 20;
   std::string check_json;
@@ -422,6 +413,10 @@ int main(int argc, char** argv) {
     if (lincov->parsed()) return run_lincov_command(o);
     if (montecarlo->parsed()) return run_montecarlo_command(o);
     if (compare->parsed()) return run_compare_command(o);
+    if (plan->parsed()) {
+      return lincov_mc::app::run_plan_command(
+          {o.scenario, o.out_dir, system_request(o), o.filter, o.autodiff});
+    }
     if (merge->parsed()) return run_merge(merge_dirs, merge_out);
     if (check->parsed())
       return run_check_jacobians(check_scenario, check_points, o.seed, check_json);

@@ -3,5 +3,6 @@ lincov_mc_add_layer(lincov
   SOURCES
     src/lincov.cpp
     src/lincov_output.cpp
+    src/planning.cpp
   DEPS
-    lincov_mc::core nlohmann_json::nlohmann_json)
+    lincov_mc::core fmt::fmt nlohmann_json::nlohmann_json)

@@ -1,0 +1,27 @@
+#pragma once
+
+/// @file
+/// `lincov-mc plan SCENARIO [--out DIR]`: the planning loop of lincov/planning.hpp on the
+/// scenario's system, its table on stdout, plan.json, report.html and summary.md in DIR.
+
+#include <string>
+
+#include "system_factory.hpp"
+
+namespace lincov_mc::app {
+
+/// What `plan` is asked to do.
+struct PlanCommand {
+  std::string scenario;   ///< scenario file
+  std::string out_dir;    ///< output folder
+  SystemRequest request;  ///< --filter, --error-scale
+  std::string filter;     ///< the --filter text as given ("" if none), for the report
+  bool autodiff = false;  ///< --autodiff: Ceres autodiff Jacobians in every LinCov run
+};
+
+/// Runs `plan`; @return the exit status (0).
+/// @throws core::InputError for bad input (a scenario without [planning], ...) before writing
+///   anything.
+int run_plan_command(const PlanCommand& command);
+
+}  // namespace lincov_mc::app

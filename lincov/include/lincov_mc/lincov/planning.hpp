@@ -1,0 +1,152 @@
+#pragma once
+
+/// @file
+/// The planning loop (DESIGN.md "LinCov", Planning; paper Sec. V.A, Figs. 3–5): LinCov of each
+/// candidate placement of one midcourse maneuver, and the choice of the least-Δv candidate that
+/// meets an arrival position dispersion requirement.
+///
+/// The candidates come from the scenario's `[planning]` table: "none" (the maneuver removed) and
+/// the maneuver at each `midcourse_options_min_before_arrival` time before its arrival. Each
+/// candidate is a copy of the scenario with that maneuver's `t_s` changed (or the maneuver
+/// removed), built into a closed-loop system by a factory the caller passes — this module knows
+/// only core's system interface and scenario, never a particular system.
+///
+/// Figures of a candidate (docs/planning.md has the definitions and why):
+/// - the arrival key time: the first LinCov key time at the arrival time of the planned
+///   maneuver's cw_target (in event order: before any maneuver there, e.g. "arrival-");
+/// - arrival position dispersion: D_true of the report block `position_block` (relative position
+///   in LVLH) there, its 3σ per axis and its 3σ ellipsoid (principal semi-axes and directions);
+/// - each maneuver's 3σ Δv: 3·√trace of the applied Δv covariance (the "RSS 3σ" of the reports;
+///   execution errors included, since the applied Δv is what the propellant pays for);
+/// - the midcourse 3σ Δv: that of the planned maneuver (0 for "none");
+/// - the total 3σ Δv: the sum of the maneuvers' 3σ Δv — the propellant budget that covers every
+///   burn at its own 3σ, and an upper bound of the 3σ of the summed Δv magnitudes whatever the
+///   correlation between burns (σ of a sum ≤ sum of σ).
+///
+/// A candidate meets the requirement when its arrival 3σ is within the required 3σ on every
+/// axis; the selected candidate is the one with the least total 3σ Δv among those that meet it
+/// (the first in candidate order on a tie), or none.
+
+#include <Eigen/Core>
+#include <filesystem>
+#include <functional>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "lincov_mc/core/closed_loop_system.hpp"
+#include "lincov_mc/core/scenario.hpp"
+#include "lincov_mc/lincov/lincov.hpp"
+
+namespace lincov_mc::lincov {
+
+/// Version of the plan.json format (bumped on any incompatible change).
+inline constexpr int kPlanJsonVersion = 1;
+
+/// One candidate placement of the planned maneuver.
+struct PlanCandidate {
+  std::string name;                     ///< "none", "T-5 min", ...
+  std::optional<double> midcourse_t_s;  ///< burn time on the scenario's clock [s]; none: removed
+};
+
+/// The candidates of `scenario.planning`: "none" first, then each option in file order, named
+/// "T-<minutes> min".
+/// @throws core::InputError naming the file and key `planning` if the scenario has no
+///   `[planning]` table.
+std::vector<PlanCandidate> plan_candidates(const core::Scenario& scenario);
+
+/// The scenario of one candidate: a copy with the planned maneuver at `candidate.midcourse_t_s`
+/// (its event key times moved with it), or without it and its event key times; `planning` is
+/// cleared (the copy is one plan, not a planning problem).
+/// @pre scenario.planning is set (plan_candidates() checks it).
+core::Scenario candidate_scenario(const core::Scenario& scenario, const PlanCandidate& candidate);
+
+/// One maneuver's Δv in a candidate.
+struct PlanManeuverDv {
+  std::string name;
+  double t_s = 0.0;               ///< [s]
+  double dv_reference_m_s = 0.0;  ///< |Δv| applied on the reference trajectory [m/s]
+  double dv_sigma3_m_s = 0.0;     ///< 3·√trace of the applied Δv covariance [m/s]
+  /// First-order 3σ of |Δv|, 3·√(ûᵀ P û) with û the reference Δv direction [m/s]: blind to the
+  /// rotation of the reference Δv by attitude dispersions (perpendicular to û), meaningful only
+  /// when |Δv̄| is well above the dispersion; nullopt when the reference Δv is zero.
+  std::optional<double> dv_magnitude_sigma3_m_s;
+};
+
+/// The figures of one candidate.
+struct PlanOptionResult {
+  std::string name;
+  std::optional<double> midcourse_t_s;  ///< [s]; none: no midcourse
+  /// D_true of the relative position at the arrival key time, LVLH [m²].
+  Eigen::Matrix3d arrival_cov_m2 = Eigen::Matrix3d::Zero();
+  /// 3σ per LVLH axis (downrange, crosstrack, altitude) [m].
+  Eigen::Vector3d arrival_sigma3_m = Eigen::Vector3d::Zero();
+  /// 3σ ellipsoid: principal semi-axes 3√λ, largest first [m] ...
+  Eigen::Vector3d ellipse_semi_axes_sigma3_m = Eigen::Vector3d::Zero();
+  /// ... and their unit directions in LVLH, one per column, in the same order.
+  Eigen::Matrix3d ellipse_axes_lvlh = Eigen::Matrix3d::Identity();
+  double midcourse_dv_sigma3_m_s = 0.0;   ///< the planned maneuver's 3σ Δv (0 for none) [m/s]
+  double total_dv_sigma3_m_s = 0.0;       ///< Σ of the maneuvers' 3σ Δv [m/s]
+  std::vector<PlanManeuverDv> maneuvers;  ///< every maneuver of the candidate, in time order
+  bool meets_requirement = false;
+  double lincov_time_s = 0.0;  ///< wall time of this candidate's LinCov [s]
+};
+
+/// What run_plan() returns.
+struct PlanResult {
+  std::string scenario;                   ///< scenario name
+  std::string maneuver;                   ///< the planned maneuver's name
+  std::string arrival_key_time;           ///< e.g. "arrival-"
+  double arrival_t_s = 0.0;               ///< [s]
+  std::string position_block;             ///< report block of the arrival position, e.g. "rel.r"
+  double requirement_sigma3_m = 0.0;      ///< required arrival 3σ per LVLH axis [m]
+  std::vector<PlanOptionResult> options;  ///< in candidate order
+  std::optional<std::size_t> selected;    ///< index into options; none: no option meets
+  double timing_s = 0.0;                  ///< wall time of all candidates' LinCov [s]
+  /// The LinCov results of each option (same order), for the report.
+  std::vector<LinCovResults> lincov;
+};
+
+/// Builds the closed-loop system of a (candidate) scenario.
+using SystemFactory =
+    std::function<std::unique_ptr<core::ClosedLoopSystem>(const core::Scenario& scenario)>;
+
+/// Options of run_plan().
+struct PlanOptions {
+  LinCovOptions lincov;                  ///< for every candidate's run
+  std::string position_block = "rel.r";  ///< report block of the arrival position (LVLH, 3)
+};
+
+/// Whether an arrival 3σ meets the requirement: every axis ≤ `requirement_sigma3_m`.
+bool meets_requirement(const Eigen::Vector3d& arrival_sigma3_m, double requirement_sigma3_m);
+
+/// The option with the least total_dv_sigma3_m_s among those with meets_requirement (the first
+/// on a tie); nullopt if none meets it.
+std::optional<std::size_t> select_option(const std::vector<PlanOptionResult>& options);
+
+/// The figures of one candidate from its LinCov results (see the file comment).
+/// @throws std::invalid_argument if `position_block` is not a 3-component report block
+/// @throws core::InputError (key `planning.maneuver`) if no key time is at `arrival_t_s`
+PlanOptionResult option_figures(const PlanCandidate& candidate, const LinCovResults& lincov,
+                                const std::string& maneuver, double arrival_t_s,
+                                const std::string& position_block, double requirement_sigma3_m,
+                                const std::filesystem::path& scenario_file);
+
+/// Runs LinCov on every candidate of `scenario.planning` and selects one (file comment).
+/// @throws core::InputError if the scenario has no `[planning]` or no key time at the arrival;
+///   what the factory and run_lincov() throw passes through.
+PlanResult run_plan(const core::Scenario& scenario, const SystemFactory& factory,
+                    const PlanOptions& options = {});
+
+/// The plan.json document (docs/outputs.md): `options` (each `name`, `midcourse_t_s` — null for
+/// none —, `arrival_sigma3_m` {`downrange`, `crosstrack`, `altitude`}, `midcourse_dv_sigma3_m_s`,
+/// `meets_requirement`, and `total_dv_sigma3_m_s`, the ellipse, per-maneuver Δv, covariance) and
+/// `selected` (a name or null), with the requirement and definitions.
+nlohmann::ordered_json plan_json(const PlanResult& plan);
+
+/// The table `plan` prints: one row per option, then the selection.
+std::string plan_table(const PlanResult& plan);
+
+}  // namespace lincov_mc::lincov

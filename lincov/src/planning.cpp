@@ -1,0 +1,282 @@
+#include "lincov_mc/lincov/planning.hpp"
+
+#include <fmt/format.h>
+
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+
+#include "lincov_mc/core/input_error.hpp"
+
+namespace lincov_mc::lincov {
+
+namespace {
+
+using nlohmann::ordered_json;
+
+/// The LVLH axis names of the arrival position block (frames.hpp: x downrange, y crosstrack,
+/// z altitude).
+constexpr const char* kAxes[] = {"downrange", "crosstrack", "altitude"};
+
+/// 3·√trace of a Δv covariance: the RSS 3σ of the reports [m/s].
+double rss_sigma3(const Eigen::MatrixXd& cov) {
+  return cov.size() == 0 ? 0.0 : 3.0 * std::sqrt(std::max(0.0, cov.trace()));
+}
+
+const core::Planning& planning_of(const core::Scenario& scenario) {
+  if (!scenario.planning) {
+    throw core::InputError({scenario.source_path.string(), 1, 1}, "planning", "a [planning] table",
+                           "nothing",
+                           "missing table [planning]: plan needs the maneuver to place, "
+                           "midcourse_options_min_before_arrival and "
+                           "arrival_position_dispersion_sigma3_m (docs/scenarios.md)");
+  }
+  return *scenario.planning;
+}
+
+/// The first key time at `t_s`, in event order (before any maneuver at that time); null if none.
+const core::KeyTimeResult* first_key_time_at(const LinCovResults& lincov, double t_s) {
+  for (const core::KeyTimeResult& k : lincov.key_times) {
+    if (std::abs(k.t_s - t_s) <= 1e-9 * std::max(1.0, std::abs(t_s))) return &k;
+  }
+  return nullptr;
+}
+
+ordered_json matrix_json(const Eigen::Matrix3d& m) {
+  ordered_json rows = ordered_json::array();
+  for (int i = 0; i < 3; ++i) rows.push_back({m(i, 0), m(i, 1), m(i, 2)});
+  return rows;
+}
+
+ordered_json axes_json(const Eigen::Vector3d& v) {
+  ordered_json j;
+  for (int i = 0; i < 3; ++i) j[kAxes[i]] = v(i);
+  return j;
+}
+
+}  // namespace
+
+std::vector<PlanCandidate> plan_candidates(const core::Scenario& scenario) {
+  const core::Planning& p = planning_of(scenario);
+  const core::Maneuver& m = scenario.maneuvers.at(p.maneuver_index);
+  std::vector<PlanCandidate> out = {{"none", std::nullopt}};
+  for (const double before_s : p.options_before_arrival_s) {
+    out.push_back({fmt::format("T-{:g} min", before_s / 60.0), m.arrival_t_s - before_s});
+  }
+  return out;
+}
+
+core::Scenario candidate_scenario(const core::Scenario& scenario, const PlanCandidate& candidate) {
+  const core::Planning& p = planning_of(scenario);
+  core::Scenario s = scenario;
+  s.planning.reset();
+  const std::size_t index = p.maneuver_index;
+  const std::string name = s.maneuvers.at(index).name;
+  std::vector<core::KeyTime>& keys = s.timeline.key_times;
+  if (candidate.midcourse_t_s) {
+    s.maneuvers[index].t_s = *candidate.midcourse_t_s;
+    for (core::KeyTime& k : keys) {
+      if (k.side != core::EventSide::kNone && k.event == name) k.t_s = *candidate.midcourse_t_s;
+    }
+    return s;
+  }
+  // Removed: its event key times go with it; later indices shift down by one. A cw_midcourse is
+  // no maneuver's targeting, so no targeting_index points at it.
+  s.maneuvers.erase(s.maneuvers.begin() + static_cast<std::ptrdiff_t>(index));
+  for (core::Maneuver& m : s.maneuvers) {
+    if (m.targeting_index > index) --m.targeting_index;
+  }
+  std::erase_if(keys, [&](const core::KeyTime& k) {
+    return k.side != core::EventSide::kNone && k.event == name;
+  });
+  for (core::KeyTime& k : keys) {
+    if (k.side != core::EventSide::kNone && k.maneuver_index > index) --k.maneuver_index;
+  }
+  return s;
+}
+
+bool meets_requirement(const Eigen::Vector3d& arrival_sigma3_m, double requirement_sigma3_m) {
+  return (arrival_sigma3_m.array() <= requirement_sigma3_m).all();
+}
+
+std::optional<std::size_t> select_option(const std::vector<PlanOptionResult>& options) {
+  std::optional<std::size_t> best;
+  for (std::size_t i = 0; i < options.size(); ++i) {
+    if (!options[i].meets_requirement) continue;
+    if (!best || options[i].total_dv_sigma3_m_s < options[*best].total_dv_sigma3_m_s) best = i;
+  }
+  return best;
+}
+
+PlanOptionResult option_figures(const PlanCandidate& candidate, const LinCovResults& lincov,
+                                const std::string& maneuver, double arrival_t_s,
+                                const std::string& position_block, double requirement_sigma3_m,
+                                const std::filesystem::path& scenario_file) {
+  PlanOptionResult o;
+  o.name = candidate.name;
+  o.midcourse_t_s = candidate.midcourse_t_s;
+  o.lincov_time_s = lincov.timing_s;
+
+  const core::StateBlock& block = lincov.report_layout.block(position_block);
+  if (block.error_size != 3) {
+    throw std::invalid_argument("planning: report block '" + position_block + "' has " +
+                                std::to_string(block.error_size) +
+                                " components, expected 3 (a position in LVLH)");
+  }
+  const core::KeyTimeResult* at_arrival = first_key_time_at(lincov, arrival_t_s);
+  if (at_arrival == nullptr) {
+    throw core::InputError({scenario_file.string(), 0, 0}, "planning.maneuver",
+                           "a maneuver whose arrival is a key time of the system",
+                           fmt::format("no key time at the arrival t = {} s", arrival_t_s));
+  }
+  o.arrival_cov_m2 =
+      lincov.report_layout.error_block(at_arrival->stats.report_D_true, position_block);
+  o.arrival_sigma3_m = 3.0 * o.arrival_cov_m2.diagonal().cwiseMax(0.0).cwiseSqrt();
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(o.arrival_cov_m2);
+  for (int i = 0; i < 3; ++i) {  // eigenvalues ascend: largest first
+    o.ellipse_semi_axes_sigma3_m(i) = 3.0 * std::sqrt(std::max(0.0, eig.eigenvalues()(2 - i)));
+    o.ellipse_axes_lvlh.col(i) = eig.eigenvectors().col(2 - i);
+  }
+
+  bool found = false;
+  for (const core::ManeuverResultStats& m : lincov.maneuvers) {
+    PlanManeuverDv dv{m.name, m.t_s, m.dv_applied_reference.norm(), rss_sigma3(m.dv_applied_cov),
+                      std::nullopt};
+    if (dv.dv_reference_m_s > 0.0 && m.dv_applied_cov.rows() == m.dv_applied_reference.size()) {
+      const Eigen::VectorXd u = m.dv_applied_reference / dv.dv_reference_m_s;
+      dv.dv_magnitude_sigma3_m_s = 3.0 * std::sqrt(std::max(0.0, u.dot(m.dv_applied_cov * u)));
+    }
+    o.total_dv_sigma3_m_s += dv.dv_sigma3_m_s;
+    if (m.name == maneuver) {
+      o.midcourse_dv_sigma3_m_s = dv.dv_sigma3_m_s;
+      found = true;
+    }
+    o.maneuvers.push_back(std::move(dv));
+  }
+  if (found != candidate.midcourse_t_s.has_value()) {
+    throw std::logic_error("planning: option '" + candidate.name + "' " +
+                           (found ? "has" : "lacks") + " the maneuver '" + maneuver +
+                           "' in its LinCov results");
+  }
+  o.meets_requirement = meets_requirement(o.arrival_sigma3_m, requirement_sigma3_m);
+  return o;
+}
+
+PlanResult run_plan(const core::Scenario& scenario, const SystemFactory& factory,
+                    const PlanOptions& options) {
+  const std::vector<PlanCandidate> candidates = plan_candidates(scenario);
+  const core::Planning& p = *scenario.planning;
+  const core::Maneuver& m = scenario.maneuvers.at(p.maneuver_index);
+  PlanResult plan;
+  plan.scenario = scenario.info.name;
+  plan.maneuver = m.name;
+  plan.arrival_t_s = m.arrival_t_s;
+  plan.position_block = options.position_block;
+  plan.requirement_sigma3_m = 3.0 * p.arrival_position_dispersion_sigma_m;
+  const auto start = std::chrono::steady_clock::now();
+  for (const PlanCandidate& c : candidates) {
+    const std::unique_ptr<core::ClosedLoopSystem> system = factory(candidate_scenario(scenario, c));
+    plan.lincov.push_back(run_lincov(*system, options.lincov));
+    plan.options.push_back(option_figures(c, plan.lincov.back(), m.name, m.arrival_t_s,
+                                          options.position_block, plan.requirement_sigma3_m,
+                                          scenario.source_path));
+  }
+  plan.timing_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  plan.arrival_key_time = first_key_time_at(plan.lincov.front(), plan.arrival_t_s)->name;
+  plan.selected = select_option(plan.options);
+  return plan;
+}
+
+ordered_json plan_json(const PlanResult& plan) {
+  ordered_json doc;
+  doc["format"] = "lincov-mc/plan";
+  doc["format_version"] = kPlanJsonVersion;
+  doc["scenario"] = plan.scenario;
+  doc["maneuver"] = plan.maneuver;
+  doc["arrival_key_time"] = plan.arrival_key_time;
+  doc["arrival_t_s"] = plan.arrival_t_s;
+  doc["position_block"] = plan.position_block;
+  doc["requirement"] = {
+      {"arrival_position_sigma3_m", plan.requirement_sigma3_m},
+      {"text", fmt::format("arrival position dispersion (D_true) within ±{:g} m 3σ on each LVLH "
+                           "axis at '{}'",
+                           plan.requirement_sigma3_m, plan.arrival_key_time)}};
+  doc["definitions"] = {
+      {"maneuver_dv_sigma3_m_s", "3·sqrt(trace) of the applied Δv covariance (RSS 3σ)"},
+      {"midcourse_dv_sigma3_m_s", "the planned maneuver's 3σ Δv; 0 without a midcourse"},
+      {"total_dv_sigma3_m_s",
+       "sum of every maneuver's 3σ Δv: the budget covering each burn at its 3σ, an upper bound "
+       "of the 3σ of the summed Δv magnitudes"},
+      {"selection", "least total_dv_sigma3_m_s among the options that meet the requirement"}};
+  ordered_json options = ordered_json::array();
+  for (const PlanOptionResult& o : plan.options) {
+    ordered_json maneuvers = ordered_json::array();
+    for (const PlanManeuverDv& m : o.maneuvers) {
+      maneuvers.push_back({{"name", m.name},
+                           {"t_s", m.t_s},
+                           {"dv_reference_m_s", m.dv_reference_m_s},
+                           {"dv_sigma3_m_s", m.dv_sigma3_m_s},
+                           {"dv_magnitude_sigma3_m_s",
+                            m.dv_magnitude_sigma3_m_s ? ordered_json(*m.dv_magnitude_sigma3_m_s)
+                                                      : ordered_json()}});
+    }
+    options.push_back(
+        {{"name", o.name},
+         {"midcourse_t_s", o.midcourse_t_s ? ordered_json(*o.midcourse_t_s) : ordered_json()},
+         {"arrival_sigma3_m", axes_json(o.arrival_sigma3_m)},
+         {"arrival_ellipse_sigma3_m",
+          {{"semi_axes_m",
+            {o.ellipse_semi_axes_sigma3_m(0), o.ellipse_semi_axes_sigma3_m(1),
+             o.ellipse_semi_axes_sigma3_m(2)}},
+           {"axes_lvlh", matrix_json(o.ellipse_axes_lvlh.transpose())}}},
+         {"arrival_cov_lvlh_m2", matrix_json(o.arrival_cov_m2)},
+         {"midcourse_dv_sigma3_m_s", o.midcourse_dv_sigma3_m_s},
+         {"total_dv_sigma3_m_s", o.total_dv_sigma3_m_s},
+         {"maneuvers", std::move(maneuvers)},
+         {"meets_requirement", o.meets_requirement},
+         {"lincov_time_s", o.lincov_time_s}});
+  }
+  doc["options"] = std::move(options);
+  doc["selected"] =
+      plan.selected ? ordered_json(plan.options[*plan.selected].name) : ordered_json();
+  doc["timing_s"] = plan.timing_s;
+  return doc;
+}
+
+std::string plan_table(const PlanResult& plan) {
+  std::ostringstream t;
+  t << fmt::format(
+      "plan: {} — place '{}'; requirement: arrival position within ±{:g} m 3σ per LVLH axis at "
+      "'{}' (t = {:g} s)\n",
+      plan.scenario, plan.maneuver, plan.requirement_sigma3_m, plan.arrival_key_time,
+      plan.arrival_t_s);
+  t << fmt::format("{:<10} {:>10} | {:>9} {:>10} {:>9} | {:>23} | {:>12} {:>11} | {}\n", "option",
+                   "burn t [s]", "downrange", "crosstrack", "altitude", "3σ ellipse semi-axes",
+                   "midcourse Δv", "total Δv", "meets");
+  t << fmt::format("{:<10} {:>10} | {:>30} | {:>23} | {:>24} |\n", "", "", "arrival 3σ [m]", "[m]",
+                   "3σ [m/s]");
+  for (std::size_t i = 0; i < plan.options.size(); ++i) {
+    const PlanOptionResult& o = plan.options[i];
+    const bool chosen = plan.selected && *plan.selected == i;
+    t << fmt::format(
+        "{:<10} {:>10} | {:>9.3f} {:>10.3f} {:>9.3f} | {:>7.3f} {:>7.3f} {:>7.3f} | {:>12.4f} "
+        "{:>11.4f} | {}{}\n",
+        o.name, o.midcourse_t_s ? fmt::format("{:g}", *o.midcourse_t_s) : std::string("—"),
+        o.arrival_sigma3_m(0), o.arrival_sigma3_m(1), o.arrival_sigma3_m(2),
+        o.ellipse_semi_axes_sigma3_m(0), o.ellipse_semi_axes_sigma3_m(1),
+        o.ellipse_semi_axes_sigma3_m(2), o.midcourse_dv_sigma3_m_s, o.total_dv_sigma3_m_s,
+        o.meets_requirement ? "yes" : "NO", chosen ? "  <- selected" : "");
+  }
+  if (plan.selected) {
+    t << "selected: " << plan.options[*plan.selected].name
+      << " (the least total Δv 3σ among the options that meet the requirement)\n";
+  } else {
+    t << "selected: none — no option meets the requirement\n";
+  }
+  return t.str();
+}
+
+}  // namespace lincov_mc::lincov
