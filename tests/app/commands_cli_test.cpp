@@ -1,4 +1,4 @@
-// The engine commands through the real executable: compare, lincov, montecarlo + merge and
+// The engine commands through the real executable: compare, lincov, montecarlo + merge, plan and
 // check-jacobians write their contracts; bad command-line values exit 2 and write nothing.
 
 #include <gtest/gtest.h>
@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "../core/scenario_mutation.hpp"
 #include "browser.hpp"
 
 namespace lincov_mc::app {
@@ -218,6 +219,153 @@ TEST(CommandsCli, BadOptionsExitTwoAndWriteNothing) {
   EXPECT_EQ(m.status, 2) << m.err;
   EXPECT_NE(m.err.find("montecarlo.json"), std::string::npos) << m.err;
   EXPECT_FALSE(fs::exists(out));
+}
+
+// Example A cut to 400 s for CI (about 15 s of LinCov for the 4 options, against 60 s for the
+// full scenario): the transfer burn at 40 s from x = −1300 m (the initial position moved back
+// along the coelliptic drift, 1.5·n·1000 m/s × 40 s), a 5-min transfer arriving at 340 s, and
+// the midcourse options `options` (minutes before the arrival).
+fs::path ShortExampleA(const fs::path& dir, const std::string& options) {
+  std::vector<std::string> lines =
+      lincov_mc::testing::read_lines(lincov_mc::testing::shipped("example_a.toml"));
+  const auto replace = [&](const std::string& after, const std::string& prefix,
+                           const std::string& text) {
+    std::size_t i = 0;
+    if (!after.empty()) {
+      while (i < lines.size() && lines[i].rfind(after, 0) != 0) ++i;
+    }
+    while (i < lines.size() && lines[i].rfind(prefix, 0) != 0) ++i;
+    if (i == lines.size()) throw std::runtime_error("example_a.toml: no line " + prefix);
+    lines[i] = text;
+  };
+  replace("", "duration_s =", "duration_s = 400.0");
+  replace("", "t_s = 1900.0", "t_s = 400.0");
+  replace("[initial]",
+          "position_lvlh_m =", "position_lvlh_m = [-1367.8819992166614, 0.0, -1000.0]");
+  replace("[[maneuvers]]", "t_s = 600.0", "t_s = 40.0");
+  replace("[[maneuvers]]", "arrival_t_s = 1800.0", "arrival_t_s = 340.0");
+  replace("[[maneuvers]]", "t_s = 1500.0", "t_s = 280.0");
+  replace("[planning]", "midcourse_options_min_before_arrival",
+          "midcourse_options_min_before_arrival = " + options);
+  const fs::path file = dir / "example_a_short.toml";
+  lincov_mc::testing::write_lines(file, lines);
+  return file;
+}
+
+// `plan` on the short Example A at errors ×0.1 (so that some options meet the 4 m requirement
+// and the selection has a choice; LinCov is linear, so every σ is 0.1× Table 1's): run once,
+// checked several ways. plan.json's contract (fields, types, null for "none"), the selection
+// rule on its own figures, the table on stdout, and the report — the plan section drawn with
+// every LinCov plot, no console message — in headless Chromium.
+TEST(CommandsCli, PlanWritesItsContractAndReport) {
+  const fs::path dir = Scratch("plan");
+  const fs::path scenario = ShortExampleA(dir, "[0.5, 1.0, 2.0]");
+  const RunResult r = RunCli(
+      "plan '" + scenario.string() + "' --error-scale 0.1 --out '" + (dir / "out").string() + "'",
+      dir);
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto j = nlohmann::json::parse(ReadAll(dir / "out" / "plan.json"));
+  EXPECT_EQ(j.at("format"), "lincov-mc/plan");
+  EXPECT_EQ(j.at("arrival_key_time"), "arrival-");
+  EXPECT_EQ(j.at("arrival_t_s"), 340.0);
+  EXPECT_EQ(j.at("requirement").at("arrival_position_sigma3_m"), 4.0);
+  const std::vector<std::pair<std::string, double>> expected = {
+      {"none", -1.0}, {"T-0.5 min", 310.0}, {"T-1 min", 280.0}, {"T-2 min", 220.0}};
+  const auto& options = j.at("options");
+  ASSERT_EQ(options.size(), expected.size());
+  int meeting = 0;
+  for (std::size_t i = 0; i < expected.size(); ++i) {
+    const auto& o = options[i];
+    EXPECT_EQ(o.at("name"), expected[i].first);
+    if (expected[i].second < 0.0) {
+      EXPECT_TRUE(o.at("midcourse_t_s").is_null());
+      EXPECT_EQ(o.at("midcourse_dv_sigma3_m_s"), 0.0);
+    } else {
+      EXPECT_EQ(o.at("midcourse_t_s"), expected[i].second);
+      EXPECT_GT(o.at("midcourse_dv_sigma3_m_s").get<double>(), 0.0);
+    }
+    bool within = true;
+    for (const char* axis : {"downrange", "crosstrack", "altitude"}) {
+      const double s3 = o.at("arrival_sigma3_m").at(axis).get<double>();
+      EXPECT_GT(s3, 0.0) << axis;
+      within = within && s3 <= 4.0;
+    }
+    EXPECT_EQ(o.at("meets_requirement").get<bool>(), within) << o.at("name");
+    meeting += within ? 1 : 0;
+    EXPECT_GE(o.at("total_dv_sigma3_m_s").get<double>(),
+              o.at("midcourse_dv_sigma3_m_s").get<double>());
+    EXPECT_NE(r.out.find(expected[i].first), std::string::npos) << r.out;
+  }
+  // The selection: the least total Δv 3σ among the options that meet, or null.
+  std::string best;
+  double best_dv = 0.0;
+  for (const auto& o : options) {
+    const double dv = o.at("total_dv_sigma3_m_s").get<double>();
+    if (o.at("meets_requirement").get<bool>() && (best.empty() || dv < best_dv)) {
+      best = o.at("name").get<std::string>();
+      best_dv = dv;
+    }
+  }
+  if (best.empty()) {
+    EXPECT_TRUE(j.at("selected").is_null());
+    EXPECT_NE(r.out.find("selected: none"), std::string::npos) << r.out;
+  } else {
+    EXPECT_EQ(j.at("selected"), best);
+    EXPECT_NE(r.out.find("selected: " + best), std::string::npos) << r.out;
+  }
+  EXPECT_GT(meeting, 0) << "at errors x0.1 some option should meet 4 m 3σ: " << r.out;
+
+  const std::string html = ReadAll(dir / "out" / "report.html");
+  EXPECT_NE(html.find("Plan: " + (best.empty() ? std::string("no option") : best)),
+            std::string::npos);
+  EXPECT_TRUE(fs::exists(dir / "out" / "summary.md"));
+  const auto chromium = lincov_mc::testing::find_chromium();
+  if (!chromium) GTEST_SKIP() << "chromium not found (Debian package chromium; CI installs it)";
+  if (html.find("Plots not available") != std::string::npos) {
+    GTEST_SKIP() << "gnuplot not installed (Debian: gnuplot-nox)";
+  }
+  std::vector<std::string> ids = {"plan-arrival"};
+  for (const char* block : {"rel.r", "rel.v", "rel.q"}) {
+    for (const char* m : {"D_true", "D_nav", "P_true", "P_hat"}) {
+      ids.push_back(std::string("history-") + m + "-" + block);
+    }
+  }
+  for (const char* m : {"D_true", "P_true"}) {
+    for (const char* k : {"start", "transfer-", "transferplus", "midcourse-", "midcourseplus",
+                          "arrival-", "arrivalplus", "end"}) {
+      ids.push_back(std::string("ellipse-") + m + "-" + k);
+    }
+  }
+  const auto page = lincov_mc::testing::render_in_chromium(*chromium, dir / "out" / "report.html");
+  ASSERT_EQ(page.exit_status, 0) << page.log;
+  std::string console;
+  for (const auto& line : page.console_messages) console += line + "\n";
+  EXPECT_TRUE(page.console_messages.empty()) << console;
+  EXPECT_NE(page.dom.find("data-plots-rendered=\"" + std::to_string(ids.size()) + "\""),
+            std::string::npos);
+  EXPECT_TRUE(lincov_mc::testing::EveryPlotDrawn(page.dom, ids));
+}
+
+// Bad input to plan: a scenario without [planning], an option time outside the transfer (before
+// the transfer burn), a bad option value, a missing file — each one line naming what is wrong,
+// exit 2, nothing written.
+TEST(CommandsCli, PlanBadInputExitsTwoAndWritesNothing) {
+  const fs::path dir = Scratch("plan_bad");
+  const fs::path out = dir / "out";
+  const std::string out_opt = " --out '" + out.string() + "'";
+  const fs::path outside = ShortExampleA(dir, "[0.5, 1.0, 6.0]");  // 6 min: t = −20 s
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {std::string("plan ") + kScenario, "missing table [planning]"},
+      {"plan '" + outside.string() + "'", "planning.midcourse_options_min_before_arrival[2]"},
+      {"plan scenarios/example_a.toml --error-scale 0", "--error-scale"},
+      {"plan scenarios/no_such_scenario.toml", "no_such_scenario.toml"}};
+  for (const auto& [args, named] : cases) {
+    const RunResult r = RunCli(args + out_opt, dir);
+    EXPECT_EQ(r.status, 2) << args << "\n" << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << args << "\n" << r.err;
+    EXPECT_NE(r.err.find(named), std::string::npos) << args << "\n" << r.err;
+    EXPECT_FALSE(fs::exists(out)) << args << " wrote " << out;
+  }
 }
 
 }  // namespace
