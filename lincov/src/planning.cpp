@@ -143,12 +143,18 @@ PlanOptionResult option_figures(const PlanCandidate& candidate, const LinCovResu
 
   bool found = false;
   for (const core::ManeuverResultStats& m : lincov.maneuvers) {
-    PlanManeuverDv dv{m.name, m.t_s, m.dv_applied_reference.norm(), rss_sigma3(m.dv_applied_cov),
-                      std::nullopt};
+    PlanManeuverDv dv;
+    dv.name = m.name;
+    dv.t_s = m.t_s;
+    dv.dv_reference_m_s = m.dv_applied_reference.norm();
+    dv.dv_rss_sigma3_m_s = rss_sigma3(m.dv_applied_cov);
     if (dv.dv_reference_m_s > 0.0 && m.dv_applied_cov.rows() == m.dv_applied_reference.size()) {
       const Eigen::VectorXd u = m.dv_applied_reference / dv.dv_reference_m_s;
       dv.dv_magnitude_sigma3_m_s = 3.0 * std::sqrt(std::max(0.0, u.dot(m.dv_applied_cov * u)));
     }
+    dv.deterministic =
+        dv.dv_magnitude_sigma3_m_s && dv.dv_reference_m_s >= *dv.dv_magnitude_sigma3_m_s;
+    dv.dv_sigma3_m_s = dv.deterministic ? *dv.dv_magnitude_sigma3_m_s : dv.dv_rss_sigma3_m_s;
     o.total_dv_sigma3_m_s += dv.dv_sigma3_m_s;
     if (m.name == maneuver) {
       o.midcourse_dv_sigma3_m_s = dv.dv_sigma3_m_s;
@@ -205,11 +211,14 @@ ordered_json plan_json(const PlanResult& plan) {
                            "axis at '{}'",
                            plan.requirement_sigma3_m, plan.arrival_key_time)}};
   doc["definitions"] = {
-      {"maneuver_dv_sigma3_m_s", "3·sqrt(trace) of the applied Δv covariance (RSS 3σ)"},
-      {"midcourse_dv_sigma3_m_s", "the planned maneuver's 3σ Δv; 0 without a midcourse"},
+      {"maneuver_dv_sigma3_m_s",
+       "a burn's 3σ Δv cost: deterministic burn (reference |Δv| >= its first-order magnitude "
+       "3σ): dv_magnitude_sigma3_m_s = 3·sqrt(uᵀPu), u the reference Δv direction; statistical "
+       "burn: dv_rss_sigma3_m_s = 3·sqrt(trace P); P the applied Δv covariance"},
+      {"midcourse_dv_sigma3_m_s", "the planned maneuver's 3σ Δv cost; 0 without a midcourse"},
       {"total_dv_sigma3_m_s",
-       "sum of every maneuver's 3σ Δv: the budget covering each burn at its 3σ, an upper bound "
-       "of the 3σ of the summed Δv magnitudes"},
+       "sum of every maneuver's 3σ Δv cost: the budget covering each burn at its 3σ, an upper "
+       "bound of the 3σ of the summed Δv magnitudes whatever the correlation between burns"},
       {"selection", "least total_dv_sigma3_m_s among the options that meet the requirement"}};
   ordered_json options = ordered_json::array();
   for (const PlanOptionResult& o : plan.options) {
@@ -218,7 +227,9 @@ ordered_json plan_json(const PlanResult& plan) {
       maneuvers.push_back({{"name", m.name},
                            {"t_s", m.t_s},
                            {"dv_reference_m_s", m.dv_reference_m_s},
+                           {"kind", m.deterministic ? "deterministic" : "statistical"},
                            {"dv_sigma3_m_s", m.dv_sigma3_m_s},
+                           {"dv_rss_sigma3_m_s", m.dv_rss_sigma3_m_s},
                            {"dv_magnitude_sigma3_m_s",
                             m.dv_magnitude_sigma3_m_s ? ordered_json(*m.dv_magnitude_sigma3_m_s)
                                                       : ordered_json()}});

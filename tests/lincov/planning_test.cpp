@@ -136,8 +136,10 @@ TEST(Planning, SelectsTheLeastTotalDvAmongTheOptionsThatMeet) {
 }
 
 /// LinCov results made by hand: report layout rel.r, rel.v; key times "transfer-" (600 s),
-/// "arrival-" and "arrival+" (1800 s); maneuvers transfer, midcourse (optional), arrival.
-LinCovResults SyntheticLinCov(const Eigen::Matrix3d& arrival_cov, bool with_midcourse) {
+/// "arrival-" and "arrival+" (1800 s); maneuvers transfer and arrival (deterministic: nominal
+/// far above the dispersion along it) and a midcourse (optional; statistical).
+LinCovResults SyntheticLinCov(const Eigen::Matrix3d& arrival_cov, bool with_midcourse,
+                              const Eigen::Vector3d& midcourse_dv = Eigen::Vector3d::Zero()) {
   LinCovResults r;
   r.report_layout.add_vector("rel.r", 3).add_vector("rel.v", 3);
   const auto key = [&](const std::string& name, double t_s, const Eigen::Matrix3d& cov_r) {
@@ -161,7 +163,7 @@ LinCovResults SyntheticLinCov(const Eigen::Matrix3d& arrival_cov, bool with_midc
     r.maneuvers.push_back(m);
   };
   burn("transfer", 600.0, {0.6, 0.0, 0.0}, {0.01, 0.02, 0.02});
-  if (with_midcourse) burn("midcourse", 1500.0, {0.0, 0.0, 0.0}, {0.01, 0.01, 0.02});
+  if (with_midcourse) burn("midcourse", 1500.0, midcourse_dv, {0.01, 0.01, 0.02});
   burn("arrival", 1800.0, {0.0, 0.0, -0.9}, {0.03, 0.04, 0.001});
   return r;
 }
@@ -176,7 +178,7 @@ TEST(Planning, OptionFiguresFromLinCovResults) {
   Eigen::Matrix3d R;
   const Eigen::Vector3d lambda(1.0, 9.0, 0.25);  // [m²]
   const Eigen::Matrix3d cov = Rotated(lambda, R);
-  const LinCovResults r = SyntheticLinCov(cov, true);
+  const LinCovResults r = SyntheticLinCov(cov, true, {0.005, 0.0, 0.0});
   const PlanOptionResult o =
       option_figures({"T-5 min", 1500.0}, r, "midcourse", 1800.0, "rel.r", 4.0, "file.toml");
   EXPECT_EQ(o.name, "T-5 min");
@@ -193,20 +195,31 @@ TEST(Planning, OptionFiguresFromLinCovResults) {
     EXPECT_NEAR(a.norm(), 1.0, 1e-12);
     EXPECT_TRUE((cov * a).isApprox(a * (semi[i] / 3.0) * (semi[i] / 3.0), 1e-12)) << i;
   }
-  // Δv: 3·√trace per maneuver, the midcourse's alone, and their sum.
-  const double transfer = 3.0 * std::sqrt(0.01 * 0.01 + 0.02 * 0.02 + 0.02 * 0.02);
+  // Δv. The transfer (0.6 m/s along x, σ_x 1 cm/s) and the arrival burn (0.9 m/s along −z,
+  // σ_z 1 mm/s) are deterministic: their cost is the first-order 3σ of |Δv|, the dispersion
+  // along the burn only. The midcourse (5 mm/s nominal against σ_x 1 cm/s) is statistical: its
+  // cost is the RSS 3σ, 3·√trace. The total is their sum.
+  const double transfer_rss = 3.0 * std::sqrt(0.01 * 0.01 + 0.02 * 0.02 + 0.02 * 0.02);
   const double midcourse = 3.0 * std::sqrt(0.01 * 0.01 + 0.01 * 0.01 + 0.02 * 0.02);
-  const double arrival = 3.0 * std::sqrt(0.03 * 0.03 + 0.04 * 0.04 + 0.001 * 0.001);
-  EXPECT_NEAR(o.midcourse_dv_sigma3_m_s, midcourse, 1e-15);
-  EXPECT_NEAR(o.total_dv_sigma3_m_s, transfer + midcourse + arrival, 1e-15);
   ASSERT_EQ(o.maneuvers.size(), 3u);
   EXPECT_EQ(o.maneuvers[1].name, "midcourse");
-  EXPECT_DOUBLE_EQ(o.maneuvers[2].dv_reference_m_s, 0.9);
-  // The first-order magnitude σ sees only the component along the reference Δv.
-  ASSERT_TRUE(o.maneuvers[0].dv_magnitude_sigma3_m_s.has_value());
+  EXPECT_TRUE(o.maneuvers[0].deterministic);
+  EXPECT_FALSE(o.maneuvers[1].deterministic);
+  EXPECT_TRUE(o.maneuvers[2].deterministic);
+  EXPECT_NEAR(o.maneuvers[0].dv_rss_sigma3_m_s, transfer_rss, 1e-15);
   EXPECT_NEAR(*o.maneuvers[0].dv_magnitude_sigma3_m_s, 3.0 * 0.01, 1e-15);
-  EXPECT_NEAR(*o.maneuvers[2].dv_magnitude_sigma3_m_s, 3.0 * 0.001, 1e-15);
-  EXPECT_FALSE(o.maneuvers[1].dv_magnitude_sigma3_m_s.has_value());  // zero reference Δv
+  EXPECT_NEAR(o.maneuvers[0].dv_sigma3_m_s, 3.0 * 0.01, 1e-15);
+  EXPECT_NEAR(*o.maneuvers[1].dv_magnitude_sigma3_m_s, 3.0 * 0.01, 1e-15);
+  EXPECT_NEAR(o.maneuvers[1].dv_sigma3_m_s, midcourse, 1e-15);
+  EXPECT_NEAR(o.maneuvers[2].dv_sigma3_m_s, 3.0 * 0.001, 1e-15);
+  EXPECT_DOUBLE_EQ(o.maneuvers[2].dv_reference_m_s, 0.9);
+  EXPECT_NEAR(o.midcourse_dv_sigma3_m_s, midcourse, 1e-15);
+  EXPECT_NEAR(o.total_dv_sigma3_m_s, 3.0 * 0.01 + midcourse + 3.0 * 0.001, 1e-15);
+  // A zero nominal Δv has no direction: no magnitude σ, statistical.
+  const PlanOptionResult zero = option_figures({"T-5 min", 1500.0}, SyntheticLinCov(cov, true),
+                                               "midcourse", 1800.0, "rel.r", 4.0, "f");
+  EXPECT_FALSE(zero.maneuvers[1].dv_magnitude_sigma3_m_s.has_value());
+  EXPECT_NEAR(zero.maneuvers[1].dv_sigma3_m_s, midcourse, 1e-15);
   EXPECT_EQ(o.meets_requirement, meets_requirement(o.arrival_sigma3_m, 4.0));
   EXPECT_TRUE(option_figures({"x", 1500.0}, SyntheticLinCov(Eigen::Matrix3d::Identity(), true),
                              "midcourse", 1800.0, "rel.r", 3.0, "f")

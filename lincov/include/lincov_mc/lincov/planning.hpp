@@ -16,8 +16,10 @@
 ///   maneuver's cw_target (in event order: before any maneuver there, e.g. "arrival-");
 /// - arrival position dispersion: D_true of the report block `position_block` (relative position
 ///   in LVLH) there, its 3σ per axis and its 3σ ellipsoid (principal semi-axes and directions);
-/// - each maneuver's 3σ Δv: 3·√trace of the applied Δv covariance (the "RSS 3σ" of the reports;
-///   execution errors included, since the applied Δv is what the propellant pays for);
+/// - each maneuver's 3σ Δv (PlanManeuverDv::dv_sigma3_m_s), from the applied Δv covariance
+///   (execution errors included: the applied Δv is what the propellant pays for): the
+///   first-order 3σ of |Δv| for a deterministic burn (nominal above its dispersion), the RSS
+///   3σ = 3·√trace for a statistical one;
 /// - the midcourse 3σ Δv: that of the planned maneuver (0 for "none");
 /// - the total 3σ Δv: the sum of the maneuvers' 3σ Δv — the propellant budget that covers every
 ///   burn at its own 3σ, and an upper bound of the 3σ of the summed Δv magnitudes whatever the
@@ -66,13 +68,21 @@ core::Scenario candidate_scenario(const core::Scenario& scenario, const PlanCand
 /// One maneuver's Δv in a candidate.
 struct PlanManeuverDv {
   std::string name;
-  double t_s = 0.0;               ///< [s]
-  double dv_reference_m_s = 0.0;  ///< |Δv| applied on the reference trajectory [m/s]
-  double dv_sigma3_m_s = 0.0;     ///< 3·√trace of the applied Δv covariance [m/s]
-  /// First-order 3σ of |Δv|, 3·√(ûᵀ P û) with û the reference Δv direction [m/s]: blind to the
-  /// rotation of the reference Δv by attitude dispersions (perpendicular to û), meaningful only
-  /// when |Δv̄| is well above the dispersion; nullopt when the reference Δv is zero.
+  double t_s = 0.0;                ///< [s]
+  double dv_reference_m_s = 0.0;   ///< |Δv̄|, applied on the reference trajectory [m/s]
+  double dv_rss_sigma3_m_s = 0.0;  ///< 3·√trace of the applied Δv covariance (RSS 3σ) [m/s]
+  /// First-order 3σ of |Δv|, 3·√(ûᵀ P û) with û = Δv̄/|Δv̄| [m/s]: blind to dispersions
+  /// perpendicular to the burn (among them the rotation of Δv̄ by attitude dispersions when Δv
+  /// is reported in the chaser frame), which change |Δv| only at second order; nullopt when
+  /// Δv̄ = 0.
   std::optional<double> dv_magnitude_sigma3_m_s;
+  /// Deterministic burn: |Δv̄| ≥ its first-order magnitude 3σ (the 3σ spread does not reach
+  /// zero magnitude, so |Δv| is near-linear in the dispersion). Else statistical (a correction
+  /// whose nominal is below its own dispersion).
+  bool deterministic = false;
+  /// The burn's 3σ Δv cost: dv_magnitude_sigma3_m_s if deterministic, else dv_rss_sigma3_m_s
+  /// (a zero-mean Δv's magnitude has RMS √trace) [m/s].
+  double dv_sigma3_m_s = 0.0;
 };
 
 /// The figures of one candidate.
