@@ -31,9 +31,10 @@ std::size_t shown_option(const lincov::PlanResult& plan) {
 
 validation::PlanSection plan_section(const lincov::PlanResult& plan) {
   validation::PlanSection p;
-  p.requirement = "arrival position dispersion within ±" +
-                  fmt::format("{:g}", plan.requirement_sigma3_m) + " m 3σ on each LVLH axis at '" +
-                  plan.arrival_key_time + "'; Δv is the total 3σ (the sum of every maneuver's 3σ)";
+  p.requirement =
+      "arrival position dispersion within ±" + fmt::format("{:g}", plan.requirement_sigma3_m) +
+      " m 3σ on each LVLH axis at '" + plan.arrival_key_time +
+      "'; Δv is the total 3σ: the sum of every maneuver's 3σ Δv cost (docs/planning.md)";
   p.requirement_3sigma_m = plan.requirement_sigma3_m;
   if (plan.selected) p.chosen = plan.options[*plan.selected].name;
   for (const lincov::PlanOptionResult& o : plan.options) {

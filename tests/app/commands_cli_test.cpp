@@ -315,6 +315,25 @@ TEST(CommandsCli, PlanWritesItsContractAndReport) {
   }
   EXPECT_GT(meeting, 0) << "at errors x0.1 some option should meet 4 m 3σ: " << r.out;
 
+  // The option at the file's own midcourse time (T-1 min, 280 s) is the scenario as written: its
+  // figures equal `lincov` of the file (the candidate scenario changes nothing else).
+  const RunResult l = RunCli("lincov '" + scenario.string() + "' --error-scale 0.1 --out '" +
+                                 (dir / "lincov").string() + "'",
+                             dir);
+  ASSERT_EQ(l.status, 0) << l.err;
+  const auto lc = nlohmann::json::parse(ReadAll(dir / "lincov" / "lincov.json"));
+  const auto arrival = std::find_if(lc.at("key_times").begin(), lc.at("key_times").end(),
+                                    [](const auto& k) { return k.at("name") == "arrival-"; });
+  ASSERT_NE(arrival, lc.at("key_times").end());
+  const auto& sigma = arrival->at("report").at("D_true").at("blocks").at("rel.r").at("sigma");
+  const char* axes[] = {"downrange", "crosstrack", "altitude"};
+  for (int i = 0; i < 3; ++i) {
+    const double expected_3s = 3.0 * sigma[i].get<double>();
+    EXPECT_NEAR(options[2].at("arrival_sigma3_m").at(axes[i]).get<double>(), expected_3s,
+                1e-12 * expected_3s)
+        << axes[i];
+  }
+
   const std::string html = ReadAll(dir / "out" / "report.html");
   EXPECT_NE(html.find("Plan: " + (best.empty() ? std::string("no option") : best)),
             std::string::npos);
