@@ -137,7 +137,8 @@ bool meets_requirement(const Eigen::Vector3d& arrival_sigma3_m, double requireme
 std::optional<std::size_t> select_option(const std::vector<PlanOptionResult>& options);
 
 /// The figures of one candidate from its LinCov results (see the file comment).
-/// @throws std::invalid_argument if `position_block` is not a 3-component report block
+/// @throws std::out_of_range if `position_block` is not a report block, std::invalid_argument if
+///   it has not 3 components
 /// @throws core::InputError (key `planning.maneuver`) if no key time is at `arrival_t_s`
 PlanOptionResult option_figures(const PlanCandidate& candidate, const LinCovResults& lincov,
                                 const std::string& maneuver, double arrival_t_s,
