@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "lincov_mc/core/closed_loop_driver.hpp"
+#include "lincov_mc/systems/event_timeline.hpp"
 
 namespace lincov_mc::app {
 
@@ -58,6 +59,10 @@ class SystemChecker final : public core::FlightObserver {
     compare("D_x", a.D_x, h.D_x);
     compare("D_du", a.D_du, h.D_du);
     compare("DeltaG_hat_xhat", a.DeltaG_hat_xhat, h.DeltaG_hat_xhat);
+    // and per guidance law: the maneuver's family (e.g. "proximity" for Example B's burns)
+    const std::string family =
+        systems::maneuver_family(system_.timeline().maneuver_names.at(maneuver));
+    compare("DeltaG_hat_xhat_" + family, a.DeltaG_hat_xhat, h.DeltaG_hat_xhat);
     compare("dv_app_x", a.dv_app_x, h.dv_app_x);
   }
 

@@ -36,6 +36,7 @@
 #include "lincov_mc/validation/comparison.hpp"
 #include "lincov_mc/validation/comparison_json.hpp"
 #include "lincov_mc/validation/report.hpp"
+#include "study.hpp"
 #include "system_factory.hpp"
 
 namespace {
@@ -109,7 +110,15 @@ struct RunOptions {
   std::uint64_t seed = 1;
   int threads = 0;
   bool quiet = false;
+  int study_index = -1;  ///< `--study-index I`: value I of the [study]; -1: none (docs/outputs.md)
 };
+
+/// The scenario of a run: the file, with `--study-index`'s value of its [study] applied if given.
+core::Scenario load_run_scenario(const RunOptions& o) {
+  const core::Scenario scenario = core::load_scenario(o.scenario);
+  if (o.study_index < 0) return scenario;
+  return lincov_mc::app::load_study_case(o.scenario, scenario, o.study_index);
+}
 
 lincov_mc::app::SystemRequest system_request(const RunOptions& o) {
   return {parse_filter(o.filter), parse_error_scale(o.error_scale)};
@@ -122,13 +131,23 @@ int run_validate(const RunOptions& o) {
   return kExitOk;
 }
 
-/// `lincov-mc lincov SCENARIO [--out DIR]`: one LinCov run, lincov.json + CSV histories.
+/// `lincov-mc lincov SCENARIO [--out DIR]`: one LinCov run, lincov.json + CSV histories; a
+/// scenario with a [study] runs every value (study.hpp) unless `--study-index` picks one.
 int run_lincov_command(const RunOptions& o) {
-  const core::Scenario scenario = core::load_scenario(o.scenario);
-  const auto system = lincov_mc::app::make_system(scenario, system_request(o));
+  const core::Scenario scenario = load_run_scenario(o);
   lincov_mc::lincov::LinCovOptions options;
   options.jacobian_source =
       o.autodiff ? core::JacobianSource::kAutodiff : core::JacobianSource::kHandWritten;
+  if (scenario.study && o.study_index < 0) {
+    const auto study = lincov_mc::app::run_lincov_study(scenario, system_request(o), options);
+    lincov_mc::app::write_study_outputs(study, scenario, o.out_dir);
+    std::cout << lincov_mc::app::study_markdown(study);
+    std::cout << "lincov: " << scenario.info.name << ", study of " << study.cases.size()
+              << " values; wrote " << o.out_dir << "/{study.json,study.md,report.html} and "
+              << o.out_dir << "/study/<value>/lincov.json\n";
+    return kExitOk;
+  }
+  const auto system = lincov_mc::app::make_system(scenario, system_request(o));
   const auto results = lincov_mc::lincov::run_lincov(*system, options);
   lincov_mc::lincov::write_lincov_outputs(results, o.out_dir);
   std::cout << "lincov: " << scenario.info.name << ", " << results.steps << " steps in "
@@ -138,7 +157,7 @@ int run_lincov_command(const RunOptions& o) {
 
 /// `lincov-mc montecarlo SCENARIO [--samples N|A:B] [--seed S] [--threads T] [--out DIR]`.
 int run_montecarlo_command(const RunOptions& o) {
-  const core::Scenario scenario = core::load_scenario(o.scenario);
+  const core::Scenario scenario = load_run_scenario(o);
   const SampleRange range = parse_samples(o.samples);
   if (o.threads < 0)
     throw bad_option("--threads", "a count >= 0 (0: all cores)", std::to_string(o.threads));
@@ -207,7 +226,7 @@ lincov_mc::validation::ReportData report_data(const core::Scenario& scenario, co
 /// on one system, then the comparison (comparison.json, report.html, summary.md). Exit 1 when
 /// the verdict is "disagree".
 int run_compare_command(const RunOptions& o) {
-  const core::Scenario scenario = core::load_scenario(o.scenario);
+  const core::Scenario scenario = load_run_scenario(o);
   const SampleRange range = parse_samples(o.samples);
   if (range.first != 0) {
     throw bad_option("--samples", "a sample count N for compare (shards: montecarlo + merge)",
@@ -358,6 +377,9 @@ int main(int argc, char** argv) {
     cmd->add_option("--error-scale", o.error_scale,
                     "Scale every input error (initial, parameter, noise) by K, reference "
                     "unchanged: the nonlinearity diagnostic");
+    cmd->add_option("--study-index", o.study_index,
+                    "Run value I of the scenario's [study] alone (default: lincov runs every "
+                    "value; montecarlo and compare the file's own value)");
   };
   auto add_mc = [&](CLI::App* cmd) {
     cmd->add_option("--samples", o.samples, "N samples, or a shard A:B (samples A..B-1)");

@@ -489,7 +489,7 @@ struct BuildOptions {
 Scenario build(Context& ctx, const toml::table& root, const std::filesystem::path& path,
                const std::vector<ScenarioOverride>& base_overrides, BuildOptions options);
 
-void check_study(Context& ctx, const Scenario& s, const toml::table& root,
+void check_study(Context& ctx, Scenario& s, const toml::table& root,
                  const std::filesystem::path& path,
                  const std::vector<ScenarioOverride>& base_overrides) {
   if (!s.study) return;
@@ -508,6 +508,7 @@ void check_study(Context& ctx, const Scenario& s, const toml::table& root,
     ctx.fail("study.key", "the full dotted key of a number in this file",
              fmt::format("\"{}\"", study.key), message);
   }
+  s.study->file_value = target->value<double>().value_or(0.0);
   for (std::size_t i = 0; i < study.values.size(); ++i) {
     std::vector<ScenarioOverride> overrides = base_overrides;
     overrides.push_back(ScenarioOverride{study.key, study.values[i]});

@@ -7,10 +7,17 @@
 
 namespace lincov_mc::systems {
 
+std::string maneuver_family(const std::string& name) {
+  const std::size_t cut = name.find_last_not_of("0123456789");
+  if (cut == std::string::npos || cut + 1 == name.size() || name[cut] != '_') return name;
+  return name.substr(0, cut);
+}
+
 core::EventTimeline make_event_timeline(const std::string& who, double duration_s,
                                         double max_step_s, double output_interval_s,
                                         const std::vector<PeriodicSensor>& sensors,
-                                        const std::vector<TimedManeuver>& maneuvers) {
+                                        const std::vector<TimedManeuver>& maneuvers,
+                                        const std::vector<NamedTime>& key_times) {
   if (!(duration_s > 0.0) || !(max_step_s > 0.0)) {
     throw std::invalid_argument(who + ": duration_s and max_step_s must be > 0");
   }
@@ -39,11 +46,23 @@ core::EventTimeline make_event_timeline(const std::string& who, double duration_
     const int id = static_cast<int>(m);
     tl.maneuver_names.push_back(mo.name);
     tl.events.push_back({mo.t_s, core::EventKind::kManeuver, id, core::kOrderManeuver});
+    if (!mo.key_times) continue;
     const int before = static_cast<int>(tl.key_time_names.size());
     tl.key_time_names.push_back(mo.name + "-");
     tl.key_time_names.push_back(mo.name + "+");
     tl.events.push_back({mo.t_s, core::EventKind::kKeyTime, before, core::kOrderKeyBefore});
     tl.events.push_back({mo.t_s, core::EventKind::kKeyTime, before + 1, core::kOrderKeyAfter});
+  }
+  for (const NamedTime& k : key_times) {
+    if (!(k.t_s >= 0.0 && k.t_s <= duration_s)) {
+      std::ostringstream msg;
+      msg << who << ": key time '" << k.name << "' at t_s = " << k.t_s
+          << " is outside [0, duration_s = " << duration_s << "]";
+      throw std::invalid_argument(msg.str());
+    }
+    tl.events.push_back({k.t_s, core::EventKind::kKeyTime,
+                         static_cast<int>(tl.key_time_names.size()), core::kOrderKeyAfter});
+    tl.key_time_names.push_back(k.name);
   }
   tl.events.push_back({duration_s, core::EventKind::kKeyTime,
                        static_cast<int>(tl.key_time_names.size()), core::kOrderKeyAfter});

@@ -108,6 +108,30 @@ RendezvousOptions rendezvous_options_from_scenario(const core::Scenario& s) {
     mo.t_arrival_s = m.arrival_t_s;
     o.maneuvers.push_back(std::move(mo));
   }
+  if (s.proximity && s.control.translation) {
+    const core::Proximity& p = *s.proximity;
+    const core::TranslationControl& tc = *s.control.translation;
+    RendezvousProximityOptions& po = o.proximity;
+    po.interval_s = tc.interval_s;
+    po.start_t_s = p.start_t_s;
+    po.end_t_s = p.end_t_s;
+    po.start_range_m = p.start_range_m;
+    po.end_range_m = p.end_range_m;
+    po.speed_m_per_s = p.approach_speed_m_per_s;
+    po.approach_axis_o = p.approach_axis_object;
+    po.control.k_r = -tc.position_gain_per_s * Eigen::Matrix3d::Identity();  // Eq. 113's sign
+    po.control.k_v = -tc.velocity_gain * Eigen::Matrix3d::Identity();
+    po.control.r_dock_o = p.docking_port_object_m;
+    po.control.r_attach_c = p.attach_point_chaser_m;
+    po.control.attitude_from_object = true;  // attitude matching (Eqs. 120, 122)
+    po.control.q_des_o = o.control.q_des_o;
+  }
+  for (const core::KeyTime& k : s.timeline.key_times) {
+    // "start" and "end" are every timeline's own (event_timeline.hpp).
+    if (k.side == core::EventSide::kNone && k.name != "start" && k.name != "end") {
+      o.key_times.emplace_back(k.name, k.t_s);
+    }
+  }
   o.dispersion = sigma_of(s.errors.initial_dispersion,
                           s.errors.initial_dispersion.chaser_rate_sigma_rad_per_s);
   o.knowledge = sigma_of(s.errors.initial_knowledge, 0.0);

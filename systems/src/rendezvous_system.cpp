@@ -57,10 +57,13 @@ Matrix3d rotation_between(const Vector3d& a, const Vector3d& b) {
   return Matrix3d::Identity() + s * K + (1.0 - c) * K * K;
 }
 
-/// The guidance command Δĝ(x̂, t) of a maneuver, chaser axes (Eqs. 111–112).
+/// The guidance command Δĝ(x̂, t) of a maneuver, chaser axes (Eqs. 111–112, 113–116).
 template <typename T>
 Vec3<T> guidance_command(const VecX<T>& xh, double t_s, const RendezvousManeuverOptions& m,
-                         double n) {
+                         double n, const RendezvousProximityOptions& prox) {
+  if (m.kind == RendezvousManeuverKind::kProximity) {
+    return flight::proximity_dv_command<T>(xh, proximity_path(prox, t_s), prox.control);
+  }
   if (m.kind == RendezvousManeuverKind::kCwTarget) {
     return flight::cw_dv_command<T>(xh, t_s, flight::CwTargeting{n, m.t_arrival_s, m.aim_lvlh_m});
   }
@@ -103,6 +106,18 @@ class ReferenceRecorder final : public core::FlightObserver {
 };
 
 }  // namespace
+
+flight::ProximityTrajectoryPoint proximity_path(const RendezvousProximityOptions& p, double t_s) {
+  flight::ProximityTrajectoryPoint d;
+  const double rho = p.start_range_m - p.speed_m_per_s * (t_s - p.start_t_s);
+  if (rho > p.end_range_m) {
+    d.r_des_d = rho * p.approach_axis_o;
+    d.v_des_d = -p.speed_m_per_s * p.approach_axis_o;  // dρ/dt = −speed
+  } else {
+    d.r_des_d = p.end_range_m * p.approach_axis_o;  // held at end_range
+  }
+  return d;
+}
 
 RendezvousOptions scale_errors(RendezvousOptions o, double k) {
   truth::RendezvousTruthOptions& t = o.truth;
@@ -169,17 +184,35 @@ RendezvousSystem::RendezvousSystem(const RendezvousOptions& options)
   noise_psd_ = truth_.continuous_jacobians(truth_.layout().zero_value(), Vector3d::Zero()).S_noise;
 
   std::vector<TimedManeuver> burns;
-  for (const RendezvousManeuverOptions& mo : o.maneuvers) {
+  maneuvers_ = o.maneuvers;
+  const RendezvousProximityOptions& prox = o.proximity;
+  if (prox.interval_s > 0.0) {
+    // A Δv every interval from the start while the path still moves (RendezvousProximityOptions).
+    for (long k = 0;; ++k) {
+      const double t = prox.start_t_s + static_cast<double>(k) * prox.interval_s;
+      if (!(t < prox.end_t_s - 1e-9 && t <= o.duration_s + 1e-9)) break;
+      if (!(t > 0.0)) continue;  // a run that starts on the path: its first burn is at interval
+      RendezvousManeuverOptions mo;
+      mo.name = "proximity_" + std::to_string(k);
+      mo.t_s = t;
+      mo.kind = RendezvousManeuverKind::kProximity;
+      maneuvers_.push_back(std::move(mo));
+    }
+  }
+  for (const RendezvousManeuverOptions& mo : maneuvers_) {
     if (mo.kind == RendezvousManeuverKind::kCwTarget && !(mo.t_arrival_s > mo.t_s)) {
       throw std::invalid_argument("RendezvousSystem: maneuver '" + mo.name +
                                   "' has t_arrival_s not after its burn time");
     }
-    burns.push_back({mo.name, mo.t_s});
+    // The proximity burns have no key times of their own (122 of them in Example B).
+    burns.push_back({mo.name, mo.t_s, mo.kind != RendezvousManeuverKind::kProximity});
   }
+  std::vector<NamedTime> key_times;
+  for (const auto& [name, t] : o.key_times) key_times.push_back({name, t});
   timeline_ = make_event_timeline(
       "RendezvousSystem", o.duration_s, o.covariance_step_s, o.output_interval_s,
       {{"star_camera", o.star_camera_interval_s}, {"optical_camera", o.optical_camera_interval_s}},
-      burns);
+      burns, key_times);
   if (o.filter == RendezvousFilter::kReference) {
     // The reference flight (EKF and LKF coincide on it: x̂ = x̂̄) gives the linearization points.
     ReferenceRecorder rec;
@@ -460,12 +493,16 @@ void RendezvousSystem::measure_and_update(core::ClosedLoopState& s, int sensor,
 }
 
 Vector3d RendezvousSystem::dv_command(const VectorXd& x_hat, double t_s, int maneuver) const {
-  return guidance_command<double>(
-      x_hat, t_s, options_.maneuvers.at(static_cast<std::size_t>(maneuver)), mean_motion_);
+  return guidance_command<double>(x_hat, t_s, maneuvers_.at(static_cast<std::size_t>(maneuver)),
+                                  mean_motion_, options_.proximity);
 }
 
 MatrixXd RendezvousSystem::dv_command_jacobian(const VectorXd& xh, double t_s, int maneuver) const {
-  const RendezvousManeuverOptions& m = options_.maneuvers.at(static_cast<std::size_t>(maneuver));
+  const RendezvousManeuverOptions& m = maneuvers_.at(static_cast<std::size_t>(maneuver));
+  if (m.kind == RendezvousManeuverKind::kProximity) {
+    return flight::proximity_dv_command_jacobian(xh, proximity_path(options_.proximity, t_s),
+                                                 options_.proximity.control);
+  }
   if (m.kind == RendezvousManeuverKind::kCwTarget) {
     return flight::cw_dv_command_jacobian(
         xh, t_s, flight::CwTargeting{mean_motion_, m.t_arrival_s, m.aim_lvlh_m});
@@ -516,6 +553,16 @@ core::ManeuverResult RendezvousSystem::maneuver(core::ClosedLoopState& s, int ma
 }
 
 VectorXd RendezvousSystem::map_to_nav(const VectorXd& x) const { return nav_map_(x); }
+
+double RendezvousSystem::proximity_range_m(const VectorXd& x) const {
+  const truth::RendezvousOffsets& v = truth_.value_offsets();
+  const flight::ProximityControlParams& c = options_.proximity.control;
+  const Matrix3d T_o = core::quat_to_dcm(Eigen::Vector4d(x.segment<4>(v.q_o)));
+  const Matrix3d T_c = core::quat_to_dcm(Eigen::Vector4d(x.segment<4>(v.q_c)));
+  const Vector3d port_i = x.segment<3>(v.r_o) + T_o.transpose() * c.r_dock_o;
+  const Vector3d attach_i = x.segment<3>(v.r_c) + T_c.transpose() * c.r_attach_c;
+  return (attach_i - port_i).norm();
+}
 
 VectorXd RendezvousSystem::report_truth(const VectorXd& x) const {
   const truth::RendezvousOffsets& v = truth_.value_offsets();
@@ -681,12 +728,12 @@ core::ManeuverJacobians RendezvousSystem::maneuver_jacobians(const core::ClosedL
   const truth::RendezvousImpulseJacobians ij = truth_.impulse_jacobians(x, dv_com);
   core::ManeuverJacobians J;
   if (source == core::JacobianSource::kAutodiff) {
-    const RendezvousManeuverOptions& m = options_.maneuvers.at(static_cast<std::size_t>(maneuver));
+    const RendezvousManeuverOptions& m = maneuvers_.at(static_cast<std::size_t>(maneuver));
     const double t = ref.t_s;
     const double nm = mean_motion_;
     auto g = [&](const auto& xx) {
       using T = typename std::decay_t<decltype(xx)>::Scalar;
-      return VecX<T>(guidance_command<T>(xx, t, m, nm));
+      return VecX<T>(guidance_command<T>(xx, t, m, nm, options_.proximity));
     };
     J.DeltaG_hat_xhat = core::autodiff_jacobian(g, nav, additive(3), xh);
     // x⁺ = x with v_c += Δv_act^i (Eq. 57): D_x is ∂Δv_act^i/∂δx in the chaser.v rows (autodiff

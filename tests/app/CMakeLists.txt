@@ -7,3 +7,11 @@ lincov_mc_add_test(app_check_jacobians_test
   SOURCES check_jacobians_test.cpp ${PROJECT_SOURCE_DIR}/app/check_jacobians.cpp
   DEPS lincov_mc::systems)
 target_include_directories(app_check_jacobians_test PRIVATE ${PROJECT_SOURCE_DIR}/app)
+
+# The [study] sweep of `lincov` (compiled from the app's sources) on example_b_short.toml.
+lincov_mc_add_test(app_study_test
+  SOURCES study_test.cpp ${PROJECT_SOURCE_DIR}/app/study.cpp
+          ${PROJECT_SOURCE_DIR}/app/system_factory.cpp
+  DEPS lincov_mc::systems lincov_mc::lincov lincov_mc::validation fmt::fmt
+       nlohmann_json::nlohmann_json)
+target_include_directories(app_study_test PRIVATE ${PROJECT_SOURCE_DIR}/app)

@@ -112,13 +112,7 @@ TEST(CommandsCli, CompareReportRendersInChromium) {
   }
   for (const char* m : {"transfer", "midcourse", "arrival"}) ids.push_back(std::string("dv-") + m);
   const auto page = lincov_mc::testing::render_in_chromium(*chromium, dir / "out" / "report.html");
-  ASSERT_EQ(page.exit_status, 0) << page.log;
-  std::string console;
-  for (const auto& line : page.console_messages) console += line + "\n";
-  EXPECT_TRUE(page.console_messages.empty()) << console;
-  EXPECT_NE(page.dom.find("data-plots-rendered=\"" + std::to_string(ids.size()) + "\""),
-            std::string::npos);
-  EXPECT_TRUE(lincov_mc::testing::EveryPlotDrawn(page.dom, ids));
+  EXPECT_TRUE(lincov_mc::testing::RenderedWithEveryPlot(page, ids));
   // The samples were passed: faint trajectories are drawn.
   EXPECT_NE(html.find("samples (first 20)"), std::string::npos);
   const std::string md = ReadAll(dir / "out" / "summary.md");
@@ -175,11 +169,12 @@ TEST(CommandsCli, LincovAndCheckJacobiansWriteTheirOutputs) {
   }
 }
 
-// check-jacobians of a rendezvous_6dof scenario lists the closed-loop 6-DOF system's hand-written
-// vs autodiff Jacobians along its reference (systems/rendezvous_system.hpp), each passing.
-TEST(CommandsCli, CheckJacobiansOfExampleAListsTheRendezvousSystem) {
-  const fs::path dir = Scratch("jacobians_a");
-  const RunResult c = RunCli("check-jacobians scenarios/example_a.toml --points 2 --json '" +
+/// Runs `check-jacobians SCENARIO --points 2` and expects exit 0, every row passing, and each of
+/// `rows` listed.
+void ExpectCheckJacobiansLists(const std::string& scenario, const std::string& tag,
+                               const std::vector<std::string>& rows) {
+  const fs::path dir = Scratch(tag);
+  const RunResult c = RunCli("check-jacobians " + scenario + " --points 2 --json '" +
                                  (dir / "jacobians.json").string() + "'",
                              dir);
   ASSERT_EQ(c.status, 0) << c.out << c.err;
@@ -189,11 +184,52 @@ TEST(CommandsCli, CheckJacobiansOfExampleAListsTheRendezvousSystem) {
     names.insert(r.at("function").get<std::string>());
     EXPECT_TRUE(r.at("pass").get<bool>()) << r.dump();
   }
-  for (const char* f : {"rendezvous_6dof.F_x", "rendezvous_6dof.F_hat_xhat",
-                        "rendezvous_6dof.H_x_optical_camera", "rendezvous_6dof.H_x_star_camera",
-                        "rendezvous_6dof.D_x", "rendezvous_6dof.DeltaG_hat_xhat"}) {
-    EXPECT_TRUE(names.count(f)) << "missing " << f;
+  for (const std::string& f : rows) EXPECT_TRUE(names.count(f)) << "missing " << f;
+}
+
+// check-jacobians of a rendezvous_6dof scenario lists the closed-loop 6-DOF system's hand-written
+// vs autodiff Jacobians along its reference (systems/rendezvous_system.hpp), each passing.
+TEST(CommandsCli, CheckJacobiansOfExampleAListsTheRendezvousSystem) {
+  ExpectCheckJacobiansLists(
+      "scenarios/example_a.toml", "jacobians_a",
+      {"rendezvous_6dof.F_x", "rendezvous_6dof.F_hat_xhat", "rendezvous_6dof.H_x_optical_camera",
+       "rendezvous_6dof.H_x_star_camera", "rendezvous_6dof.D_x",
+       "rendezvous_6dof.DeltaG_hat_xhat"});
+}
+
+// check-jacobians of Example B (its short approach): the proximity burns' ΔĜ_x̂ (Eqs. 113–116)
+// and the feature camera's H_x along the closed-loop reference, each passing.
+TEST(CommandsCli, CheckJacobiansOfExampleBListsTheProximityControl) {
+  ExpectCheckJacobiansLists("scenarios/example_b_short.toml", "jacobians_b",
+                            {"rendezvous_6dof.DeltaG_hat_xhat_proximity",
+                             "rendezvous_6dof.H_x_optical_camera", "rendezvous_6dof.D_x"});
+}
+
+// `lincov` of a scenario with a [study] runs every value: study.json with one case per value and
+// study/<value>/lincov.json; `--study-index` runs one value alone; an index out of range is bad
+// input (exit 2, nothing written).
+TEST(CommandsCli, LincovRunsTheStudyOfExampleB) {
+  const fs::path dir = Scratch("study");
+  const RunResult r =
+      RunCli("lincov scenarios/example_b_short.toml --out '" + (dir / "out").string() + "'", dir);
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto j = nlohmann::json::parse(ReadAll(dir / "out" / "study.json"));
+  ASSERT_EQ(j.at("cases").size(), 3u);
+  for (const char* v : {"0", "0.001", "0.01"}) {
+    EXPECT_TRUE(fs::exists(dir / "out" / "study" / v / "lincov.json")) << v;
   }
+  const RunResult one = RunCli("lincov scenarios/example_b_short.toml --study-index 2 --out '" +
+                                   (dir / "one").string() + "'",
+                               dir);
+  ASSERT_EQ(one.status, 0) << one.err;
+  EXPECT_TRUE(fs::exists(dir / "one" / "lincov.json"));
+  EXPECT_FALSE(fs::exists(dir / "one" / "study.json"));
+  const RunResult bad = RunCli("lincov scenarios/example_b_short.toml --study-index 3 --out '" +
+                                   (dir / "bad").string() + "'",
+                               dir);
+  EXPECT_EQ(bad.status, 2);
+  EXPECT_NE(bad.err.find("--study-index"), std::string::npos) << bad.err;
+  EXPECT_FALSE(fs::exists(dir / "bad"));
 }
 
 TEST(CommandsCli, BadOptionsExitTwoAndWriteNothing) {

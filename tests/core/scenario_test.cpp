@@ -285,6 +285,7 @@ TEST(ShippedScenarios, ExampleBApproachGeometry) {
   ASSERT_TRUE(s.study.has_value());
   EXPECT_EQ(s.study->key, "sensors.optical_camera.feature_knowledge_sigma3_m");
   EXPECT_EQ(s.study->values, (std::vector<double>{0.0, 0.001, 0.01}));
+  EXPECT_EQ(s.study->file_value, 0.001);  // the file's own value: the nominal case
 }
 
 TEST(ShippedScenarios, OverrideReplacesANumberBeforeValidation) {

@@ -103,4 +103,23 @@ BrowserRender render_in_chromium(const std::string& chromium, const fs::path& ht
   return ::testing::AssertionSuccess() << ids.size() << " plots drawn";
 }
 
+::testing::AssertionResult RenderedWithEveryPlot(const BrowserRender& page,
+                                                 const std::vector<std::string>& ids) {
+  if (page.exit_status != 0) {
+    return ::testing::AssertionFailure() << "chromium exited " << page.exit_status << "\n"
+                                         << page.log;
+  }
+  if (!page.console_messages.empty()) {
+    ::testing::AssertionResult r = ::testing::AssertionFailure();
+    r << "console messages:\n";
+    for (const std::string& line : page.console_messages) r << line << "\n";
+    return r;
+  }
+  const std::string count = "data-plots-rendered=\"" + std::to_string(ids.size()) + "\"";
+  if (page.dom.find(count) == std::string::npos) {
+    return ::testing::AssertionFailure() << "the page's script did not report " << count;
+  }
+  return EveryPlotDrawn(page.dom, ids);
+}
+
 }  // namespace lincov_mc::testing

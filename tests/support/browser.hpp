@@ -39,4 +39,10 @@ BrowserRender render_in_chromium(const std::string& chromium, const std::filesys
 ::testing::AssertionResult EveryPlotDrawn(const std::string& dom,
                                           const std::vector<std::string>& ids);
 
+/// A report page rendered cleanly with exactly `ids` drawn: Chromium exited 0, the page wrote
+/// nothing to the console, its script counted ids.size() drawn figures
+/// (`data-plots-rendered`), and EveryPlotDrawn(). The failure says which and shows the log.
+::testing::AssertionResult RenderedWithEveryPlot(const BrowserRender& page,
+                                                 const std::vector<std::string>& ids);
+
 }  // namespace lincov_mc::testing

@@ -10,10 +10,12 @@ lincov_mc_add_test(systems_translational_test
     lincov_mc::montecarlo
     lincov_mc::validation)
 
-# the closed-loop 6-DOF rendezvous system (example_a.toml): reference, Jacobians, short compare.
+# the closed-loop 6-DOF rendezvous system (example_a.toml, example_b.toml): reference, Jacobians,
+# short compares.
 lincov_mc_add_test(systems_rendezvous_test
   SOURCES
     rendezvous_system_test.cpp
+    example_b_test.cpp
   DEPS
     lincov_mc::systems
     lincov_mc::lincov

@@ -22,6 +22,7 @@
 #include "lincov_mc/montecarlo/monte_carlo.hpp"
 #include "lincov_mc/systems/rendezvous_scenario.hpp"
 #include "lincov_mc/validation/comparison.hpp"
+#include "rendezvous_checks.hpp"
 
 namespace lincov_mc::systems {
 namespace {
@@ -48,45 +49,7 @@ RendezvousOptions short_example_a(double duration_s, double burn_s) {
   return o;
 }
 
-/// Records reference states: every `stride`-th step start, two of every 30 measurements, every
-/// maneuver and key time; and the reference navigation error at every event.
-class Recorder final : public core::FlightObserver {
- public:
-  Recorder(const core::ClosedLoopSystem& sys, int stride) : sys_(sys), stride_(stride) {}
-  void before_step(const core::ClosedLoopState& s, double /*t_end*/) override {
-    if (step_++ % stride_ == 0) steps.push_back(s);
-  }
-  void before_measurement(const core::ClosedLoopState& s, int sensor) override {
-    if (meas_++ % 30 < 2) measurements.push_back({s, sensor});
-    note(s);
-  }
-  void before_maneuver(const core::ClosedLoopState& s, int m) override {
-    maneuvers.push_back({s, m});
-    note(s);
-  }
-  void at_key_time(const core::ClosedLoopState& s, int key) override {
-    keys[sys_.timeline().key_time_names[static_cast<std::size_t>(key)]] = s;
-  }
-  std::vector<core::ClosedLoopState> steps;
-  std::vector<std::pair<core::ClosedLoopState, int>> measurements, maneuvers;
-  std::map<std::string, core::ClosedLoopState> keys;
-  double max_nav_r_m = 0.0, max_nav_v_m_per_s = 0.0, max_nav_theta_rad = 0.0;
-  int events = 0;
-
- private:
-  /// Navigation error x̂ ⊖ m(x) of the relative report (position, velocity, attitude).
-  void note(const core::ClosedLoopState& s) {
-    const VectorXd e = sys_.report_layout().minus(sys_.report_nav(s.x_hat), sys_.report_truth(s.x));
-    max_nav_r_m = std::max(max_nav_r_m, e.head<3>().norm());
-    max_nav_v_m_per_s = std::max(max_nav_v_m_per_s, e.segment<3>(3).norm());
-    max_nav_theta_rad = std::max(max_nav_theta_rad, e.tail<3>().norm());
-    ++events;
-  }
-  const core::ClosedLoopSystem& sys_;
-  int stride_;
-  long step_ = 0;
-  long meas_ = 0;
-};
+using test::Recorder;
 
 TEST(RendezvousSystem, ExampleAReferenceFlightArrivesAtTheAimPointWithNavErrorAtRounding) {
   const auto t0 = std::chrono::steady_clock::now();
@@ -127,61 +90,10 @@ TEST(RendezvousSystem, HandWrittenAndAutodiffJacobianStructsAgree) {
   core::ClosedLoopState s = sys.reference_initial_state();
   Recorder rec(sys, 150);
   core::fly(sys, s, nullptr, rec);
-  core::JacobianCheckOptions opt;
-  opt.rel_tol = 1e-9;
-  core::JacobianCheckResult total;
-  std::map<std::string, double> worst;
-  auto cmp = [&](const std::string& what, const MatrixXd& a, const MatrixXd& h) {
-    ASSERT_EQ(a.rows(), h.rows()) << what;
-    ASSERT_EQ(a.cols(), h.cols()) << what;
-    if (a.size() == 0) return;
-    const core::JacobianCheckResult r = core::compare_jacobians(what, a, h, opt);
-    EXPECT_TRUE(r.pass) << core::format_jacobian_check_line(r);
-    worst[what] = std::max(worst[what], r.max_rel_error);
-    core::accumulate(total, r);
-  };
-  const auto H = core::JacobianSource::kHandWritten;
-  const auto A = core::JacobianSource::kAutodiff;
   ASSERT_GE(rec.steps.size(), 12u);
-  for (const core::ClosedLoopState& r : rec.steps) {
-    const core::ContinuousJacobians a = sys.continuous_jacobians(r, A);
-    const core::ContinuousJacobians h = sys.continuous_jacobians(r, H);
-    cmp("F_x", a.F_x, h.F_x);
-    cmp("F_u", a.F_u, h.F_u);
-    cmp("G_hat_xhat", a.G_hat_xhat, h.G_hat_xhat);
-    cmp("F_hat_xhat", a.F_hat_xhat, h.F_hat_xhat);
-    cmp("F_hat_y", a.F_hat_y, h.F_hat_y);
-    cmp("C_x", a.C_x, h.C_x);
-    cmp("M_x", sys.nav_map_jacobian(r, A), sys.nav_map_jacobian(r, H));
-    const core::ReportJacobians ra = sys.report_jacobians(r, A);
-    const core::ReportJacobians rh = sys.report_jacobians(r, H);
-    cmp("R_x", ra.R_x, rh.R_x);
-    cmp("R_hat_xhat", ra.R_hat_xhat, rh.R_hat_xhat);
-  }
   ASSERT_GE(rec.measurements.size(), 20u);
-  for (const auto& [r, sensor] : rec.measurements) {
-    const core::MeasurementJacobians a = sys.measurement_jacobians(r, sensor, A);
-    const core::MeasurementJacobians h = sys.measurement_jacobians(r, sensor, H);
-    const std::string name = sys.timeline().sensor_names[static_cast<std::size_t>(sensor)];
-    cmp("H_x " + name, a.H_x, h.H_x);
-    cmp("H_hat_xhat " + name, a.H_hat_xhat, h.H_hat_xhat);
-  }
   ASSERT_EQ(rec.maneuvers.size(), 3u);
-  for (const auto& [r, m] : rec.maneuvers) {
-    const core::ManeuverJacobians a = sys.maneuver_jacobians(r, m, A);
-    const core::ManeuverJacobians h = sys.maneuver_jacobians(r, m, H);
-    cmp("D_x", a.D_x, h.D_x);
-    cmp("D_du", a.D_du, h.D_du);
-    cmp("DeltaG_hat_xhat", a.DeltaG_hat_xhat, h.DeltaG_hat_xhat);
-    cmp("D_hat_xhat", a.D_hat_xhat, h.D_hat_xhat);
-    cmp("S_dw", a.S_dw, h.S_dw);
-    cmp("dv_app_x", a.dv_app_x, h.dv_app_x);
-    cmp("dv_app_xhat", a.dv_app_xhat, h.dv_app_xhat);
-    cmp("dv_app_noise", a.dv_app_noise, h.dv_app_noise);
-  }
-  for (const auto& [name, e] : worst) std::printf("[ rendezvous ]   %-28s %.2e\n", name.c_str(), e);
-  std::printf("[ rendezvous ] hand vs autodiff: %d matrices, max rel error %.2e\n", total.points,
-              total.max_rel_error);
+  test::expect_jacobian_structs_agree(sys, rec, "rendezvous");
 }
 
 /// The short case's comparison (seed 11), printing at most 8 failing rows.

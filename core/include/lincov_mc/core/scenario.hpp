@@ -390,6 +390,7 @@ struct Study {
   std::string description;
   std::string key;             ///< full dotted key, e.g. "sensors.optical_camera.feature_..."
   std::vector<double> values;  ///< in the key's file units (as written)
+  double file_value = 0.0;     ///< the key's own value in the file (the nominal case)
 };
 
 /// A validated scenario.

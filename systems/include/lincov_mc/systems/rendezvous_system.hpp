@@ -33,6 +33,7 @@
 
 #include <Eigen/Core>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "lincov_mc/core/closed_loop_system.hpp"
@@ -40,6 +41,7 @@
 #include "lincov_mc/flight/rendezvous_control.hpp"
 #include "lincov_mc/flight/rendezvous_guidance.hpp"
 #include "lincov_mc/flight/rendezvous_nav.hpp"
+#include "lincov_mc/flight/rendezvous_proximity.hpp"
 #include "lincov_mc/truth/rendezvous_truth.hpp"
 
 namespace lincov_mc::systems {
@@ -53,6 +55,7 @@ enum class RendezvousFilter { kEkf, kReference };
 enum class RendezvousManeuverKind {
   kCwTarget,      ///< CW targeting to aim point at arrival time (Eqs. 111–112)
   kNullVelocity,  ///< Δv_req = −V̂ (the LVLH relative velocity), commanded by Eq. 112
+  kProximity,     ///< proximity PD control toward the approach path at t (Eqs. 113–116)
 };
 
 struct RendezvousManeuverOptions {
@@ -62,6 +65,26 @@ struct RendezvousManeuverOptions {
   Eigen::Vector3d aim_lvlh_m = Eigen::Vector3d::Zero();  ///< kCwTarget [m]
   double t_arrival_s = 0.0;                              ///< kCwTarget [s]
 };
+
+/// The proximity phase (`[proximity]`, `[control.translation]`; Eqs. 113–116): from start_t_s a
+/// Δv every interval_s (kProximity burns "proximity_<k>" at start_t_s + k·interval_s, while
+/// t < end_t_s and t ≤ the duration; none at t = 0, where a run starts on the path) toward the
+/// attach point's desired path relative to the docking port, R_des^d(t) = ρ(t)·axis, ρ(t) =
+/// start_range − speed (t − start_t) held at end_range (dock frame = object frame), V_des^d =
+/// dR_des^d/dt; the commanded attitude that of attitude matching.
+struct RendezvousProximityOptions {
+  double interval_s = 0.0;  ///< ≤ 0: no proximity phase [s]
+  double start_t_s = 0.0;   ///< [s]
+  double end_t_s = 0.0;     ///< ρ reaches end_range [s]
+  double start_range_m = 0.0;
+  double end_range_m = 0.0;
+  double speed_m_per_s = 0.0;
+  Eigen::Vector3d approach_axis_o = -Eigen::Vector3d::UnitX();  ///< unit, port → chaser
+  flight::ProximityControlParams control;  ///< gains, port, attach point, q̂_des^o
+};
+
+/// The desired path point of the proximity phase at t (RendezvousProximityOptions).
+flight::ProximityTrajectoryPoint proximity_path(const RendezvousProximityOptions& p, double t_s);
 
 /// Initial 1σ of one side (dispersion or knowledge): object inertial state given per LVLH axis,
 /// the relative state per LVLH axis, attitudes and rates per axis.
@@ -103,7 +126,10 @@ struct RendezvousOptions {
   double star_camera_interval_s = 10.0;     ///< ≤ 0: no star camera
   double optical_camera_interval_s = 10.0;  ///< ≤ 0: no optical camera
   double output_interval_s = 10.0;
-  std::vector<RendezvousManeuverOptions> maneuvers;  ///< by time
+  std::vector<RendezvousManeuverOptions> maneuvers;  ///< by time (the proximity burns not listed)
+  RendezvousProximityOptions proximity;              ///< interval_s ≤ 0: none
+  /// Named output times beyond the maneuvers' (the scenario's `t_s` key times).
+  std::vector<std::pair<std::string, double>> key_times;
   double guidance_mean_motion = 0.0;  ///< n of the CW guidance (0: the orbit's) [rad/s]
 
   RendezvousInitialSigma dispersion;
@@ -160,6 +186,11 @@ class RendezvousSystem final : public core::ClosedLoopSystem {
                                          core::JacobianSource source) const override;
 
   const RendezvousOptions& options() const { return options_; }
+  /// Every impulsive maneuver by id: options().maneuvers, then the proximity burns.
+  const std::vector<RendezvousManeuverOptions>& maneuvers() const { return maneuvers_; }
+  /// Range of the proximity phase in the truth x: |attach point − docking port| [m] (Fig. 8's
+  /// range; the camera-to-features distance on the v-bar, docs/defaults.md).
+  double proximity_range_m(const Eigen::VectorXd& x) const;
   const truth::RendezvousTruth& truth() const { return truth_; }
 
   static constexpr int kSensorStarCamera = 0;
@@ -179,6 +210,7 @@ class RendezvousSystem final : public core::ClosedLoopSystem {
   const Eigen::VectorXd& linearization_point(const core::ClosedLoopState& s, bool step) const;
 
   RendezvousOptions options_;
+  std::vector<RendezvousManeuverOptions> maneuvers_;
   truth::RendezvousTruth truth_;
   flight::NavMap nav_map_;
   core::StateLayout report_;
