@@ -94,8 +94,8 @@ std::vector<validation::RangePlot> range_plots(const StudyResult& study) {
   validation::RangePlot pos{
       "position", "relative position navigation error", "3σ error [m]", {}, true, true};
   for (const StudyCase& c : study.cases) {
-    validation::RangeSeries at{"P_true, " + c.label, {}, {}}, ah{"P̂, " + c.label, {}, {}};
-    validation::RangeSeries pt{"P_true, " + c.label, {}, {}}, ph{"P̂, " + c.label, {}, {}};
+    validation::RangeSeries at{"P_true, " + c.label, {}, {}}, ah{"P_hat, " + c.label, {}, {}};
+    validation::RangeSeries pt{"P_true, " + c.label, {}, {}}, ph{"P_hat, " + c.label, {}, {}};
     for (const StudyPoint& p : c.curve) {
       for (validation::RangeSeries* s : {&at, &ah, &pt, &ph}) s->range_m.push_back(p.range_m);
       at.value.push_back(p.attitude_P_true_sigma3_rad.norm());
