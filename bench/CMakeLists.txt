@@ -4,6 +4,7 @@ add_executable(core_bench core_bench.cpp)
 target_link_libraries(core_bench PRIVATE lincov_mc::core benchmark::benchmark benchmark::benchmark_main)
 target_compile_definitions(core_bench PRIVATE LINCOV_MC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
-# End-to-end engine timing (LinCov vs Monte Carlo at N = 1000 on the translational system).
+# End-to-end engine timing: LinCov vs Monte Carlo on the translational system, or with --scenario
+# on Example A (LinCov, plan-equivalent, Monte Carlo samples/s/core on 1 and 2 threads).
 add_executable(engine_timing engine_timing.cpp)
 target_link_libraries(engine_timing PRIVATE lincov_mc::systems lincov_mc::lincov lincov_mc::montecarlo)

@@ -1,21 +1,43 @@
-// End-to-end timing of the two engines on the translational 3-DOF system (the default of
-// scenarios/translational.toml): LinCov run time, Monte Carlo time per sample on one thread, and
-// the ratio at N = 1000, each the median of repeated runs (the machines are shared and noisy).
+// End-to-end timing of the two engines, each figure the median of repeated runs (the machines are
+// shared and noisy; docs/results.md "Timing").
 //
-// Usage: build/bench/engine_timing [--samples N] [--repeats K] [--threads T]
+// Without --scenario: the translational 3-DOF system (the default of
+// scenarios/translational.toml): LinCov run time, Monte Carlo time per sample, and their ratio at
+// N = --samples.
+//
+// With --scenario of a rendezvous_6dof scenario (Example A), the figures of issue #6:
+//   - LinCov run time (run_lincov, one core; wall and thread CPU time);
+//   - plan-equivalent: building the system and running LinCov for each of the four planning
+//     options — no midcourse, and the midcourse at T−2, T−5, T−10 min before arrival (the
+//     scenario's [planning] options) — one core, summed;
+//   - Monte Carlo samples per second per core at N = --mc-samples on 1 thread and on 2 threads,
+//     and the scaling from 1 to 2;
+//   - LinCov : Monte Carlo at N = 1000, extrapolated from the 1-thread time per sample.
+//
+// Usage: build/bench/engine_timing [--scenario FILE] [--samples N] [--mc-samples N]
+//                                  [--repeats K] [--threads T]
+
+#include <time.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cstdlib>
 #include <cstring>
+#include <functional>
 #include <iostream>
 #include <string>
 #include <vector>
 
+#include "lincov_mc/core/scenario.hpp"
 #include "lincov_mc/lincov/lincov.hpp"
 #include "lincov_mc/montecarlo/monte_carlo.hpp"
+#include "lincov_mc/systems/rendezvous_scenario.hpp"
+#include "lincov_mc/systems/rendezvous_system.hpp"
 #include "lincov_mc/systems/translational_system.hpp"
 
 namespace {
+
+using lincov_mc::core::ClosedLoopSystem;
 
 double median(std::vector<double> v) {
   std::sort(v.begin(), v.end());
@@ -23,41 +45,139 @@ double median(std::vector<double> v) {
   return n % 2 == 1 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
 }
 
-}  // namespace
+double thread_cpu_s() {
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+}
 
-int main(int argc, char** argv) {
-  long samples = 1000;
-  int repeats = 3;
-  int threads = 1;
-  for (int i = 1; i + 1 < argc; i += 2) {
-    if (std::strcmp(argv[i], "--samples") == 0) samples = std::atol(argv[i + 1]);
-    if (std::strcmp(argv[i], "--repeats") == 0) repeats = std::atoi(argv[i + 1]);
-    if (std::strcmp(argv[i], "--threads") == 0) threads = std::atoi(argv[i + 1]);
+/// Wall and thread-CPU seconds of `work`, each the median over `repeats` calls.
+struct Timing {
+  double wall_s = 0.0;
+  double cpu_s = 0.0;
+};
+Timing time_median(int repeats, const std::function<void()>& work) {
+  std::vector<double> wall, cpu;
+  for (int k = 0; k < repeats; ++k) {
+    const auto w0 = std::chrono::steady_clock::now();
+    const double c0 = thread_cpu_s();
+    work();
+    cpu.push_back(thread_cpu_s() - c0);
+    wall.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count());
   }
-  const lincov_mc::systems::TranslationalSystem system;
+  return {median(wall), median(cpu)};
+}
 
-  std::vector<double> lincov_s;
-  for (int k = 0; k < std::max(5, repeats); ++k) {
-    lincov_s.push_back(lincov_mc::lincov::run_lincov(system).timing_s);
-  }
-  std::vector<double> mc_s;
+/// Wall seconds of a Monte Carlo run of samples [0, n) on `threads` threads, median of repeats.
+double monte_carlo_s(const ClosedLoopSystem& system, long n, int threads, int repeats) {
+  std::vector<double> t;
   for (int k = 0; k < repeats; ++k) {
     lincov_mc::montecarlo::MonteCarloOptions options;
     options.seed = 1;
     options.first_sample = 0;
-    options.end_sample = samples;
+    options.end_sample = n;
     options.threads = threads;
     options.keep_samples = false;
-    mc_s.push_back(lincov_mc::montecarlo::run_monte_carlo(system, options).timing_s);
+    t.push_back(lincov_mc::montecarlo::run_monte_carlo(system, options).timing_s);
+  }
+  return median(t);
+}
+
+int translational(long samples, int repeats, int threads) {
+  const lincov_mc::systems::TranslationalSystem system;
+  std::vector<double> lincov_s;
+  for (int k = 0; k < std::max(5, repeats); ++k) {
+    lincov_s.push_back(lincov_mc::lincov::run_lincov(system).timing_s);
   }
   const double lincov = median(lincov_s);
-  const double mc = median(mc_s);
+  const double mc = monte_carlo_s(system, samples, threads, repeats);
   std::cout << "translational_3dof (TranslationalSystem default = scenarios/translational.toml)\n"
             << "  LinCov run:              " << lincov << " s (median of " << lincov_s.size()
             << ")\n"
             << "  Monte Carlo, N = " << samples << ", " << threads << " thread(s): " << mc
-            << " s (median of " << mc_s.size() << ")\n"
+            << " s (median of " << repeats << ")\n"
             << "  Monte Carlo per sample:  " << 1e3 * mc / static_cast<double>(samples) << " ms\n"
             << "  Monte Carlo / LinCov:    " << mc / lincov << "x\n";
   return 0;
+}
+
+int rendezvous(const std::string& file, long mc_samples, int repeats) {
+  namespace sys = lincov_mc::systems;
+  const lincov_mc::core::Scenario scenario = lincov_mc::core::load_scenario(file);
+  const sys::RendezvousOptions base = sys::rendezvous_options_from_scenario(scenario);
+  const sys::RendezvousSystem system(base);
+  std::cout << scenario.info.name << " (" << file << ", filter "
+            << (base.filter == sys::RendezvousFilter::kReference ? "reference" : "ekf")
+            << "), medians of " << repeats << " runs\n";
+
+  lincov_mc::lincov::LinCovResults last;
+  const Timing lincov = time_median(repeats, [&] { last = lincov_mc::lincov::run_lincov(system); });
+  std::cout << "  LinCov run:            " << lincov.wall_s << " s wall, " << lincov.cpu_s
+            << " s CPU (" << last.steps << " steps, " << last.exponentials << " exponentials)\n";
+
+  // The planning options: the midcourse at each [planning] time before arrival, and none.
+  std::vector<std::pair<std::string, sys::RendezvousOptions>> options;
+  if (scenario.planning) {
+    const std::size_t m = scenario.planning->maneuver_index;
+    sys::RendezvousOptions none = base;
+    none.maneuvers.erase(none.maneuvers.begin() + static_cast<long>(m));
+    options.emplace_back("none", none);
+    for (const double before_s : scenario.planning->options_before_arrival_s) {
+      sys::RendezvousOptions o = base;
+      o.maneuvers[m].t_s = o.maneuvers[m].t_arrival_s - before_s;
+      options.emplace_back("T-" + std::to_string(static_cast<int>(before_s / 60.0)) + " min", o);
+    }
+  }
+  if (!options.empty()) {
+    std::vector<double> each(options.size());
+    const Timing plan = time_median(repeats, [&] {
+      for (std::size_t i = 0; i < options.size(); ++i) {
+        const double c0 = thread_cpu_s();
+        const sys::RendezvousSystem s(options[i].second);
+        lincov_mc::lincov::run_lincov(s);
+        each[i] = thread_cpu_s() - c0;
+      }
+    });
+    std::cout << "  plan-equivalent:       " << plan.wall_s << " s wall, " << plan.cpu_s
+              << " s CPU for " << options.size() << " LinCov runs (system built for each; last "
+              << "repeat's CPU:";
+    for (std::size_t i = 0; i < options.size(); ++i) {
+      std::cout << " " << options[i].first << " " << each[i] << " s"
+                << (i + 1 < each.size() ? "," : "");
+    }
+    std::cout << ")\n";
+  }
+
+  const double mc1 = monte_carlo_s(system, mc_samples, 1, repeats);
+  const double mc2 = monte_carlo_s(system, mc_samples, 2, repeats);
+  const double per_sample_s = mc1 / static_cast<double>(mc_samples);
+  std::cout << "  Monte Carlo, N = " << mc_samples << ", 1 thread:  " << mc1 << " s wall, "
+            << static_cast<double>(mc_samples) / mc1 << " samples/s/core (" << 1e3 * per_sample_s
+            << " ms per sample)\n"
+            << "  Monte Carlo, N = " << mc_samples << ", 2 threads: " << mc2 << " s wall, "
+            << static_cast<double>(mc_samples) / (2.0 * mc2) << " samples/s/core, speed-up "
+            << mc1 / mc2 << "x of 2\n"
+            << "  Monte Carlo / LinCov at N = 1000 (extrapolated: 1000 x the 1-thread time per "
+               "sample / the LinCov wall time): "
+            << 1000.0 * per_sample_s / lincov.wall_s << "x\n";
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  long samples = 1000;
+  long mc_samples = 16;
+  int repeats = 3;
+  int threads = 1;
+  std::string scenario;
+  for (int i = 1; i + 1 < argc; i += 2) {
+    if (std::strcmp(argv[i], "--samples") == 0) samples = std::atol(argv[i + 1]);
+    if (std::strcmp(argv[i], "--mc-samples") == 0) mc_samples = std::atol(argv[i + 1]);
+    if (std::strcmp(argv[i], "--repeats") == 0) repeats = std::atoi(argv[i + 1]);
+    if (std::strcmp(argv[i], "--threads") == 0) threads = std::atoi(argv[i + 1]);
+    if (std::strcmp(argv[i], "--scenario") == 0) scenario = argv[i + 1];
+  }
+  if (scenario.empty()) return translational(samples, repeats, threads);
+  return rendezvous(scenario, mc_samples, repeats);
 }

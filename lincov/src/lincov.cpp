@@ -1,6 +1,8 @@
 #include "lincov_mc/lincov/lincov.hpp"
 
+#include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
+#include <Eigen/SparseCore>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -8,7 +10,6 @@
 #include <sstream>
 #include <stdexcept>
 #include <string>
-#include <unsupported/Eigen/MatrixFunctions>
 #include <utility>
 #include <vector>
 
@@ -39,11 +40,13 @@ struct StepModel {
   MatrixXd Q_c;
 };
 
-/// One cached discretisation: step length and its Φ, Q_d.
+/// One cached discretisation: step length and its Φ, Q_d (dense, or structured when
+/// LinCovOptions::exploit_structure).
 struct CachedStep {
   double dt_s = 0.0;
   MatrixXd Phi;
   MatrixXd Q_d;
+  StructuredStep structured;
 };
 
 constexpr std::size_t kMaxCachedSteps = 4;
@@ -72,6 +75,7 @@ class LinCovObserver final : public core::FlightObserver {
     M_ = system_.nav_map_jacobian(s0, options_.jacobian_source);
     expect_size(M_, nh_, n_, "nav_map_jacobian()", "M_x", "nav n x n");
     M_T_ = error_coords_ ? M_ : MatrixXd::Zero(nh_, n_);
+    M_T_sparse_ = M_T_.sparseView();
     const MatrixXd dM = M_ - M_T_;
     C_.resize(n_ + nh_, n_ + nh_);
     C_.topLeftCorner(n_, n_) = D0;
@@ -84,7 +88,7 @@ class LinCovObserver final : public core::FlightObserver {
 
   void before_step(const core::ClosedLoopState& s, double /*t_end_s*/) override {
     sync_map(s);
-    start_model_ = assemble(s);
+    assemble(s, start_model_);
   }
 
   void after_step(const core::ClosedLoopState& s, double t_start_s) override {
@@ -92,13 +96,18 @@ class LinCovObserver final : public core::FlightObserver {
     if (options_.step_evaluation == StepEvaluation::kMidpoint) {
       // The step is propagated in the coordinates fixed at its start (M_T of the start), so the
       // end model is assembled with the same M_T; sync_map() re-maps at the next hook.
-      const StepModel end = assemble(s);
+      assemble(s, end_model_);
+      const StepModel& end = end_model_;
       start_model_.F = 0.5 * (start_model_.F + end.F);
       start_model_.Q_c = 0.5 * (start_model_.Q_c + end.Q_c);
     }
     const CachedStep& d = discretize(start_model_, dt);
-    C_ = (d.Phi * C_) * d.Phi.transpose() + d.Q_d;
-    core::symmetrize(C_);
+    if (options_.exploit_structure) {
+      propagate_structured(d.structured, C_);
+    } else {
+      C_ = (d.Phi * C_) * d.Phi.transpose() + d.Q_d;
+      core::symmetrize(C_);
+    }
     ++results_.steps;
     if (options_.health_check_every_steps > 0 &&
         results_.steps % options_.health_check_every_steps == 0) {
@@ -107,7 +116,10 @@ class LinCovObserver final : public core::FlightObserver {
   }
 
   /// Eq. 37 with 𝓐 = [[I, 0], [K̂H_x, I − K̂Ĥ_x̂]], 𝓑 = [0; K̂] (Eq. 34); in Y the lower-left
-  /// block is K̂(H_x − Ĥ_x̂ M_T).
+  /// block is K̂(H_x − Ĥ_x̂ M_T). 𝓐 = [[I, 0], E + K̂L] with E = [0, I], L = [H_x − Ĥ_x̂ M_T, −Ĥ_x̂]
+  /// is the identity plus a rank-n_z term, so 𝓐 C 𝓐ᵀ is taken as: top rows unchanged,
+  /// B = (𝓐C)₂ = C₂ + K̂(L C), lower-left B₁, lower-right B₂ + (B Lᵀ)K̂ᵀ — O(n_z N²) instead of
+  /// the dense O(N³) (docs/lincov.md "Cost").
   void before_measurement(const core::ClosedLoopState& s, int sensor) override {
     sync_map(s);
     const core::MeasurementJacobians J =
@@ -118,11 +130,27 @@ class LinCovObserver final : public core::FlightObserver {
     expect_size(J.H_hat_xhat, nz, nh_, where, "H_hat_xhat", "n_z x nav n");
     expect_size(J.R_nu, nz, nz, where, "R_nu", "n_z x n_z");
     expect_size(J.K_hat, nh_, nz, where, "K_hat", "nav n x n_z");
-    MatrixXd A = MatrixXd::Identity(n_ + nh_, n_ + nh_);
-    A.bottomLeftCorner(nh_, n_) = J.K_hat * (J.H_x - J.H_hat_xhat * M_T_);
-    A.bottomRightCorner(nh_, nh_) -= J.K_hat * J.H_hat_xhat;
-    C_ = (A * C_) * A.transpose();
-    C_.bottomRightCorner(nh_, nh_) += (J.K_hat * J.R_nu) * J.K_hat.transpose();
+    if (!options_.exploit_structure) {
+      MatrixXd A = MatrixXd::Identity(n_ + nh_, n_ + nh_);
+      A.bottomLeftCorner(nh_, n_) = J.K_hat * (J.H_x - J.H_hat_xhat * M_T_);
+      A.bottomRightCorner(nh_, nh_) -= J.K_hat * J.H_hat_xhat;
+      C_ = (A * C_) * A.transpose();
+      C_.bottomRightCorner(nh_, nh_) += (J.K_hat * J.R_nu) * J.K_hat.transpose();
+      core::symmetrize(C_);
+      check_health(s.t_s, "after measurement '" + name_of(timeline_.sensor_names, sensor) + "'");
+      return;
+    }
+    MatrixXd L(nz, n_ + nh_);
+    L << J.H_x - J.H_hat_xhat * M_T_sparse_, -J.H_hat_xhat;
+    const MatrixXd LC = L * C_;
+    MatrixXd B = C_.bottomRows(nh_);
+    B.noalias() += J.K_hat * LC;
+    const MatrixXd BLt = B * L.transpose();
+    C_.bottomLeftCorner(nh_, n_) = B.leftCols(n_);
+    C_.topRightCorner(n_, nh_) = B.leftCols(n_).transpose();
+    C_.bottomRightCorner(nh_, nh_) = B.rightCols(nh_);
+    C_.bottomRightCorner(nh_, nh_).noalias() += BLt * J.K_hat.transpose();
+    C_.bottomRightCorner(nh_, nh_).noalias() += (J.K_hat * J.R_nu) * J.K_hat.transpose();
     core::symmetrize(C_);
     check_health(s.t_s, "after measurement '" + name_of(timeline_.sensor_names, sensor) + "'");
   }
@@ -253,6 +281,7 @@ class LinCovObserver final : public core::FlightObserver {
     C_ = (T * C_) * T.transpose();
     core::symmetrize(C_);
     M_T_ = M_;
+    M_T_sparse_ = M_T_.sparseView();
   }
 
   /// 𝓕 and 𝓖S_η𝓖ᵀ + 𝓦S_w𝓦ᵀ (Eqs. 33, 36) in the carried coordinates, i.e. T𝓕T⁻¹ and
@@ -262,7 +291,8 @@ class LinCovObserver final : public core::FlightObserver {
   ///   LL = F̂_ỹ C_x + (F̂_x̂ M_T − M_T F_x) + (F̂_u − M_T F_u) Ĝ M_T,
   ///   LR = F̂_x̂ + (F̂_u − M_T F_u) Ĝ;
   ///   Q_c = [[S_w, −S_w M_Tᵀ], [−M_T S_w, M_T S_w M_Tᵀ + F̂_ỹ S_η F̂_ỹᵀ]].
-  StepModel assemble(const core::ClosedLoopState& s) const {
+  /// Into `m`, reusing its storage.
+  void assemble(const core::ClosedLoopState& s, StepModel& m) const {
     const core::ContinuousJacobians J = system_.continuous_jacobians(s, options_.jacobian_source);
     const long nu = J.F_u.cols();
     const long ny = J.C_x.rows();
@@ -276,28 +306,27 @@ class LinCovObserver final : public core::FlightObserver {
     expect_size(J.C_x, ny, n_, where, "C_x", "n_y x n");
     expect_size(J.S_w, n_, n_, where, "S_w", "n x n");
     expect_size(J.S_eta, ny, ny, where, "S_eta", "n_y x n_y");
+    const Eigen::SparseMatrix<double>& Mt = M_T_sparse_;
     const MatrixXd FuG = J.F_u * J.G_hat_xhat;
-    const MatrixXd FhuG = (J.F_hat_u - M_T_ * J.F_u) * J.G_hat_xhat;
-    StepModel m;
+    const MatrixXd FhuG = (J.F_hat_u - Mt * J.F_u) * J.G_hat_xhat;
     m.F.resize(n_ + nh_, n_ + nh_);
-    m.F.topLeftCorner(n_, n_) = J.F_x + FuG * M_T_;
+    m.F.topLeftCorner(n_, n_) = J.F_x + FuG * Mt;
     m.F.topRightCorner(n_, nh_) = FuG;
     m.F.bottomLeftCorner(nh_, n_) =
-        J.F_hat_y * J.C_x + (J.F_hat_xhat * M_T_ - M_T_ * J.F_x) + FhuG * M_T_;
+        J.F_hat_y * J.C_x + (J.F_hat_xhat * Mt - Mt * J.F_x) + FhuG * Mt;
     m.F.bottomRightCorner(nh_, nh_) = J.F_hat_xhat + FhuG;
-    const MatrixXd SwMt = J.S_w * M_T_.transpose();
+    const MatrixXd SwMt = J.S_w * Mt.transpose();
     m.Q_c.resize(n_ + nh_, n_ + nh_);
     m.Q_c.topLeftCorner(n_, n_) = J.S_w;
     m.Q_c.topRightCorner(n_, nh_) = -SwMt;
     m.Q_c.bottomLeftCorner(nh_, n_) = -SwMt.transpose();
-    m.Q_c.bottomRightCorner(nh_, nh_) = M_T_ * SwMt + (J.F_hat_y * J.S_eta) * J.F_hat_y.transpose();
+    m.Q_c.bottomRightCorner(nh_, nh_) = Mt * SwMt + (J.F_hat_y * J.S_eta) * J.F_hat_y.transpose();
     core::symmetrize(m.Q_c);
-    return m;
   }
 
   void exponentiate(const StepModel& m, double dt, CachedStep& out) const {
-    if (options_.decouple_blocks) {
-      van_loan_decoupled(m.F, m.Q_c, dt, out.Phi, out.Q_d);
+    if (options_.exploit_structure) {
+      discretize_structured(m.F, m.Q_c, dt, out.structured);
     } else {
       van_loan(m.F, m.Q_c, dt, out.Phi, out.Q_d);
     }
@@ -317,7 +346,7 @@ class LinCovObserver final : public core::FlightObserver {
         cache_model_ = m;
       }
       if (cache_.size() >= kMaxCachedSteps) cache_.erase(cache_.begin());
-      cache_.push_back({dt, MatrixXd(), MatrixXd()});
+      cache_.push_back({dt, MatrixXd(), MatrixXd(), StructuredStep()});
       exponentiate(m, dt, cache_.back());
       ++results_.exponentials;
       return cache_.back();
@@ -382,6 +411,16 @@ class LinCovObserver final : public core::FlightObserver {
       }
       throw std::runtime_error(msg.str());
     }
+    // Fast path: with δ = psd_tolerance·max_i C_ii ≤ psd_tolerance·λ_max, a Cholesky factor of
+    // C + δI proves λ_min > −δ ≥ −psd_tolerance·λ_max (up to the factorisation's own n·ε·λ_max
+    // rounding): healthy, at n³/3 instead of the eigenvalues' ~4n³/3 + iterations. Otherwise
+    // the eigenvalues decide, as before.
+    const double shift = options_.psd_tolerance * std::max(C_.diagonal().maxCoeff(), 0.0);
+    health_scratch_ = C_;
+    health_scratch_.diagonal().array() += shift;
+    if (shift > 0.0 && Eigen::LLT<Eigen::Ref<MatrixXd>>(health_scratch_).info() == Eigen::Success) {
+      return;
+    }
     const Eigen::SelfAdjointEigenSolver<MatrixXd> eig(C_, Eigen::EigenvaluesOnly);
     const double lmin = eig.eigenvalues().minCoeff();
     const double lmax = std::max(eig.eigenvalues().maxCoeff(), 0.0);
@@ -421,7 +460,12 @@ class LinCovObserver final : public core::FlightObserver {
   MatrixXd C_;    ///< the carried augmented covariance (Y, or X)
   MatrixXd M_;    ///< M_x at the current reference state
   MatrixXd M_T_;  ///< the M of the carried coordinates (M_x in Y, 0 in X)
+  /// M_T_ without its zeros (a 0/1 selection for the rendezvous system): the products with it
+  /// in assemble() cost its nonzeros, not nh·n.
+  Eigen::SparseMatrix<double> M_T_sparse_;
   StepModel start_model_;
+  StepModel end_model_;              ///< kMidpoint's end of step
+  mutable MatrixXd health_scratch_;  ///< check_health()'s in-place Cholesky
   StepModel cache_model_;
   std::vector<CachedStep> cache_;
   CachedStep scratch_;
@@ -429,120 +473,6 @@ class LinCovObserver final : public core::FlightObserver {
 };
 
 }  // namespace
-
-bool van_loan_taylor(const Eigen::MatrixXd& F, const Eigen::MatrixXd& Q_c, double dt_s,
-                     Eigen::MatrixXd& Phi, Eigen::MatrixXd& Q_d) {
-  // e^M for M = [[a, b], [0, c]], a = −FΔt, b = Q_cΔt, c = FᵀΔt: M^k = [[a^k, X_k], [0, c^k]],
-  // X_1 = b, X_{k+1} = a X_k + b c^k. Sum until both new terms are below 1e-17 of their sums.
-  constexpr int kMaxTerms = 24;
-  constexpr double kRelTol = 1e-17;
-  const Eigen::MatrixXd a = -F * dt_s;
-  const Eigen::MatrixXd b = Q_c * dt_s;
-  const Eigen::MatrixXd c = F.transpose() * dt_s;
-  Eigen::MatrixXd X = b;                                                    // X_k
-  Eigen::MatrixXd C = c;                                                    // c^k
-  Eigen::MatrixXd E12 = b;                                                  // Σ X_k / k!
-  Eigen::MatrixXd E22 = Eigen::MatrixXd::Identity(F.rows(), F.cols()) + c;  // Σ c^k / k!
-  double inv_fact = 1.0;                                                    // 1/k!
-  for (int k = 1; k < kMaxTerms; ++k) {
-    X = a * X + b * C;  // X_{k+1}
-    C = C * c;          // c^{k+1}
-    inv_fact /= static_cast<double>(k + 1);
-    const double t12 = inv_fact * X.cwiseAbs().maxCoeff();
-    const double t22 = inv_fact * C.cwiseAbs().maxCoeff();
-    E12 += inv_fact * X;
-    E22 += inv_fact * C;
-    if (!std::isfinite(t12) || !std::isfinite(t22)) return false;
-    const double s12 = E12.cwiseAbs().maxCoeff();
-    const double s22 = E22.cwiseAbs().maxCoeff();
-    if (t12 <= kRelTol * s12 && t22 <= kRelTol * s22) {
-      Phi = E22.transpose();
-      Q_d = Phi * E12;
-      core::symmetrize(Q_d);
-      return true;
-    }
-  }
-  return false;
-}
-
-void van_loan(const Eigen::MatrixXd& F, const Eigen::MatrixXd& Q_c, double dt_s,
-              Eigen::MatrixXd& Phi, Eigen::MatrixXd& Q_d) {
-  // The Taylor series converges in a few terms for a step short against the dynamics (position-
-  // velocity blocks are nilpotent, gravity gradients ~n²Δt²): ~3× cheaper than Padé on the
-  // 2n×2n matrix. Padé (scaling and squaring) otherwise.
-  if (van_loan_taylor(F, Q_c, dt_s, Phi, Q_d)) return;
-  const long n = F.rows();
-  Eigen::MatrixXd M = Eigen::MatrixXd::Zero(2 * n, 2 * n);
-  M.topLeftCorner(n, n) = -F * dt_s;
-  M.topRightCorner(n, n) = Q_c * dt_s;
-  M.bottomRightCorner(n, n) = F.transpose() * dt_s;
-  const Eigen::MatrixXd E = M.exp();
-  Phi = E.bottomRightCorner(n, n).transpose();
-  Q_d = Phi * E.topRightCorner(n, n);
-  core::symmetrize(Q_d);
-}
-
-int van_loan_decoupled(const Eigen::MatrixXd& F, const Eigen::MatrixXd& Q_c, double dt_s,
-                       Eigen::MatrixXd& Phi, Eigen::MatrixXd& Q_d) {
-  const int n = static_cast<int>(F.rows());
-  // Union-find over the states, an edge wherever F or Q_c couples two of them.
-  std::vector<int> parent(static_cast<std::size_t>(n));
-  for (int i = 0; i < n; ++i) parent[static_cast<std::size_t>(i)] = i;
-  auto find = [&parent](int i) {
-    while (parent[static_cast<std::size_t>(i)] != i) {
-      parent[static_cast<std::size_t>(i)] =
-          parent[static_cast<std::size_t>(parent[static_cast<std::size_t>(i)])];
-      i = parent[static_cast<std::size_t>(i)];
-    }
-    return i;
-  };
-  for (int j = 0; j < n; ++j) {
-    for (int i = 0; i < n; ++i) {
-      if (i != j && (F(i, j) != 0.0 || Q_c(i, j) != 0.0)) {
-        const int a = find(i);
-        const int b = find(j);
-        if (a != b) parent[static_cast<std::size_t>(std::max(a, b))] = std::min(a, b);
-      }
-    }
-  }
-  std::vector<std::vector<int>> groups;
-  std::vector<int> group_of_root(static_cast<std::size_t>(n), -1);
-  for (int i = 0; i < n; ++i) {
-    const int r = find(i);
-    int& g = group_of_root[static_cast<std::size_t>(r)];
-    if (g < 0) {
-      g = static_cast<int>(groups.size());
-      groups.emplace_back();
-    }
-    groups[static_cast<std::size_t>(g)].push_back(i);
-  }
-  if (groups.size() <= 1) {
-    van_loan(F, Q_c, dt_s, Phi, Q_d);
-    return static_cast<int>(groups.size());
-  }
-  Phi = Eigen::MatrixXd::Zero(n, n);
-  Q_d = Eigen::MatrixXd::Zero(n, n);
-  Eigen::MatrixXd Fs, Qs, Phis, Qds;
-  for (const std::vector<int>& g : groups) {
-    const int k = static_cast<int>(g.size());
-    Fs.resize(k, k);
-    Qs.resize(k, k);
-    for (int b = 0; b < k; ++b) {
-      for (int a = 0; a < k; ++a) {
-        Fs(a, b) = F(g[static_cast<std::size_t>(a)], g[static_cast<std::size_t>(b)]);
-        Qs(a, b) = Q_c(g[static_cast<std::size_t>(a)], g[static_cast<std::size_t>(b)]);
-      }
-    }
-    van_loan(Fs, Qs, dt_s, Phis, Qds);
-    for (int b = 0; b < k; ++b) {
-      for (int a = 0; a < k; ++a) {
-        Phi(g[static_cast<std::size_t>(a)], g[static_cast<std::size_t>(b)]) = Phis(a, b);
-        Q_d(g[static_cast<std::size_t>(a)], g[static_cast<std::size_t>(b)]) = Qds(a, b);
-      }
-    }
-  }
-  return static_cast<int>(groups.size());
-}
 
 std::string to_string(core::JacobianSource source) {
   return source == core::JacobianSource::kAutodiff ? "autodiff" : "hand_written";

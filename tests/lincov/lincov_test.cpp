@@ -593,7 +593,8 @@ TEST(LinCovTest, VanLoanMatchesScalarMarkovClosedForm) {
   EXPECT_NEAR(Qd(0, 0), q * (std::exp(2.0 * f * dt) - 1.0) / (2.0 * f), 1e-14);
 }
 
-// The Taylor form against Eigen's Padé exponential of the 2n×2n Van Loan matrix, on the
+// The Taylor forms (van_loan_taylor() and the sparse series of taylor_discretize_sparse()) against
+// Eigen's Padé exponential of the 2n×2n Van Loan matrix, on the
 // position-velocity structure of orbital dynamics (gravity gradients ~n², 1-s steps) and on a
 // dense random F with ‖FΔt‖ ~ 1: agreement to 1e-13 relative (rounding of the sums), and the
 // series gives up (returns false) when ‖FΔt‖ is large.
@@ -625,16 +626,20 @@ TEST(LinCovTest, VanLoanTaylorMatchesPadeExponential) {
   }
   const MatrixXd Q_dense = L * L.transpose();
   for (const auto& [F, Q] : {std::pair{F_orbit, Q_orbit}, std::pair{F_dense, Q_dense}}) {
-    MatrixXd Phi_t, Qd_t, Phi_p, Qd_p;
+    MatrixXd Phi_t, Qd_t, Phi_p, Qd_p, Phi_s, Qd_s;
     ASSERT_TRUE(van_loan_taylor(F, Q, 1.0, Phi_t, Qd_t));
+    ASSERT_TRUE(taylor_discretize_sparse(F, Q, 1.0, Phi_s, Qd_s));
     pade(F, Q, 1.0, Phi_p, Qd_p);
-    EXPECT_TRUE(lincov_mc::testing::CompareMatrices(
-        Phi_t, Phi_p, 1e-13, lincov_mc::testing::MatrixCompareType::kNormRelative));
-    EXPECT_TRUE(lincov_mc::testing::CompareMatrices(
-        Qd_t, Qd_p, 1e-13, lincov_mc::testing::MatrixCompareType::kNormRelative));
+    for (const auto& [Phi, Qd] : {std::pair{Phi_t, Qd_t}, std::pair{Phi_s, Qd_s}}) {
+      EXPECT_TRUE(lincov_mc::testing::CompareMatrices(
+          Phi, Phi_p, 1e-13, lincov_mc::testing::MatrixCompareType::kNormRelative));
+      EXPECT_TRUE(lincov_mc::testing::CompareMatrices(
+          Qd, Qd_p, 1e-13, lincov_mc::testing::MatrixCompareType::kNormRelative));
+    }
   }
   MatrixXd Phi, Qd;
   EXPECT_FALSE(van_loan_taylor(50.0 * F_dense, Q_dense, 1.0, Phi, Qd));
+  EXPECT_FALSE(taylor_discretize_sparse(50.0 * F_dense, Q_dense, 1.0, Phi, Qd));
 }
 
 /// A block-structured (F, Q_c) of size n: states i with i % 5 < 3 form `coupled` interleaved
@@ -670,8 +675,40 @@ TEST(LinCovTest, DecoupledVanLoanMatchesMonolithic) {
   // And through the engine: same statistics with and without decoupling.
   const toy::LinearToySystem system;
   LinCovOptions monolithic;
-  monolithic.decouple_blocks = false;
+  monolithic.exploit_structure = false;
   EXPECT_LT(key_time_change(run_lincov(system), run_lincov(system, monolithic)), 1e-12);
+}
+
+// The structured step at the paper's augmented size (126 states: 76 in 3 coupled groups, 50
+// independent Markov states): discretize_structured() equals the monolithic van_loan() and
+// propagate_structured() equals the dense Φ C Φᵀ + Q_d, to 1e-12 of the largest entry (round-off
+// of sums of ~100 terms, far below; a dropped term of either series or a wrong closed form moves
+// entries by > 1e-4 of it), and keeps C exactly symmetric.
+TEST(LinCovTest, StructuredStepMatchesDenseVanLoanAndPropagation) {
+  MatrixXd F, Q;
+  structured_model(126, 3, F, Q);
+  const double dt = 1.5;
+  MatrixXd Phi, Qd;
+  van_loan(F, Q, dt, Phi, Qd);
+  StructuredStep step;
+  discretize_structured(F, Q, dt, step);
+  EXPECT_EQ(step.groups, 3 + 50);
+  EXPECT_EQ(step.coupled.size(), 76u);
+  EXPECT_EQ(step.pade_groups, 0);
+  const auto rel = lincov_mc::testing::MatrixCompareType::kNormRelative;
+  EXPECT_TRUE(lincov_mc::testing::CompareMatrices(step.dense_Phi(), Phi, 1e-12, rel));
+  EXPECT_TRUE(lincov_mc::testing::CompareMatrices(step.dense_Q_d(), Qd, 1e-12, rel));
+  lincov_mc::testing::TestRng rng(99);
+  MatrixXd L(126, 126);
+  for (int i = 0; i < 126; ++i) {
+    for (int j = 0; j < 126; ++j) L(i, j) = rng.uniform(-1.0, 1.0);
+  }
+  const MatrixXd C0 = L * L.transpose();
+  MatrixXd C = C0;
+  propagate_structured(step, C);
+  const MatrixXd dense = (Phi * C0) * Phi.transpose() + Qd;
+  EXPECT_TRUE(lincov_mc::testing::CompareMatrices(C, dense, 1e-12, rel));
+  EXPECT_TRUE(C == C.transpose());
 }
 
 // Not a check: the cost of one step's exponential at the paper's augmented size (N = 126:

@@ -19,3 +19,11 @@ lincov_mc_add_test(systems_rendezvous_test
     lincov_mc::lincov
     lincov_mc::montecarlo
     lincov_mc::validation)
+
+# LinCov's structured propagation against the dense reference path on a short Example A span.
+lincov_mc_add_test(systems_rendezvous_lincov_structure_test
+  SOURCES
+    rendezvous_lincov_structure_test.cpp
+  DEPS
+    lincov_mc::systems
+    lincov_mc::lincov)

@@ -35,7 +35,18 @@ inline Eigen::MatrixXd joseph_update(const Eigen::MatrixXd& P, const Eigen::Matr
   return 0.5 * (updated + updated.transpose()).eval();
 }
 
-/// Symmetrises a covariance through a temporary (`C += C.transpose()` aliases in Eigen).
-inline void symmetrize(Eigen::MatrixXd& C) { C = 0.5 * (C + C.transpose()).eval(); }
+/// Symmetrises a square covariance in place: C_ij = C_ji = 0.5·(C_ij + C_ji), pair by pair
+/// (`C += C.transpose()` would alias in Eigen; the same numbers as 0.5·(C + Cᵀ) through a
+/// temporary, since IEEE addition commutes, without allocating one).
+inline void symmetrize(Eigen::MatrixXd& C) {
+  const Eigen::Index n = C.rows();
+  for (Eigen::Index j = 0; j < n; ++j) {
+    for (Eigen::Index i = j + 1; i < n; ++i) {
+      const double a = 0.5 * (C(i, j) + C(j, i));
+      C(i, j) = a;
+      C(j, i) = a;
+    }
+  }
+}
 
 }  // namespace lincov_mc::core

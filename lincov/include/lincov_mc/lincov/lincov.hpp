@@ -28,6 +28,7 @@
 #include "lincov_mc/core/closed_loop_system.hpp"
 #include "lincov_mc/core/engine_results.hpp"
 #include "lincov_mc/core/state_layout.hpp"
+#include "lincov_mc/lincov/discretization.hpp"
 
 namespace lincov_mc::lincov {
 
@@ -67,10 +68,13 @@ struct LinCovOptions {
   /// (entry by entry) to the previous step's and the step length is one seen since (exact test,
   /// O(N²) per step against the O(N³) exponential it saves).
   bool cache_time_invariant = true;
-  /// Exponentiate each group of states that the step's 𝓕 and Q_c couple separately
-  /// (van_loan_decoupled(); exact, and far cheaper when many states are uncoupled Markov
-  /// parameters).
-  bool decouple_blocks = true;
+  /// Use the structure of the augmented system (exact to round-off; docs/lincov.md "Cost"):
+  /// each step discretised by discretize_structured() (groups of coupled states by sparse Taylor
+  /// series, uncoupled parameters in closed form) and propagated block by block
+  /// (propagate_structured()); measurement updates as identity plus a rank-n_z term. false: the
+  /// dense reference path — one Van Loan exponential of the whole 2N×2N matrix (van_loan()),
+  /// dense Φ C Φᵀ and dense 𝓐 C 𝓐ᵀ.
+  bool exploit_structure = true;
 };
 
 /// Full augmented covariance at one key time.
@@ -113,27 +117,6 @@ struct LinCovResults : core::EngineResults {
 ///   semi-definiteness beyond LinCovOptions::psd_tolerance (the message names the time, the
 ///   event and the blocks where it happened).
 LinCovResults run_lincov(const core::ClosedLoopSystem& system, const LinCovOptions& options = {});
-
-/// Van Loan's method (NUMERICS.md): with M = [[−F, Q_c], [0, Fᵀ]]·Δt, Φ = ((e^M)₂₂)ᵀ and
-/// Q_d = Φ·(e^M)₁₂ = ∫₀^Δt Φ(s) Q_c Φ(s)ᵀ ds (symmetrised). Exact for constant F and Q_c.
-/// e^M by van_loan_taylor() when its series converges, else Eigen's Padé.
-void van_loan(const Eigen::MatrixXd& F, const Eigen::MatrixXd& Q_c, double dt_s,
-              Eigen::MatrixXd& Phi, Eigen::MatrixXd& Q_d);
-
-/// van_loan() by the Taylor series of e^M, using its block-triangular structure
-/// (M^k = [[a^k, X_k], [0, c^k]], X_{k+1} = a X_k + b c^k): at most 24 terms, stopping when the
-/// next terms are below 1e-17 of the sums (max-abs). @return false (outputs unspecified) if it
-/// did not converge — the caller then uses Padé.
-bool van_loan_taylor(const Eigen::MatrixXd& F, const Eigen::MatrixXd& Q_c, double dt_s,
-                     Eigen::MatrixXd& Phi, Eigen::MatrixXd& Q_d);
-
-/// Van Loan's method applied separately to every group of states that F and Q_c couple: the
-/// connected components of the graph with an edge i–j wherever F_ij, F_ji or Q_c,ij is nonzero.
-/// Φ and Q_d are block-diagonal under that grouping, so the result is van_loan()'s (to
-/// round-off) at a cost of Σ(2n_k)³ instead of (2N)³.
-/// @return the number of groups.
-int van_loan_decoupled(const Eigen::MatrixXd& F, const Eigen::MatrixXd& Q_c, double dt_s,
-                       Eigen::MatrixXd& Phi, Eigen::MatrixXd& Q_d);
 
 /// "hand_written" or "autodiff".
 std::string to_string(core::JacobianSource source);

@@ -1,0 +1,83 @@
+#pragma once
+
+/// @file
+/// Discretisation of one LinCov propagation step, Ẏ = F Y + w with w white of PSD Q_c, into
+/// Y(t+Δt) = Φ Y(t) + w_d, Q_d = E[w_d w_dᵀ] = ∫₀^Δt Φ(s) Q_c Φ(s)ᵀ ds (NUMERICS.md "Covariance
+/// propagation"), and the covariance step C ← Φ C Φᵀ + Q_d.
+///
+/// Dense forms (van_loan(), van_loan_taylor()) take the exponential of the whole 2N×2N Van Loan
+/// matrix. The structured form (discretize_structured(), propagate_structured()) uses what the
+/// augmented rendezvous system looks like (docs/lincov.md "Cost"): most states are parameters
+/// that nothing couples (Φ, Q_d scalars in closed form), the coupled states' F is sparse (a few
+/// hundred nonzeros in 72×72), so Φ and Q_d of the coupled groups come from sparse Taylor series,
+/// and Φ C Φᵀ is taken block by block. Both give the same Φ, Q_d and C to round-off.
+
+#include <Eigen/Core>
+#include <vector>
+
+namespace lincov_mc::lincov {
+
+/// Van Loan's method (NUMERICS.md): with M = [[−F, Q_c], [0, Fᵀ]]·Δt, Φ = ((e^M)₂₂)ᵀ and
+/// Q_d = Φ·(e^M)₁₂ = ∫₀^Δt Φ(s) Q_c Φ(s)ᵀ ds (symmetrised). Exact for constant F and Q_c.
+/// e^M by van_loan_taylor() when its series converges, else Eigen's Padé.
+void van_loan(const Eigen::MatrixXd& F, const Eigen::MatrixXd& Q_c, double dt_s,
+              Eigen::MatrixXd& Phi, Eigen::MatrixXd& Q_d);
+
+/// van_loan() by the Taylor series of e^M, using its block-triangular structure
+/// (M^k = [[a^k, X_k], [0, c^k]], X_{k+1} = a X_k + b c^k): at most 24 terms, stopping when the
+/// next terms are below 1e-17 of the sums (max-abs). @return false (outputs unspecified) if it
+/// did not converge — the caller then uses Padé.
+bool van_loan_taylor(const Eigen::MatrixXd& F, const Eigen::MatrixXd& Q_c, double dt_s,
+                     Eigen::MatrixXd& Phi, Eigen::MatrixXd& Q_d);
+
+/// The groups of states that F and Q_c couple: the connected components of the graph with an
+/// edge i–j wherever F_ij, F_ji or Q_c,ij is nonzero, each listed in ascending order, groups in
+/// the order of their smallest state.
+std::vector<std::vector<int>> coupled_groups(const Eigen::MatrixXd& F, const Eigen::MatrixXd& Q_c);
+
+/// Van Loan's method applied separately to every group of coupled_groups(). Φ and Q_d are
+/// block-diagonal under that grouping, so the result is van_loan()'s (to round-off) at a cost of
+/// Σ(2n_k)³ instead of (2N)³.
+/// @return the number of groups.
+int van_loan_decoupled(const Eigen::MatrixXd& F, const Eigen::MatrixXd& Q_c, double dt_s,
+                       Eigen::MatrixXd& Phi, Eigen::MatrixXd& Q_d);
+
+/// Φ = e^{FΔt} and Q_d = ∫₀^Δt e^{Fs} Q_c e^{Fᵀs} ds by their own Taylor series with F sparse:
+/// Φ = Σ P_k, P_0 = I, P_{k+1} = Δt/(k+1)·F P_k; Q_d = Σ T_k, T_0 = Q_cΔt,
+/// T_{k+1} = Δt/(k+2)·(F T_k + T_k Fᵀ) (the k-th derivative of e^{Fs}Q_c e^{Fᵀs} at 0 obeys
+/// S_{k+1} = F S_k + S_k Fᵀ, and T_k = Δt^{k+1}/(k+1)!·S_k). One sparse-times-dense product per
+/// series and term, none dense. At most 40 terms, stopping when both new terms are below 1e-17
+/// of their sums (max-abs), as van_loan_taylor().
+/// @return false (outputs unspecified) if it did not converge.
+bool taylor_discretize_sparse(const Eigen::MatrixXd& F, const Eigen::MatrixXd& Q_c, double dt_s,
+                              Eigen::MatrixXd& Phi, Eigen::MatrixXd& Q_d);
+
+/// One step's Φ and Q_d, block-diagonal over coupled_groups(F, Q_c).
+struct StructuredStep {
+  double dt_s = 0.0;
+  std::vector<int> coupled;  ///< states of groups of two or more, group after group
+  std::vector<int> single;   ///< states nothing couples (ascending)
+  Eigen::MatrixXd Phi_c;     ///< Φ over `coupled` (block-diagonal by group)
+  Eigen::MatrixXd Q_d_c;     ///< Q_d over `coupled` (block-diagonal by group)
+  Eigen::VectorXd phi_s;     ///< Φ_ii over `single`: e^{F_ii Δt}
+  Eigen::VectorXd q_d_s;     ///< Q_d,ii over `single`: Q_c,ii (e^{2F_ii Δt} − 1)/(2F_ii)
+  int groups = 0;            ///< number of groups, singletons included
+  int pade_groups = 0;       ///< coupled groups whose series did not converge (van_loan() used)
+
+  /// The full N×N Φ and Q_d (for tests and diagnostics).
+  Eigen::MatrixXd dense_Phi() const;
+  Eigen::MatrixXd dense_Q_d() const;
+};
+
+/// Φ and Q_d of the step, structured: each coupled group by taylor_discretize_sparse() (van_loan()
+/// if that does not converge), each singleton by the scalar closed form φ = e^{fΔt},
+/// q_d = q·expm1(2fΔt)/(2f) (q·Δt for f = 0).
+void discretize_structured(const Eigen::MatrixXd& F, const Eigen::MatrixXd& Q_c, double dt_s,
+                           StructuredStep& out);
+
+/// C ← Φ C Φᵀ + Q_d with Φ, Q_d of `step`, block by block: the coupled block by Φ_c C Φ_cᵀ
+/// (lower triangle only, mirrored: exactly symmetric), the coupled-single block by Φ_c C diag(φ),
+/// the single block by diag(φ) C diag(φ). `C` is N×N, symmetric; it stays symmetric.
+void propagate_structured(const StructuredStep& step, Eigen::MatrixXd& C);
+
+}  // namespace lincov_mc::lincov
