@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "check_jacobians.hpp"
+#include "lincov_mc/core/allocator.hpp"
 #include "lincov_mc/core/atomic_file.hpp"
 #include "lincov_mc/core/input_error.hpp"
 #include "lincov_mc/core/jacobian_check.hpp"
@@ -341,6 +342,7 @@ int run_merge(const std::vector<std::string>& dirs, const std::string& out_dir) 
 }  // namespace
 
 int main(int argc, char** argv) {
+  lincov_mc::core::keep_freed_memory();
   CLI::App app{
       "lincov-mc: linear covariance (LinCov) and Monte Carlo analysis of a closed-loop "
       "spacecraft GN&C system (Geller 2006), and their comparison.",

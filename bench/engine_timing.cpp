@@ -28,6 +28,7 @@
 #include <string>
 #include <vector>
 
+#include "lincov_mc/core/allocator.hpp"
 #include "lincov_mc/core/scenario.hpp"
 #include "lincov_mc/lincov/lincov.hpp"
 #include "lincov_mc/montecarlo/monte_carlo.hpp"
@@ -166,6 +167,7 @@ int rendezvous(const std::string& file, long mc_samples, int repeats) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  lincov_mc::core::keep_freed_memory();
   long samples = 1000;
   long mc_samples = 16;
   int repeats = 3;

@@ -12,6 +12,7 @@ lincov_mc_add_layer(core
     src/scenario_schema.cpp
     src/closed_loop.cpp
     src/atomic_file.cpp
+    src/allocator.cpp
   DEPS
     Eigen3::Eigen Boost::boost fmt::fmt tomlplusplus::tomlplusplus)
 target_include_directories(lincov_mc_core PUBLIC
