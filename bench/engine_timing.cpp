@@ -12,7 +12,9 @@
 //     scenario's [planning] options) — one core, summed;
 //   - Monte Carlo samples per second per core at N = --mc-samples on 1 thread and on 2 threads,
 //     and the scaling from 1 to 2;
-//   - LinCov : Monte Carlo at N = 1000, extrapolated from the 1-thread time per sample.
+//   - of the LinCov time, the system's own reference flight (core::fly with no observer);
+//   - LinCov : Monte Carlo at N = 1000, extrapolated from the 1-thread time per sample (wall, and
+//     CPU: process CPU time of the 1-thread run against LinCov's thread CPU time).
 //
 // Usage: build/bench/engine_timing [--scenario FILE] [--samples N] [--mc-samples N]
 //                                  [--repeats K] [--threads T]
@@ -29,6 +31,7 @@
 #include <vector>
 
 #include "lincov_mc/core/allocator.hpp"
+#include "lincov_mc/core/closed_loop_driver.hpp"
 #include "lincov_mc/core/scenario.hpp"
 #include "lincov_mc/lincov/lincov.hpp"
 #include "lincov_mc/montecarlo/monte_carlo.hpp"
@@ -69,10 +72,19 @@ Timing time_median(int repeats, const std::function<void()>& work) {
   return {median(wall), median(cpu)};
 }
 
-/// Wall seconds of a Monte Carlo run of samples [0, n) on `threads` threads, median of repeats.
-double monte_carlo_s(const ClosedLoopSystem& system, long n, int threads, int repeats) {
-  std::vector<double> t;
+double process_cpu_s() {
+  timespec t{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+}
+
+/// Wall seconds of a Monte Carlo run of samples [0, n) on `threads` threads, median of repeats;
+/// `cpu_s` (if given) the median process CPU seconds.
+double monte_carlo_s(const ClosedLoopSystem& system, long n, int threads, int repeats,
+                     double* cpu_s = nullptr) {
+  std::vector<double> t, cpu;
   for (int k = 0; k < repeats; ++k) {
+    const double c0 = process_cpu_s();
     lincov_mc::montecarlo::MonteCarloOptions options;
     options.seed = 1;
     options.first_sample = 0;
@@ -80,7 +92,9 @@ double monte_carlo_s(const ClosedLoopSystem& system, long n, int threads, int re
     options.threads = threads;
     options.keep_samples = false;
     t.push_back(lincov_mc::montecarlo::run_monte_carlo(system, options).timing_s);
+    cpu.push_back(process_cpu_s() - c0);
   }
+  if (cpu_s != nullptr) *cpu_s = median(cpu);
   return median(t);
 }
 
@@ -115,6 +129,15 @@ int rendezvous(const std::string& file, long mc_samples, int repeats) {
   const Timing lincov = time_median(repeats, [&] { last = lincov_mc::lincov::run_lincov(system); });
   std::cout << "  LinCov run:            " << lincov.wall_s << " s wall, " << lincov.cpu_s
             << " s CPU (" << last.steps << " steps, " << last.exponentials << " exponentials)\n";
+  // The part of it that is the system's own reference flight (truth, flight software, P̂).
+  const Timing flight = time_median(repeats, [&] {
+    lincov_mc::core::ClosedLoopState s = system.reference_initial_state();
+    lincov_mc::core::FlightObserver none;
+    lincov_mc::core::fly(system, s, nullptr, none);
+  });
+  std::cout << "    of which the reference flight: " << flight.wall_s << " s wall, " << flight.cpu_s
+            << " s CPU (core::fly with no observer: the system's truth, navigation and P-hat "
+               "propagation)\n";
 
   // The planning options: the midcourse at each [planning] time before arrival, and none.
   std::vector<std::pair<std::string, sys::RendezvousOptions>> options;
@@ -149,9 +172,11 @@ int rendezvous(const std::string& file, long mc_samples, int repeats) {
     std::cout << ")\n";
   }
 
-  const double mc1 = monte_carlo_s(system, mc_samples, 1, repeats);
+  double mc1_cpu = 0.0;
+  const double mc1 = monte_carlo_s(system, mc_samples, 1, repeats, &mc1_cpu);
   const double mc2 = monte_carlo_s(system, mc_samples, 2, repeats);
   const double per_sample_s = mc1 / static_cast<double>(mc_samples);
+  const double per_sample_cpu_s = mc1_cpu / static_cast<double>(mc_samples);
   std::cout << "  Monte Carlo, N = " << mc_samples << ", 1 thread:  " << mc1 << " s wall, "
             << static_cast<double>(mc_samples) / mc1 << " samples/s/core (" << 1e3 * per_sample_s
             << " ms per sample)\n"
@@ -160,7 +185,9 @@ int rendezvous(const std::string& file, long mc_samples, int repeats) {
             << mc1 / mc2 << "x of 2\n"
             << "  Monte Carlo / LinCov at N = 1000 (extrapolated: 1000 x the 1-thread time per "
                "sample / the LinCov wall time): "
-            << 1000.0 * per_sample_s / lincov.wall_s << "x\n";
+            << 1000.0 * per_sample_s / lincov.wall_s << "x wall, "
+            << 1000.0 * per_sample_cpu_s / lincov.cpu_s << "x CPU (" << 1e3 * per_sample_cpu_s
+            << " ms CPU per sample)\n";
   return 0;
 }
 

@@ -157,19 +157,44 @@ bool taylor_discretize_sparse(const Eigen::MatrixXd& F, const Eigen::MatrixXd& Q
   Eigen::MatrixXd W(n, n);
   Eigen::MatrixXd Phi_t = R;
   Q_d = T;
+  // The sums' max-abs only moves a little after the first terms: refreshed when the test passes
+  // against the value last computed, so the stopping rule is the exact one.
+  double sum_p = 1.0;
+  double sum_q = Q_d.cwiseAbs().maxCoeff();
   for (int k = 0; k < kMaxTerms; ++k) {
+    // R ← Δt/(k+1)·R Fᵀ, added to Φᵀ, its max-abs on the way (one pass).
     times_transpose(R, nz, W);
-    R = (dt_s / static_cast<double>(k + 1)) * W;  // R_{k+1}
+    const double cp = dt_s / static_cast<double>(k + 1);
+    double tp = 0.0;
+    bool finite = true;  // (std::max drops a NaN, so finiteness is tracked apart)
+    for (long i = 0; i < n * n; ++i) {
+      const double r = cp * W.data()[i];
+      R.data()[i] = r;
+      Phi_t.data()[i] += r;
+      tp = std::max(tp, std::abs(r));
+      finite &= std::isfinite(r);
+    }
+    // T ← Δt/(k+2)·(W + Wᵀ) with W = T Fᵀ, added to Q_d, likewise.
     times_transpose(T, nz, W);
-    T = (dt_s / static_cast<double>(k + 2)) * (W + W.transpose());  // T_{k+1}
-    Phi_t += R;
-    Q_d += T;
-    const double tp = R.cwiseAbs().maxCoeff();
-    const double tq = T.cwiseAbs().maxCoeff();
-    if (!std::isfinite(tp) || !std::isfinite(tq)) return false;
-    if (tp <= kRelTol * Phi_t.cwiseAbs().maxCoeff() && tq <= kRelTol * Q_d.cwiseAbs().maxCoeff()) {
-      Phi = Phi_t.transpose();
-      return true;
+    const double cq = dt_s / static_cast<double>(k + 2);
+    double tq = 0.0;
+    for (long j = 0; j < n; ++j) {
+      for (long i = 0; i < n; ++i) {
+        const double t = cq * (W(i, j) + W(j, i));
+        T(i, j) = t;
+        Q_d(i, j) += t;
+        tq = std::max(tq, std::abs(t));
+        finite &= std::isfinite(t);
+      }
+    }
+    if (!finite) return false;
+    if (tp <= kRelTol * sum_p && tq <= kRelTol * sum_q) {
+      sum_p = Phi_t.cwiseAbs().maxCoeff();
+      sum_q = Q_d.cwiseAbs().maxCoeff();
+      if (tp <= kRelTol * sum_p && tq <= kRelTol * sum_q) {
+        Phi = Phi_t.transpose();
+        return true;
+      }
     }
   }
   return false;
