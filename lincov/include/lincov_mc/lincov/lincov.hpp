@@ -8,8 +8,10 @@
 /// alongside it on the FlightObserver hooks:
 ///
 /// - C_A(0) = [[D₀, D₀M_xᵀ], [M_x D₀, M_x D₀ M_xᵀ + P₀]] (DESIGN.md "Initial covariance");
-/// - each propagation step: Eq. 36 discretised exactly for the step with Van Loan's method,
-///   𝓕 and the noise PSD evaluated at the step start (or the average of start and end);
+/// - each propagation step: Eq. 36 discretised exactly for the step (Φ = e^{𝓕Δt} and
+///   Q_d = ∫Φ Q_c Φᵀ; discretization.hpp: by groups of coupled states and sparse Taylor series,
+///   or one Van Loan exponential), 𝓕 and the noise PSD evaluated at the step start (or the
+///   average of start and end);
 /// - each measurement: Eq. 37 with the flight software's own gain K̂ along the reference;
 /// - each maneuver: Eq. 38, and the commanded and applied Δv covariances just before it;
 /// - at key times and grid times: D_true, D_nav, P_true (Eqs. 39–42), the reference P̂, and the
