@@ -489,8 +489,8 @@ void RendezvousSystem::measure_and_update(core::ClosedLoopState& s, int sensor,
   }
   // The EKF applies K r at x̂ (multiplicative attitude update, Eq. 102). The linearized filter
   // keeps its estimate as a deviation from the reference, δx̂ = x̂ ⊖ x̂̄, and updates that deviation
-  // linearly, δx̂⁺ = δx̂ + K r (docs/models/rendezvous_system.md, "Linearized filter"): composing
-  // the correction at x̂ instead would add the cross term ½ K r × δθ̂ of the attitude
+  // linearly, δx̂⁺ = δx̂ + K r (docs/models/rendezvous_system.md, "The linearized filter"):
+  // composing the correction at x̂ instead would add the cross term ½ K r × δθ̂ of the attitude
   // composition, second order in the reference deviation.
   VectorXd x_upd = s.x_hat;
   const flight::UpdateOutcome out =
