@@ -158,6 +158,18 @@ int run_lincov_command(const RunOptions& o) {
   return kExitOk;
 }
 
+/// The system's event counters over the samples, one phrase each ("measurements_gated: 66 in 27
+/// of 30 samples, at most 12 in one"); empty if the system keeps none.
+std::string counters_text(const lincov_mc::montecarlo::MonteCarloRun& run) {
+  std::string text;
+  for (const auto& c : run.counters) {
+    if (!text.empty()) text += "; ";
+    text += fmt::format("{}: {:g} in {} of {} samples, at most {:g} in one", c.name, c.total,
+                        c.samples_with_any, run.sample_count(), c.max);
+  }
+  return text;
+}
+
 /// `lincov-mc montecarlo SCENARIO [--samples N|A:B] [--seed S] [--threads T] [--out DIR]`.
 int run_montecarlo_command(const RunOptions& o) {
   const core::Scenario scenario = load_run_scenario(o);
@@ -178,6 +190,7 @@ int run_montecarlo_command(const RunOptions& o) {
   std::cout << "montecarlo: " << scenario.info.name << ", samples [" << range.first << ", "
             << range.end << ") in " << run.timing_s << " s; wrote " << o.out_dir
             << "/montecarlo.json\n";
+  if (!run.counters.empty()) std::cout << "montecarlo: counters: " << counters_text(run) << "\n";
   if (!run.draws_consistent()) {
     std::cerr << "montecarlo: WARNING: the drawn initial dispersions or errors do not match the "
                  "scenario's covariances (see draw_check in montecarlo.json)\n";
@@ -198,9 +211,14 @@ lincov_mc::validation::ReportData report_data(const core::Scenario& scenario, co
        {"Monte Carlo draw check",
         mc.draws_consistent()
             ? std::string("the drawn initial dispersions and knowledge errors match D0 and P0 "
-                          "(every σ inside its 99.73 % interval)")
+                          "(every σ inside its family-wise 99.73 % interval)")
             : std::string("WARNING: the drawn initial dispersions or errors do not match D0 and "
                           "P0 (draw_check in montecarlo.json)")}});
+  if (!mc.counters.empty()) {
+    // Events LinCov does not model (residual-gate rejections): a nonzero count is a reason to
+    // expect the engines to differ.
+    data.scenario.inputs.push_back({"Monte Carlo counters", counters_text(mc)});
+  }
   return data;
 }
 
@@ -248,6 +266,8 @@ int run_compare_command(const RunOptions& o) {
   std::cout << "compare: verdict " << comparison.verdict() << " (LinCov " << lincov.timing_s
             << " s, Monte Carlo " << mc.timing_s << " s for " << range.end << " samples); wrote "
             << o.out_dir << "/{comparison.json,report.html,summary.md}\n";
+  if (!mc.counters.empty())
+    std::cout << "compare: Monte Carlo counters: " << counters_text(mc) << "\n";
   if (!mc.draws_consistent()) {
     std::cerr << "compare: WARNING: the drawn initial dispersions or errors do not match the "
                  "scenario's covariances (see draw_check in montecarlo.json)\n";

@@ -338,6 +338,24 @@ void reduce_statistics(MonteCarloRun& run) {
     }
   }
   const auto& S = run.samples;
+  run.counters.clear();
+  for (std::size_t c = 0; c < run.counter_names.size(); ++c) {
+    CounterSummary summary;
+    summary.name = run.counter_names[c];
+    for (const SampleRecord& r : S) {
+      if (r.counters.size() != static_cast<Eigen::Index>(run.counter_names.size())) {
+        throw std::invalid_argument("reduce_statistics: sample " + std::to_string(r.index) +
+                                    " holds " + std::to_string(r.counters.size()) +
+                                    " counters, expected " +
+                                    std::to_string(run.counter_names.size()));
+      }
+      const double v = r.counters(static_cast<Eigen::Index>(c));
+      summary.total += v;  // integer counts: exact in any order
+      if (v > 0.0) ++summary.samples_with_any;
+      summary.max = std::max(summary.max, v);
+    }
+    run.counters.push_back(summary);
+  }
   const Eigen::Index n = run.initial_dispersion_covariance.rows();
   const Eigen::Index nn = run.initial_knowledge_covariance.rows();
   const Eigen::Index nr = run.report_blocks.empty() ? 0
@@ -460,6 +478,7 @@ MonteCarloRun run_monte_carlo(const core::ClosedLoopSystem& system,
   run.nav_blocks = block_infos(nav);
   run.report_blocks = block_infos(system.report_layout());
   run.dv_labels = system.dv_labels();
+  run.counter_names = system.counter_names();
   run.initial_dispersion_covariance = system.initial_dispersion_covariance();
   run.initial_knowledge_covariance = system.initial_knowledge_covariance();
   const Eigen::MatrixXd L_D = sqrt_factor(run.initial_dispersion_covariance,
@@ -500,6 +519,12 @@ MonteCarloRun run_monte_carlo(const core::ClosedLoopSystem& system,
     SampleObserver observer(system, ref, record, sums);
     core::fly(system, s, draws.get(), observer);
     observer.check_complete();
+    if (s.discrete.size() < static_cast<Eigen::Index>(run.counter_names.size())) {
+      throw std::logic_error(
+          system.name() + ": counter_names() lists " + std::to_string(run.counter_names.size()) +
+          " counters but ClosedLoopState::discrete holds " + std::to_string(s.discrete.size()));
+    }
+    record.counters = s.discrete.head(static_cast<Eigen::Index>(run.counter_names.size()));
     progress.tick();
   };
 
@@ -573,6 +598,7 @@ MonteCarloRun merge_monte_carlo(std::vector<MonteCarloRun> shards) {
                      matrices_equal(s.initial_knowledge_covariance, f.initial_knowledge_covariance),
                  "initial covariances", f, s);
     require_same(s.reference == f.reference, "reference flight", f, s);
+    require_same(s.counter_names == f.counter_names, "counters", f, s);
     if (i > 0) {
       const MonteCarloRun& prev = shards[i - 1];
       if (s.first_sample < prev.end_sample) {
@@ -632,7 +658,7 @@ bool GridSample::operator==(const GridSample& o) const {
 
 bool SampleRecord::operator==(const SampleRecord& o) const {
   return index == o.index && same(dx0, o.dx0) && same(de0, o.de0) && key_times == o.key_times &&
-         maneuvers == o.maneuvers && grid == o.grid;
+         maneuvers == o.maneuvers && grid == o.grid && same(counters, o.counters);
 }
 
 bool ReferenceEvents::operator==(const ReferenceEvents& o) const {

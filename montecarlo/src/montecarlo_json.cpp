@@ -243,6 +243,15 @@ nlohmann::ordered_json monte_carlo_to_json(const MonteCarloRun& run) {
                      {"consistent", run.draws_consistent()},
                      {"rows", std::move(check)}};
 
+  Json counters = Json::array();
+  for (const CounterSummary& c : run.counters) {
+    counters.push_back({{"name", c.name},
+                        {"total", c.total},
+                        {"samples_with_any", c.samples_with_any},
+                        {"max", c.max}});
+  }
+  j["counters"] = std::move(counters);
+
   const ReferenceEvents& ev = run.reference;
   Json ref;
   Json rk = Json::array();
@@ -293,6 +302,7 @@ nlohmann::ordered_json monte_carlo_to_json(const MonteCarloRun& run) {
     sj["key_times"] = std::move(k);
     sj["maneuvers"] = std::move(m);
     sj["grid"] = std::move(g);
+    sj["counters"] = vec(s.counters);
     per_sample.push_back(std::move(sj));
   }
   j["per_sample"] = std::move(per_sample);
@@ -397,6 +407,15 @@ MonteCarloRun monte_carlo_from_json(const nlohmann::ordered_json& j) {
     row.inside = at(r, "inside").get<bool>();
     run.draw_check.push_back(std::move(row));
   }
+  for (const Json& c : at(j, "counters")) {
+    CounterSummary summary;
+    summary.name = at(c, "name").get<std::string>();
+    summary.total = num(at(c, "total"));
+    summary.samples_with_any = at(c, "samples_with_any").get<long>();
+    summary.max = num(at(c, "max"));
+    run.counter_names.push_back(summary.name);
+    run.counters.push_back(std::move(summary));
+  }
   for (const Json& sj : at(j, "per_sample")) {
     SampleRecord s;
     s.index = at(sj, "index").get<long>();
@@ -414,6 +433,7 @@ MonteCarloRun monte_carlo_from_json(const nlohmann::ordered_json& j) {
       s.grid.push_back({read_vec(at(v, "report_dx")), read_vec(at(v, "report_dx_hat")),
                         read_vec(at(v, "report_de"))});
     }
+    s.counters = read_vec(at(sj, "counters"));
     run.samples.push_back(std::move(s));
   }
   return run;

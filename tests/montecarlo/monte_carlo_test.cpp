@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <boost/math/distributions/binomial.hpp>
 #include <boost/math/distributions/chi_squared.hpp>
 #include <boost/math/distributions/normal.hpp>
 #include <cmath>
@@ -345,6 +346,61 @@ TEST(MonteCarlo, DrawCheckPassesAndFlagsADroppedDispersion) {
     const bool is_bias = r.quantity == "initial_dispersion" && r.block == "b";
     EXPECT_EQ(r.inside, !is_bias) << r.quantity << " " << r.block << " sample σ " << r.sample_sigma;
   }
+}
+
+// The system's event counters (ClosedLoopSystem::counter_names) reach the run: per sample, in
+// total, through the JSON and a merge. The toy counts updates whose residual exceeds 3σ of its
+// predicted variance. With a negligible bias and no execution noise its filter is exact, so each
+// residual is N(0, ĤP̂Ĥᵀ + R̂) and exceeds 3σ with p = 0.0027: over N = 500 samples of 120 updates
+// the total is Binomial(60000, p), and it must lie in that distribution's central 99.9 %. A filter
+// told R̂ = R/4 (overconfident) must exceed the interval.
+TEST(MonteCarlo, CountersReachTheRunAndCountWhatTheySay) {
+  testing::LinearToyOptions t;
+  t.sigma_b_m = 1e-6;
+  t.sigma_dv_m_per_s = 0.0;
+  const LinearToySystem toy(t);
+  long updates = 0;
+  for (const core::Event& e : toy.timeline().events)
+    updates += e.kind == core::EventKind::kMeasurement;
+  const long N = 500;
+  const MonteCarloRun run = run_monte_carlo(toy, options(0, N, 2));
+  ASSERT_EQ(run.counter_names, std::vector<std::string>{"residuals_beyond_3sigma"});
+  ASSERT_EQ(run.counters.size(), 1u);
+  const CounterSummary& c = run.counters.front();
+  double sum = 0.0, max = 0.0;
+  long with_any = 0;
+  for (const SampleRecord& r : run.samples) {
+    ASSERT_EQ(r.counters.size(), 1);
+    sum += r.counters(0);
+    max = std::max(max, r.counters(0));
+    with_any += r.counters(0) > 0.0;
+  }
+  EXPECT_EQ(c.total, sum);
+  EXPECT_EQ(c.max, max);
+  EXPECT_EQ(c.samples_with_any, with_any);
+  const double p = 2.0 * boost::math::cdf(boost::math::complement(boost::math::normal(), 3.0));
+  const boost::math::binomial_distribution<> binomial(static_cast<double>(N * updates), p);
+  const double lo = boost::math::quantile(binomial, 0.0005);
+  const double hi = boost::math::quantile(boost::math::complement(binomial, 0.0005));
+  std::printf(
+      "  %ld updates per sample: %g residuals beyond 3σ in %ld of %ld samples (99.9 %% "
+      "interval [%g, %g])\n",
+      updates, c.total, c.samples_with_any, N, lo, hi);
+  EXPECT_GE(updates, 100);
+  EXPECT_GE(c.total, lo);
+  EXPECT_LE(c.total, hi);
+
+  const MonteCarloRun back = monte_carlo_from_json(monte_carlo_to_json(run));
+  EXPECT_EQ(back.counters, run.counters);
+  const MonteCarloRun merged = merge_monte_carlo(
+      {run_monte_carlo(toy, options(0, 200, 1)), run_monte_carlo(toy, options(200, N, 2))});
+  EXPECT_EQ(merged.counters, run.counters);
+
+  testing::LinearToyOptions overconfident = t;
+  overconfident.R_hat_m2 = 0.25 * t.R_m2;
+  const MonteCarloRun bad = run_monte_carlo(LinearToySystem(overconfident), options(0, N, 2));
+  std::printf("  filter told R/4: %g residuals beyond 3σ\n", bad.counters.front().total);
+  EXPECT_GT(bad.counters.front().total, hi);
 }
 
 TEST(MonteCarlo, JsonRoundTripIsExact) {

@@ -57,6 +57,7 @@ core::ClosedLoopState LinearToySystem::reference_initial_state() const {
   s.x = Eigen::Vector3d(options_.p0_m, options_.v0_m_per_s, 0.0);
   s.x_hat = map_to_nav(s.x);
   s.P_hat = initial_knowledge_covariance();
+  s.discrete = Eigen::VectorXd::Zero(1);  // (0): residuals beyond 3σ
   return s;
 }
 
@@ -105,6 +106,8 @@ void LinearToySystem::measure_and_update(core::ClosedLoopState& s, int /*sensor*
   Eigen::MatrixXd K;
   if (!core::kalman_gain(s.P_hat, H, R, K)) return;
   const double residual = z - s.x_hat(0);
+  const double predicted_variance = (H * s.P_hat * H.transpose())(0, 0) + R(0, 0);
+  if (s.discrete.size() > 0 && residual * residual > 9.0 * predicted_variance) s.discrete(0) += 1.0;
   s.x_hat += K * residual;
   s.P_hat = core::joseph_update(s.P_hat, K, H, R);
 }

@@ -50,6 +50,9 @@ class LinearToySystem final : public core::ClosedLoopSystem {
   const core::StateLayout& report_layout() const override { return report_; }
   const core::EventTimeline& timeline() const override { return timeline_; }
   std::vector<std::string> noise_streams() const override;
+  /// discrete(0): updates whose residual exceeded 3σ of its predicted variance ĤP̂Ĥᵀ + R̂ (only
+  /// counted; the update is applied).
+  std::vector<std::string> counter_names() const override { return {"residuals_beyond_3sigma"}; }
   std::vector<std::string> dv_labels() const override { return {"x"}; }
 
   core::ClosedLoopState reference_initial_state() const override;

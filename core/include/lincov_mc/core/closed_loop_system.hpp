@@ -168,6 +168,11 @@ class ClosedLoopSystem {
   virtual const EventTimeline& timeline() const = 0;
   /// Names of the random streams the system draws from, indexed by RandomDraws stream id.
   virtual std::vector<std::string> noise_streams() const = 0;
+  /// Names of the event counters the system keeps in ClosedLoopState::discrete: entry i of
+  /// `discrete` (i < the returned size) counts the events of that name over a flight, e.g. the
+  /// measurements its residual gate rejected. The Monte Carlo reports them per sample and in
+  /// total (docs/montecarlo.md). Default: none.
+  virtual std::vector<std::string> counter_names() const { return {}; }
   /// Labels of the Δv components reported per maneuver (e.g. LVLH downrange, crosstrack,
   /// altitude).
   virtual std::vector<std::string> dv_labels() const = 0;

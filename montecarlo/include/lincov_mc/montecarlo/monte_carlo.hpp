@@ -86,6 +86,7 @@ struct SampleRecord {
   std::vector<KeyTimeSample> key_times;   ///< per key-time occurrence, in timeline order
   std::vector<ManeuverSample> maneuvers;  ///< per maneuver occurrence, in timeline order
   std::vector<GridSample> grid;           ///< per output-grid point
+  Eigen::VectorXd counters;  ///< the system's counters at the end of the flight (counter_names)
   bool operator==(const SampleRecord& other) const;  ///< exact (bitwise) equality, sizes included
 };
 
@@ -118,6 +119,16 @@ struct DrawCheckRow {
   double ratio_high = 0.0;
   bool inside = false;  ///< s/σ in the interval (σ = 0: s = 0 up to rounding)
   bool operator==(const DrawCheckRow&) const = default;
+};
+
+/// One of the system's event counters over the samples (core::ClosedLoopSystem::counter_names),
+/// e.g. the measurements the residual gate rejected — events LinCov does not model.
+struct CounterSummary {
+  std::string name;
+  double total = 0.0;         ///< summed over the samples
+  long samples_with_any = 0;  ///< samples in which it is > 0
+  double max = 0.0;           ///< the largest in one sample
+  bool operator==(const CounterSummary&) const = default;
 };
 
 /// A named error-state block (what the JSON output names blocks by).
@@ -160,6 +171,8 @@ struct MonteCarloRun {
   CovarianceSums sums;
   core::EngineResults results;  ///< engine "montecarlo"
   std::vector<DrawCheckRow> draw_check;
+  std::vector<std::string> counter_names;  ///< the system's counters (counter_names())
+  std::vector<CounterSummary> counters;    ///< per counter, from the samples (reduce_statistics)
 
   long sample_count() const { return end_sample - first_sample; }
   /// Every row of draw_check inside its interval.

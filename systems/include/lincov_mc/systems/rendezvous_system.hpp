@@ -159,6 +159,8 @@ class RendezvousSystem final : public core::ClosedLoopSystem {
   const core::StateLayout& report_layout() const override { return report_; }
   const core::EventTimeline& timeline() const override { return timeline_; }
   std::vector<std::string> noise_streams() const override;
+  /// discrete(0): measurements the residual gate rejected.
+  std::vector<std::string> counter_names() const override { return {"measurements_gated"}; }
   std::vector<std::string> dv_labels() const override;
 
   core::ClosedLoopState reference_initial_state() const override;
