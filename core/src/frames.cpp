@@ -66,4 +66,35 @@ Eigen::Matrix<double, 6, 12> relative_state_lvlh_jacobian(const Vector3d& r_o, c
   return J;
 }
 
+Eigen::Matrix<double, 12, 12> object_and_relative_lvlh_covariance(
+    const Vector3d& r_o_i, const Vector3d& v_o_i, const Vector3d& sigma_object_r_lvlh_m,
+    const Vector3d& sigma_object_v_lvlh_m_per_s, const Vector3d& sigma_rel_r_lvlh_m,
+    const Vector3d& sigma_rel_v_lvlh_m_per_s) {
+  const Matrix3d T_i_lvlh = dcm_lvlh_from_inertial(r_o_i, v_o_i).transpose();
+  Eigen::Matrix<double, 12, 12> D = Eigen::Matrix<double, 12, 12>::Zero();
+  D.block<3, 3>(0, 0) =
+      T_i_lvlh * sigma_object_r_lvlh_m.cwiseAbs2().asDiagonal() * T_i_lvlh.transpose();
+  D.block<3, 3>(3, 3) =
+      T_i_lvlh * sigma_object_v_lvlh_m_per_s.cwiseAbs2().asDiagonal() * T_i_lvlh.transpose();
+  D.block<3, 3>(6, 6) = sigma_rel_r_lvlh_m.cwiseAbs2().asDiagonal();
+  D.block<3, 3>(9, 9) = sigma_rel_v_lvlh_m_per_s.cwiseAbs2().asDiagonal();
+  return D;
+}
+
+Eigen::Matrix<double, 12, 12> object_chaser_covariance_inertial(
+    const Vector3d& r_o_i, const Vector3d& v_o_i, const Vector3d& r_rel_lvlh_m,
+    const Vector3d& v_rel_lvlh_m_per_s, const Eigen::Matrix<double, 12, 12>& cov_object_rel) {
+  const InertialState<double> c =
+      chaser_from_relative_lvlh(r_o_i, v_o_i, r_rel_lvlh_m, v_rel_lvlh_m_per_s);
+  // (ρ, ρ̇) = g(o, c) has ∂/∂(o, c) = [A B]; its inverse c = h(o, ρ, ρ̇) has ∂c/∂o = −B⁻¹A and
+  // ∂c/∂(ρ, ρ̇) = B⁻¹ (B is invertible: T_lvlh_i on the diagonal blocks).
+  const Eigen::Matrix<double, 6, 12> G = relative_state_lvlh_jacobian(r_o_i, v_o_i, c.r_i, c.v_i);
+  const Eigen::Matrix<double, 6, 6> B_inv = G.rightCols<6>().inverse();
+  Eigen::Matrix<double, 12, 12> J = Eigen::Matrix<double, 12, 12>::Zero();
+  J.topLeftCorner<6, 6>().setIdentity();
+  J.bottomLeftCorner<6, 6>() = -B_inv * G.leftCols<6>();
+  J.bottomRightCorner<6, 6>() = B_inv;
+  return J * cov_object_rel * J.transpose();
+}
+
 }  // namespace lincov_mc::core

@@ -277,26 +277,12 @@ namespace {
 /// Covariance of (r_o, v_o, r_c, v_c) inertial from σ of the object (per LVLH axis) and of the
 /// relative LVLH state, independent; first-order map through chaser_from_relative_lvlh().
 MatrixXd vehicles_covariance(const VectorXd& xbar12, const RendezvousInitialSigma& s) {
-  const Matrix3d T_i_lvlh =
-      core::dcm_lvlh_from_inertial(Vector3d(xbar12.segment<3>(0)), Vector3d(xbar12.segment<3>(3)))
-          .transpose();
-  MatrixXd D = MatrixXd::Zero(12, 12);
-  D.block<3, 3>(0, 0) = T_i_lvlh * s.object_r_m.cwiseAbs2().asDiagonal() * T_i_lvlh.transpose();
-  D.block<3, 3>(3, 3) =
-      T_i_lvlh * s.object_v_m_per_s.cwiseAbs2().asDiagonal() * T_i_lvlh.transpose();
-  D.block<3, 3>(6, 6) = s.rel_r_m.cwiseAbs2().asDiagonal();
-  D.block<3, 3>(9, 9) = s.rel_v_m_per_s.cwiseAbs2().asDiagonal();
-  auto g = [](const auto& q) {
-    using T = typename std::decay_t<decltype(q)>::Scalar;
-    const core::InertialState<T> c =
-        core::chaser_from_relative_lvlh(q.template segment<3>(0), q.template segment<3>(3),
-                                        q.template segment<3>(6), q.template segment<3>(9));
-    VecX<T> out(12);
-    out << q.template head<6>(), c.r_i, c.v_i;
-    return out;
-  };
-  const MatrixXd J = core::autodiff_jacobian(g, 12, 12, xbar12);
-  return (J * D) * J.transpose();
+  const Vector3d r_o = xbar12.segment<3>(0);
+  const Vector3d v_o = xbar12.segment<3>(3);
+  return core::object_chaser_covariance_inertial(
+      r_o, v_o, xbar12.segment<3>(6), xbar12.segment<3>(9),
+      core::object_and_relative_lvlh_covariance(r_o, v_o, s.object_r_m, s.object_v_m_per_s,
+                                                s.rel_r_m, s.rel_v_m_per_s));
 }
 
 /// Places the 12×12 (r_o, v_o, r_c, v_c) covariance at the given error offsets of P.

@@ -230,30 +230,14 @@ MatrixXd TranslationalSystem::vehicle_covariance(const Vector3d& sigma_rel_r_m,
   const core::InertialState<double> o = core::circular_orbit_state(
       options_.mu_m3_per_s2, options_.earth_radius_m + options_.altitude_m,
       options_.inclination_rad, options_.raan_rad, options_.arg_latitude_rad);
-  const Matrix3d T_i_lvlh = core::dcm_lvlh_from_inertial(o.r_i, o.v_i).transpose();
   // Independent errors of (object r, object v, relative r, relative v): object σ in LVLH axes.
-  MatrixXd D_orel = MatrixXd::Zero(12, 12);
-  D_orel.block<3, 3>(0, 0) =
-      T_i_lvlh * options_.sigma_object_r_m.cwiseAbs2().asDiagonal() * T_i_lvlh.transpose();
-  D_orel.block<3, 3>(3, 3) =
-      T_i_lvlh * options_.sigma_object_v_m_per_s.cwiseAbs2().asDiagonal() * T_i_lvlh.transpose();
-  D_orel.block<3, 3>(6, 6) = sigma_rel_r_m.cwiseAbs2().asDiagonal();
-  D_orel.block<3, 3>(9, 9) = sigma_rel_v_m_per_s.cwiseAbs2().asDiagonal();
+  const Eigen::Matrix<double, 12, 12> D_orel = core::object_and_relative_lvlh_covariance(
+      o.r_i, o.v_i, options_.sigma_object_r_m, options_.sigma_object_v_m_per_s, sigma_rel_r_m,
+      sigma_rel_v_m_per_s);
   if (relative_lvlh) return D_orel;
   // Chaser inertial state from (object, relative LVLH): first-order map of the errors.
-  VectorXd xbar(12);
-  xbar << o.r_i, o.v_i, options_.r0_lvlh_m, options_.v0_lvlh_m_per_s;
-  auto g = [](const auto& q) {
-    using T = typename std::decay_t<decltype(q)>::Scalar;
-    const core::InertialState<T> c =
-        core::chaser_from_relative_lvlh(q.template segment<3>(0), q.template segment<3>(3),
-                                        q.template segment<3>(6), q.template segment<3>(9));
-    VecX<T> out(12);
-    out << q.template head<6>(), c.r_i, c.v_i;
-    return out;
-  };
-  const MatrixXd J = core::autodiff_jacobian(g, 12, 12, xbar);
-  return (J * D_orel) * J.transpose();
+  return core::object_chaser_covariance_inertial(o.r_i, o.v_i, options_.r0_lvlh_m,
+                                                 options_.v0_lvlh_m_per_s, D_orel);
 }
 
 MatrixXd TranslationalSystem::initial_dispersion_covariance() const {

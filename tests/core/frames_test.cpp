@@ -109,6 +109,52 @@ TEST(FramesTest, RelativeStateJacobianMatchesAutodiff) {
   EXPECT_TRUE(total.pass) << format_jacobian_check_line(total);
 }
 
+// The (object, relative LVLH) → (object, chaser inertial) covariance map against the same map
+// through Ceres autodiff of chaser_from_relative_lvlh() (what the systems used before), at 24
+// random geometries with random σ (0.1 m–1 km, 1e-4–1 m/s). Bound: every entry within 1e-9 of
+// √(P_ii P_jj): both are first-order maps of the same function, the hand path's only error is the
+// 6×6 inverse's rounding (condition ~1e3·ε of the LVLH rotation rates).
+TEST(FramesTest, ObjectChaserCovarianceMatchesAutodiffMap) {
+  TestRng rng(104);
+  for (int i = 0; i < 24; ++i) {
+    const InertialState<double> o = random_object_state(rng);
+    const double range = std::pow(10.0, rng.uniform(std::log10(0.5), std::log10(2e4)));
+    const Eigen::Vector3d r_lvlh = range * rng.vector3(-1.0, 1.0).normalized();
+    const Eigen::Vector3d v_lvlh = rng.vector3(-2.0, 2.0);
+    auto sigma = [&](double lo, double hi) {
+      Eigen::Vector3d s;
+      for (int k = 0; k < 3; ++k)
+        s(k) = std::pow(10.0, rng.uniform(std::log10(lo), std::log10(hi)));
+      return s;
+    };
+    const Eigen::Matrix<double, 12, 12> D = object_and_relative_lvlh_covariance(
+        o.r_i, o.v_i, sigma(0.1, 1e3), sigma(1e-4, 1.0), sigma(0.1, 1e3), sigma(1e-4, 1.0));
+    const Eigen::Matrix<double, 12, 12> P =
+        object_chaser_covariance_inertial(o.r_i, o.v_i, r_lvlh, v_lvlh, D);
+    Eigen::VectorXd xbar(12);
+    xbar << o.r_i, o.v_i, r_lvlh, v_lvlh;
+    auto g = [](const auto& q) {
+      using T = typename std::decay_t<decltype(q)>::Scalar;
+      const InertialState<T> c =
+          chaser_from_relative_lvlh(q.template segment<3>(0), q.template segment<3>(3),
+                                    q.template segment<3>(6), q.template segment<3>(9));
+      VecX<T> out(12);
+      out << q.template head<6>(), c.r_i, c.v_i;
+      return out;
+    };
+    const Eigen::MatrixXd J = autodiff_jacobian(g, 12, 12, xbar);
+    const Eigen::MatrixXd P_ad = (J * D) * J.transpose();
+    double worst = 0.0;
+    for (int r = 0; r < 12; ++r) {
+      for (int c = 0; c < 12; ++c) {
+        worst =
+            std::max(worst, std::abs(P(r, c) - P_ad(r, c)) / std::sqrt(P_ad(r, r) * P_ad(c, c)));
+      }
+    }
+    EXPECT_LT(worst, 1e-9) << "geometry " << i;
+  }
+}
+
 TEST(FramesTest, RelativeStateRoundTrip) {
   TestRng rng(102);
   for (int i = 0; i < 100; ++i) {

@@ -136,6 +136,24 @@ Eigen::Matrix<double, 6, 12> relative_state_lvlh_jacobian(const Eigen::Vector3d&
                                                           const Eigen::Vector3d& r_c_i,
                                                           const Eigen::Vector3d& v_c_i);
 
+/// Covariance of (r_o, v_o, ρ, ρ̇), 12×12: independent errors of the object's inertial state with
+/// σ per LVLH axis (`sigma_object_*_lvlh`, rotated to inertial axes by the object's LVLH frame)
+/// and of the chaser's relative LVLH state ρ, ρ̇ (σ per LVLH axis) [m², m²/s²].
+Eigen::Matrix<double, 12, 12> object_and_relative_lvlh_covariance(
+    const Eigen::Vector3d& r_o_i, const Eigen::Vector3d& v_o_i,
+    const Eigen::Vector3d& sigma_object_r_lvlh_m,
+    const Eigen::Vector3d& sigma_object_v_lvlh_m_per_s, const Eigen::Vector3d& sigma_rel_r_lvlh_m,
+    const Eigen::Vector3d& sigma_rel_v_lvlh_m_per_s);
+
+/// `cov_object_rel` (of (r_o, v_o, ρ, ρ̇), e.g. object_and_relative_lvlh_covariance()) mapped to
+/// (r_o, v_o, r_c, v_c) inertial to first order through chaser_from_relative_lvlh() at the
+/// reference (r_o, v_o, ρ, ρ̇). Its Jacobian is the inverse of relative_state_lvlh_jacobian()'s
+/// [[I, 0], [A, B]]: [[I, 0], [−B⁻¹A, B⁻¹]] (tests/core/frames_test.cpp checks it against
+/// autodiff of chaser_from_relative_lvlh()).
+Eigen::Matrix<double, 12, 12> object_chaser_covariance_inertial(
+    const Eigen::Vector3d& r_o_i, const Eigen::Vector3d& v_o_i, const Eigen::Vector3d& r_rel_lvlh_m,
+    const Eigen::Vector3d& v_rel_lvlh_m_per_s, const Eigen::Matrix<double, 12, 12>& cov_object_rel);
+
 /// Mean motion `n = √(μ / a³)` [rad/s] of an orbit with semi-major axis a [m],
 /// gravitational parameter μ [m³/s²].
 template <typename T>
