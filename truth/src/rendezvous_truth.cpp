@@ -3,6 +3,7 @@
 
 #include "lincov_mc/truth/rendezvous_truth.hpp"
 
+#include <Eigen/SparseCore>
 #include <stdexcept>
 #include <string>
 #include <utility>
@@ -282,7 +283,10 @@ RendezvousContinuousJacobians RendezvousTruth::continuous_jacobians(
     J.G_w(e.params + i, noise_params_ + i) = 1.0;
     J.S_noise(noise_params_ + i, noise_params_ + i) = markov_psd(param_tau_(i), param_sigma_(i));
   }
-  J.S_w = J.G_w * J.S_noise * J.G_w.transpose();
+  // G_w is a selection with 3×3 I⁻¹ blocks: the product by its nonzeros (about 1 % of the dense
+  // 81×66 products' cost, the bulk of this function's time before).
+  const Eigen::SparseMatrix<double> G_w = J.G_w.sparseView();
+  J.S_w = (G_w * J.S_noise) * G_w.transpose();
   return J;
 }
 
