@@ -74,8 +74,10 @@ int run_plan_command(const PlanCommand& command) {
   core::write_file_atomically(out / "plan.json", lincov::plan_json(plan).dump(2) + "\n");
   validation::write_lincov_outputs(shown, setup, data, out);
   std::cout << lincov::plan_table(plan);
-  std::cout << "plan: " << plan.options.size() << " options, LinCov " << plan.timing_s
-            << " s; wrote " << command.out_dir << "/{plan.json,report.html,summary.md}\n";
+  std::cout << "plan: " << plan.options.size() << " options, LinCov " << plan.timing_s << " s ("
+            << (plan.branched_at_s ? fmt::format("branched at t = {:g} s", *plan.branched_at_s)
+                                   : std::string("full runs"))
+            << "); wrote " << command.out_dir << "/{plan.json,report.html,summary.md}\n";
   return 0;
 }
 

@@ -7,6 +7,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstddef>
+#include <memory>
 #include <sstream>
 #include <stdexcept>
 #include <string>
@@ -51,6 +52,22 @@ struct CachedStep {
 
 constexpr std::size_t kMaxCachedSteps = 4;
 
+/// What LinCovObserver carries from one hook to the next (a checkpoint's engine state,
+/// LinCovObserver::save() and restore()): the covariance and its coordinates, the step models,
+/// the discretisation cache, a maneuver's pending Δv.
+struct ObserverState {
+  MatrixXd C;
+  MatrixXd M;
+  MatrixXd M_T;
+  Eigen::SparseMatrix<double> M_T_sparse;
+  StepModel start_model;
+  StepModel end_model;
+  StepModel cache_model;
+  std::vector<CachedStep> cache;
+  CachedStep scratch;
+  core::ManeuverResultStats pending;
+};
+
 class LinCovObserver final : public core::FlightObserver {
  public:
   LinCovObserver(const core::ClosedLoopSystem& system, const LinCovOptions& options,
@@ -84,6 +101,26 @@ class LinCovObserver final : public core::FlightObserver {
     C_.bottomRightCorner(nh_, nh_) = (dM * D0) * dM.transpose() + P0;
     core::symmetrize(C_);
     check_health(s0.t_s, "initial covariance");
+  }
+
+  /// The carried state, for a checkpoint (run_lincov_until()).
+  ObserverState save() const {
+    return {C_,         M_,           M_T_,   M_T_sparse_, start_model_,
+            end_model_, cache_model_, cache_, scratch_,    pending_};
+  }
+
+  /// Continues from a checkpoint's carried state instead of initialize() (resume_lincov()).
+  void restore(const ObserverState& o) {
+    C_ = o.C;
+    M_ = o.M;
+    M_T_ = o.M_T;
+    M_T_sparse_ = o.M_T_sparse;
+    start_model_ = o.start_model;
+    end_model_ = o.end_model;
+    cache_model_ = o.cache_model;
+    cache_ = o.cache;
+    scratch_ = o.scratch;
+    pending_ = o.pending;
   }
 
   void before_step(const core::ClosedLoopState& s, double /*t_end_s*/) override {
@@ -449,6 +486,8 @@ class LinCovObserver final : public core::FlightObserver {
     throw std::runtime_error(msg.str());
   }
 
+  // Every member carried from hook to hook is in ObserverState (save(), restore()): a resumed
+  // run must continue exactly as the unbroken one.
   const core::ClosedLoopSystem& system_;
   const LinCovOptions& options_;
   LinCovResults& results_;
@@ -487,8 +526,10 @@ std::string to_string(StepEvaluation evaluation) {
   return evaluation == StepEvaluation::kMidpoint ? "midpoint" : "start";
 }
 
-LinCovResults run_lincov(const core::ClosedLoopSystem& system, const LinCovOptions& options) {
-  const auto t0 = std::chrono::steady_clock::now();
+namespace {
+
+/// The results' header fields for `system` (no statistics yet).
+LinCovResults empty_results(const core::ClosedLoopSystem& system, const LinCovOptions& options) {
   LinCovResults results;
   results.engine = "lincov";
   results.system_name = system.name();
@@ -505,12 +546,91 @@ LinCovResults run_lincov(const core::ClosedLoopSystem& system, const LinCovOptio
                                ? core::StateLayout::concat({{"truth.", results.truth_layout},
                                                             {"nav_error.", results.nav_layout}})
                                : results.augmented_layout;
+  return results;
+}
 
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+}  // namespace
+
+LinCovResults run_lincov(const core::ClosedLoopSystem& system, const LinCovOptions& options) {
+  const auto t0 = std::chrono::steady_clock::now();
+  LinCovResults results = empty_results(system, options);
   core::ClosedLoopState s = system.reference_initial_state();
   LinCovObserver observer(system, options, results);
   observer.initialize(s);
   core::fly(system, s, nullptr, observer);
-  results.timing_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  results.timing_s = seconds_since(t0);
+  return results;
+}
+
+/// A checkpoint's content (lincov.hpp).
+struct LinCovCheckpoint::State {
+  LinCovOptions options;
+  core::EventTimeline timeline;  ///< of the system flown to t_b
+  core::ClosedLoopState s;       ///< the reference state at t_b
+  LinCovResults results;         ///< up to t_b; timing_s: the time to t_b
+  ObserverState observer;
+};
+
+double LinCovCheckpoint::t_s() const { return state_->s.t_s; }
+
+const LinCovResults& LinCovCheckpoint::results() const { return state_->results; }
+
+LinCovCheckpoint run_lincov_until(const core::ClosedLoopSystem& system, double t_branch_s,
+                                  const LinCovOptions& options) {
+  const auto t0 = std::chrono::steady_clock::now();
+  auto state = std::make_shared<LinCovCheckpoint::State>();
+  state->options = options;
+  state->timeline = system.timeline();
+  state->results = empty_results(system, options);
+  state->s = system.reference_initial_state();
+  LinCovObserver observer(system, state->options, state->results);
+  observer.initialize(state->s);
+  core::fly_until(system, state->s, t_branch_s, nullptr, observer);
+  state->observer = observer.save();
+  state->results.timing_s = seconds_since(t0);
+  return LinCovCheckpoint(std::move(state));
+}
+
+LinCovResults resume_lincov(const LinCovCheckpoint& checkpoint,
+                            const core::ClosedLoopSystem& system) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const LinCovCheckpoint::State& c = checkpoint.state();
+  const auto refuse = [&](const std::string& why) {
+    std::ostringstream msg;
+    msg.precision(17);
+    msg << "LinCov: cannot resume the checkpoint of system '" << c.results.system_name
+        << "' at t = " << c.s.t_s << " s on system '" << system.name() << "': " << why;
+    throw std::invalid_argument(msg.str());
+  };
+  const auto layout_size = [](const core::StateLayout& l) {
+    return std::to_string(l.blocks().size()) + " blocks, " + std::to_string(l.error_size()) +
+           " error states";
+  };
+  const std::pair<const char*, std::pair<const core::StateLayout*, const core::StateLayout*>>
+      layouts[] = {{"truth", {&c.results.truth_layout, &system.truth_layout()}},
+                   {"navigation", {&c.results.nav_layout, &system.nav_layout()}},
+                   {"report", {&c.results.report_layout, &system.report_layout()}}};
+  for (const auto& [what, pair] : layouts) {
+    if (!(*pair.first == *pair.second)) {
+      refuse(std::string("its ") + what + " layout differs (" + layout_size(*pair.second) +
+             ", the checkpoint's " + layout_size(*pair.first) + ")");
+    }
+  }
+  if (system.dv_labels() != c.results.dv_labels) refuse("its Δv labels differ");
+  const std::string timeline = core::branch_mismatch(c.timeline, system.timeline(), c.s.t_s);
+  if (!timeline.empty()) refuse(timeline);
+
+  LinCovResults results = c.results;
+  results.system_name = system.name();
+  core::ClosedLoopState s = c.s;
+  LinCovObserver observer(system, c.options, results);
+  observer.restore(c.observer);
+  core::resume_fly(system, s, nullptr, observer);
+  results.timing_s = c.results.timing_s + seconds_since(t0);
   return results;
 }
 

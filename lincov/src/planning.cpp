@@ -6,9 +6,12 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
+#include <memory>
 #include <sstream>
 #include <stdexcept>
 
+#include "lincov_mc/core/closed_loop_driver.hpp"
 #include "lincov_mc/core/input_error.hpp"
 
 namespace lincov_mc::lincov {
@@ -171,6 +174,42 @@ PlanOptionResult option_figures(const PlanCandidate& candidate, const LinCovResu
   return o;
 }
 
+std::optional<double> plan_branch_time(const std::vector<PlanCandidate>& candidates,
+                                       const std::vector<const core::ClosedLoopSystem*>& systems,
+                                       std::string& why) {
+  if (systems.size() < 2) {
+    why = "one option: nothing to share";
+    return std::nullopt;
+  }
+  double earliest_burn_s = std::numeric_limits<double>::infinity();
+  for (const PlanCandidate& c : candidates) {
+    if (c.midcourse_t_s) earliest_burn_s = std::min(earliest_burn_s, *c.midcourse_t_s);
+  }
+  const core::ClosedLoopSystem& first = *systems.front();
+  std::vector<const core::EventTimeline*> timelines;
+  for (const core::ClosedLoopSystem* s : systems) {
+    if (!(s->truth_layout() == first.truth_layout() && s->nav_layout() == first.nav_layout() &&
+          s->report_layout() == first.report_layout() && s->dv_labels() == first.dv_labels())) {
+      why = "full runs: the options' systems have different layouts";
+      return std::nullopt;
+    }
+    timelines.push_back(&s->timeline());
+  }
+  const std::optional<double> t = core::latest_branch_time(timelines, earliest_burn_s);
+  if (!t) {
+    why = fmt::format(
+        "full runs: no time after the start at or before the earliest burn (t = {:g} s) is a "
+        "stop of every option's timeline with the timelines equal before it",
+        earliest_burn_s);
+    return std::nullopt;
+  }
+  why = fmt::format(
+      "the options' flight before t = {:g} s (the earliest burn: t = {:g} s) is one: flown once, "
+      "each option resumed from it",
+      *t, earliest_burn_s);
+  return t;
+}
+
 PlanResult run_plan(const core::Scenario& scenario, const SystemFactory& factory,
                     const PlanOptions& options) {
   const std::vector<PlanCandidate> candidates = plan_candidates(scenario);
@@ -183,10 +222,24 @@ PlanResult run_plan(const core::Scenario& scenario, const SystemFactory& factory
   plan.position_block = options.position_block;
   plan.requirement_sigma3_m = 3.0 * p.arrival_position_dispersion_sigma_m;
   const auto start = std::chrono::steady_clock::now();
+  std::vector<std::unique_ptr<core::ClosedLoopSystem>> systems;
+  std::vector<const core::ClosedLoopSystem*> views;
   for (const PlanCandidate& c : candidates) {
-    const std::unique_ptr<core::ClosedLoopSystem> system = factory(candidate_scenario(scenario, c));
-    plan.lincov.push_back(run_lincov(*system, options.lincov));
-    plan.options.push_back(option_figures(c, plan.lincov.back(), m.name, m.arrival_t_s,
+    systems.push_back(factory(candidate_scenario(scenario, c)));
+    views.push_back(systems.back().get());
+  }
+  if (options.branch) {
+    plan.branched_at_s = plan_branch_time(candidates, views, plan.branching);
+  } else {
+    plan.branching = "full runs: branching switched off";
+  }
+  std::optional<LinCovCheckpoint> shared;
+  if (plan.branched_at_s)
+    shared = run_lincov_until(*views.front(), *plan.branched_at_s, options.lincov);
+  for (std::size_t i = 0; i < candidates.size(); ++i) {
+    plan.lincov.push_back(shared ? resume_lincov(*shared, *views[i])
+                                 : run_lincov(*views[i], options.lincov));
+    plan.options.push_back(option_figures(candidates[i], plan.lincov.back(), m.name, m.arrival_t_s,
                                           options.position_block, plan.requirement_sigma3_m,
                                           scenario.source_path));
   }
@@ -254,6 +307,8 @@ ordered_json plan_json(const PlanResult& plan) {
   doc["selected"] =
       plan.selected ? ordered_json(plan.options[*plan.selected].name) : ordered_json();
   doc["timing_s"] = plan.timing_s;
+  doc["branched_at_s"] = plan.branched_at_s ? ordered_json(*plan.branched_at_s) : ordered_json();
+  doc["branching"] = plan.branching;
   return doc;
 }
 

@@ -16,6 +16,7 @@
 
 #include "../core/scenario_mutation.hpp"
 #include "browser.hpp"
+#include "short_example_a.hpp"
 
 namespace lincov_mc::app {
 namespace {
@@ -260,37 +261,6 @@ TEST(CommandsCli, BadOptionsExitTwoAndWriteNothing) {
   EXPECT_FALSE(fs::exists(out));
 }
 
-// Example A cut to 400 s for CI (about 15 s of LinCov for the 4 options, against 60 s for the
-// full scenario): the transfer burn at 40 s from x = −1300 m (the initial position moved back
-// along the coelliptic drift, 1.5·n·1000 m/s × 40 s), a 5-min transfer arriving at 340 s, and
-// the midcourse options `options` (minutes before the arrival).
-fs::path ShortExampleA(const fs::path& dir, const std::string& options) {
-  std::vector<std::string> lines =
-      lincov_mc::testing::read_lines(lincov_mc::testing::shipped("example_a.toml"));
-  const auto replace = [&](const std::string& after, const std::string& prefix,
-                           const std::string& text) {
-    std::size_t i = 0;
-    if (!after.empty()) {
-      while (i < lines.size() && lines[i].rfind(after, 0) != 0) ++i;
-    }
-    while (i < lines.size() && lines[i].rfind(prefix, 0) != 0) ++i;
-    if (i == lines.size()) throw std::runtime_error("example_a.toml: no line " + prefix);
-    lines[i] = text;
-  };
-  replace("", "duration_s =", "duration_s = 400.0");
-  replace("", "t_s = 1900.0", "t_s = 400.0");
-  replace("[initial]",
-          "position_lvlh_m =", "position_lvlh_m = [-1367.8819992166614, 0.0, -1000.0]");
-  replace("[[maneuvers]]", "t_s = 600.0", "t_s = 40.0");
-  replace("[[maneuvers]]", "arrival_t_s = 1800.0", "arrival_t_s = 340.0");
-  replace("[[maneuvers]]", "t_s = 1500.0", "t_s = 280.0");
-  replace("[planning]", "midcourse_options_min_before_arrival",
-          "midcourse_options_min_before_arrival = " + options);
-  const fs::path file = dir / "example_a_short.toml";
-  lincov_mc::testing::write_lines(file, lines);
-  return file;
-}
-
 // `plan` on the short Example A at errors ×0.1 (so that some options meet the 4 m requirement
 // and the selection has a choice; LinCov is linear, so every σ is 0.1× Table 1's): run once,
 // checked several ways. plan.json's contract (fields, types, null for "none"), the selection
@@ -298,7 +268,7 @@ fs::path ShortExampleA(const fs::path& dir, const std::string& options) {
 // every LinCov plot, no console message — in headless Chromium.
 TEST(CommandsCli, PlanWritesItsContractAndReport) {
   const fs::path dir = Scratch("plan");
-  const fs::path scenario = ShortExampleA(dir, "[0.5, 1.0, 2.0]");
+  const fs::path scenario = lincov_mc::testing::short_example_a(dir, "[0.5, 1.0, 2.0]");
   const RunResult r = RunCli(
       "plan '" + scenario.string() + "' --error-scale 0.1 --out '" + (dir / "out").string() + "'",
       dir);
@@ -411,7 +381,8 @@ TEST(CommandsCli, PlanBadInputExitsTwoAndWritesNothing) {
   const fs::path dir = Scratch("plan_bad");
   const fs::path out = dir / "out";
   const std::string out_opt = " --out '" + out.string() + "'";
-  const fs::path outside = ShortExampleA(dir, "[0.5, 1.0, 6.0]");  // 6 min: t = −20 s
+  const fs::path outside =
+      lincov_mc::testing::short_example_a(dir, "[0.5, 1.0, 6.0]");  // 6 min: t = −20 s
   const std::vector<std::pair<std::string, std::string>> cases = {
       {std::string("plan ") + kScenario, "missing table [planning]"},
       {"plan '" + outside.string() + "'", "planning.midcourse_options_min_before_arrival[2]"},

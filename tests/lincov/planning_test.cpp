@@ -297,6 +297,11 @@ TEST(Planning, PlanJsonContract) {
   EXPECT_EQ(j.at("selected"), "T-5 min");
   EXPECT_TRUE(j.at("definitions").at("total_dv_sigma3_m_s").is_string());
   EXPECT_EQ(j.at("requirement").at("arrival_position_sigma3_m"), 4.0);
+  // Full runs: branched_at_s null; a branch: its time, and the reason as text either way.
+  EXPECT_TRUE(j.at("branched_at_s").is_null());
+  EXPECT_TRUE(j.at("branching").is_string());
+  plan.branched_at_s = 1200.0;
+  EXPECT_EQ(plan_json(plan).at("branched_at_s"), 1200.0);
 
   plan.options[1].meets_requirement = false;
   plan.selected = select_option(plan.options);

@@ -29,3 +29,11 @@ lincov_mc_add_test(systems_rendezvous_lincov_structure_test
   DEPS
     lincov_mc::systems
     lincov_mc::lincov)
+
+# The plan branched at the options' shared flight against full runs, on the short Example A.
+lincov_mc_add_test(systems_rendezvous_plan_branch_test
+  SOURCES
+    rendezvous_plan_branch_test.cpp
+  DEPS
+    lincov_mc::systems
+    lincov_mc::lincov)

@@ -24,7 +24,9 @@
 /// implemented.
 
 #include <Eigen/Core>
+#include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "lincov_mc/core/closed_loop_system.hpp"
@@ -119,6 +121,44 @@ struct LinCovResults : core::EngineResults {
 ///   semi-definiteness beyond LinCovOptions::psd_tolerance (the message names the time, the
 ///   event and the blocks where it happened).
 LinCovResults run_lincov(const core::ClosedLoopSystem& system, const LinCovOptions& options = {});
+
+/// A LinCov run stopped at a branch time t_b (run_lincov_until()): the reference state at t_b
+/// (after the steps to it, before its events and grid point), the carried covariance and the
+/// engine's state (M_T, the discretisation cache, the step count), the results up to t_b, the
+/// options and the timeline flown. resume_lincov() continues it on any system whose layouts are
+/// the same and whose timeline agrees before t_b — the same run, or another plan option, so the
+/// flight the options share is flown once (docs/planning.md). Copies are cheap (shared, const).
+class LinCovCheckpoint {
+ public:
+  struct State;  ///< lincov.cpp
+  explicit LinCovCheckpoint(std::shared_ptr<const State> state) : state_(std::move(state)) {}
+  double t_s() const;                    ///< the branch time t_b [s]
+  const LinCovResults& results() const;  ///< the results up to t_b (key times, grid, Δv before it)
+  const State& state() const { return *state_; }
+
+ private:
+  std::shared_ptr<const State> state_;
+};
+
+/// run_lincov() up to `t_branch_s` (core::fly_until()): every event and grid point before it,
+/// and the steps to it.
+/// @throws std::invalid_argument if t_branch_s is not a stop of the system's timeline
+///   (core::is_stop()); otherwise as run_lincov().
+LinCovCheckpoint run_lincov_until(const core::ClosedLoopSystem& system, double t_branch_s,
+                                  const LinCovOptions& options = {});
+
+/// Continues `checkpoint` on `system` from t_b to the end of `system`'s timeline, with the
+/// checkpoint's options (core::resume_fly(): the events and grid points at t_b first). The
+/// results are the whole run's: those up to t_b, then `system`'s; timing_s includes the time to
+/// t_b. On the system the checkpoint was made on, the results equal run_lincov()'s exactly; on
+/// another, they are that system's run_lincov() whenever its flight before t_b is the
+/// checkpoint's (same reference, Jacobians and covariance: what the caller knows, e.g. plan
+/// options that differ only in a maneuver at or after t_b).
+/// @throws std::invalid_argument if `system`'s truth, navigation or report layout or Δv labels
+///   differ from the checkpoint's, or its timeline does not agree with the checkpoint's before
+///   t_b or has no stop at t_b (core::branch_mismatch()); the message names what differs.
+LinCovResults resume_lincov(const LinCovCheckpoint& checkpoint,
+                            const core::ClosedLoopSystem& system);
 
 /// "hand_written" or "autodiff".
 std::string to_string(core::JacobianSource source);

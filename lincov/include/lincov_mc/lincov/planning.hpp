@@ -115,6 +115,11 @@ struct PlanResult {
   std::vector<PlanOptionResult> options;  ///< in candidate order
   std::optional<std::size_t> selected;    ///< index into options; none: no option meets
   double timing_s = 0.0;                  ///< wall time of all candidates' LinCov [s]
+  /// The branch time: the options' shared flight before it was flown once and each option
+  /// resumed from it (run_lincov_until(), resume_lincov()); nullopt: full runs.
+  std::optional<double> branched_at_s;
+  /// Why the options branched where they did, or why they did not (full runs).
+  std::string branching;
   /// The LinCov results of each option (same order), for the report.
   std::vector<LinCovResults> lincov;
 };
@@ -127,6 +132,10 @@ using SystemFactory =
 struct PlanOptions {
   LinCovOptions lincov;                  ///< for every candidate's run
   std::string position_block = "rel.r";  ///< report block of the arrival position (LVLH, 3)
+  /// Fly the options' shared flight once (up to the latest stop of every option's timeline at or
+  /// before the earliest candidate burn, before which the timelines agree) and resume each option
+  /// from it; false, or no such time: one full LinCov run per option. Same results either way.
+  bool branch = true;
 };
 
 /// Whether an arrival 3σ meets the requirement: every axis ≤ `requirement_sigma3_m`.
@@ -145,7 +154,16 @@ PlanOptionResult option_figures(const PlanCandidate& candidate, const LinCovResu
                                 const std::string& position_block, double requirement_sigma3_m,
                                 const std::filesystem::path& scenario_file);
 
-/// Runs LinCov on every candidate of `scenario.planning` and selects one (file comment).
+/// The branch time of the candidates' systems (same order as `candidates`): the latest time at
+/// or before the earliest candidate burn that is a stop of every system's timeline and before
+/// which the timelines agree (core::latest_branch_time()), with the systems' layouts equal;
+/// nullopt if there is none (after the start) or only one candidate. `why` says which.
+std::optional<double> plan_branch_time(const std::vector<PlanCandidate>& candidates,
+                                       const std::vector<const core::ClosedLoopSystem*>& systems,
+                                       std::string& why);
+
+/// Runs LinCov on every candidate of `scenario.planning` and selects one (file comment). With
+/// PlanOptions::branch, the flight before plan_branch_time() is flown once.
 /// @throws core::InputError if the scenario has no `[planning]` or no key time at the arrival;
 ///   what the factory and run_lincov() throw passes through.
 PlanResult run_plan(const core::Scenario& scenario, const SystemFactory& factory,
