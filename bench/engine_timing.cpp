@@ -10,6 +10,8 @@
 //   - plan-equivalent: building the system and running LinCov for each of the four planning
 //     options — no midcourse, and the midcourse at T−2, T−5, T−10 min before arrival (the
 //     scenario's [planning] options) — one core, summed;
+//   - plan: run_plan() itself, which flies the options' shared flight once and branches
+//     (docs/planning.md), one core;
 //   - Monte Carlo samples per second per core at N = --mc-samples on 1 thread and on 2 threads,
 //     and the scaling from 1 to 2;
 //   - of the LinCov time, the system's own reference flight (core::fly with no observer);
@@ -27,6 +29,7 @@
 #include <cstring>
 #include <functional>
 #include <iostream>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -34,6 +37,7 @@
 #include "lincov_mc/core/closed_loop_driver.hpp"
 #include "lincov_mc/core/scenario.hpp"
 #include "lincov_mc/lincov/lincov.hpp"
+#include "lincov_mc/lincov/planning.hpp"
 #include "lincov_mc/montecarlo/monte_carlo.hpp"
 #include "lincov_mc/systems/rendezvous_scenario.hpp"
 #include "lincov_mc/systems/rendezvous_system.hpp"
@@ -170,6 +174,17 @@ int rendezvous(const std::string& file, long mc_samples, int repeats) {
                 << (i + 1 < each.size() ? "," : "");
     }
     std::cout << ")\n";
+    // The plan loop itself (lincov/planning.hpp): the options' shared flight flown once.
+    lincov_mc::lincov::PlanResult result;
+    const Timing run_plan = time_median(repeats, [&] {
+      result = lincov_mc::lincov::run_plan(scenario, [](const lincov_mc::core::Scenario& c) {
+        return sys::make_rendezvous_system(c, std::nullopt);
+      });
+    });
+    std::cout << "  plan (run_plan):       " << run_plan.wall_s << " s wall, " << run_plan.cpu_s
+              << " s CPU for " << result.options.size() << " options (branch points [s]:";
+    for (const double t : result.branch_points_s) std::cout << " " << t;
+    std::cout << (result.branch_points_s.empty() ? " none: full runs" : "") << ")\n";
   }
 
   double mc1_cpu = 0.0;

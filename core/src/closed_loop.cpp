@@ -114,6 +114,19 @@ bool same_event(const EventTimeline& ta, const Event& a, const EventTimeline& tb
          event_name(ta, a) == event_name(tb, b);
 }
 
+/// Throws unless t_until_s is a stop at or after the state's time (fly_until(), resume_fly()).
+void check_until(const char* where, const EventTimeline& timeline, const ClosedLoopState& s,
+                 double t_until_s) {
+  if (t_until_s == std::numeric_limits<double>::infinity()) return;
+  if (!(t_until_s >= s.t_s) || !is_stop(timeline, t_until_s)) {
+    throw std::invalid_argument(
+        std::string(where) + ": t = " + seconds(t_until_s) +
+        " is not a stop of the timeline at or after the state's t = " + seconds(s.t_s) +
+        " (an event time, a grid time or the duration): a flight broken "
+        "there would not take fly()'s steps");
+  }
+}
+
 }  // namespace
 
 void fly(const ClosedLoopSystem& system, ClosedLoopState& s, RandomDraws* draws,
@@ -131,24 +144,19 @@ bool is_stop(const EventTimeline& timeline, double t_s) {
 
 void fly_until(const ClosedLoopSystem& system, ClosedLoopState& s, double t_until_s,
                RandomDraws* draws, FlightObserver& observer) {
-  if (!(t_until_s >= s.t_s) || !is_stop(system.timeline(), t_until_s)) {
-    throw std::invalid_argument(
-        "fly_until: t = " + seconds(t_until_s) +
-        " is not a stop of the timeline at or after the state's t = " + seconds(s.t_s) +
-        " (an event time, a grid time or the duration): a flight broken "
-        "there would not take fly()'s steps");
-  }
+  check_until("fly_until", system.timeline(), s, t_until_s);
   fly_from(system, s, draws, observer, 0, 0, t_until_s);
 }
 
 void resume_fly(const ClosedLoopSystem& system, ClosedLoopState& s, RandomDraws* draws,
-                FlightObserver& observer) {
+                FlightObserver& observer, double t_until_s) {
   const EventTimeline& timeline = system.timeline();
   if (!is_stop(timeline, s.t_s)) {
     throw std::invalid_argument("resume_fly: t = " + seconds(s.t_s) +
                                 " is not a stop of the system's timeline (an event time, a grid "
                                 "time or the duration): its steps from there would not be fly()'s");
   }
+  check_until("resume_fly", timeline, s, t_until_s);
   // Everything before s.t_s was flown; the events and grid points at s.t_s were not.
   const auto& events = timeline.events;
   const std::size_t next_event =
@@ -158,8 +166,7 @@ void resume_fly(const ClosedLoopSystem& system, ClosedLoopState& s, RandomDraws*
   const auto& grid = timeline.output_grid_s;
   const std::size_t next_grid =
       static_cast<std::size_t>(std::lower_bound(grid.begin(), grid.end(), s.t_s) - grid.begin());
-  fly_from(system, s, draws, observer, next_event, next_grid,
-           std::numeric_limits<double>::infinity());
+  fly_from(system, s, draws, observer, next_event, next_grid, t_until_s);
 }
 
 double first_difference_s(const EventTimeline& a, const EventTimeline& b) {

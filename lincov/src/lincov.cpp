@@ -7,6 +7,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstddef>
+#include <limits>
 #include <memory>
 #include <sstream>
 #include <stdexcept>
@@ -595,8 +596,12 @@ LinCovCheckpoint run_lincov_until(const core::ClosedLoopSystem& system, double t
   return LinCovCheckpoint(std::move(state));
 }
 
-LinCovResults resume_lincov(const LinCovCheckpoint& checkpoint,
-                            const core::ClosedLoopSystem& system) {
+namespace {
+
+/// resume_lincov() up to t_until_s (+∞: the end): the checks, then the flight; the state at the
+/// stop into `out` (its results, reference state and engine state).
+void resume(const LinCovCheckpoint& checkpoint, const core::ClosedLoopSystem& system,
+            double t_until_s, LinCovCheckpoint::State& out) {
   const auto t0 = std::chrono::steady_clock::now();
   const LinCovCheckpoint::State& c = checkpoint.state();
   const auto refuse = [&](const std::string& why) {
@@ -624,14 +629,32 @@ LinCovResults resume_lincov(const LinCovCheckpoint& checkpoint,
   const std::string timeline = core::branch_mismatch(c.timeline, system.timeline(), c.s.t_s);
   if (!timeline.empty()) refuse(timeline);
 
-  LinCovResults results = c.results;
-  results.system_name = system.name();
-  core::ClosedLoopState s = c.s;
-  LinCovObserver observer(system, c.options, results);
+  out.options = c.options;
+  out.timeline = system.timeline();
+  out.results = c.results;
+  out.results.system_name = system.name();
+  out.s = c.s;
+  LinCovObserver observer(system, out.options, out.results);
   observer.restore(c.observer);
-  core::resume_fly(system, s, nullptr, observer);
-  results.timing_s = c.results.timing_s + seconds_since(t0);
-  return results;
+  core::resume_fly(system, out.s, nullptr, observer, t_until_s);
+  out.observer = observer.save();
+  out.results.timing_s = c.results.timing_s + seconds_since(t0);
+}
+
+}  // namespace
+
+LinCovResults resume_lincov(const LinCovCheckpoint& checkpoint,
+                            const core::ClosedLoopSystem& system) {
+  LinCovCheckpoint::State end;
+  resume(checkpoint, system, std::numeric_limits<double>::infinity(), end);
+  return std::move(end.results);
+}
+
+LinCovCheckpoint resume_lincov_until(const LinCovCheckpoint& checkpoint,
+                                     const core::ClosedLoopSystem& system, double t_branch_s) {
+  auto state = std::make_shared<LinCovCheckpoint::State>();
+  resume(checkpoint, system, t_branch_s, *state);
+  return LinCovCheckpoint(std::move(state));
 }
 
 }  // namespace lincov_mc::lincov

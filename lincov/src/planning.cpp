@@ -174,6 +174,52 @@ PlanOptionResult option_figures(const PlanCandidate& candidate, const LinCovResu
   return o;
 }
 
+namespace {
+
+/// LinCov of the options `group` (indices into `systems`), whose flights are all `from`'s up to
+/// its time: the group splits there into the sets of options whose timelines still agree after
+/// it; a set of one is resumed to its end, a larger set flies what its options share once more
+/// (to plan_branch_time() of the set) and splits again — a tree of branch points, each one
+/// appended to `branch_points_s`.
+void split_and_run(const std::vector<std::size_t>& group, const LinCovCheckpoint& from,
+                   const std::vector<PlanCandidate>& candidates,
+                   const std::vector<const core::ClosedLoopSystem*>& systems,
+                   std::vector<std::optional<LinCovResults>>& runs,
+                   std::vector<double>& branch_points_s) {
+  std::vector<bool> placed(group.size(), false);
+  for (std::size_t a = 0; a < group.size(); ++a) {
+    if (placed[a]) continue;
+    std::vector<std::size_t> set = {group[a]};
+    const core::EventTimeline& ta = systems[group[a]]->timeline();
+    for (std::size_t b = a + 1; b < group.size(); ++b) {
+      if (!placed[b] && core::first_difference_s(ta, systems[group[b]]->timeline()) > from.t_s()) {
+        set.push_back(group[b]);
+        placed[b] = true;
+      }
+    }
+    std::optional<double> t;
+    if (set.size() > 1) {
+      std::vector<PlanCandidate> set_candidates;
+      std::vector<const core::ClosedLoopSystem*> set_systems;
+      for (const std::size_t i : set) {
+        set_candidates.push_back(candidates[i]);
+        set_systems.push_back(systems[i]);
+      }
+      std::string why;
+      t = plan_branch_time(set_candidates, set_systems, why);
+    }
+    if (!t || *t <= from.t_s()) {
+      for (const std::size_t i : set) runs[i] = resume_lincov(from, *systems[i]);
+      continue;
+    }
+    branch_points_s.push_back(*t);
+    split_and_run(set, resume_lincov_until(from, *systems[set.front()], *t), candidates, systems,
+                  runs, branch_points_s);
+  }
+}
+
+}  // namespace
+
 std::optional<double> plan_branch_time(const std::vector<PlanCandidate>& candidates,
                                        const std::vector<const core::ClosedLoopSystem*>& systems,
                                        std::string& why) {
@@ -233,12 +279,29 @@ PlanResult run_plan(const core::Scenario& scenario, const SystemFactory& factory
   } else {
     plan.branching = "full runs: branching switched off";
   }
-  std::optional<LinCovCheckpoint> shared;
-  if (plan.branched_at_s)
-    shared = run_lincov_until(*views.front(), *plan.branched_at_s, options.lincov);
+  std::vector<std::optional<LinCovResults>> runs(candidates.size());
+  if (plan.branched_at_s) {
+    const LinCovCheckpoint shared =
+        run_lincov_until(*views.front(), *plan.branched_at_s, options.lincov);
+    plan.branch_points_s.push_back(*plan.branched_at_s);
+    std::vector<std::size_t> all(candidates.size());
+    for (std::size_t i = 0; i < all.size(); ++i) all[i] = i;
+    split_and_run(all, shared, candidates, views, runs, plan.branch_points_s);
+    if (plan.branch_points_s.size() > 1) {
+      std::string later;
+      for (std::size_t i = 1; i < plan.branch_points_s.size(); ++i) {
+        later += fmt::format("{}{:g}", i > 1 ? ", " : "", plan.branch_points_s[i]);
+      }
+      plan.branching +=
+          "; then the options that share more of it branch again, at t = " + later + " s";
+    }
+  } else {
+    for (std::size_t i = 0; i < candidates.size(); ++i) {
+      runs[i] = run_lincov(*views[i], options.lincov);
+    }
+  }
   for (std::size_t i = 0; i < candidates.size(); ++i) {
-    plan.lincov.push_back(shared ? resume_lincov(*shared, *views[i])
-                                 : run_lincov(*views[i], options.lincov));
+    plan.lincov.push_back(std::move(*runs[i]));
     plan.options.push_back(option_figures(candidates[i], plan.lincov.back(), m.name, m.arrival_t_s,
                                           options.position_block, plan.requirement_sigma3_m,
                                           scenario.source_path));
@@ -308,6 +371,7 @@ ordered_json plan_json(const PlanResult& plan) {
       plan.selected ? ordered_json(plan.options[*plan.selected].name) : ordered_json();
   doc["timing_s"] = plan.timing_s;
   doc["branched_at_s"] = plan.branched_at_s ? ordered_json(*plan.branched_at_s) : ordered_json();
+  doc["branch_points_s"] = plan.branch_points_s;
   doc["branching"] = plan.branching;
   return doc;
 }

@@ -278,6 +278,9 @@ TEST(CommandsCli, PlanWritesItsContractAndReport) {
   EXPECT_EQ(j.at("arrival_key_time"), "arrival-");
   EXPECT_EQ(j.at("arrival_t_s"), 340.0);
   EXPECT_EQ(j.at("requirement").at("arrival_position_sigma3_m"), 4.0);
+  // The options' shared flight flown once, to the earliest burn (T−2 min: 220 s).
+  EXPECT_EQ(j.at("branched_at_s"), 220.0);
+  EXPECT_NE(r.out.find("branched at t = 220 s"), std::string::npos) << r.out;
   const std::vector<std::pair<std::string, double>> expected = {
       {"none", -1.0}, {"T-0.5 min", 310.0}, {"T-1 min", 280.0}, {"T-2 min", 220.0}};
   const auto& options = j.at("options");

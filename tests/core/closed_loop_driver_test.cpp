@@ -110,6 +110,22 @@ TEST(ClosedLoopDriver, FlyUntilThenResumeIsFlyAtEveryKindOfStop) {
   }
 }
 
+// Broken twice (a branch of a branch): to 7 s, on to 60 s (resume_fly with an end), then to the
+// end.
+TEST(ClosedLoopDriver, BrokenTwiceIsFly) {
+  const testing::LinearToySystem toy(Toy(60.0));
+  const std::vector<Call> whole = unbroken(toy);
+  ClosedLoopState s = toy.reference_initial_state();
+  Recorder r;
+  fly_until(toy, s, 7.0, nullptr, r);
+  resume_fly(toy, s, nullptr, r, 60.0);
+  EXPECT_EQ(s.t_s, 60.0);
+  EXPECT_THROW(resume_fly(toy, s, nullptr, r, 30.0), std::invalid_argument);  // behind the state
+  resume_fly(toy, s, nullptr, r);
+  EXPECT_EQ(r.calls.size(), whole.size());
+  EXPECT_EQ(first_mismatch(whole, r.calls), whole.size());
+}
+
 // A branch: flown on the burn-at-60-s system to 60 s, resumed on the burn-at-80-s system. The two
 // timelines agree before 60 s and the toy's flight before a burn does not depend on its time, so
 // this is the 80-s system's own flight.

@@ -72,6 +72,19 @@ TEST(LinCovCheckpoint, ResumedOnABranchIsThatSystemsRun) {
   EXPECT_TRUE(SameLinCovResults(resume_lincov(run_lincov_until(late, 60.0), early), early_whole));
 }
 
+// A tree of branches, as the plan flies it: burns at 60, 80 and 100 s share their flight to 60 s;
+// the 80-s and 100-s ones to 80 s (resume_lincov_until); each leaf is its system's own run.
+TEST(LinCovCheckpoint, ABranchOfABranchIsThatSystemsRun) {
+  const testing::LinearToySystem b60(Toy(60.0)), b80(Toy(80.0)), b100(Toy(100.0));
+  const LinCovCheckpoint at60 = run_lincov_until(b60, 60.0);
+  const LinCovCheckpoint at80 = resume_lincov_until(at60, b100, 80.0);
+  EXPECT_EQ(at80.t_s(), 80.0);
+  EXPECT_TRUE(SameLinCovResults(resume_lincov(at60, b60), run_lincov(b60)));
+  EXPECT_TRUE(SameLinCovResults(resume_lincov(at80, b80), run_lincov(b80)));
+  EXPECT_TRUE(SameLinCovResults(resume_lincov(at80, b100), run_lincov(b100)));
+  EXPECT_THROW((void)resume_lincov_until(at80, b100, 70.0), std::invalid_argument);  // behind
+}
+
 TEST(LinCovCheckpoint, AResumeWhereTheTimelinesDifferBeforeTheBranchIsRefused) {
   const testing::LinearToySystem early(Toy(60.0));
   const testing::LinearToySystem late(Toy(80.0));

@@ -46,7 +46,7 @@ std::unique_ptr<core::ClosedLoopSystem> Build(const core::Scenario& s) {
 /// plan.json without the wall times and the branching (what may differ between the two ways).
 nlohmann::ordered_json Figures(const PlanResult& plan) {
   nlohmann::ordered_json j = plan_json(plan);
-  for (const char* k : {"timing_s", "branched_at_s", "branching"}) j.erase(k);
+  for (const char* k : {"timing_s", "branched_at_s", "branch_points_s", "branching"}) j.erase(k);
   for (auto& o : j.at("options")) o.erase("lincov_time_s");
   return j;
 }
@@ -59,6 +59,9 @@ TEST(RendezvousPlanBranch, ABranchedPlanIsTheFullRuns) {
   const PlanResult runs = run_plan(scenario, Build, full);
   ASSERT_TRUE(branched.branched_at_s.has_value()) << branched.branching;
   EXPECT_EQ(*branched.branched_at_s, 340.0 - 120.0);  // the earliest burn, T−2 min
+  // Then "none", T−1 and T−0.5 share their flight to T−1's burn, "none" and T−0.5 to T−0.5's.
+  EXPECT_EQ(branched.branch_points_s, (std::vector<double>{220.0, 280.0, 310.0}));
+  EXPECT_TRUE(runs.branch_points_s.empty());
   EXPECT_FALSE(runs.branched_at_s.has_value());
   EXPECT_NE(runs.branching.find("full runs"), std::string::npos);
   ASSERT_EQ(branched.lincov.size(), 4u);

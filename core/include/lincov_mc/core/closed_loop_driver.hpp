@@ -7,6 +7,7 @@
 /// LinCov calls it with none (the reference trajectory) and hooks its covariance propagation,
 /// update and correction onto the observer calls, so both see exactly the same steps and events.
 
+#include <limits>
 #include <optional>
 #include <string>
 #include <vector>
@@ -55,13 +56,16 @@ void fly_until(const ClosedLoopSystem& system, ClosedLoopState& s, double t_unti
                RandomDraws* draws, FlightObserver& observer);
 
 /// Continues, on `system`, a flight that fly_until() stopped at s.t_s: the events and grid
-/// points at and after s.t_s, in fly()'s order, to the end of the timeline. `system` may be
-/// another system than the one flown so far (a branch: a plan option), provided the two
-/// timelines agree before s.t_s (timeline_difference()) and the system's own flight before s.t_s
-/// would have been the same; fly_until() + resume_fly() on one system is fly(), call for call.
-/// @throws std::invalid_argument if s.t_s is not a stop of `system`'s timeline.
+/// points at and after s.t_s, in fly()'s order, to the end of the timeline — or, given
+/// `t_until_s`, up to it as fly_until() does (a branch of a branch). `system` may be another
+/// system than the one flown so far (a branch: a plan option), provided the two timelines agree
+/// before s.t_s (branch_mismatch()) and the system's own flight before s.t_s would have been
+/// the same; fly_until() + resume_fly() on one system is fly(), call for call.
+/// @throws std::invalid_argument if s.t_s is not a stop of `system`'s timeline, or t_until_s is
+///   before s.t_s or not a stop.
 void resume_fly(const ClosedLoopSystem& system, ClosedLoopState& s, RandomDraws* draws,
-                FlightObserver& observer);
+                FlightObserver& observer,
+                double t_until_s = std::numeric_limits<double>::infinity());
 
 /// The earliest time at which two timelines differ — an event (time, kind, id, order, or the
 /// name its id stands for), a grid time, the duration — or, if max_step_s differs, 0; +∞ if they

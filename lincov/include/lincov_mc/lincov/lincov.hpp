@@ -160,6 +160,14 @@ LinCovCheckpoint run_lincov_until(const core::ClosedLoopSystem& system, double t
 LinCovResults resume_lincov(const LinCovCheckpoint& checkpoint,
                             const core::ClosedLoopSystem& system);
 
+/// resume_lincov() up to `t_branch_s` (core::resume_fly() with an end): the checkpoint of
+/// `system`'s run there, for a branch of a branch (plan options that share more of their flight
+/// with each other than with the rest).
+/// @throws std::invalid_argument as resume_lincov(), and if t_branch_s is before the
+///   checkpoint's time or not a stop of `system`'s timeline.
+LinCovCheckpoint resume_lincov_until(const LinCovCheckpoint& checkpoint,
+                                     const core::ClosedLoopSystem& system, double t_branch_s);
+
 /// "hand_written" or "autodiff".
 std::string to_string(core::JacobianSource source);
 /// "navigation_error" or "navigation_dispersion".

@@ -118,6 +118,10 @@ struct PlanResult {
   /// The branch time: the options' shared flight before it was flown once and each option
   /// resumed from it (run_lincov_until(), resume_lincov()); nullopt: full runs.
   std::optional<double> branched_at_s;
+  /// Every branch point flown, branched_at_s first: after it, the options that share more of
+  /// their flight with each other (e.g. "none", T−2 and T−5 up to T−5's burn) fly it once more
+  /// and branch again. Empty: full runs.
+  std::vector<double> branch_points_s;
   /// Why the options branched where they did, or why they did not (full runs).
   std::string branching;
   /// The LinCov results of each option (same order), for the report.
@@ -163,7 +167,9 @@ std::optional<double> plan_branch_time(const std::vector<PlanCandidate>& candida
                                        std::string& why);
 
 /// Runs LinCov on every candidate of `scenario.planning` and selects one (file comment). With
-/// PlanOptions::branch, the flight before plan_branch_time() is flown once.
+/// PlanOptions::branch, the flight before plan_branch_time() is flown once, and from there each
+/// set of options that still agree shares its flight again up to its own branch time, down to
+/// one option (PlanResult::branch_points_s).
 /// @throws core::InputError if the scenario has no `[planning]` or no key time at the arrival;
 ///   what the factory and run_lincov() throw passes through.
 PlanResult run_plan(const core::Scenario& scenario, const SystemFactory& factory,
