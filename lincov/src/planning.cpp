@@ -250,8 +250,8 @@ std::optional<double> plan_branch_time(const std::vector<PlanCandidate>& candida
     return std::nullopt;
   }
   why = fmt::format(
-      "the options' flight before t = {:g} s (the earliest burn: t = {:g} s) is one: flown once, "
-      "each option resumed from it",
+      "the options share their flight before t = {:g} s (the earliest burn is at t = {:g} s): "
+      "flown once, each option resumed from it",
       *t, earliest_burn_s);
   return t;
 }
