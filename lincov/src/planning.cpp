@@ -6,9 +6,12 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
+#include <memory>
 #include <sstream>
 #include <stdexcept>
 
+#include "lincov_mc/core/closed_loop_driver.hpp"
 #include "lincov_mc/core/input_error.hpp"
 
 namespace lincov_mc::lincov {
@@ -171,6 +174,88 @@ PlanOptionResult option_figures(const PlanCandidate& candidate, const LinCovResu
   return o;
 }
 
+namespace {
+
+/// LinCov of the options `group` (indices into `systems`), whose flights are all `from`'s up to
+/// its time: the group splits there into the sets of options whose timelines still agree after
+/// it; a set of one is resumed to its end, a larger set flies what its options share once more
+/// (to plan_branch_time() of the set) and splits again — a tree of branch points, each one
+/// appended to `branch_points_s`.
+void split_and_run(const std::vector<std::size_t>& group, const LinCovCheckpoint& from,
+                   const std::vector<PlanCandidate>& candidates,
+                   const std::vector<const core::ClosedLoopSystem*>& systems,
+                   std::vector<std::optional<LinCovResults>>& runs,
+                   std::vector<double>& branch_points_s) {
+  std::vector<bool> placed(group.size(), false);
+  for (std::size_t a = 0; a < group.size(); ++a) {
+    if (placed[a]) continue;
+    std::vector<std::size_t> set = {group[a]};
+    const core::EventTimeline& ta = systems[group[a]]->timeline();
+    for (std::size_t b = a + 1; b < group.size(); ++b) {
+      if (!placed[b] && core::first_difference_s(ta, systems[group[b]]->timeline()) > from.t_s()) {
+        set.push_back(group[b]);
+        placed[b] = true;
+      }
+    }
+    std::optional<double> t;
+    if (set.size() > 1) {
+      std::vector<PlanCandidate> set_candidates;
+      std::vector<const core::ClosedLoopSystem*> set_systems;
+      for (const std::size_t i : set) {
+        set_candidates.push_back(candidates[i]);
+        set_systems.push_back(systems[i]);
+      }
+      std::string why;
+      t = plan_branch_time(set_candidates, set_systems, why);
+    }
+    if (!t || *t <= from.t_s()) {
+      for (const std::size_t i : set) runs[i] = resume_lincov(from, *systems[i]);
+      continue;
+    }
+    branch_points_s.push_back(*t);
+    split_and_run(set, resume_lincov_until(from, *systems[set.front()], *t), candidates, systems,
+                  runs, branch_points_s);
+  }
+}
+
+}  // namespace
+
+std::optional<double> plan_branch_time(const std::vector<PlanCandidate>& candidates,
+                                       const std::vector<const core::ClosedLoopSystem*>& systems,
+                                       std::string& why) {
+  if (systems.size() < 2) {
+    why = "one option: nothing to share";
+    return std::nullopt;
+  }
+  double earliest_burn_s = std::numeric_limits<double>::infinity();
+  for (const PlanCandidate& c : candidates) {
+    if (c.midcourse_t_s) earliest_burn_s = std::min(earliest_burn_s, *c.midcourse_t_s);
+  }
+  const core::ClosedLoopSystem& first = *systems.front();
+  std::vector<const core::EventTimeline*> timelines;
+  for (const core::ClosedLoopSystem* s : systems) {
+    if (!(s->truth_layout() == first.truth_layout() && s->nav_layout() == first.nav_layout() &&
+          s->report_layout() == first.report_layout() && s->dv_labels() == first.dv_labels())) {
+      why = "full runs: the options' systems have different layouts";
+      return std::nullopt;
+    }
+    timelines.push_back(&s->timeline());
+  }
+  const std::optional<double> t = core::latest_branch_time(timelines, earliest_burn_s);
+  if (!t) {
+    why = fmt::format(
+        "full runs: no time after the start at or before the earliest burn (t = {:g} s) is a "
+        "stop of every option's timeline with the timelines equal before it",
+        earliest_burn_s);
+    return std::nullopt;
+  }
+  why = fmt::format(
+      "the options share their flight before t = {:g} s (the earliest burn is at t = {:g} s): "
+      "flown once, each option resumed from it",
+      *t, earliest_burn_s);
+  return t;
+}
+
 PlanResult run_plan(const core::Scenario& scenario, const SystemFactory& factory,
                     const PlanOptions& options) {
   const std::vector<PlanCandidate> candidates = plan_candidates(scenario);
@@ -183,10 +268,41 @@ PlanResult run_plan(const core::Scenario& scenario, const SystemFactory& factory
   plan.position_block = options.position_block;
   plan.requirement_sigma3_m = 3.0 * p.arrival_position_dispersion_sigma_m;
   const auto start = std::chrono::steady_clock::now();
+  std::vector<std::unique_ptr<core::ClosedLoopSystem>> systems;
+  std::vector<const core::ClosedLoopSystem*> views;
   for (const PlanCandidate& c : candidates) {
-    const std::unique_ptr<core::ClosedLoopSystem> system = factory(candidate_scenario(scenario, c));
-    plan.lincov.push_back(run_lincov(*system, options.lincov));
-    plan.options.push_back(option_figures(c, plan.lincov.back(), m.name, m.arrival_t_s,
+    systems.push_back(factory(candidate_scenario(scenario, c)));
+    views.push_back(systems.back().get());
+  }
+  if (options.branch) {
+    plan.branched_at_s = plan_branch_time(candidates, views, plan.branching);
+  } else {
+    plan.branching = "full runs: branching switched off";
+  }
+  std::vector<std::optional<LinCovResults>> runs(candidates.size());
+  if (plan.branched_at_s) {
+    const LinCovCheckpoint shared =
+        run_lincov_until(*views.front(), *plan.branched_at_s, options.lincov);
+    plan.branch_points_s.push_back(*plan.branched_at_s);
+    std::vector<std::size_t> all(candidates.size());
+    for (std::size_t i = 0; i < all.size(); ++i) all[i] = i;
+    split_and_run(all, shared, candidates, views, runs, plan.branch_points_s);
+    if (plan.branch_points_s.size() > 1) {
+      std::string later;
+      for (std::size_t i = 1; i < plan.branch_points_s.size(); ++i) {
+        later += fmt::format("{}{:g}", i > 1 ? ", " : "", plan.branch_points_s[i]);
+      }
+      plan.branching +=
+          "; then the options that share more of it branch again, at t = " + later + " s";
+    }
+  } else {
+    for (std::size_t i = 0; i < candidates.size(); ++i) {
+      runs[i] = run_lincov(*views[i], options.lincov);
+    }
+  }
+  for (std::size_t i = 0; i < candidates.size(); ++i) {
+    plan.lincov.push_back(std::move(*runs[i]));
+    plan.options.push_back(option_figures(candidates[i], plan.lincov.back(), m.name, m.arrival_t_s,
                                           options.position_block, plan.requirement_sigma3_m,
                                           scenario.source_path));
   }
@@ -254,6 +370,9 @@ ordered_json plan_json(const PlanResult& plan) {
   doc["selected"] =
       plan.selected ? ordered_json(plan.options[*plan.selected].name) : ordered_json();
   doc["timing_s"] = plan.timing_s;
+  doc["branched_at_s"] = plan.branched_at_s ? ordered_json(*plan.branched_at_s) : ordered_json();
+  doc["branch_points_s"] = plan.branch_points_s;
+  doc["branching"] = plan.branching;
   return doc;
 }
 
