@@ -20,6 +20,7 @@
 //
 // Usage: build/bench/engine_timing [--scenario FILE] [--samples N] [--mc-samples N]
 //                                  [--repeats K] [--threads T]
+// (--mc-samples 0 with --scenario: the LinCov figures alone, no Monte Carlo.)
 
 #include <time.h>
 
@@ -187,6 +188,7 @@ int rendezvous(const std::string& file, long mc_samples, int repeats) {
     std::cout << (result.branch_points_s.empty() ? " none: full runs" : "") << ")\n";
   }
 
+  if (mc_samples <= 0) return 0;  // --mc-samples 0: LinCov figures only
   double mc1_cpu = 0.0;
   const double mc1 = monte_carlo_s(system, mc_samples, 1, repeats, &mc1_cpu);
   const double mc2 = monte_carlo_s(system, mc_samples, 2, repeats);

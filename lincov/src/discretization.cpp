@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
+#include <cstdint>
+#include <cstring>
 #include <unsupported/Eigen/MatrixFunctions>
 #include <vector>
 
@@ -62,11 +64,75 @@ void van_loan(const Eigen::MatrixXd& F, const Eigen::MatrixXd& Q_c, double dt_s,
   core::symmetrize(Q_d);
 }
 
-std::vector<std::vector<int>> coupled_groups(const Eigen::MatrixXd& F, const Eigen::MatrixXd& Q_c) {
-  const int n = static_cast<int>(F.rows());
-  // Union-find over the states, an edge wherever F or Q_c couples two of them.
-  std::vector<int> parent(static_cast<std::size_t>(n));
-  for (int i = 0; i < n; ++i) parent[static_cast<std::size_t>(i)] = i;
+namespace {
+
+using Eigen::Index;
+using Eigen::MatrixXd;
+
+std::size_t at(Index i) { return static_cast<std::size_t>(i); }
+
+/// True if one of the 4 doubles at p is nonzero (±0 are zero, a NaN is not: as x != 0.0). Sparse
+/// matrices are mostly zero, so 4 entries are tested with one branch.
+bool any_nonzero4(const double* p) {
+  std::uint64_t b[4];
+  std::memcpy(b, p, sizeof b);
+  return ((b[0] | b[1] | b[2] | b[3]) << 1) != 0;
+}
+
+/// Calls f(i, j, A_ij) for every nonzero of A, column by column.
+template <typename Fn>
+void for_each_nonzero(const MatrixXd& A, Fn f) {
+  const Index n = A.rows();
+  for (Index j = 0; j < A.cols(); ++j) {
+    const double* c = A.col(j).data();
+    Index i = 0;
+    for (; i + 4 <= n; i += 4) {
+      if (!any_nonzero4(c + i)) continue;
+      for (Index r = i; r < i + 4; ++r) {
+        if (c[r] != 0.0) f(r, j, c[r]);
+      }
+    }
+    for (; i < n; ++i) {
+      if (c[i] != 0.0) f(i, j, c[i]);
+    }
+  }
+}
+
+struct Entry {
+  int row, col;
+  double value;
+};
+
+std::vector<Entry> entries(const MatrixXd& A) {
+  std::vector<Entry> e;
+  for_each_nonzero(A, [&e](Index i, Index j, double v) {
+    e.push_back({static_cast<int>(i), static_cast<int>(j), v});
+  });
+  return e;
+}
+
+/// Rows of an n-row matrix from its entries (any order; within a row in the given order).
+SparseRows rows_of(Index n, const std::vector<Entry>& e) {
+  SparseRows r;
+  r.start.assign(at(n) + 1, 0);
+  for (const Entry& x : e) ++r.start[static_cast<std::size_t>(x.row) + 1];
+  for (Index i = 0; i < n; ++i) r.start[at(i) + 1] += r.start[at(i)];
+  r.col.resize(e.size());
+  r.value.resize(e.size());
+  std::vector<int> next(r.start.begin(), r.start.end() - 1);
+  for (const Entry& x : e) {
+    const std::size_t k = static_cast<std::size_t>(next[static_cast<std::size_t>(x.row)]++);
+    r.col[k] = x.col;
+    r.value[k] = x.value;
+  }
+  return r;
+}
+
+/// coupled_groups() from the entries of F and Q_c (union-find).
+std::vector<std::vector<int>> groups_of(Index n, const std::vector<Entry>& F,
+                                        const std::vector<Entry>& Q) {
+  std::vector<int> parent(at(n));
+  for (Index i = 0; i < n; ++i) parent[at(i)] = static_cast<int>(i);
   auto find = [&parent](int i) {
     while (parent[static_cast<std::size_t>(i)] != i) {
       parent[static_cast<std::size_t>(i)] =
@@ -75,27 +141,326 @@ std::vector<std::vector<int>> coupled_groups(const Eigen::MatrixXd& F, const Eig
     }
     return i;
   };
-  for (int j = 0; j < n; ++j) {
-    for (int i = 0; i < n; ++i) {
-      if (i != j && (F(i, j) != 0.0 || Q_c(i, j) != 0.0)) {
-        const int a = find(i);
-        const int b = find(j);
-        if (a != b) parent[static_cast<std::size_t>(std::max(a, b))] = std::min(a, b);
-      }
+  for (const std::vector<Entry>* e : {&F, &Q}) {
+    for (const Entry& x : *e) {
+      if (x.row == x.col) continue;
+      const int a = find(x.row);
+      const int b = find(x.col);
+      if (a != b) parent[static_cast<std::size_t>(std::max(a, b))] = std::min(a, b);
     }
   }
   std::vector<std::vector<int>> groups;
-  std::vector<int> group_of_root(static_cast<std::size_t>(n), -1);
-  for (int i = 0; i < n; ++i) {
-    const int r = find(i);
-    int& g = group_of_root[static_cast<std::size_t>(r)];
+  std::vector<int> group_of_root(at(n), -1);
+  for (Index i = 0; i < n; ++i) {
+    int& g = group_of_root[static_cast<std::size_t>(find(static_cast<int>(i)))];
     if (g < 0) {
       g = static_cast<int>(groups.size());
       groups.emplace_back();
     }
-    groups[static_cast<std::size_t>(g)].push_back(i);
+    groups[static_cast<std::size_t>(g)].push_back(static_cast<int>(i));
   }
   return groups;
+}
+
+/// One block of B rows of combine_columns(), at row r.
+template <int B>
+void combine_block(const double* X, Index ld, const int* l, const double* v, int m, double c,
+                   Index r, double* w, double* sum, Eigen::Array<double, B, 1>& w_max,
+                   Eigen::Array<double, B, 1>& sum_max) {
+  using Block = Eigen::Array<double, B, 1>;
+  Block acc = v[0] * Eigen::Map<const Block>(X + static_cast<Index>(l[0]) * ld + r);
+  for (int k = 1; k < m; ++k) {
+    acc += v[k] * Eigen::Map<const Block>(X + static_cast<Index>(l[k]) * ld + r);
+  }
+  acc *= c;
+  Eigen::Map<Block>(w + r) = acc;
+  if (sum != nullptr) {
+    Eigen::Map<Block> s(sum + r);
+    s += acc;
+    w_max = w_max.max(acc.abs());
+    sum_max = sum_max.max(s.abs());
+  }
+}
+
+/// w(r) = c·Σ_k v_k·X(r, l_k) for r in [r0, r1), X column-major with leading dimension ld, in
+/// register blocks of 16, 8 and 4 rows: each block of w is written once (a column axpy per term
+/// would load and store w m times). With `sum`: also sum(r) += w(r), and *w_max, *sum_max the
+/// largest |w(r)|, |sum(r)| over the range (one pass instead of three).
+void combine_columns(const double* X, Index ld, const int* l, const double* v, int m, double c,
+                     Index r0, Index r1, double* w, double* sum = nullptr, double* w_max = nullptr,
+                     double* sum_max = nullptr) {
+  Eigen::Array<double, 16, 1> wm16 = Eigen::Array<double, 16, 1>::Zero(), sm16 = wm16;
+  Eigen::Array<double, 8, 1> wm8 = Eigen::Array<double, 8, 1>::Zero(), sm8 = wm8;
+  Eigen::Array<double, 4, 1> wm4 = Eigen::Array<double, 4, 1>::Zero(), sm4 = wm4;
+  Index r = r0;
+  for (; r + 16 <= r1; r += 16) combine_block<16>(X, ld, l, v, m, c, r, w, sum, wm16, sm16);
+  if (r + 8 <= r1) {
+    combine_block<8>(X, ld, l, v, m, c, r, w, sum, wm8, sm8);
+    r += 8;
+  }
+  if (r + 4 <= r1) {
+    combine_block<4>(X, ld, l, v, m, c, r, w, sum, wm4, sm4);
+    r += 4;
+  }
+  double wm = 0.0, sm = 0.0;
+  for (; r < r1; ++r) {
+    double acc = v[0] * X[static_cast<Index>(l[0]) * ld + r];
+    for (int k = 1; k < m; ++k) acc += v[k] * X[static_cast<Index>(l[k]) * ld + r];
+    acc *= c;
+    w[r] = acc;
+    if (sum != nullptr) {
+      sum[r] += acc;
+      wm = std::max(wm, std::abs(acc));
+      sm = std::max(sm, std::abs(sum[r]));
+    }
+  }
+  if (sum != nullptr) {
+    *w_max = std::max({wm, wm16.maxCoeff(), wm8.maxCoeff(), wm4.maxCoeff()});
+    *sum_max = std::max({sm, sm16.maxCoeff(), sm8.maxCoeff(), sm4.maxCoeff()});
+  }
+}
+
+/// The rows of a series still summed. Row i of a term of either series is c·Σ_l F_il·(row l of
+/// the previous term) (for T_k also the transposed product, on the same pattern), so the rows
+/// upstream of i (every l with a path l → … → i through nonzeros of F) form a closed system with
+/// i: once none of them has a new term above the tolerance, the tail of that system's series is
+/// below it too (the terms fall as (‖F‖Δt)^k/k!) and row i is final. The active rows are the
+/// rows downstream of one whose last term was above the tolerance; a row that leaves does not
+/// return. `rows()` is F restricted to them, rebuilt when they change.
+class ActiveRows {
+ public:
+  /// @param down the downstream adjacency of F: l → i wherever F_il ≠ 0, i ≠ l.
+  ActiveRows(const SparseRows& F, const SparseRows& down)
+      : F_(F), down_(down), mark_(F.start.size() - 1, 1), rows_(F) {
+    for (std::size_t i = 0; i + 1 < F.start.size(); ++i) list_.push_back(static_cast<int>(i));
+  }
+  const std::vector<int>& list() const { return list_; }
+  const SparseRows& rows() const { return rows_; }
+  bool empty() const { return list_.empty(); }
+
+  /// Keeps the rows downstream of those with term_max > tol; dropped(i) for every row that leaves.
+  template <typename Dropped>
+  void update(const std::vector<double>& term_max, double tol, Dropped dropped) {
+    std::vector<char> keep(mark_.size(), 0);
+    std::vector<int> stack;
+    for (const int i : list_) {
+      if (term_max[static_cast<std::size_t>(i)] > tol) {
+        keep[static_cast<std::size_t>(i)] = 1;
+        stack.push_back(i);
+      }
+    }
+    while (!stack.empty()) {
+      const int l = stack.back();
+      stack.pop_back();
+      for (int k = down_.start[static_cast<std::size_t>(l)];
+           k < down_.start[static_cast<std::size_t>(l) + 1]; ++k) {
+        const int i = down_.col[static_cast<std::size_t>(k)];
+        if (keep[static_cast<std::size_t>(i)] == 0) {
+          keep[static_cast<std::size_t>(i)] = 1;
+          stack.push_back(i);
+        }
+      }
+    }
+    std::size_t m = 0;
+    for (const int i : list_) {
+      if (keep[static_cast<std::size_t>(i)] != 0) {
+        list_[m++] = i;
+      } else {
+        mark_[static_cast<std::size_t>(i)] = 0;
+        dropped(i);
+      }
+    }
+    if (m == list_.size()) return;
+    list_.resize(m);
+    // F restricted to the active rows and columns.
+    std::fill(rows_.start.begin(), rows_.start.end(), 0);
+    rows_.col.clear();
+    rows_.value.clear();
+    for (std::size_t i = 0; i + 1 < F_.start.size(); ++i) {
+      if (mark_[i] != 0) {
+        for (int k = F_.start[i]; k < F_.start[i + 1]; ++k) {
+          const int l = F_.col[static_cast<std::size_t>(k)];
+          if (mark_[static_cast<std::size_t>(l)] == 0) continue;
+          rows_.col.push_back(l);
+          rows_.value.push_back(F_.value[static_cast<std::size_t>(k)]);
+        }
+      }
+      rows_.start[i + 1] = static_cast<int>(rows_.col.size());
+    }
+  }
+
+ private:
+  const SparseRows& F_;
+  const SparseRows& down_;
+  std::vector<char> mark_;
+  std::vector<int> list_;
+  SparseRows rows_;
+};
+
+/// W.col(i)(r) = c·Σ_l F_il X(r, l) for the active rows i and r in [lo_i, hi_i) (the whole
+/// column without ranges): W = c·X Fᵀ on those columns, F restricted to the active rows. With
+/// `sum`: also sum.col(i) += W.col(i) on the range, and w_max[i], sum_max[i] their largest
+/// magnitudes there.
+void times_transpose_active(const MatrixXd& X, const ActiveRows& active, double c,
+                            const std::vector<int>* lo, const std::vector<int>* hi, MatrixXd& W,
+                            MatrixXd* sum = nullptr, std::vector<double>* w_max = nullptr,
+                            std::vector<double>* sum_max = nullptr) {
+  const SparseRows& F = active.rows();
+  for (const int i : active.list()) {
+    const std::size_t iu = static_cast<std::size_t>(i);
+    const Index r0 = lo == nullptr ? 0 : (*lo)[iu];
+    const Index r1 = hi == nullptr ? X.rows() : (*hi)[iu];
+    const int k0 = F.start[iu];
+    const int m = F.start[iu + 1] - k0;
+    if (m == 0) {
+      W.col(i).segment(r0, r1 - r0).setZero();
+      if (sum != nullptr) (*w_max)[iu] = 0.0;
+    } else {
+      combine_columns(X.data(), X.rows(), F.col.data() + k0, F.value.data() + k0, m, c, r0, r1,
+                      W.col(i).data(), sum == nullptr ? nullptr : sum->col(i).data(),
+                      sum == nullptr ? nullptr : &(*w_max)[iu],
+                      sum == nullptr ? nullptr : &(*sum_max)[iu]);
+    }
+  }
+}
+
+/// out = A.row(i)ᵀ (a strided gather, unrolled).
+void gather_row(const MatrixXd& A, Index i, double* out) {
+  const Index n = A.cols();
+  const Index ld = A.rows();
+  const double* a = A.data() + i;
+  Index r = 0;
+  for (; r + 4 <= n; r += 4) {
+    const double x0 = a[r * ld], x1 = a[(r + 1) * ld], x2 = a[(r + 2) * ld], x3 = a[(r + 3) * ld];
+    out[r] = x0;
+    out[r + 1] = x1;
+    out[r + 2] = x2;
+    out[r + 3] = x3;
+  }
+  for (; r < n; ++r) out[r] = a[r * ld];
+}
+
+/// t = c·(a + b), sum += t over n entries; t_max, sum_max their largest magnitudes.
+void sum_terms(double c, const double* a, const double* b, Index n, double* t, double* sum,
+               double& t_max, double& sum_max) {
+  using Block = Eigen::Array<double, 4, 1>;
+  Block tm = Block::Zero(), sm = Block::Zero();
+  Index r = 0;
+  for (; r + 4 <= n; r += 4) {
+    const Block x = c * (Eigen::Map<const Block>(a + r) + Eigen::Map<const Block>(b + r));
+    Eigen::Map<Block>(t + r) = x;
+    Eigen::Map<Block> s(sum + r);
+    s += x;
+    tm = tm.max(x.abs());
+    sm = sm.max(s.abs());
+  }
+  t_max = tm.maxCoeff();
+  sum_max = sm.maxCoeff();
+  for (; r < n; ++r) {
+    t[r] = c * (a[r] + b[r]);
+    sum[r] += t[r];
+    t_max = std::max(t_max, std::abs(t[r]));
+    sum_max = std::max(sum_max, std::abs(sum[r]));
+  }
+}
+
+double max_of(const std::vector<double>& v) {
+  double m = 0.0;
+  for (const double x : v) m = std::max(m, x);
+  return m;
+}
+
+/// taylor_discretize_sparse() with F by rows (n states) and Q_c dense.
+bool taylor_series(const SparseRows& F, const MatrixXd& Q_c, double dt_s, MatrixXd& Phi,
+                   MatrixXd& Q_d) {
+  constexpr int kMaxTerms = 40;
+  constexpr double kRelTol = 1e-17;
+  const Index n = Q_c.rows();
+  std::vector<Entry> down_entries;
+  for (Index i = 0; i < n; ++i) {
+    for (int k = F.start[at(i)]; k < F.start[at(i) + 1]; ++k) {
+      const int l = F.col[static_cast<std::size_t>(k)];
+      if (l != i) down_entries.push_back({l, static_cast<int>(i), 1.0});
+    }
+  }
+  const SparseRows down = rows_of(n, down_entries);
+  // Row i of P_k lies in the columns upstream of i; their index range [lo_i, hi_i) by fixpoint.
+  std::vector<int> lo(at(n)), hi(at(n));
+  for (Index i = 0; i < n; ++i) {
+    lo[at(i)] = static_cast<int>(i);
+    hi[at(i)] = static_cast<int>(i) + 1;
+  }
+  for (bool changed = true; changed;) {
+    changed = false;
+    for (Index i = 0; i < n; ++i) {
+      for (int k = F.start[at(i)]; k < F.start[at(i) + 1]; ++k) {
+        const std::size_t l = static_cast<std::size_t>(F.col[static_cast<std::size_t>(k)]);
+        if (lo[l] < lo[at(i)] || hi[l] > hi[at(i)]) {
+          lo[at(i)] = std::min(lo[at(i)], lo[l]);
+          hi[at(i)] = std::max(hi[at(i)], hi[l]);
+          changed = true;
+        }
+      }
+    }
+  }
+  // Widened to multiples of 8 (inside [0, n)) for whole register blocks: the extra entries are
+  // exact zeros.
+  for (Index i = 0; i < n; ++i) {
+    lo[at(i)] = lo[at(i)] / 8 * 8;
+    hi[at(i)] = static_cast<int>(std::min<Index>(n, (hi[at(i)] + 7) / 8 * 8));
+  }
+  std::vector<double> term_max(at(n)), sum_max(at(n), 1.0);
+
+  // Φᵀ = Σ R_k with R_k = P_kᵀ, R_{k+1} = Δt/(k+1)·R_k Fᵀ: column i of R_k is row i of P_k,
+  // zero outside [lo_i, hi_i) (both buffers start zero there and are written only inside).
+  MatrixXd R = MatrixXd::Identity(n, n);
+  MatrixXd W = MatrixXd::Zero(n, n);
+  MatrixXd Phi_t = R;
+  ActiveRows p_rows(F, down);
+  for (int k = 0; k < kMaxTerms && !p_rows.empty(); ++k) {
+    times_transpose_active(R, p_rows, dt_s / static_cast<double>(k + 1), &lo, &hi, W, &Phi_t,
+                           &term_max, &sum_max);
+    R.swap(W);  // inactive columns of R are never read again
+    p_rows.update(term_max, kRelTol * max_of(sum_max), [](int) {});
+  }
+  if (!p_rows.empty() || !Phi_t.allFinite()) return false;
+
+  // T_k symmetric, so F T_k + T_k Fᵀ = Wᵀ + W with W = T_k Fᵀ. Rows and columns of T and W of
+  // the rows dropped are set to zero, so whole columns can be used.
+  MatrixXd T = Q_c * dt_s;
+  Q_d = T;
+  for (Index i = 0; i < n; ++i) sum_max[at(i)] = Q_d.col(i).cwiseAbs().maxCoeff();
+  W.setZero();
+  ActiveRows q_rows(F, down);
+  Eigen::VectorXd w_row(n);
+  auto drop = [&T, &W](int i) {
+    T.col(i).setZero();
+    T.row(i).setZero();
+    W.col(i).setZero();
+  };
+  for (int k = 0; k < kMaxTerms && !q_rows.empty(); ++k) {
+    times_transpose_active(T, q_rows, 1.0, nullptr, nullptr, W);
+    const double cq = dt_s / static_cast<double>(k + 2);
+    for (const int i : q_rows.list()) {
+      // T.col(i) = cq·(W.col(i) + W.row(i)ᵀ), added to Q_d, maxima on the way: the row
+      // gathered first, then one vectorised pass.
+      gather_row(W, i, w_row.data());
+      sum_terms(cq, W.col(i).data(), w_row.data(), n, T.col(i).data(), Q_d.col(i).data(),
+                term_max[static_cast<std::size_t>(i)], sum_max[static_cast<std::size_t>(i)]);
+    }
+    q_rows.update(term_max, kRelTol * max_of(sum_max), drop);
+  }
+  if (!q_rows.empty() || !Q_d.allFinite()) return false;
+  Phi = Phi_t.transpose();
+  return true;
+}
+
+}  // namespace
+
+SparseRows SparseRows::of(const Eigen::MatrixXd& A) { return rows_of(A.rows(), entries(A)); }
+
+std::vector<std::vector<int>> coupled_groups(const Eigen::MatrixXd& F, const Eigen::MatrixXd& Q_c) {
+  return groups_of(F.rows(), entries(F), entries(Q_c));
 }
 
 int van_loan_decoupled(const Eigen::MatrixXd& F, const Eigen::MatrixXd& Q_c, double dt_s,
@@ -117,87 +482,9 @@ int van_loan_decoupled(const Eigen::MatrixXd& F, const Eigen::MatrixXd& Q_c, dou
   return static_cast<int>(groups.size());
 }
 
-namespace {
-
-/// The nonzeros of a matrix, for products with it.
-struct Nonzero {
-  long row, col;
-  double value;
-};
-
-std::vector<Nonzero> nonzeros(const Eigen::MatrixXd& A) {
-  std::vector<Nonzero> nz;
-  for (long j = 0; j < A.cols(); ++j) {
-    for (long i = 0; i < A.rows(); ++i) {
-      if (A(i, j) != 0.0) nz.push_back({i, j, A(i, j)});
-    }
-  }
-  return nz;
-}
-
-/// W = X Aᵀ for A given by its nonzeros: W.col(i) = Σ_j A_ij X.col(j), column axpys (contiguous in
-/// Eigen's column-major storage; Eigen's own sparse-dense product is ~6x slower here).
-void times_transpose(const Eigen::MatrixXd& X, const std::vector<Nonzero>& A, Eigen::MatrixXd& W) {
-  W.setZero(X.rows(), X.rows());
-  for (const Nonzero& e : A) W.col(e.row) += e.value * X.col(e.col);
-}
-
-}  // namespace
-
 bool taylor_discretize_sparse(const Eigen::MatrixXd& F, const Eigen::MatrixXd& Q_c, double dt_s,
                               Eigen::MatrixXd& Phi, Eigen::MatrixXd& Q_d) {
-  constexpr int kMaxTerms = 40;
-  constexpr double kRelTol = 1e-17;
-  const long n = F.rows();
-  const std::vector<Nonzero> nz = nonzeros(F);
-  // Φᵀ = Σ R_k with R_k = P_kᵀ, R_{k+1} = Δt/(k+1)·R_k Fᵀ; T_k symmetric, so
-  // F T_k + T_k Fᵀ = Wᵀ + W with W = T_k Fᵀ.
-  Eigen::MatrixXd R = Eigen::MatrixXd::Identity(n, n);
-  Eigen::MatrixXd T = Q_c * dt_s;
-  Eigen::MatrixXd W(n, n);
-  Eigen::MatrixXd Phi_t = R;
-  Q_d = T;
-  // The sums' max-abs only moves a little after the first terms: refreshed when the test passes
-  // against the value last computed, so the stopping rule is the exact one.
-  double sum_p = 1.0;
-  double sum_q = Q_d.cwiseAbs().maxCoeff();
-  for (int k = 0; k < kMaxTerms; ++k) {
-    // R ← Δt/(k+1)·R Fᵀ, added to Φᵀ, its max-abs on the way (one pass).
-    times_transpose(R, nz, W);
-    const double cp = dt_s / static_cast<double>(k + 1);
-    double tp = 0.0;
-    bool finite = true;  // (std::max drops a NaN, so finiteness is tracked apart)
-    for (long i = 0; i < n * n; ++i) {
-      const double r = cp * W.data()[i];
-      R.data()[i] = r;
-      Phi_t.data()[i] += r;
-      tp = std::max(tp, std::abs(r));
-      finite &= std::isfinite(r);
-    }
-    // T ← Δt/(k+2)·(W + Wᵀ) with W = T Fᵀ, added to Q_d, likewise.
-    times_transpose(T, nz, W);
-    const double cq = dt_s / static_cast<double>(k + 2);
-    double tq = 0.0;
-    for (long j = 0; j < n; ++j) {
-      for (long i = 0; i < n; ++i) {
-        const double t = cq * (W(i, j) + W(j, i));
-        T(i, j) = t;
-        Q_d(i, j) += t;
-        tq = std::max(tq, std::abs(t));
-        finite &= std::isfinite(t);
-      }
-    }
-    if (!finite) return false;
-    if (tp <= kRelTol * sum_p && tq <= kRelTol * sum_q) {
-      sum_p = Phi_t.cwiseAbs().maxCoeff();
-      sum_q = Q_d.cwiseAbs().maxCoeff();
-      if (tp <= kRelTol * sum_p && tq <= kRelTol * sum_q) {
-        Phi = Phi_t.transpose();
-        return true;
-      }
-    }
-  }
-  return false;
+  return taylor_series(SparseRows::of(F), Q_c, dt_s, Phi, Q_d);
 }
 
 namespace {
@@ -220,39 +507,59 @@ Eigen::MatrixXd StructuredStep::dense_Q_d() const { return expand(coupled, singl
 
 void discretize_structured(const Eigen::MatrixXd& F, const Eigen::MatrixXd& Q_c, double dt_s,
                            StructuredStep& out) {
-  const std::vector<std::vector<int>> groups = coupled_groups(F, Q_c);
+  const Index n = F.rows();
+  const std::vector<Entry> F_entries = entries(F);
+  const std::vector<Entry> Q_entries = entries(Q_c);
+  const std::vector<std::vector<int>> groups = groups_of(n, F_entries, Q_entries);
   out.dt_s = dt_s;
   out.groups = static_cast<int>(groups.size());
   out.pade_groups = 0;
   out.coupled.clear();
   out.single.clear();
-  for (const std::vector<int>& g : groups) {
-    std::vector<int>& to = g.size() > 1 ? out.coupled : out.single;
-    to.insert(to.end(), g.begin(), g.end());
+  // Each state's group and its index inside the group.
+  std::vector<int> group_of(at(n)), local(at(n));
+  for (std::size_t g = 0; g < groups.size(); ++g) {
+    std::vector<int>& to = groups[g].size() > 1 ? out.coupled : out.single;
+    to.insert(to.end(), groups[g].begin(), groups[g].end());
+    for (std::size_t k = 0; k < groups[g].size(); ++k) {
+      group_of[static_cast<std::size_t>(groups[g][k])] = static_cast<int>(g);
+      local[static_cast<std::size_t>(groups[g][k])] = static_cast<int>(k);
+    }
   }
-  const long nc = static_cast<long>(out.coupled.size());
-  out.Phi_c = Eigen::MatrixXd::Zero(nc, nc);
-  out.Q_d_c = Eigen::MatrixXd::Zero(nc, nc);
-  Eigen::MatrixXd Phi_g, Q_d_g;
-  long at = 0;
-  for (const std::vector<int>& g : groups) {
-    if (g.size() < 2) continue;
-    const long k = static_cast<long>(g.size());
-    const Eigen::MatrixXd F_g = F(g, g);
-    const Eigen::MatrixXd Q_g = Q_c(g, g);
-    if (!taylor_discretize_sparse(F_g, Q_g, dt_s, Phi_g, Q_d_g)) {
-      van_loan(F_g, Q_g, dt_s, Phi_g, Q_d_g);
+  // Every entry of F and Q_c lies inside one group (that is what a group is).
+  std::vector<std::vector<Entry>> F_g(groups.size()), Q_g(groups.size());
+  for (const Entry& x : F_entries) {
+    F_g[static_cast<std::size_t>(group_of[static_cast<std::size_t>(x.row)])].push_back(
+        {local[static_cast<std::size_t>(x.row)], local[static_cast<std::size_t>(x.col)], x.value});
+  }
+  for (const Entry& x : Q_entries) {
+    Q_g[static_cast<std::size_t>(group_of[static_cast<std::size_t>(x.row)])].push_back(
+        {local[static_cast<std::size_t>(x.row)], local[static_cast<std::size_t>(x.col)], x.value});
+  }
+  const Index nc = static_cast<Index>(out.coupled.size());
+  out.Phi_c.setZero(nc, nc);
+  out.Q_d_c.setZero(nc, nc);
+  MatrixXd Phi_g, Q_d_g, Q_c_g;
+  Index pos = 0;
+  for (std::size_t g = 0; g < groups.size(); ++g) {
+    const Index m = static_cast<Index>(groups[g].size());
+    if (m < 2) continue;
+    Q_c_g.setZero(m, m);
+    for (const Entry& x : Q_g[g]) Q_c_g(x.row, x.col) = x.value;
+    if (!taylor_series(rows_of(m, F_g[g]), Q_c_g, dt_s, Phi_g, Q_d_g)) {
+      van_loan(F(groups[g], groups[g]), Q_c_g, dt_s, Phi_g, Q_d_g);
       ++out.pade_groups;
     }
-    out.Phi_c.block(at, at, k, k) = Phi_g;
-    out.Q_d_c.block(at, at, k, k) = Q_d_g;
-    at += k;
+    out.Phi_c.block(pos, pos, m, m) = Phi_g;
+    out.Q_d_c.block(pos, pos, m, m) = Q_d_g;
+    pos += m;
   }
-  const long ns = static_cast<long>(out.single.size());
+  out.Phi_c_rows = SparseRows::of(out.Phi_c);
+  const Index ns = static_cast<Index>(out.single.size());
   out.phi_s.resize(ns);
   out.q_d_s.resize(ns);
-  for (long i = 0; i < ns; ++i) {
-    const int s = out.single[static_cast<std::size_t>(i)];
+  for (Index i = 0; i < ns; ++i) {
+    const int s = out.single[at(i)];
     const double f = F(s, s);
     const double q = Q_c(s, s);
     out.phi_s(i) = std::exp(f * dt_s);
@@ -264,20 +571,68 @@ void discretize_structured(const Eigen::MatrixXd& F, const Eigen::MatrixXd& Q_c,
 void propagate_structured(const StructuredStep& step, Eigen::MatrixXd& C) {
   const std::vector<int>& c = step.coupled;
   const std::vector<int>& s = step.single;
-  const auto phi = step.phi_s.asDiagonal();
-  // Coupled block: Φ_c C_cc Φ_cᵀ + Q_d, the lower triangle by a triangular product, mirrored.
-  const Eigen::MatrixXd PhiC = step.Phi_c * C(c, c);
-  Eigen::MatrixXd C_cc = step.Q_d_c;
-  C_cc.triangularView<Eigen::Lower>() += PhiC * step.Phi_c.transpose();
-  C_cc.triangularView<Eigen::StrictlyUpper>() = C_cc.transpose();
-  const Eigen::MatrixXd C_cs = (step.Phi_c * C(c, s)) * phi;
-  Eigen::MatrixXd C_ss = phi * C(s, s) * phi;
-  C_ss.diagonal() += step.q_d_s;
-  C(c, c) = C_cc;
-  C(c, s) = C_cs;
-  C(s, c) = C_cs.transpose();
-  C(s, s) = C_ss;
-  core::symmetrize(C);  // the single block: φ_i C_ij φ_j and φ_j C_ji φ_i round differently
+  const Index n = C.rows();
+  const Index nc = static_cast<Index>(c.size());
+  const Index ns = static_cast<Index>(s.size());
+  const SparseRows& Phi = step.Phi_c_rows;
+  // Φ_c's column indices as columns of C.
+  std::vector<int> c_col(Phi.col.size());
+  for (std::size_t k = 0; k < c_col.size(); ++k) {
+    c_col[k] = c[static_cast<std::size_t>(Phi.col[k])];
+  }
+  // W = C(:, c) Φ_cᵀ: rows c are C_cc Φ_cᵀ, rows s are C_sc Φ_cᵀ = (Φ_c C_cs)ᵀ.
+  MatrixXd W(n, nc);
+  for (Index i = 0; i < nc; ++i) {
+    const int k0 = Phi.start[at(i)];
+    const int m = Phi.start[at(i) + 1] - k0;
+    if (m == 0) {
+      W.col(i).setZero();
+    } else {
+      combine_columns(C.data(), n, c_col.data() + k0, Phi.value.data() + k0, m, 1.0, 0, n,
+                      W.col(i).data());
+    }
+  }
+  // Φ_c C_cc Φ_cᵀ = V Φ_cᵀ with V = Φ_c C_cc = (C_cc Φ_cᵀ)ᵀ (C_cc symmetric); the lower
+  // triangle only (column i from row i), mirrored: exactly symmetric.
+  MatrixXd V(nc, nc);
+  for (Index j = 0; j < nc; ++j) {
+    for (Index i = 0; i < nc; ++i) V(i, j) = W(c[at(j)], i);
+  }
+  MatrixXd C_cc(nc, nc);
+  for (Index i = 0; i < nc; ++i) {
+    const int k0 = Phi.start[at(i)];
+    const int m = Phi.start[at(i) + 1] - k0;
+    if (m == 0) {
+      C_cc.col(i).tail(nc - i).setZero();
+    } else {
+      combine_columns(V.data(), nc, Phi.col.data() + k0, Phi.value.data() + k0, m, 1.0, i, nc,
+                      C_cc.col(i).data());
+    }
+  }
+  C_cc.triangularView<Eigen::Lower>() += step.Q_d_c;
+  // Write back: C_cc, C_sc = diag(φ) (Φ_c C_cs)ᵀ, C_ss = diag(φ) C_ss diag(φ) (lower, mirrored).
+  for (Index j = 0; j < nc; ++j) {
+    for (Index i = j; i < nc; ++i) {
+      const double x = C_cc(i, j);
+      C(c[at(i)], c[at(j)]) = x;
+      C(c[at(j)], c[at(i)]) = x;
+    }
+  }
+  for (Index j = 0; j < nc; ++j) {
+    for (Index i = 0; i < ns; ++i) {
+      const double x = step.phi_s(i) * W(s[at(i)], j);
+      C(s[at(i)], c[at(j)]) = x;
+      C(c[at(j)], s[at(i)]) = x;
+    }
+  }
+  for (Index j = 0; j < ns; ++j) {
+    for (Index i = j; i < ns; ++i) {
+      double x = step.phi_s(i) * C(s[at(i)], s[at(j)]) * step.phi_s(j);
+      if (i == j) x += step.q_d_s(i);
+      C(s[at(i)], s[at(j)]) = x;
+      C(s[at(j)], s[at(i)]) = x;
+    }
+  }
 }
 
 }  // namespace lincov_mc::lincov

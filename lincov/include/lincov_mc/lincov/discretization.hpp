@@ -45,12 +45,26 @@ int van_loan_decoupled(const Eigen::MatrixXd& F, const Eigen::MatrixXd& Q_c, dou
 /// Φ = e^{FΔt} and Q_d = ∫₀^Δt e^{Fs} Q_c e^{Fᵀs} ds by their own Taylor series with F sparse:
 /// Φ = Σ P_k, P_0 = I, P_{k+1} = Δt/(k+1)·F P_k; Q_d = Σ T_k, T_0 = Q_cΔt,
 /// T_{k+1} = Δt/(k+2)·(F T_k + T_k Fᵀ) (the k-th derivative of e^{Fs}Q_c e^{Fᵀs} at 0 obeys
-/// S_{k+1} = F S_k + S_k Fᵀ, and T_k = Δt^{k+1}/(k+1)!·S_k). One sparse-times-dense product per
-/// series and term, none dense. At most 40 terms, stopping when both new terms are below 1e-17
-/// of their sums (max-abs), as van_loan_taylor().
+/// S_{k+1} = F S_k + S_k Fᵀ, and T_k = Δt^{k+1}/(k+1)!·S_k). Each term is one product of the
+/// sparse F with a dense matrix per series, none dense, taken row by row of the term: row i of
+/// P_k or T_k depends only on the rows upstream of i (a path of nonzeros of F into i), so a
+/// row stops when none of its upstream rows has a new term above 1e-17 of the series' sum
+/// (max-abs), the rule of van_loan_taylor() applied to each closed set of rows instead of to the
+/// whole matrix (one-way couplings — position into attitude, say — let the fast rows stop after a
+/// few terms while a slow block goes on). Row i of P_k lies in the columns upstream of i: only
+/// that range is computed. At most 40 terms; finiteness checked once, on the sums.
 /// @return false (outputs unspecified) if it did not converge.
 bool taylor_discretize_sparse(const Eigen::MatrixXd& F, const Eigen::MatrixXd& Q_c, double dt_s,
                               Eigen::MatrixXd& Phi, Eigen::MatrixXd& Q_d);
+
+/// A matrix by its nonzeros, row by row: row i holds (col[k], value[k]) for k in
+/// [start[i], start[i + 1]), columns ascending.
+struct SparseRows {
+  std::vector<int> start;  ///< rows + 1 offsets
+  std::vector<int> col;
+  std::vector<double> value;
+  static SparseRows of(const Eigen::MatrixXd& A);
+};
 
 /// One step's Φ and Q_d, block-diagonal over coupled_groups(F, Q_c).
 struct StructuredStep {
@@ -59,6 +73,7 @@ struct StructuredStep {
   std::vector<int> single;   ///< states nothing couples (ascending)
   Eigen::MatrixXd Phi_c;     ///< Φ over `coupled` (block-diagonal by group)
   Eigen::MatrixXd Q_d_c;     ///< Q_d over `coupled` (block-diagonal by group)
+  SparseRows Phi_c_rows;     ///< the nonzeros of Phi_c (the products of propagate_structured())
   Eigen::VectorXd phi_s;     ///< Φ_ii over `single`: e^{F_ii Δt}
   Eigen::VectorXd q_d_s;     ///< Q_d,ii over `single`: Q_c,ii (e^{2F_ii Δt} − 1)/(2F_ii)
   int groups = 0;            ///< number of groups, singletons included
@@ -75,9 +90,11 @@ struct StructuredStep {
 void discretize_structured(const Eigen::MatrixXd& F, const Eigen::MatrixXd& Q_c, double dt_s,
                            StructuredStep& out);
 
-/// C ← Φ C Φᵀ + Q_d with Φ, Q_d of `step`, block by block: the coupled block by Φ_c C Φ_cᵀ
-/// (lower triangle only, mirrored: exactly symmetric), the coupled-single block by Φ_c C diag(φ),
-/// the single block by diag(φ) C diag(φ). `C` is N×N, symmetric; it stays symmetric.
+/// C ← Φ C Φᵀ + Q_d with Φ, Q_d of `step`, block by block, with Φ_c by its nonzeros
+/// (Phi_c_rows): W = C(:, c) Φ_cᵀ (one sparse product over all rows of C), then the coupled block
+/// Φ_c C_cc Φ_cᵀ = Wᵀ_c Φ_cᵀ (C_cc symmetric; lower triangle only, mirrored: exactly symmetric),
+/// the single-coupled block diag(φ) W_s, the single block diag(φ) C diag(φ) (lower, mirrored).
+/// `C` is N×N, symmetric; it stays exactly symmetric.
 void propagate_structured(const StructuredStep& step, Eigen::MatrixXd& C);
 
 }  // namespace lincov_mc::lincov
