@@ -13,6 +13,7 @@
 #include <stdexcept>
 #include <string>
 #include <unsupported/Eigen/MatrixFunctions>
+#include <utility>
 #include <vector>
 
 #include "linear_toy_system.hpp"
@@ -583,6 +584,25 @@ TEST(LinCovTest, TimeInvariantCacheGivesSameResult) {
   EXPECT_LT(key_time_change(a, b), 1e-12);
 }
 
+// LinCovOptions::step_observer sees every propagation step once, with the step's model in the
+// carried coordinates and the covariance before it (the benchmark of one Example-A step relies
+// on it).
+TEST(LinCovTest, StepObserverSeesEveryStep) {
+  const toy::LinearToySystem system;
+  LinCovOptions options;
+  long calls = 0;
+  bool shapes = true;
+  options.step_observer = [&](const MatrixXd& F, const MatrixXd& Q_c, double dt_s,
+                              const MatrixXd& C) {
+    ++calls;
+    shapes = shapes && F.rows() == C.rows() && Q_c.rows() == C.rows() && dt_s > 0.0;
+  };
+  const LinCovResults r = run_lincov(system, options);
+  EXPECT_EQ(calls, r.steps);
+  EXPECT_TRUE(shapes);
+  EXPECT_LT(key_time_change(r, run_lincov(system)), 1e-15);  // watching changes nothing
+}
+
 // Van Loan against the scalar closed form of a first-order Markov state (NUMERICS.md):
 // φ = e^(fΔt), q_d = q (e^(2fΔt) − 1) / (2f), f = −1/τ.
 TEST(LinCovTest, VanLoanMatchesScalarMarkovClosedForm) {
@@ -593,6 +613,18 @@ TEST(LinCovTest, VanLoanMatchesScalarMarkovClosedForm) {
   EXPECT_NEAR(Qd(0, 0), q * (std::exp(2.0 * f * dt) - 1.0) / (2.0 * f), 1e-14);
 }
 
+/// Φ and Q_d by Eigen's Padé exponential of the 2n×2n Van Loan matrix: the reference.
+void pade_van_loan(const MatrixXd& F, const MatrixXd& Q, double dt, MatrixXd& Phi, MatrixXd& Qd) {
+  const long n = F.rows();
+  MatrixXd M = MatrixXd::Zero(2 * n, 2 * n);
+  M.topLeftCorner(n, n) = -F * dt;
+  M.topRightCorner(n, n) = Q * dt;
+  M.bottomRightCorner(n, n) = F.transpose() * dt;
+  const MatrixXd E = M.exp();
+  Phi = E.bottomRightCorner(n, n).transpose();
+  Qd = Phi * E.topRightCorner(n, n);
+}
+
 // The Taylor forms (van_loan_taylor() and the sparse series of taylor_discretize_sparse()) against
 // Eigen's Padé exponential of the 2n×2n Van Loan matrix, on the
 // position-velocity structure of orbital dynamics (gravity gradients ~n², 1-s steps) and on a
@@ -600,16 +632,6 @@ TEST(LinCovTest, VanLoanMatchesScalarMarkovClosedForm) {
 // series gives up (returns false) when ‖FΔt‖ is large.
 TEST(LinCovTest, VanLoanTaylorMatchesPadeExponential) {
   lincov_mc::testing::TestRng rng(7);
-  auto pade = [](const MatrixXd& F, const MatrixXd& Q, double dt, MatrixXd& Phi, MatrixXd& Qd) {
-    const long n = F.rows();
-    MatrixXd M = MatrixXd::Zero(2 * n, 2 * n);
-    M.topLeftCorner(n, n) = -F * dt;
-    M.topRightCorner(n, n) = Q * dt;
-    M.bottomRightCorner(n, n) = F.transpose() * dt;
-    const MatrixXd E = M.exp();
-    Phi = E.bottomRightCorner(n, n).transpose();
-    Qd = Phi * E.topRightCorner(n, n);
-  };
   MatrixXd F_orbit = MatrixXd::Zero(6, 6);
   F_orbit.topRightCorner(3, 3).setIdentity();
   const MatrixXd G = 1.3e-6 * MatrixXd::Random(3, 3);
@@ -629,7 +651,7 @@ TEST(LinCovTest, VanLoanTaylorMatchesPadeExponential) {
     MatrixXd Phi_t, Qd_t, Phi_p, Qd_p, Phi_s, Qd_s;
     ASSERT_TRUE(van_loan_taylor(F, Q, 1.0, Phi_t, Qd_t));
     ASSERT_TRUE(taylor_discretize_sparse(F, Q, 1.0, Phi_s, Qd_s));
-    pade(F, Q, 1.0, Phi_p, Qd_p);
+    pade_van_loan(F, Q, 1.0, Phi_p, Qd_p);
     for (const auto& [Phi, Qd] : {std::pair{Phi_t, Qd_t}, std::pair{Phi_s, Qd_s}}) {
       EXPECT_TRUE(lincov_mc::testing::CompareMatrices(
           Phi, Phi_p, 1e-13, lincov_mc::testing::MatrixCompareType::kNormRelative));
@@ -679,6 +701,61 @@ TEST(LinCovTest, DecoupledVanLoanMatchesMonolithic) {
   EXPECT_LT(key_time_change(run_lincov(system), run_lincov(system, monolithic)), 1e-12);
 }
 
+/// The shape of Example A's coupled group (docs/lincov.md "Cost"), 18 states: a position-velocity
+/// pair r, v (0–5; gravity gradient G ~ 1e-6; v also driven by constant parameters c, 15–17, whose
+/// own rows are zero) and an attitude loop θ, ω (6–11; ζ = 0.707, ω_n = 0.5 rad/s) driven one way
+/// by r (a gravity-gradient-like torque ~1e-4) and by first-order Markov biases b (12–14,
+/// τ = 1 h). Nothing flows back out of the attitude loop, so the rows of r, v, b and c of the
+/// series stop after a few terms while those of θ, ω go on. Q_c on v, ω and b, of comparable
+/// size so that every block of Q_d is seen by a test relative to the largest entry.
+void one_way_coupled_model(MatrixXd& F, MatrixXd& Q) {
+  lincov_mc::testing::TestRng rng(2006);
+  F = MatrixXd::Zero(18, 18);
+  Q = MatrixXd::Zero(18, 18);
+  for (int i = 0; i < 3; ++i) {
+    F(i, 3 + i) = 1.0;                  // ṙ = v
+    F(6 + i, 9 + i) = 1.0;              // θ̇ = ω
+    F(9 + i, 6 + i) = -0.25;            // ω_n²
+    F(9 + i, 9 + i) = -0.707;           // 2ζω_n
+    F(9 + i, 12 + i) = 0.5;             // bias into the loop
+    F(12 + i, 12 + i) = -1.0 / 3600.0;  // Markov bias
+    for (int j = 0; j < 3; ++j) {
+      F(3 + i, j) += rng.uniform(-1.3e-6, 1.3e-6);  // gravity gradient
+      F(9 + i, j) = rng.uniform(-2e-4, 2e-4);       // torque from position
+      F(3 + i, 15 + j) = rng.uniform(-1e-3, 1e-3);  // constant parameters into v
+    }
+    Q(3 + i, 3 + i) = 1.6e-9;
+    Q(9 + i, 9 + i) = 4e-10;
+    Q(12 + i, 12 + i) = 2.0 * 1e-7 / 3600.0;
+  }
+}
+
+/// discretize_structured() against the monolithic van_loan(), and propagate_structured() against
+/// the dense Φ C Φᵀ + Q_d with a random symmetric C, to `tol` of the largest entry; C stays
+/// exactly symmetric.
+void expect_structured_step_matches_dense(const MatrixXd& F, const MatrixXd& Q, double dt,
+                                          double tol, StructuredStep& step) {
+  MatrixXd Phi, Qd;
+  van_loan(F, Q, dt, Phi, Qd);
+  discretize_structured(F, Q, dt, step);
+  EXPECT_EQ(step.pade_groups, 0);
+  const auto rel = lincov_mc::testing::MatrixCompareType::kNormRelative;
+  EXPECT_TRUE(lincov_mc::testing::CompareMatrices(step.dense_Phi(), Phi, tol, rel));
+  EXPECT_TRUE(lincov_mc::testing::CompareMatrices(step.dense_Q_d(), Qd, tol, rel));
+  const long n = F.rows();
+  lincov_mc::testing::TestRng rng(99);
+  MatrixXd L(n, n);
+  for (long i = 0; i < n; ++i) {
+    for (long j = 0; j < n; ++j) L(i, j) = rng.uniform(-1.0, 1.0);
+  }
+  const MatrixXd C0 = L * L.transpose();
+  MatrixXd C = C0;
+  propagate_structured(step, C);
+  const MatrixXd dense = (Phi * C0) * Phi.transpose() + Qd;
+  EXPECT_TRUE(lincov_mc::testing::CompareMatrices(C, dense, tol, rel));
+  EXPECT_TRUE(C == C.transpose());
+}
+
 // The structured step at the paper's augmented size (126 states: 76 in 3 coupled groups, 50
 // independent Markov states): discretize_structured() equals the monolithic van_loan() and
 // propagate_structured() equals the dense Φ C Φᵀ + Q_d, to 1e-12 of the largest entry (round-off
@@ -687,28 +764,62 @@ TEST(LinCovTest, DecoupledVanLoanMatchesMonolithic) {
 TEST(LinCovTest, StructuredStepMatchesDenseVanLoanAndPropagation) {
   MatrixXd F, Q;
   structured_model(126, 3, F, Q);
-  const double dt = 1.5;
-  MatrixXd Phi, Qd;
-  van_loan(F, Q, dt, Phi, Qd);
   StructuredStep step;
-  discretize_structured(F, Q, dt, step);
+  expect_structured_step_matches_dense(F, Q, 1.5, 1e-12, step);
   EXPECT_EQ(step.groups, 3 + 50);
   EXPECT_EQ(step.coupled.size(), 76u);
-  EXPECT_EQ(step.pade_groups, 0);
-  const auto rel = lincov_mc::testing::MatrixCompareType::kNormRelative;
-  EXPECT_TRUE(lincov_mc::testing::CompareMatrices(step.dense_Phi(), Phi, 1e-12, rel));
-  EXPECT_TRUE(lincov_mc::testing::CompareMatrices(step.dense_Q_d(), Qd, 1e-12, rel));
-  lincov_mc::testing::TestRng rng(99);
-  MatrixXd L(126, 126);
-  for (int i = 0; i < 126; ++i) {
-    for (int j = 0; j < 126; ++j) L(i, j) = rng.uniform(-1.0, 1.0);
+}
+
+// The sparse series on one-way couplings (one_way_coupled_model()), where rows stop at different
+// terms and rows of Φ are short ranges of columns: taylor_discretize_sparse() against Eigen's
+// Padé exponential, every block (r v, θ ω, b c and their cross blocks) relative to its own
+// largest entry, to 1e-12 (Padé and the sums round at ~1e-15 of an entry's block; the series
+// stops at 1e-17 of the largest entry, and the blocks of Q_d are within 1e3 of each other), Q_d
+// exactly symmetric. At
+// Δt = 1 s (‖FΔt‖₁ ≈ 1.7, as Example A) and 4 s (more terms). Then the same group with 12
+// uncoupled Markov states interleaved, through discretize_structured() and
+// propagate_structured() against the dense path.
+TEST(LinCovTest, SparseSeriesOnOneWayCouplingsMatchesPade) {
+  MatrixXd F, Q;
+  one_way_coupled_model(F, Q);
+  const std::vector<std::pair<int, int>> blocks = {{0, 6}, {6, 6}, {12, 6}};
+  for (const double dt : {1.0, 4.0}) {
+    MatrixXd Phi, Qd, Phi_p, Qd_p;
+    ASSERT_TRUE(taylor_discretize_sparse(F, Q, dt, Phi, Qd));
+    EXPECT_TRUE(Qd == Qd.transpose());  // a dropped row is dropped from both sides
+    pade_van_loan(F, Q, dt, Phi_p, Qd_p);
+    for (const auto& [i0, ni] : blocks) {
+      for (const auto& [j0, nj] : blocks) {
+        SCOPED_TRACE("dt " + std::to_string(dt) + ", block at " + std::to_string(i0) + ", " +
+                     std::to_string(j0));
+        const auto rel = lincov_mc::testing::MatrixCompareType::kNormRelative;
+        if (Phi_p.block(i0, j0, ni, nj).cwiseAbs().maxCoeff() > 0.0) {
+          EXPECT_TRUE(lincov_mc::testing::CompareMatrices(Phi.block(i0, j0, ni, nj),
+                                                          Phi_p.block(i0, j0, ni, nj), 1e-12, rel));
+        } else {
+          EXPECT_TRUE(Phi.block(i0, j0, ni, nj).isZero(0.0));  // nothing flows back
+        }
+        EXPECT_TRUE(lincov_mc::testing::CompareMatrices(Qd.block(i0, j0, ni, nj),
+                                                        Qd_p.block(i0, j0, ni, nj), 1e-12, rel));
+      }
+    }
   }
-  const MatrixXd C0 = L * L.transpose();
-  MatrixXd C = C0;
-  propagate_structured(step, C);
-  const MatrixXd dense = (Phi * C0) * Phi.transpose() + Qd;
-  EXPECT_TRUE(lincov_mc::testing::CompareMatrices(C, dense, 1e-12, rel));
-  EXPECT_TRUE(C == C.transpose());
+  // Interleaved with 12 scalar Markov states: i % 5 = 1 or 3.
+  const int n = 30;
+  std::vector<int> coupled, single;
+  for (int i = 0; i < n; ++i) (i % 5 == 1 || i % 5 == 3 ? single : coupled).push_back(i);
+  ASSERT_EQ(coupled.size(), 18u);
+  MatrixXd F_all = MatrixXd::Zero(n, n), Q_all = MatrixXd::Zero(n, n);
+  F_all(coupled, coupled) = F;
+  Q_all(coupled, coupled) = Q;
+  for (std::size_t k = 0; k < single.size(); ++k) {
+    F_all(single[k], single[k]) = -1.0 / (60.0 * static_cast<double>(k + 1));
+    Q_all(single[k], single[k]) = 1e-6 / static_cast<double>(k + 1);
+  }
+  StructuredStep step;
+  expect_structured_step_matches_dense(F_all, Q_all, 1.0, 1e-12, step);
+  EXPECT_EQ(step.groups, 1 + 12);
+  EXPECT_EQ(step.coupled, coupled);
 }
 
 // Not a check: the cost of one step's exponential at the paper's augmented size (N = 126:

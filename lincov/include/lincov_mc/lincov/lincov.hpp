@@ -24,6 +24,7 @@
 /// implemented.
 
 #include <Eigen/Core>
+#include <functional>
 #include <memory>
 #include <string>
 #include <utility>
@@ -79,6 +80,12 @@ struct LinCovOptions {
   /// dense reference path — one Van Loan exponential of the whole 2N×2N matrix (van_loan()),
   /// dense Φ C Φᵀ and dense 𝓐 C 𝓐ᵀ.
   bool exploit_structure = true;
+  /// Called at every propagation step, before it, with the step's 𝓕 and Q_c (carried
+  /// coordinates), its length [s] and the carried covariance: for diagnostics and benchmarks of
+  /// the discretisation on a real system (bench/discretization_bench.cpp). Empty: not called.
+  std::function<void(const Eigen::MatrixXd& F, const Eigen::MatrixXd& Q_c, double dt_s,
+                     const Eigen::MatrixXd& C)>
+      step_observer;
 };
 
 /// Full augmented covariance at one key time.
