@@ -105,6 +105,7 @@ struct Entry {
 
 std::vector<Entry> entries(const MatrixXd& A) {
   std::vector<Entry> e;
+  e.reserve(static_cast<std::size_t>(4 * A.cols()));
   for_each_nonzero(A, [&e](Index i, Index j, double v) {
     e.push_back({static_cast<int>(i), static_cast<int>(j), v});
   });
@@ -241,8 +242,9 @@ class ActiveRows {
   /// Keeps the rows downstream of those with term_max > tol; dropped(i) for every row that leaves.
   template <typename Dropped>
   void update(const std::vector<double>& term_max, double tol, Dropped dropped) {
-    std::vector<char> keep(mark_.size(), 0);
-    std::vector<int> stack;
+    std::vector<char>& keep = keep_;
+    std::vector<int>& stack = stack_;
+    keep.assign(mark_.size(), 0);
     for (const int i : list_) {
       if (term_max[static_cast<std::size_t>(i)] > tol) {
         keep[static_cast<std::size_t>(i)] = 1;
@@ -295,6 +297,8 @@ class ActiveRows {
   std::vector<char> mark_;
   std::vector<int> list_;
   SparseRows rows_;
+  std::vector<char> keep_;  // update()'s work space
+  std::vector<int> stack_;
 };
 
 /// W.col(i)(r) = c·Σ_l F_il X(r, l) for the active rows i and r in [lo_i, hi_i) (the whole
@@ -526,32 +530,50 @@ void discretize_structured(const Eigen::MatrixXd& F, const Eigen::MatrixXd& Q_c,
       local[static_cast<std::size_t>(groups[g][k])] = static_cast<int>(k);
     }
   }
-  // Every entry of F and Q_c lies inside one group (that is what a group is).
-  std::vector<std::vector<Entry>> F_g(groups.size()), Q_g(groups.size());
-  for (const Entry& x : F_entries) {
-    F_g[static_cast<std::size_t>(group_of[static_cast<std::size_t>(x.row)])].push_back(
-        {local[static_cast<std::size_t>(x.row)], local[static_cast<std::size_t>(x.col)], x.value});
+  // Every entry of F and Q_c lies inside one group (that is what a group is); those of the
+  // coupled groups, in group coordinates.
+  std::vector<int> coupled_of(groups.size(), -1);
+  int n_coupled = 0;
+  for (std::size_t g = 0; g < groups.size(); ++g) {
+    if (groups[g].size() > 1) coupled_of[g] = n_coupled++;
   }
-  for (const Entry& x : Q_entries) {
-    Q_g[static_cast<std::size_t>(group_of[static_cast<std::size_t>(x.row)])].push_back(
-        {local[static_cast<std::size_t>(x.row)], local[static_cast<std::size_t>(x.col)], x.value});
-  }
+  std::vector<std::vector<Entry>> F_g(static_cast<std::size_t>(n_coupled)),
+      Q_g(static_cast<std::size_t>(n_coupled));
+  auto to_group = [&](const std::vector<Entry>& from, std::vector<std::vector<Entry>>& to) {
+    for (const Entry& x : from) {
+      const int g = coupled_of[static_cast<std::size_t>(group_of[static_cast<std::size_t>(x.row)])];
+      if (g < 0) continue;
+      to[static_cast<std::size_t>(g)].push_back({local[static_cast<std::size_t>(x.row)],
+                                                 local[static_cast<std::size_t>(x.col)], x.value});
+    }
+  };
+  to_group(F_entries, F_g);
+  to_group(Q_entries, Q_g);
   const Index nc = static_cast<Index>(out.coupled.size());
-  out.Phi_c.setZero(nc, nc);
-  out.Q_d_c.setZero(nc, nc);
+  if (n_coupled != 1) {
+    out.Phi_c.setZero(nc, nc);
+    out.Q_d_c.setZero(nc, nc);
+  }
   MatrixXd Phi_g, Q_d_g, Q_c_g;
   Index pos = 0;
   for (std::size_t g = 0; g < groups.size(); ++g) {
+    const int cg = coupled_of[g];
+    if (cg < 0) continue;
     const Index m = static_cast<Index>(groups[g].size());
-    if (m < 2) continue;
     Q_c_g.setZero(m, m);
-    for (const Entry& x : Q_g[g]) Q_c_g(x.row, x.col) = x.value;
-    if (!taylor_series(rows_of(m, F_g[g]), Q_c_g, dt_s, Phi_g, Q_d_g)) {
-      van_loan(F(groups[g], groups[g]), Q_c_g, dt_s, Phi_g, Q_d_g);
+    for (const Entry& x : Q_g[static_cast<std::size_t>(cg)]) Q_c_g(x.row, x.col) = x.value;
+    // One coupled group (Example A): straight into the step.
+    MatrixXd& Phi_to = n_coupled == 1 ? out.Phi_c : Phi_g;
+    MatrixXd& Q_d_to = n_coupled == 1 ? out.Q_d_c : Q_d_g;
+    if (!taylor_series(rows_of(m, F_g[static_cast<std::size_t>(cg)]), Q_c_g, dt_s, Phi_to,
+                       Q_d_to)) {
+      van_loan(F(groups[g], groups[g]), Q_c_g, dt_s, Phi_to, Q_d_to);
       ++out.pade_groups;
     }
-    out.Phi_c.block(pos, pos, m, m) = Phi_g;
-    out.Q_d_c.block(pos, pos, m, m) = Q_d_g;
+    if (n_coupled != 1) {
+      out.Phi_c.block(pos, pos, m, m) = Phi_g;
+      out.Q_d_c.block(pos, pos, m, m) = Q_d_g;
+    }
     pos += m;
   }
   out.Phi_c_rows = SparseRows::of(out.Phi_c);
