@@ -35,16 +35,19 @@ const Step& example_a_step() {
     const sys::RendezvousSystem system(
         sys::rendezvous_options_from_scenario(lincov_mc::core::load_scenario(
             std::filesystem::path(LINCOV_MC_SOURCE_DIR) / "scenarios" / "example_a.toml")));
-    Step s;
-    long k = 0;
+    struct Capture final : lincov_mc::lincov::StepObserver {
+      Step s;
+      long k = 0;
+      void on_step(const Eigen::MatrixXd& F, const Eigen::MatrixXd& Q_c, double dt_s,
+                   const Eigen::MatrixXd& C) override {
+        if (++k == kStep) s = {F, Q_c, C, dt_s};
+      }
+    } capture;
     lincov_mc::lincov::LinCovOptions options;
-    options.step_observer = [&](const Eigen::MatrixXd& F, const Eigen::MatrixXd& Q_c, double dt_s,
-                                const Eigen::MatrixXd& C) {
-      if (++k == kStep) s = {F, Q_c, C, dt_s};
-    };
+    options.step_observer = &capture;
     lincov_mc::lincov::run_lincov(system, options);
-    if (s.F.size() == 0) throw std::runtime_error("Example A has fewer than 700 steps");
-    return s;
+    if (capture.s.F.size() == 0) throw std::runtime_error("Example A has fewer than 700 steps");
+    return capture.s;
   }();
   return step;
 }

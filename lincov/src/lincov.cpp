@@ -139,7 +139,9 @@ class LinCovObserver final : public core::FlightObserver {
       start_model_.F = 0.5 * (start_model_.F + end.F);
       start_model_.Q_c = 0.5 * (start_model_.Q_c + end.Q_c);
     }
-    if (options_.step_observer) options_.step_observer(start_model_.F, start_model_.Q_c, dt, C_);
+    if (options_.step_observer != nullptr) {
+      options_.step_observer->on_step(start_model_.F, start_model_.Q_c, dt, C_);
+    }
     const CachedStep& d = discretize(start_model_, dt);
     if (options_.exploit_structure) {
       propagate_structured(d.structured, C_);

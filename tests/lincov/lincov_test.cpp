@@ -589,17 +589,19 @@ TEST(LinCovTest, TimeInvariantCacheGivesSameResult) {
 // on it).
 TEST(LinCovTest, StepObserverSeesEveryStep) {
   const toy::LinearToySystem system;
+  struct Count final : StepObserver {
+    long calls = 0;
+    bool shapes = true;
+    void on_step(const MatrixXd& F, const MatrixXd& Q_c, double dt_s, const MatrixXd& C) override {
+      ++calls;
+      shapes = shapes && F.rows() == C.rows() && Q_c.rows() == C.rows() && dt_s > 0.0;
+    }
+  } count;
   LinCovOptions options;
-  long calls = 0;
-  bool shapes = true;
-  options.step_observer = [&](const MatrixXd& F, const MatrixXd& Q_c, double dt_s,
-                              const MatrixXd& C) {
-    ++calls;
-    shapes = shapes && F.rows() == C.rows() && Q_c.rows() == C.rows() && dt_s > 0.0;
-  };
+  options.step_observer = &count;
   const LinCovResults r = run_lincov(system, options);
-  EXPECT_EQ(calls, r.steps);
-  EXPECT_TRUE(shapes);
+  EXPECT_EQ(count.calls, r.steps);
+  EXPECT_TRUE(count.shapes);
   EXPECT_LT(key_time_change(r, run_lincov(system)), 1e-15);  // watching changes nothing
 }
 

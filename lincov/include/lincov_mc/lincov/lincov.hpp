@@ -24,7 +24,6 @@
 /// implemented.
 
 #include <Eigen/Core>
-#include <functional>
 #include <memory>
 #include <string>
 #include <utility>
@@ -49,6 +48,15 @@ enum class AugmentedCoordinates {
   kNavigationError,
   /// X = [δx; δx̂], the paper's Eq. 29 (P_true by Eq. 42, with cancellation).
   kNavigationDispersion,
+};
+
+/// What LinCovOptions::step_observer is handed at every propagation step, before it.
+class StepObserver {
+ public:
+  virtual ~StepObserver() = default;
+  /// The step's 𝓕 and Q_c (carried coordinates), its length [s] and the carried covariance.
+  virtual void on_step(const Eigen::MatrixXd& F, const Eigen::MatrixXd& Q_c, double dt_s,
+                       const Eigen::MatrixXd& C) = 0;
 };
 
 /// Options of run_lincov().
@@ -80,12 +88,10 @@ struct LinCovOptions {
   /// dense reference path — one Van Loan exponential of the whole 2N×2N matrix (van_loan()),
   /// dense Φ C Φᵀ and dense 𝓐 C 𝓐ᵀ.
   bool exploit_structure = true;
-  /// Called at every propagation step, before it, with the step's 𝓕 and Q_c (carried
-  /// coordinates), its length [s] and the carried covariance: for diagnostics and benchmarks of
-  /// the discretisation on a real system (bench/discretization_bench.cpp). Empty: not called.
-  std::function<void(const Eigen::MatrixXd& F, const Eigen::MatrixXd& Q_c, double dt_s,
-                     const Eigen::MatrixXd& C)>
-      step_observer;
+  /// Sees every propagation step (diagnostics, bench/discretization_bench.cpp); not owned: it
+  /// must outlive the run (and the resumes of a checkpoint, which keep these options). nullptr:
+  /// none.
+  StepObserver* step_observer = nullptr;
 };
 
 /// Full augmented covariance at one key time.
