@@ -13,8 +13,8 @@
 #include <string>
 
 #include "lincov_mc/core/allocator.hpp"
+#include "lincov_mc/core/discretization.hpp"
 #include "lincov_mc/core/scenario.hpp"
-#include "lincov_mc/lincov/discretization.hpp"
 #include "lincov_mc/lincov/lincov.hpp"
 #include "lincov_mc/systems/rendezvous_scenario.hpp"
 #include "lincov_mc/systems/rendezvous_system.hpp"
@@ -54,9 +54,9 @@ const Step& example_a_step() {
 
 void BM_DiscretizeStructuredExampleA(benchmark::State& state) {
   const Step& s = example_a_step();
-  lincov_mc::lincov::StructuredStep out;
+  lincov_mc::core::StructuredStep out;
   for (auto _ : state) {
-    lincov_mc::lincov::discretize_structured(s.F, s.Q_c, s.dt_s, out);
+    lincov_mc::core::discretize_structured(s.F, s.Q_c, s.dt_s, out);
     benchmark::DoNotOptimize(out.Phi_c.data());
   }
   state.counters["coupled"] = static_cast<double>(out.coupled.size());
@@ -66,12 +66,12 @@ BENCHMARK(BM_DiscretizeStructuredExampleA)->Unit(benchmark::kMicrosecond);
 
 void BM_PropagateStructuredExampleA(benchmark::State& state) {
   const Step& s = example_a_step();
-  lincov_mc::lincov::StructuredStep step;
-  lincov_mc::lincov::discretize_structured(s.F, s.Q_c, s.dt_s, step);
+  lincov_mc::core::StructuredStep step;
+  lincov_mc::core::discretize_structured(s.F, s.Q_c, s.dt_s, step);
   Eigen::MatrixXd C = s.C;
   for (auto _ : state) {
     // In place, step after step (as the engine does between measurements).
-    lincov_mc::lincov::propagate_structured(step, C);
+    lincov_mc::core::propagate_structured(step, C);
     benchmark::DoNotOptimize(C.data());
   }
 }
@@ -81,7 +81,7 @@ void BM_VanLoanDenseExampleA(benchmark::State& state) {
   const Step& s = example_a_step();
   Eigen::MatrixXd Phi, Q_d;
   for (auto _ : state) {
-    lincov_mc::lincov::van_loan(s.F, s.Q_c, s.dt_s, Phi, Q_d);
+    lincov_mc::core::van_loan(s.F, s.Q_c, s.dt_s, Phi, Q_d);
     benchmark::DoNotOptimize(Phi.data());
   }
 }

@@ -11,6 +11,7 @@ lincov_mc_add_layer(core
     src/scenario.cpp
     src/scenario_schema.cpp
     src/closed_loop.cpp
+    src/discretization.cpp
     src/atomic_file.cpp
     src/allocator.cpp
   DEPS

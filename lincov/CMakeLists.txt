@@ -1,7 +1,6 @@
 # lincov/: augmented-covariance engine. Knows only core's closed-loop system interface.
 lincov_mc_add_layer(lincov
   SOURCES
-    src/discretization.cpp
     src/lincov.cpp
     src/lincov_output.cpp
     src/planning.cpp

@@ -5,9 +5,9 @@
 
 #include <Eigen/Cholesky>
 #include <boost/math/distributions/chi_squared.hpp>
-#include <unsupported/Eigen/MatrixFunctions>
 #include <vector>
 
+#include "lincov_mc/core/discretization.hpp"
 #include "lincov_mc/core/kalman.hpp"
 
 namespace lincov_mc::flight {
@@ -145,44 +145,16 @@ MatrixXd nav_process_noise_psd(const VectorXd& xh, const RendezvousNavParams& p)
 MatrixXd propagate_nav_covariance(const MatrixXd& P, const VectorXd& xh_lin,
                                   const Vector3d& omega_meas, double dt,
                                   const RendezvousNavParams& p) {
-  constexpr int n = I::kErrorSize;
   const MatrixXd A = nav_dynamics_matrix(xh_lin, omega_meas, p);
   const MatrixXd Q = nav_process_noise_psd(xh_lin, p);
-  // States with zero rows of A and Q that no other row of A reads (random-constant parameters
-  // that do not enter the propagation: star-camera, camera and Δv errors) have Φ = I and Q_d = 0
-  // exactly, so the exponential is taken over the others only (same result, (2m)³ not (2n)³).
-  std::vector<int> dyn;
-  for (int i = 0; i < n; ++i) {
-    const bool still = A.row(i).isZero(0.0) && Q.row(i).isZero(0.0) && A.col(i).isZero(0.0);
-    if (!still) dyn.push_back(i);
-  }
-  const int m = static_cast<int>(dyn.size());
-  MatrixXd Ad(m, m);
-  MatrixXd Qc(m, m);
-  for (int i = 0; i < m; ++i) {
-    for (int j = 0; j < m; ++j) {
-      Ad(i, j) = A(dyn[i], dyn[j]);
-      Qc(i, j) = Q(dyn[i], dyn[j]);
-    }
-  }
-  // Van Loan: M = [[−A, Q], [0, Aᵀ]] dt, e^M = [[·, Φ⁻¹Q_d], [0, Φᵀ]].
-  MatrixXd M = MatrixXd::Zero(2 * m, 2 * m);
-  M.topLeftCorner(m, m) = -Ad * dt;
-  M.topRightCorner(m, m) = Qc * dt;
-  M.bottomRightCorner(m, m) = Ad.transpose() * dt;
-  const MatrixXd E = M.exp();
-  const MatrixXd Phi_d = E.bottomRightCorner(m, m).transpose();
-  const MatrixXd Qd_d = Phi_d * E.topRightCorner(m, m);
-  MatrixXd Phi = MatrixXd::Identity(n, n);
-  MatrixXd Qd = MatrixXd::Zero(n, n);
-  for (int i = 0; i < m; ++i) {
-    for (int j = 0; j < m; ++j) {
-      Phi(dyn[i], dyn[j]) = Phi_d(i, j);
-      Qd(dyn[i], dyn[j]) = Qd_d(i, j);
-    }
-  }
-  MatrixXd out = (Phi * P) * Phi.transpose() + Qd;
-  core::symmetrize(out);
+  // Van Loan's Φ and Q_d exactly for the step, by groups of coupled states (sparse Taylor series;
+  // states nothing couples in closed form: the random constants that do not enter the
+  // propagation have Φ = 1, Q_d = 0 exactly), and Φ P̂ Φᵀ + Q_d by Φ's nonzeros
+  // (core/discretization.hpp, the step LinCov takes; docs/lincov.md "Cost").
+  core::StructuredStep step;
+  core::discretize_structured(A, Q, dt, step);
+  MatrixXd out = P;
+  core::propagate_structured(step, out);
   return out;
 }
 

@@ -22,6 +22,10 @@ namespace lincov_mc::lincov {
 
 namespace {
 
+using core::discretize_structured;
+using core::propagate_structured;
+using core::StructuredStep;
+using core::van_loan;
 using Eigen::MatrixXd;
 using Eigen::VectorXd;
 

@@ -192,10 +192,11 @@ std::pair<double, double> anees_bounds(int runs, int n, int times, double alpha)
   return {boost::math::quantile(chi, a / 2) / runs, boost::math::quantile(chi, 1 - a / 2) / runs};
 }
 
-// propagate_nav_covariance() takes the exponential over the states that move only: with star-
-// camera, camera and Δv errors random constants (zero rows and columns of A and Q) it must equal
-// the full 90×90 Van Loan exponential (NUMERICS.md) to rounding; with every τ finite nothing is
-// left out and the two are the same computation.
+// propagate_nav_covariance() takes the structured step (core/discretization.hpp: sparse Taylor
+// series over the groups of coupled states, closed forms for the rest, Φ P̂ Φᵀ by Φ's nonzeros):
+// with star-camera, camera and Δv errors random constants (zero rows and columns of A and Q) and
+// with every τ finite, it must equal the full 90×90 Van Loan exponential (NUMERICS.md, Padé) to
+// rounding, 1e-13 of the largest entry.
 TEST(FlightRendezvousFilter, CovarianceStepEqualsTheFullVanLoanExponential) {
   NeesSetup s = nees_setup();
   for (const bool all_markov : {false, true}) {

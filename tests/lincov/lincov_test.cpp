@@ -23,6 +23,14 @@ namespace lincov_mc::lincov {
 namespace {
 
 namespace toy = lincov_mc::testing;
+// The discretisation lives in core (core/discretization.hpp: LinCov's step and the flight's P̂).
+using core::discretize_structured;
+using core::propagate_structured;
+using core::StructuredStep;
+using core::taylor_discretize_sparse;
+using core::van_loan;
+using core::van_loan_decoupled;
+using core::van_loan_taylor;
 using Eigen::MatrixXd;
 using Eigen::VectorXd;
 

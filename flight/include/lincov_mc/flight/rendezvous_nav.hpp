@@ -273,8 +273,9 @@ Eigen::MatrixXd nav_dynamics_matrix(const Eigen::VectorXd& xh, const Eigen::Vect
 /// Continuous process noise of Eq. 94, F̂_ỹ Ŝ_η F̂_ỹᵀ + Ŝ_w (Eqs. A1, A4, A6, A7), 45×45.
 Eigen::MatrixXd nav_process_noise_psd(const Eigen::VectorXd& xh, const RendezvousNavParams& p);
 
-/// Discrete covariance step of Eq. 94 over dt by Van Loan's exponential (NUMERICS.md):
-/// P̂⁺ = Φ P̂ Φᵀ + Q_d with A and the PSD evaluated at xh_lin (x̂ for the EKF, x̄ for the LKF).
+/// Discrete covariance step of Eq. 94 over dt, exact for A and the PSD held over the step
+/// (Van Loan, NUMERICS.md; by core::discretize_structured()): P̂⁺ = Φ P̂ Φᵀ + Q_d with A and the
+/// PSD evaluated at xh_lin (x̂ for the EKF, x̄ for the LKF).
 Eigen::MatrixXd propagate_nav_covariance(const Eigen::MatrixXd& P, const Eigen::VectorXd& xh_lin,
                                          const Eigen::Vector3d& omega_meas, double dt,
                                          const RendezvousNavParams& p);

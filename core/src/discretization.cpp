@@ -1,4 +1,4 @@
-#include "lincov_mc/lincov/discretization.hpp"
+#include "lincov_mc/core/discretization.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -10,7 +10,7 @@
 
 #include "lincov_mc/core/kalman.hpp"
 
-namespace lincov_mc::lincov {
+namespace lincov_mc::core {
 
 bool van_loan_taylor(const Eigen::MatrixXd& F, const Eigen::MatrixXd& Q_c, double dt_s,
                      Eigen::MatrixXd& Phi, Eigen::MatrixXd& Q_d) {
@@ -657,4 +657,4 @@ void propagate_structured(const StructuredStep& step, Eigen::MatrixXd& C) {
   }
 }
 
-}  // namespace lincov_mc::lincov
+}  // namespace lincov_mc::core

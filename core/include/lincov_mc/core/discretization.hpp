@@ -1,7 +1,8 @@
 #pragma once
 
 /// @file
-/// Discretisation of one LinCov propagation step, Ẏ = F Y + w with w white of PSD Q_c, into
+/// Discretisation of one covariance propagation step — LinCov's augmented system and the flight
+/// filter's P̂ (flight/rendezvous_nav.hpp) alike — Ẏ = F Y + w with w white of PSD Q_c, into
 /// Y(t+Δt) = Φ Y(t) + w_d, Q_d = E[w_d w_dᵀ] = ∫₀^Δt Φ(s) Q_c Φ(s)ᵀ ds (NUMERICS.md "Covariance
 /// propagation"), and the covariance step C ← Φ C Φᵀ + Q_d.
 ///
@@ -15,7 +16,7 @@
 #include <Eigen/Core>
 #include <vector>
 
-namespace lincov_mc::lincov {
+namespace lincov_mc::core {
 
 /// Van Loan's method (NUMERICS.md): with M = [[−F, Q_c], [0, Fᵀ]]·Δt, Φ = ((e^M)₂₂)ᵀ and
 /// Q_d = Φ·(e^M)₁₂ = ∫₀^Δt Φ(s) Q_c Φ(s)ᵀ ds (symmetrised). Exact for constant F and Q_c.
@@ -97,4 +98,4 @@ void discretize_structured(const Eigen::MatrixXd& F, const Eigen::MatrixXd& Q_c,
 /// `C` is N×N, symmetric; it stays exactly symmetric.
 void propagate_structured(const StructuredStep& step, Eigen::MatrixXd& C);
 
-}  // namespace lincov_mc::lincov
+}  // namespace lincov_mc::core
