@@ -9,8 +9,8 @@
 ///
 /// - C_A(0) = [[D₀, D₀M_xᵀ], [M_x D₀, M_x D₀ M_xᵀ + P₀]] (DESIGN.md "Initial covariance");
 /// - each propagation step: Eq. 36 discretised exactly for the step (Φ = e^{𝓕Δt} and
-///   Q_d = ∫Φ Q_c Φᵀ; core/discretization.hpp: by groups of coupled states and sparse Taylor series,
-///   or one Van Loan exponential), 𝓕 and the noise PSD evaluated at the step start (or the
+///   Q_d = ∫Φ Q_c Φᵀ; core/discretization.hpp: by groups of coupled states and sparse Taylor
+///   series, or one Van Loan exponential), 𝓕 and the noise PSD evaluated at the step start (or the
 ///   average of start and end);
 /// - each measurement: Eq. 37 with the flight software's own gain K̂ along the reference;
 /// - each maneuver: Eq. 38, and the commanded and applied Δv covariances just before it;
@@ -30,9 +30,9 @@
 #include <vector>
 
 #include "lincov_mc/core/closed_loop_system.hpp"
+#include "lincov_mc/core/discretization.hpp"
 #include "lincov_mc/core/engine_results.hpp"
 #include "lincov_mc/core/state_layout.hpp"
-#include "lincov_mc/core/discretization.hpp"
 
 namespace lincov_mc::lincov {
 
