@@ -130,7 +130,14 @@ class LinCovObserver final : public core::FlightObserver {
 
   void before_step(const core::ClosedLoopState& s, double /*t_end_s*/) override {
     sync_map(s);
-    assemble(s, start_model_);
+    // kMidpoint: the previous step's end is this step's start when no event changed the
+    // reference in between; its Jacobians are reused (the M_T-dependent algebra is redone).
+    if (end_jacobians_valid_ && same_state(s, end_state_)) {
+      assemble(end_jacobians_, start_model_);
+    } else {
+      assemble(jacobians(s), start_model_);
+    }
+    end_jacobians_valid_ = false;
   }
 
   void after_step(const core::ClosedLoopState& s, double t_start_s) override {
@@ -138,7 +145,10 @@ class LinCovObserver final : public core::FlightObserver {
     if (options_.step_evaluation == StepEvaluation::kMidpoint) {
       // The step is propagated in the coordinates fixed at its start (M_T of the start), so the
       // end model is assembled with the same M_T; sync_map() re-maps at the next hook.
-      assemble(s, end_model_);
+      end_jacobians_ = jacobians(s);
+      end_state_ = s;
+      end_jacobians_valid_ = options_.reuse_end_jacobians;
+      assemble(end_jacobians_, end_model_);
       const StepModel& end = end_model_;
       start_model_.F = 0.5 * (start_model_.F + end.F);
       start_model_.Q_c = 0.5 * (start_model_.Q_c + end.Q_c);
@@ -337,8 +347,9 @@ class LinCovObserver final : public core::FlightObserver {
   ///   LR = F̂_x̂ + (F̂_u − M_T F_u) Ĝ;
   ///   Q_c = [[S_w, −S_w M_Tᵀ], [−M_T S_w, M_T S_w M_Tᵀ + F̂_ỹ S_η F̂_ỹᵀ]].
   /// Into `m`, reusing its storage.
-  void assemble(const core::ClosedLoopState& s, StepModel& m) const {
-    const core::ContinuousJacobians J = system_.continuous_jacobians(s, options_.jacobian_source);
+  /// The system's continuous-time Jacobians at s, their sizes checked.
+  core::ContinuousJacobians jacobians(const core::ClosedLoopState& s) const {
+    core::ContinuousJacobians J = system_.continuous_jacobians(s, options_.jacobian_source);
     const long nu = J.F_u.cols();
     const long ny = J.C_x.rows();
     const char* where = "continuous_jacobians()";
@@ -351,6 +362,19 @@ class LinCovObserver final : public core::FlightObserver {
     expect_size(J.C_x, ny, n_, where, "C_x", "n_y x n");
     expect_size(J.S_w, n_, n_, where, "S_w", "n x n");
     expect_size(J.S_eta, ny, ny, where, "S_eta", "n_y x n_y");
+    return J;
+  }
+
+  /// Exact equality of two reference states (the Jacobians are a function of the state).
+  static bool same_state(const core::ClosedLoopState& a, const core::ClosedLoopState& b) {
+    const auto equal = [](const auto& u, const auto& v) {
+      return u.rows() == v.rows() && u.cols() == v.cols() && u == v;
+    };
+    return a.t_s == b.t_s && equal(a.x, b.x) && equal(a.x_hat, b.x_hat) &&
+           equal(a.discrete, b.discrete) && equal(a.P_hat, b.P_hat);
+  }
+
+  void assemble(const core::ContinuousJacobians& J, StepModel& m) const {
     const Eigen::SparseMatrix<double>& Mt = M_T_sparse_;
     const MatrixXd FuG = J.F_u * J.G_hat_xhat;
     const MatrixXd FhuG = (J.F_hat_u - Mt * J.F_u) * J.G_hat_xhat;
@@ -511,7 +535,12 @@ class LinCovObserver final : public core::FlightObserver {
   /// in assemble() cost its nonzeros, not nh·n.
   Eigen::SparseMatrix<double> M_T_sparse_;
   StepModel start_model_;
-  StepModel end_model_;              ///< kMidpoint's end of step
+  StepModel end_model_;  ///< kMidpoint's end of step
+  /// kMidpoint: the Jacobians at the end of the last step and the state they are of, for the
+  /// next step's start (before_step()); a cache only, not carried by a checkpoint.
+  core::ContinuousJacobians end_jacobians_;
+  core::ClosedLoopState end_state_;
+  bool end_jacobians_valid_ = false;
   mutable MatrixXd health_scratch_;  ///< check_health()'s in-place Cholesky
   StepModel cache_model_;
   std::vector<CachedStep> cache_;

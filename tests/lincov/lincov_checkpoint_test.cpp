@@ -30,13 +30,13 @@ testing::LinearToyOptions Toy(double maneuver_t_s) {
 }
 
 /// The option sets the engine has: the default (structured, cached), the dense path without the
-/// cache, midpoint Jacobians in the paper's coordinates with the augmented snapshots.
+/// cache, start-of-step Jacobians in the paper's coordinates with the augmented snapshots.
 std::vector<LinCovOptions> OptionSets() {
   LinCovOptions dense;
   dense.exploit_structure = false;
   dense.cache_time_invariant = false;
   LinCovOptions paper;
-  paper.step_evaluation = StepEvaluation::kMidpoint;
+  paper.step_evaluation = StepEvaluation::kStart;
   paper.coordinates = AugmentedCoordinates::kNavigationDispersion;
   paper.keep_augmented = true;
   paper.health_check_every_steps = 7;

@@ -577,6 +577,42 @@ TEST(LinCovTest, HalvingStepConvergesOnTimeVaryingSystem) {
   }
 }
 
+/// The toy, counting its continuous_jacobians() calls.
+class CountingToy final : public ForwardingSystem {
+ public:
+  explicit CountingToy(const toy::LinearToyOptions& o) : ForwardingSystem(o) {}
+  core::ContinuousJacobians continuous_jacobians(const core::ClosedLoopState& ref,
+                                                 core::JacobianSource source) const override {
+    ++calls;
+    return inner_.continuous_jacobians(ref, source);
+  }
+  mutable long calls = 0;
+};
+
+// The midpoint step evaluates the Jacobians at both ends of a step, but a step's end is the next
+// one's start: with LinCovOptions::reuse_end_jacobians they are evaluated again only where an
+// event (here a measurement update every 2 s, the burn at 60 s with one) changed the reference
+// state in between. 240 steps of 0.5 s: 240 ends + the first start + the 59 starts after the
+// updates at 2, 4, …, 118 s = 300 calls, against 480 without the reuse and 240 at the start.
+TEST(LinCovTest, MidpointReusesTheStepEndJacobians) {
+  toy::LinearToyOptions o;
+  o.measurement_interval_s = 2.0;
+  const auto calls = [&](StepEvaluation ev, bool reuse, long* steps = nullptr) {
+    const CountingToy sys(o);
+    LinCovOptions options;
+    options.step_evaluation = ev;
+    options.reuse_end_jacobians = reuse;
+    const LinCovResults r = run_lincov(sys, options);
+    if (steps != nullptr) *steps = r.steps;
+    return sys.calls;
+  };
+  long steps = 0;
+  EXPECT_EQ(calls(StepEvaluation::kMidpoint, true, &steps), 300);
+  EXPECT_EQ(steps, 240);
+  EXPECT_EQ(calls(StepEvaluation::kMidpoint, false), 480);
+  EXPECT_EQ(calls(StepEvaluation::kStart, true), 240);
+}
+
 // The cache of Φ/Q_d for time-invariant steps: same results as without it, far fewer
 // exponentials.
 TEST(LinCovTest, TimeInvariantCacheGivesSameResult) {

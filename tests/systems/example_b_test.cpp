@@ -67,7 +67,7 @@ TEST(ExampleB, ReferenceFliesTheApproachWithNavErrorAtRounding) {
 TEST(ExampleB, HandWrittenAndAutodiffJacobianStructsAgreeAlongTheApproach) {
   const RendezvousSystem sys(scenario_options("example_b.toml"));
   core::ClosedLoopState s = sys.reference_initial_state();
-  test::Recorder rec(sys, 300, 10);
+  test::Recorder rec(sys, 150, 10);  // every 300 s of 2-s steps
   core::fly(sys, s, nullptr, rec);
   ASSERT_GE(rec.steps.size(), 10u);
   ASSERT_GE(rec.measurements.size(), 20u);

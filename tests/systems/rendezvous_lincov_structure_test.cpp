@@ -19,6 +19,7 @@
 #include <filesystem>
 #include <string>
 
+#include "../support/lincov_results_equal.hpp"
 #include "lincov_mc/core/scenario.hpp"
 #include "lincov_mc/lincov/lincov.hpp"
 #include "lincov_mc/systems/rendezvous_scenario.hpp"
@@ -45,7 +46,8 @@ double sigma_change(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b, const st
   return worst;
 }
 
-TEST(RendezvousLinCovStructure, StructuredPropagationMatchesDenseOnShortExampleA) {
+/// Example A's first 160 s with the transfer burn moved to 80 s.
+RendezvousOptions short_span() {
   RendezvousOptions o = rendezvous_options_from_scenario(core::load_scenario(
       std::filesystem::path(LINCOV_MC_SOURCE_DIR) / "scenarios" / "example_a.toml"));
   o.duration_s = 160.0;
@@ -53,7 +55,11 @@ TEST(RendezvousLinCovStructure, StructuredPropagationMatchesDenseOnShortExampleA
   transfer.t_s = 80.0;
   transfer.t_arrival_s = 80.0 + 1200.0;
   o.maneuvers = {transfer};
-  const RendezvousSystem sys(o);
+  return o;
+}
+
+TEST(RendezvousLinCovStructure, StructuredPropagationMatchesDenseOnShortExampleA) {
+  const RendezvousSystem sys(short_span());
   lincov::LinCovOptions dense;
   dense.exploit_structure = false;
   const lincov::LinCovResults s = lincov::run_lincov(sys);
@@ -79,6 +85,24 @@ TEST(RendezvousLinCovStructure, StructuredPropagationMatchesDenseOnShortExampleA
       d.timing_s);
   EXPECT_LT(state, 1e-8) << state_at;
   EXPECT_LT(report, 1e-8) << report_at;
+}
+
+// The midpoint step reuses the previous step's end Jacobians at the next start when the
+// reference state is exactly the same (LinCovOptions::reuse_end_jacobians): bit for bit the run
+// that evaluates both ends of every step, across measurement updates and the transfer burn (the
+// 6-DOF Jacobians depend on the state, so a Jacobian reused across a burn would show). Checked
+// once: reusing whenever the times are equal (ignoring the state) fails already at the key time
+// before the burn (the reference's measurement updates move x̂ by round-off).
+TEST(RendezvousLinCovStructure, ReusedEndJacobiansAreExact) {
+  const RendezvousSystem sys(short_span());
+  lincov::LinCovOptions fresh;
+  fresh.reuse_end_jacobians = false;
+  const lincov::LinCovResults reused = lincov::run_lincov(sys);
+  const lincov::LinCovResults both_ends = lincov::run_lincov(sys, fresh);
+  EXPECT_EQ(reused.step_evaluation, lincov::StepEvaluation::kMidpoint);
+  EXPECT_TRUE(testing::SameLinCovResults(reused, both_ends));
+  std::printf("[ measured ] midpoint on the 160-s span: %.3f s reusing, %.3f s both ends\n",
+              reused.timing_s, both_ends.timing_s);
 }
 
 }  // namespace

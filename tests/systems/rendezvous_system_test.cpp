@@ -86,12 +86,13 @@ TEST(RendezvousSystem, ExampleAReferenceFlightArrivesAtTheAimPointWithNavErrorAt
 }
 
 // Every Jacobian struct the engines read, hand-written against Ceres autodiff of the same model
-// functions (error coordinates, core's norm), along the Example A reference: every 150th step,
-// two of every 30 measurements (both sensors), every maneuver (CW transfer, midcourse, null).
+// functions (error coordinates, core's norm), along the Example A reference: every 75th step
+// (every 150 s of 2-s steps), two of every 30 measurements (both sensors), every maneuver (CW
+// transfer, midcourse, null).
 TEST(RendezvousSystem, HandWrittenAndAutodiffJacobianStructsAgree) {
   const RendezvousSystem sys(example_a());
   core::ClosedLoopState s = sys.reference_initial_state();
-  Recorder rec(sys, 150);
+  Recorder rec(sys, 75);
   core::fly(sys, s, nullptr, rec);
   ASSERT_GE(rec.steps.size(), 12u);
   ASSERT_GE(rec.measurements.size(), 20u);

@@ -67,7 +67,15 @@ struct LinCovOptions {
   bool keep_grid = true;
   /// Record the full augmented covariance at every key time (LinCovResults::augmented).
   bool keep_augmented = false;
-  StepEvaluation step_evaluation = StepEvaluation::kStart;
+  /// Midpoint by default: on Example A it is as fast at 2-s steps as the start evaluation at
+  /// 1 s (the end's Jacobians are the next step's start's) and ten times closer to the
+  /// step-converged result (docs/lincov.md "Step length and evaluation").
+  StepEvaluation step_evaluation = StepEvaluation::kMidpoint;
+  /// kMidpoint: reuse a step's end Jacobians for the next step's start when the reference state
+  /// is exactly the same (no event changed it in between); exact for any system whose
+  /// continuous_jacobians() is a function of the ClosedLoopState. false: both ends of every step
+  /// are evaluated.
+  bool reuse_end_jacobians = true;
   AugmentedCoordinates coordinates = AugmentedCoordinates::kNavigationError;
   /// Health check (smallest eigenvalue ≥ −psd_tolerance · largest) every this many propagation
   /// steps, and after every measurement update, maneuver and at every key time. 0: events only.
@@ -112,7 +120,7 @@ struct LinCovResults : core::EngineResults {
   std::string system_name;
   core::JacobianSource jacobian_source = core::JacobianSource::kHandWritten;
   AugmentedCoordinates coordinates = AugmentedCoordinates::kNavigationError;
-  StepEvaluation step_evaluation = StepEvaluation::kStart;
+  StepEvaluation step_evaluation = StepEvaluation::kMidpoint;
   double timing_s = 0.0;  ///< wall-clock time of run_lincov() [s]
   long steps = 0;         ///< propagation steps taken
   long exponentials = 0;  ///< Van Loan exponentials computed (steps − cache hits)
