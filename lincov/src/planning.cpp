@@ -101,6 +101,22 @@ core::Scenario candidate_scenario(const core::Scenario& scenario, const PlanCand
   return s;
 }
 
+double plan_horizon_s(const core::Scenario& scenario) {
+  const core::Planning& p = planning_of(scenario);
+  double t = scenario.maneuvers.at(p.maneuver_index).arrival_t_s;
+  for (const core::Maneuver& m : scenario.maneuvers) t = std::max(t, m.t_s);
+  return t;
+}
+
+core::Scenario ending_at(const core::Scenario& scenario, double t_end_s) {
+  core::Scenario s = scenario;
+  s.timeline.duration_s = std::min(s.timeline.duration_s, t_end_s);
+  std::erase_if(s.timeline.key_times, [&](const core::KeyTime& k) {
+    return k.side == core::EventSide::kNone && k.t_s > s.timeline.duration_s;
+  });
+  return s;
+}
+
 bool meets_requirement(const Eigen::Vector3d& arrival_sigma3_m, double requirement_sigma3_m) {
   return (arrival_sigma3_m.array() <= requirement_sigma3_m).all();
 }
@@ -270,8 +286,12 @@ PlanResult run_plan(const core::Scenario& scenario, const SystemFactory& factory
   const auto start = std::chrono::steady_clock::now();
   std::vector<std::unique_ptr<core::ClosedLoopSystem>> systems;
   std::vector<const core::ClosedLoopSystem*> views;
+  if (options.end_at_horizon && plan_horizon_s(scenario) < scenario.timeline.duration_s) {
+    plan.horizon_s = plan_horizon_s(scenario);
+  }
   for (const PlanCandidate& c : candidates) {
-    systems.push_back(factory(candidate_scenario(scenario, c)));
+    const core::Scenario one = candidate_scenario(scenario, c);
+    systems.push_back(factory(plan.horizon_s ? ending_at(one, *plan.horizon_s) : one));
     views.push_back(systems.back().get());
   }
   if (options.branch) {
@@ -370,6 +390,7 @@ ordered_json plan_json(const PlanResult& plan) {
   doc["selected"] =
       plan.selected ? ordered_json(plan.options[*plan.selected].name) : ordered_json();
   doc["timing_s"] = plan.timing_s;
+  doc["horizon_s"] = plan.horizon_s ? ordered_json(*plan.horizon_s) : ordered_json();
   doc["branched_at_s"] = plan.branched_at_s ? ordered_json(*plan.branched_at_s) : ordered_json();
   doc["branch_points_s"] = plan.branch_points_s;
   doc["branching"] = plan.branching;

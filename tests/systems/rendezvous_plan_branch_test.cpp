@@ -77,6 +77,39 @@ TEST(RendezvousPlanBranch, ABranchedPlanIsTheFullRuns) {
               *branched.branched_at_s, branched.timing_s, runs.timing_s);
 }
 
+// The plan horizon: every option's run ends at the arrival (340 s) instead of the scenario's
+// 400 s, and every figure of the plan is the same as with the whole runs (the stops before the
+// horizon, and so the steps and events, are unchanged). Exact, as above.
+TEST(RendezvousPlanBranch, EndingAtTheHorizonChangesNoFigure) {
+  const core::Scenario scenario = ShortA();
+  EXPECT_EQ(plan_horizon_s(scenario), 340.0);
+  PlanOptions whole;
+  whole.end_at_horizon = false;
+  const PlanResult ended = run_plan(scenario, Build);
+  const PlanResult runs = run_plan(scenario, Build, whole);
+  ASSERT_TRUE(ended.horizon_s.has_value());
+  EXPECT_EQ(*ended.horizon_s, 340.0);
+  EXPECT_FALSE(runs.horizon_s.has_value());
+  nlohmann::ordered_json a = Figures(ended), b = Figures(runs);
+  a.erase("horizon_s");
+  b.erase("horizon_s");
+  EXPECT_EQ(a.dump(), b.dump());
+  for (std::size_t i = 0; i < ended.lincov.size(); ++i) {
+    const LinCovResults& e = ended.lincov[i];
+    const LinCovResults& w = runs.lincov[i];
+    EXPECT_EQ(e.key_times.back().t_s, 340.0);
+    EXPECT_EQ(w.key_times.back().t_s, 400.0);
+    EXPECT_LT(e.steps, w.steps);
+    // Every key time but "end" (the system's, at its duration: 340 s against 400 s).
+    ASSERT_EQ(e.key_times.back().name, "end");
+    for (std::size_t k = 0; k + 1 < e.key_times.size(); ++k) {
+      EXPECT_EQ(e.key_times[k].name, w.key_times[k].name);
+      EXPECT_EQ(e.key_times[k].stats.report_D_true, w.key_times[k].stats.report_D_true)
+          << e.key_times[k].name;
+    }
+  }
+}
+
 // The branch time from the candidates' systems: the earliest burn when every option's timeline
 // has a stop there and agrees before it; earlier when one differs earlier (a key time only it
 // has); none (full runs) when their steps differ from the start, or with one option.

@@ -65,6 +65,15 @@ std::vector<PlanCandidate> plan_candidates(const core::Scenario& scenario);
 /// @pre scenario.planning is set (plan_candidates() checks it).
 core::Scenario candidate_scenario(const core::Scenario& scenario, const PlanCandidate& candidate);
 
+/// The plan horizon [s]: the latest of the planned maneuver's arrival and every maneuver's time
+/// (every figure of a plan is at or before it).
+/// @pre scenario.planning is set.
+double plan_horizon_s(const core::Scenario& scenario);
+
+/// `scenario` ending at `t_end_s` (at most its duration, and not before any maneuver): the
+/// duration cut and the key times at fixed times after it removed.
+core::Scenario ending_at(const core::Scenario& scenario, double t_end_s);
+
 /// One maneuver's Δv in a candidate.
 struct PlanManeuverDv {
   std::string name;
@@ -115,6 +124,9 @@ struct PlanResult {
   std::vector<PlanOptionResult> options;  ///< in candidate order
   std::optional<std::size_t> selected;    ///< index into options; none: no option meets
   double timing_s = 0.0;                  ///< wall time of all candidates' LinCov [s]
+  /// Where every option's run ended (PlanOptions::end_at_horizon, plan_horizon_s()); nullopt:
+  /// at the scenario's end.
+  std::optional<double> horizon_s;
   /// The branch time: the options' shared flight before it was flown once and each option
   /// resumed from it (run_lincov_until(), resume_lincov()); nullopt: full runs.
   std::optional<double> branched_at_s;
@@ -140,6 +152,9 @@ struct PlanOptions {
   /// before the earliest candidate burn, before which the timelines agree) and resume each option
   /// from it; false, or no such time: one full LinCov run per option. Same results either way.
   bool branch = true;
+  /// End every option's run at the plan horizon (plan_horizon_s(): the arrival, or a later
+  /// maneuver): what comes after it enters no figure of the plan. false: to the scenario's end.
+  bool end_at_horizon = true;
 };
 
 /// Whether an arrival 3σ meets the requirement: every axis ≤ `requirement_sigma3_m`.
