@@ -15,3 +15,8 @@ add_executable(discretization_bench discretization_bench.cpp)
 target_link_libraries(discretization_bench PRIVATE lincov_mc::systems lincov_mc::lincov
                       benchmark::benchmark benchmark::benchmark_main)
 target_compile_definitions(discretization_bench PRIVATE LINCOV_MC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# Step-length study of LinCov on a 6-DOF scenario (docs/lincov.md "Step length and evaluation").
+# Run: build/bench/step_length_study --scenario scenarios/example_a.toml
+add_executable(step_length_study step_length_study.cpp)
+target_link_libraries(step_length_study PRIVATE lincov_mc::systems lincov_mc::lincov)
