@@ -302,6 +302,10 @@ TEST(Planning, PlanJsonContract) {
   EXPECT_TRUE(j.at("branching").is_string());
   plan.branched_at_s = 1200.0;
   EXPECT_EQ(plan_json(plan).at("branched_at_s"), 1200.0);
+  // The horizon: null when the runs went to the scenario's end, else where they ended.
+  EXPECT_TRUE(j.at("horizon_s").is_null());
+  plan.horizon_s = 1800.0;
+  EXPECT_EQ(plan_json(plan).at("horizon_s"), 1800.0);
 
   plan.options[1].meets_requirement = false;
   plan.selected = select_option(plan.options);
