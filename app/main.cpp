@@ -23,6 +23,8 @@
 #include "lincov_mc/core/atomic_file.hpp"
 #include "lincov_mc/core/input_error.hpp"
 #include "lincov_mc/core/jacobian_check.hpp"
+#include "lincov_mc/core/output_folder.hpp"
+#include "lincov_mc/core/provenance.hpp"
 #include "lincov_mc/core/scenario.hpp"
 #include "lincov_mc/core/version.hpp"
 #include "lincov_mc/flight/jacobian_checks.hpp"
@@ -30,6 +32,9 @@
 #include "lincov_mc/lincov/lincov_output.hpp"
 #include "lincov_mc/montecarlo/monte_carlo.hpp"
 #include "lincov_mc/montecarlo/montecarlo_json.hpp"
+#include "lincov_mc/montecarlo/replay.hpp"
+#include "lincov_mc/montecarlo/run_folder.hpp"
+#include "lincov_mc/montecarlo/sample_store.hpp"
 #include "lincov_mc/systems/translational_system.hpp"
 #include "lincov_mc/truth/jacobian_checks.hpp"
 #include "lincov_mc/truth/rendezvous_checks.hpp"
@@ -37,6 +42,7 @@
 #include "lincov_mc/validation/comparison.hpp"
 #include "lincov_mc/validation/comparison_json.hpp"
 #include "lincov_mc/validation/report.hpp"
+#include "outputs.hpp"
 #include "plan_command.hpp"
 #include "report_inputs.hpp"
 #include "study.hpp"
@@ -114,7 +120,82 @@ struct RunOptions {
   int threads = 0;
   bool quiet = false;
   int study_index = -1;  ///< `--study-index I`: value I of the [study]; -1: none (docs/outputs.md)
+  bool force = false;    ///< `--force`: replace another run's outputs in --out
+  std::string store = "keytimes";    ///< `--store none|keytimes|full`
+  std::string resume;                ///< `--resume DIR`: continue the interrupted run in DIR
+  std::string montecarlo_dir;        ///< compare `--montecarlo DIR`: an existing run
+  long replay = -1;                  ///< montecarlo `--replay I`
+  long max_failures = -1;            ///< `--max-failures F` (-1: no limit)
+  double checkpoint_every_s = 30.0;  ///< `--checkpoint-every S`
+  std::vector<std::string> argv;     ///< the command line, for the provenance
 };
+
+constexpr int kExitInterrupted = 128;  ///< + the signal number (SIGINT 130, SIGTERM 143)
+
+std::string filter_name(const RunOptions& o, const core::Scenario& scenario) {
+  return o.filter.empty() ? std::string(core::to_string(scenario.info.filter)) : o.filter;
+}
+
+lincov_mc::montecarlo::StoreLevel store_level(const RunOptions& o) {
+  const auto level = lincov_mc::montecarlo::parse_store_level(o.store);
+  if (!level) throw bad_option("--store", "none, keytimes or full", "\"" + o.store + "\"");
+  return *level;
+}
+
+/// The provenance of a run of `command`: program, scenario digest, every effective setting.
+core::Provenance run_provenance(const std::string& command, const RunOptions& o,
+                                const core::Scenario& scenario) {
+  core::Provenance p = core::make_provenance(command, o.argv, o.scenario);
+  p.settings["format"] = lincov_mc::montecarlo::kMonteCarloFormat;
+  p.settings["system"] = scenario.info.system_name;
+  p.settings["scenario_name"] = scenario.info.name;
+  p.settings["filter"] = filter_name(o, scenario);
+  p.settings["error_scale"] = o.error_scale;
+  p.settings["study_index"] = o.study_index;
+  p.settings["jacobians"] = o.autodiff ? "autodiff" : "hand-written";
+  return p;
+}
+
+void add_montecarlo_settings(core::Provenance& p, const RunOptions& o, long first, long end) {
+  p.settings["seed"] = o.seed;
+  p.settings["sample_range"] = {first, end};
+  p.settings["threads"] = o.threads;
+  p.settings["store"] = o.store;
+  p.settings["max_failures"] = o.max_failures;
+  p.settings["checkpoint_every_s"] = o.checkpoint_every_s;
+  if (!o.resume.empty()) p.settings["resumed"] = true;
+}
+
+/// The output folder of a command that flies the Monte Carlo: --out (checked empty unless
+/// --force), or --resume DIR (which must hold an interrupted run or nothing).
+std::filesystem::path run_folder(const RunOptions& o) {
+  if (o.resume.empty()) {
+    core::check_output_folder(o.out_dir, o.force);
+    return o.out_dir;
+  }
+  const std::filesystem::path dir = o.resume;
+  std::error_code ec;
+  if (!std::filesystem::is_directory(dir, ec)) {
+    throw bad_option("--resume", "the output folder of an interrupted run",
+                     "'" + o.resume + "', no such folder");
+  }
+  if (std::filesystem::exists(dir / core::kManifestFile) &&
+      !lincov_mc::montecarlo::has_checkpoint(dir)) {
+    throw bad_option("--resume", "the output folder of an interrupted run",
+                     "'" + o.resume + "', a complete run (its manifest is written)");
+  }
+  return dir;
+}
+
+/// Failed samples as one line (empty if none).
+std::string failures_text(const lincov_mc::montecarlo::MonteCarloRun& run) {
+  if (run.failed_samples() == 0) return {};
+  const auto& f = run.sums.failures.front();
+  return fmt::format(
+      "{} of {} samples failed and are left out of the statistics (first: sample "
+      "{} at t = {:g} s: {})",
+      run.failed_samples(), run.next_sample - run.first_sample, f.index, f.t_s, f.reason);
+}
 
 /// The scenario of a run: the file, with `--study-index`'s value of its [study] applied if given.
 core::Scenario load_run_scenario(const RunOptions& o) {
@@ -138,12 +219,16 @@ int run_validate(const RunOptions& o) {
 /// scenario with a [study] runs every value (study.hpp) unless `--study-index` picks one.
 int run_lincov_command(const RunOptions& o) {
   const core::Scenario scenario = load_run_scenario(o);
+  core::check_output_folder(o.out_dir, o.force);
+  const core::Provenance provenance = run_provenance("lincov", o, scenario);
   lincov_mc::lincov::LinCovOptions options;
   options.jacobian_source =
       o.autodiff ? core::JacobianSource::kAutodiff : core::JacobianSource::kHandWritten;
   if (scenario.study && o.study_index < 0) {
     const auto study = lincov_mc::app::run_lincov_study(scenario, system_request(o), options);
+    core::prepare_output_folder(o.out_dir, o.force);
     lincov_mc::app::write_study_outputs(study, scenario, o.out_dir);
+    lincov_mc::app::finish_outputs(o.out_dir, provenance);
     std::cout << lincov_mc::app::study_markdown(study);
     std::cout << "lincov: " << scenario.info.name << ", study of " << study.cases.size()
               << " values; wrote " << o.out_dir << "/{study.json,study.md,report.html} and "
@@ -152,7 +237,9 @@ int run_lincov_command(const RunOptions& o) {
   }
   const auto system = lincov_mc::app::make_system(scenario, system_request(o));
   const auto results = lincov_mc::lincov::run_lincov(*system, options);
+  core::prepare_output_folder(o.out_dir, o.force);
   lincov_mc::lincov::write_lincov_outputs(results, o.out_dir);
+  lincov_mc::app::finish_outputs(o.out_dir, provenance);
   std::cout << "lincov: " << scenario.info.name << ", " << results.steps << " steps in "
             << results.timing_s << " s; wrote " << o.out_dir << "/lincov.json\n";
   return kExitOk;
@@ -170,26 +257,97 @@ std::string counters_text(const lincov_mc::montecarlo::MonteCarloRun& run) {
   return text;
 }
 
-/// `lincov-mc montecarlo SCENARIO [--samples N|A:B] [--seed S] [--threads T] [--out DIR]`.
-int run_montecarlo_command(const RunOptions& o) {
-  const core::Scenario scenario = load_run_scenario(o);
-  const SampleRange range = parse_samples(o.samples);
-  if (o.threads < 0)
-    throw bad_option("--threads", "a count >= 0 (0: all cores)", std::to_string(o.threads));
-  const auto system = lincov_mc::app::make_system(scenario, system_request(o));
+/// The Monte Carlo options of a run.
+lincov_mc::montecarlo::MonteCarloOptions montecarlo_options(const RunOptions& o,
+                                                            const SampleRange& range) {
   lincov_mc::montecarlo::MonteCarloOptions options;
   options.seed = o.seed;
   options.first_sample = range.first;
   options.end_sample = range.end;
   options.threads = o.threads;
   options.progress = !o.quiet;
-  const auto run = lincov_mc::montecarlo::run_monte_carlo(*system, options);
-  std::filesystem::create_directories(o.out_dir);
-  lincov_mc::montecarlo::write_monte_carlo_json(
-      run, std::filesystem::path(o.out_dir) / "montecarlo.json");
+  options.max_failures = o.max_failures;
+  return options;
+}
+
+/// Flies (or resumes) the Monte Carlo of `system` in `dir`. An interrupted run has left its
+/// checkpoint: the caller exits with 128 + the signal.
+lincov_mc::montecarlo::MonteCarloRun fly_in_folder(const core::ClosedLoopSystem& system,
+                                                   const RunOptions& o, const SampleRange& range,
+                                                   const std::filesystem::path& dir,
+                                                   const core::Provenance& provenance,
+                                                   const lincov_mc::app::StopOnSignal& stop) {
+  lincov_mc::montecarlo::FolderRunOptions folder;
+  folder.dir = dir;
+  folder.store = store_level(o);
+  folder.checkpoint_every_s = o.checkpoint_every_s;
+  folder.resume = !o.resume.empty();
+  folder.stop = stop.flag();
+  try {
+    return lincov_mc::montecarlo::run_monte_carlo_in_folder(system, montecarlo_options(o, range),
+                                                            folder, provenance);
+  } catch (const std::invalid_argument& e) {
+    if (!o.resume.empty()) throw bad_option("--resume", "a folder of the same run", e.what());
+    throw;
+  }
+}
+
+/// Why an incomplete run stopped, and the exit status it ends with.
+int incomplete_run(const char* command, const lincov_mc::montecarlo::MonteCarloRun& run,
+                   const std::filesystem::path& dir) {
+  std::cerr << command << ": " << run.stop_reason << "; samples [" << run.first_sample << ", "
+            << run.next_sample << ") are checkpointed in " << dir.string()
+            << " (continue with --resume " << dir.string() << ")\n";
+  const int sig = lincov_mc::app::StopOnSignal::signal_received();
+  return sig != 0 ? kExitInterrupted + sig : kExitVerdictFailed;
+}
+
+/// `lincov-mc montecarlo SCENARIO --replay I [--seed S] [--out DIR]`: sample I alone, with its
+/// own streams, and its whole time history in replay.json.
+int run_replay_command(const RunOptions& o, const core::Scenario& scenario) {
+  core::check_output_folder(o.out_dir, o.force);
+  const auto system = lincov_mc::app::make_system(scenario, system_request(o));
+  core::Provenance provenance = run_provenance("montecarlo --replay", o, scenario);
+  provenance.settings["seed"] = o.seed;
+  provenance.settings["replay"] = o.replay;
+  const auto replay = lincov_mc::montecarlo::replay_sample(*system, o.seed, o.replay);
+  core::prepare_output_folder(o.out_dir, o.force);
+  core::write_file_atomically(std::filesystem::path(o.out_dir) / "replay.json",
+                              replay.dump(1) + "\n");
+  lincov_mc::app::finish_outputs(o.out_dir, provenance);
+  std::cout << "montecarlo: replayed sample " << o.replay << " (" << replay.at("history").size()
+            << " steps and events"
+            << (replay.contains("failure")
+                    ? ", FAILED: " + replay.at("failure").at("reason").get<std::string>()
+                    : std::string())
+            << "); wrote " << o.out_dir << "/replay.json\n";
+  return kExitOk;
+}
+
+/// `lincov-mc montecarlo SCENARIO [--samples N|A:B] [--seed S] [--threads T] [--store L]
+/// [--resume DIR] [--out DIR]`.
+int run_montecarlo_command(const RunOptions& o) {
+  const core::Scenario scenario = load_run_scenario(o);
+  const SampleRange range = parse_samples(o.samples);
+  if (o.threads < 0)
+    throw bad_option("--threads", "a count >= 0 (0: all cores)", std::to_string(o.threads));
+  (void)store_level(o);
+  if (o.replay >= 0) return run_replay_command(o, scenario);
+  const std::filesystem::path dir = run_folder(o);
+  const auto system = lincov_mc::app::make_system(scenario, system_request(o));
+  core::Provenance provenance = run_provenance("montecarlo", o, scenario);
+  add_montecarlo_settings(provenance, o, range.first, range.end);
+  if (o.resume.empty()) core::prepare_output_folder(dir, o.force);
+  const lincov_mc::app::StopOnSignal stop;
+  const auto run = fly_in_folder(*system, o, range, dir, provenance, stop);
+  if (!run.complete) return incomplete_run("montecarlo", run, dir);
+  lincov_mc::app::finish_outputs(dir, run.provenance);
+  lincov_mc::montecarlo::finish_folder(dir);
   std::cout << "montecarlo: " << scenario.info.name << ", samples [" << range.first << ", "
-            << range.end << ") in " << run.timing_s << " s; wrote " << o.out_dir
-            << "/montecarlo.json\n";
+            << range.end << ") in " << run.timing_s << " s; wrote " << dir.string()
+            << "/{montecarlo.json,sums.bin" << (o.store != "none" ? ",store.h5" : "")
+            << ",manifest.json}\n";
+  if (run.failed_samples() > 0) std::cout << "montecarlo: " << failures_text(run) << "\n";
   if (!run.counters.empty()) std::cout << "montecarlo: counters: " << counters_text(run) << "\n";
   if (!run.draws_consistent()) {
     std::cerr << "montecarlo: WARNING: the drawn initial dispersions or errors do not match the "
@@ -222,9 +380,44 @@ lincov_mc::validation::ReportData report_data(const core::Scenario& scenario, co
   return data;
 }
 
-/// `lincov-mc compare SCENARIO [--samples N] [--seed S] [--threads T] [--out DIR]`: both engines
-/// on one system, then the comparison (comparison.json, report.html, summary.md). Exit 1 when
-/// the verdict is "disagree".
+/// The kept records of an existing run, from its sample store (none without one).
+std::vector<lincov_mc::montecarlo::SampleRecord> stored_samples(const std::filesystem::path& dir) {
+  const std::filesystem::path file = dir / lincov_mc::montecarlo::kStoreFile;
+  std::error_code ec;
+  if (!std::filesystem::exists(file, ec)) return {};
+  const lincov_mc::montecarlo::StoreReader store(file);
+  auto records = store.read(0, std::min<long>(store.rows(), 300));
+  for (std::size_t k = 20; k < records.size(); ++k) records[k].grid.clear();
+  return records;
+}
+
+/// An existing Monte Carlo run for `compare --montecarlo DIR`: complete (its manifest checks),
+/// and made from this scenario with this command's settings.
+lincov_mc::montecarlo::MonteCarloRun existing_run(const RunOptions& o,
+                                                  const core::Provenance& provenance) {
+  const std::filesystem::path dir = o.montecarlo_dir;
+  core::verify_manifest(dir);
+  lincov_mc::montecarlo::MonteCarloRun run;
+  try {
+    run = lincov_mc::montecarlo::read_monte_carlo_outputs(dir);
+  } catch (const std::exception& e) {
+    throw bad_option("--montecarlo", "the folder of a complete Monte Carlo run", e.what());
+  }
+  core::Provenance want = provenance;
+  want.settings["seed"] = run.provenance.settings.value("seed", nlohmann::ordered_json());
+  const std::string mismatch = core::statistics_mismatch(run.provenance, want);
+  if (!mismatch.empty()) {
+    throw bad_option("--montecarlo", "a run of this scenario with this command's settings",
+                     "a run that differs in " + mismatch);
+  }
+  run.samples = stored_samples(dir);
+  return run;
+}
+
+/// `lincov-mc compare SCENARIO [--samples N | --montecarlo DIR] [--seed S] [--threads T]
+/// [--resume DIR] [--out DIR]`: both engines on one system (or LinCov against an existing
+/// run), then the comparison (comparison.json, report.html, summary.md). Exit 1 when the verdict
+/// is "disagree".
 int run_compare_command(const RunOptions& o) {
   const core::Scenario scenario = load_run_scenario(o);
   const SampleRange range = parse_samples(o.samples);
@@ -235,37 +428,65 @@ int run_compare_command(const RunOptions& o) {
   if (o.threads < 0) {
     throw bad_option("--threads", "a count >= 0 (0: all cores)", std::to_string(o.threads));
   }
+  (void)store_level(o);
+  if (!o.montecarlo_dir.empty() && !o.resume.empty()) {
+    throw bad_option("--montecarlo", "either --montecarlo DIR or --resume DIR", "both");
+  }
   const auto system = lincov_mc::app::make_system(scenario, system_request(o));
+  core::Provenance provenance = run_provenance("compare", o, scenario);
+  lincov_mc::montecarlo::MonteCarloRun mc;
+  std::filesystem::path out;
+  if (!o.montecarlo_dir.empty()) {
+    mc = existing_run(o, provenance);
+    provenance.settings["montecarlo_dir"] = o.montecarlo_dir;
+    provenance.settings["seed"] = mc.seed;
+    provenance.settings["sample_range"] = {mc.first_sample, mc.end_sample};
+    core::check_output_folder(o.out_dir, o.force);
+    out = o.out_dir;
+    core::prepare_output_folder(out, o.force);
+  } else {
+    out = run_folder(o);
+    add_montecarlo_settings(provenance, o, 0, range.end);
+    if (o.resume.empty()) core::prepare_output_folder(out, o.force);
+  }
 
   lincov_mc::lincov::LinCovOptions lincov_options;
   lincov_options.jacobian_source =
       o.autodiff ? core::JacobianSource::kAutodiff : core::JacobianSource::kHandWritten;
   const auto lincov = lincov_mc::lincov::run_lincov(*system, lincov_options);
 
-  lincov_mc::montecarlo::MonteCarloOptions mc_options;
-  mc_options.seed = o.seed;
-  mc_options.first_sample = 0;
-  mc_options.end_sample = range.end;
-  mc_options.threads = o.threads;
-  mc_options.progress = !o.quiet;
-  const auto mc = lincov_mc::montecarlo::run_monte_carlo(*system, mc_options);
+  if (o.montecarlo_dir.empty()) {
+    const lincov_mc::app::StopOnSignal stop;
+    mc = fly_in_folder(*system, o, range, out, provenance, stop);
+    if (!mc.complete) return incomplete_run("compare", mc, out);
+  }
+  if (mc.completed_samples() < 4) {
+    throw bad_option("--samples", "enough samples for a comparison (at least 4 completed)",
+                     std::to_string(mc.completed_samples()) + " completed");
+  }
 
-  auto setup = lincov_mc::validation::make_setup(*system, static_cast<int>(range.end), o.seed,
-                                                 scenario.info.name);
+  auto setup = lincov_mc::validation::make_setup(*system, static_cast<int>(mc.completed_samples()),
+                                                 mc.seed, scenario.info.name);
   setup.lincov_time_s = lincov.timing_s;
   setup.montecarlo_time_s = mc.timing_s;
   const auto comparison = lincov_mc::validation::compare(lincov, mc.results, setup);
 
-  const std::filesystem::path out(o.out_dir);
-  std::filesystem::create_directories(out);
   lincov_mc::lincov::write_lincov_outputs(lincov, out);
-  lincov_mc::montecarlo::write_monte_carlo_json(mc, out / "montecarlo.json");
+  if (o.montecarlo_dir.empty()) lincov_mc::montecarlo::write_monte_carlo_outputs(mc, out);
   lincov_mc::validation::write_comparison_outputs(comparison, lincov, mc.results, setup,
                                                   report_data(scenario, o, mc), out);
+  provenance.settings["completed_samples"] = mc.completed_samples();
+  provenance.settings["failed_samples"] = mc.failed_samples();
+  lincov_mc::app::finish_outputs(out, provenance);
+  lincov_mc::montecarlo::finish_folder(out);
   std::cout << lincov_mc::validation::markdown_summary(comparison);
-  std::cout << "compare: verdict " << comparison.verdict() << " (LinCov " << lincov.timing_s
-            << " s, Monte Carlo " << mc.timing_s << " s for " << range.end << " samples); wrote "
-            << o.out_dir << "/{comparison.json,report.html,summary.md}\n";
+  std::cout << "compare: verdict " << comparison.verdict() << " over " << mc.completed_samples()
+            << " samples (LinCov " << lincov.timing_s << " s, Monte Carlo " << mc.timing_s
+            << " s); wrote " << out.string() << "/{comparison.json,report.html,summary.md}\n";
+  if (mc.failed_samples() > 0) {
+    std::cout << "compare: " << failures_text(mc) << "; the verdict is over the "
+              << mc.completed_samples() << " completed samples\n";
+  }
   if (!mc.counters.empty())
     std::cout << "compare: Monte Carlo counters: " << counters_text(mc) << "\n";
   if (!mc.draws_consistent()) {
@@ -328,32 +549,102 @@ int run_check_jacobians(const std::string& scenario_path, int points, std::uint6
   return all_pass ? kExitOk : kExitVerdictFailed;
 }
 
-/// `lincov-mc merge DIR... --out DIR`: merges Monte Carlo shards exactly.
-int run_merge(const std::vector<std::string>& dirs, const std::string& out_dir) {
-  std::vector<lincov_mc::montecarlo::MonteCarloRun> shards;
+/// `lincov-mc merge DIR... --out DIR`: merges Monte Carlo shards exactly, one at a time (its
+/// memory does not grow with the number of samples), after checking each shard's manifest and
+/// that every shard was made from the same scenario with the same statistics settings.
+int run_merge(const std::vector<std::string>& dirs, const std::string& out_dir, bool force,
+              const std::vector<std::string>& argv) {
+  namespace mc = lincov_mc::montecarlo;
+  core::check_output_folder(out_dir, force);
+  struct Shard {
+    std::string dir;
+    long first = 0;
+  };
+  std::vector<Shard> order;
+  std::optional<core::Provenance> first_provenance;
   for (const std::string& dir : dirs) {
-    const std::filesystem::path file = std::filesystem::path(dir) / "montecarlo.json";
-    if (!std::filesystem::exists(file)) {
-      throw core::InputError({file.string(), 0, 0}, "", "a montecarlo.json written by lincov-mc",
-                             "no such file", "no montecarlo.json in '" + dir + "'");
-    }
+    core::verify_manifest(dir);
+    const std::filesystem::path file = std::filesystem::path(dir) / mc::kMonteCarloFile;
+    mc::MonteCarloRun shard;
     try {
-      shards.push_back(lincov_mc::montecarlo::read_monte_carlo_json(file));
+      shard = mc::read_monte_carlo_json(file);
     } catch (const std::exception& e) {
       throw core::InputError({file.string(), 0, 0}, "", "a montecarlo.json written by lincov-mc",
                              e.what(), std::string("not a readable montecarlo.json: ") + e.what());
     }
+    if (!first_provenance) {
+      first_provenance = shard.provenance;
+    } else {
+      const std::string mismatch = core::statistics_mismatch(*first_provenance, shard.provenance);
+      if (!mismatch.empty()) {
+        throw core::InputError(
+            {file.string(), 0, 0}, "provenance", "shards of one campaign", mismatch,
+            "cannot merge '" + dir + "' with '" + dirs.front() + "': they differ in " + mismatch);
+      }
+    }
+    order.push_back({dir, shard.first_sample});
   }
-  lincov_mc::montecarlo::MonteCarloRun merged;
-  try {
-    merged = lincov_mc::montecarlo::merge_monte_carlo(std::move(shards));
-  } catch (const std::invalid_argument& e) {
-    throw core::InputError({"command line", 0, 0}, "DIR", "shards of one campaign", e.what(),
-                           std::string("cannot merge: ") + e.what());
+  std::sort(order.begin(), order.end(),
+            [](const Shard& a, const Shard& b) { return a.first < b.first; });
+  core::Provenance provenance = core::make_provenance("merge", argv, "");
+  provenance.scenario_path = first_provenance->scenario_path;
+  provenance.scenario_sha256 = first_provenance->scenario_sha256;
+  provenance.settings = first_provenance->settings;
+  provenance.settings["merged_from"] = dirs;
+
+  mc::MonteCarloRun merged;
+  std::vector<std::filesystem::path> stores;
+  std::optional<std::string> store_level;
+  for (std::size_t i = 0; i < order.size(); ++i) {
+    mc::MonteCarloRun shard;
+    try {
+      shard = mc::read_monte_carlo_outputs(order[i].dir);
+      if (i == 0) {
+        merged = std::move(shard);
+      } else {
+        mc::merge_into(merged, shard);
+      }
+    } catch (const std::invalid_argument& e) {
+      throw core::InputError({order[i].dir, 0, 0}, "DIR", "shards of one campaign", e.what(),
+                             std::string("cannot merge: ") + e.what());
+    }
+    const std::filesystem::path store = std::filesystem::path(order[i].dir) / mc::kStoreFile;
+    const std::string level = std::filesystem::exists(store) ? "store" : "none";
+    if (store_level && *store_level != level) {
+      throw core::InputError(
+          {order[i].dir, 0, 0}, "DIR", "shards that all have a sample store or none", level,
+          "cannot merge: '" + order[i].dir + "' " +
+              (level == "none" ? "has no sample store" : "has a sample store") + " and '" +
+              order.front().dir + "' " + (level == "none" ? "has one" : "has none"));
+    }
+    store_level = level;
+    if (level == "store") {
+      if (!stores.empty()) {
+        const mc::StoreReader a(stores.front());
+        const mc::StoreReader b(store);
+        if (!a.layout().compatible(b.layout())) {
+          throw core::InputError({store.string(), 0, 0}, "DIR", "shards of one campaign",
+                                 "another store",
+                                 "cannot merge: '" + store.string() +
+                                     "' is a sample store of another level or layout");
+        }
+      }
+      stores.push_back(store);
+    }
   }
-  std::filesystem::create_directories(out_dir);
-  lincov_mc::montecarlo::write_monte_carlo_json(merged,
-                                                std::filesystem::path(out_dir) / "montecarlo.json");
+  provenance.settings["sample_range"] = {merged.first_sample, merged.end_sample};
+  merged.provenance = provenance;
+  core::prepare_output_folder(out_dir, force);
+  if (!stores.empty()) {
+    const mc::StoreReader first(stores.front());
+    mc::StoreLayout layout = first.layout();
+    layout.first_sample = merged.first_sample;
+    layout.end_sample = merged.end_sample;
+    layout.provenance = core::to_json(provenance).dump();
+    mc::concatenate_stores(stores, std::filesystem::path(out_dir) / mc::kStoreFile, layout);
+  }
+  mc::write_monte_carlo_outputs(merged, out_dir);
+  lincov_mc::app::finish_outputs(out_dir, provenance);
   std::cout << "merge: " << dirs.size() << " shards, samples [" << merged.first_sample << ", "
             << merged.end_sample << "); wrote " << out_dir << "/montecarlo.json\n";
   return kExitOk;
@@ -371,6 +662,11 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
 
   RunOptions o;
+  o.argv.assign(argv, argv + argc);
+  auto add_force = [&](CLI::App* cmd) {
+    cmd->add_flag("--force", o.force,
+                  "Replace another run's outputs in the output folder (never other files)");
+  };
   auto add_scenario = [&](CLI::App* cmd) {
     cmd->add_option("SCENARIO", o.scenario, "Scenario file (TOML)")->required();
   };
@@ -389,6 +685,15 @@ int main(int argc, char** argv) {
     cmd->add_option("--seed", o.seed, "Master random seed");
     cmd->add_option("--threads", o.threads, "Worker threads (0: all cores)");
     cmd->add_flag("--quiet", o.quiet, "No progress lines on stderr");
+    cmd->add_option("--store", o.store,
+                    "Per-sample values kept in store.h5: none, keytimes (default) or full "
+                    "(with the output grid)");
+    cmd->add_option("--resume", o.resume,
+                    "Continue the interrupted run in this folder (the same scenario and options)");
+    cmd->add_option("--max-failures", o.max_failures,
+                    "Stop after more than F samples failed (default -1: never)");
+    cmd->add_option("--checkpoint-every", o.checkpoint_every_s,
+                    "Seconds between checkpoints (default 30; also on SIGINT/SIGTERM)");
   };
 
   CLI::App* validate =
@@ -401,12 +706,16 @@ int main(int argc, char** argv) {
   lincov->add_option("--out", o.out_dir, "Output folder");
   lincov->add_flag("--autodiff", o.autodiff,
                    "Use Ceres autodiff Jacobians instead of the hand-written ones");
+  add_force(lincov);
 
   CLI::App* montecarlo = app.add_subcommand("montecarlo", "Run the Monte Carlo analysis");
   add_scenario(montecarlo);
   add_filter(montecarlo);
   add_mc(montecarlo);
   montecarlo->add_option("--out", o.out_dir, "Output folder");
+  montecarlo->add_option("--replay", o.replay,
+                         "Fly sample I alone and write its whole time history (replay.json)");
+  add_force(montecarlo);
 
   CLI::App* compare =
       app.add_subcommand("compare", "Run LinCov and Monte Carlo and compare their statistics");
@@ -416,6 +725,10 @@ int main(int argc, char** argv) {
   compare->add_option("--out", o.out_dir, "Output folder");
   compare->add_flag("--autodiff", o.autodiff,
                     "LinCov with Ceres autodiff Jacobians instead of the hand-written ones");
+  compare->add_option("--montecarlo", o.montecarlo_dir,
+                      "Compare this existing Monte Carlo run (whole, merged or resumed) instead "
+                      "of flying one");
+  add_force(compare);
 
   CLI::App* plan = app.add_subcommand(
       "plan",
@@ -426,6 +739,7 @@ int main(int argc, char** argv) {
   plan->add_option("--out", o.out_dir, "Output folder");
   plan->add_flag("--autodiff", o.autodiff,
                  "Use Ceres autodiff Jacobians instead of the hand-written ones");
+  add_force(plan);
 
   std::string check_scenario;
   int check_points = 20;
@@ -443,6 +757,7 @@ int main(int argc, char** argv) {
       app.add_subcommand("merge", "Merge Monte Carlo shards (their output folders) exactly");
   merge->add_option("DIR", merge_dirs, "Shard output folders")->required();
   merge->add_option("--out", merge_out, "Output folder")->required();
+  add_force(merge);
 
   try {
     app.parse(argc, argv);
@@ -458,10 +773,12 @@ int main(int argc, char** argv) {
     if (montecarlo->parsed()) return run_montecarlo_command(o);
     if (compare->parsed()) return run_compare_command(o);
     if (plan->parsed()) {
-      return lincov_mc::app::run_plan_command(
-          {o.scenario, o.out_dir, system_request(o), o.filter, o.autodiff});
+      const core::Scenario scenario = core::load_scenario(o.scenario);
+      return lincov_mc::app::run_plan_command({o.scenario, o.out_dir, system_request(o), o.filter,
+                                               o.autodiff, o.force,
+                                               run_provenance("plan", o, scenario)});
     }
-    if (merge->parsed()) return run_merge(merge_dirs, merge_out);
+    if (merge->parsed()) return run_merge(merge_dirs, merge_out, o.force, o.argv);
     if (check->parsed())
       return run_check_jacobians(check_scenario, check_points, o.seed, check_json);
   } catch (const core::InputError& e) {

@@ -7,9 +7,11 @@
 #include <iostream>
 
 #include "lincov_mc/core/atomic_file.hpp"
+#include "lincov_mc/core/output_folder.hpp"
 #include "lincov_mc/core/scenario.hpp"
 #include "lincov_mc/lincov/planning.hpp"
 #include "lincov_mc/validation/report.hpp"
+#include "outputs.hpp"
 #include "report_inputs.hpp"
 
 namespace lincov_mc::app {
@@ -48,6 +50,7 @@ validation::PlanSection plan_section(const lincov::PlanResult& plan) {
 int run_plan_command(const PlanCommand& command) {
   const core::Scenario scenario = core::load_scenario(command.scenario);
   (void)lincov::plan_candidates(scenario);  // a scenario without [planning]: bad input, now
+  core::check_output_folder(command.out_dir, command.force);
   lincov::PlanOptions options;
   options.lincov.jacobian_source =
       command.autodiff ? core::JacobianSource::kAutodiff : core::JacobianSource::kHandWritten;
@@ -70,7 +73,7 @@ int run_plan_command(const PlanCommand& command) {
   data.plan = plan_section(plan);
 
   const std::filesystem::path out(command.out_dir);
-  std::filesystem::create_directories(out);
+  core::prepare_output_folder(out, command.force);
   core::write_file_atomically(out / "plan.json", lincov::plan_json(plan).dump(2) + "\n");
   validation::write_lincov_outputs(shown, setup, data, out);
   std::cout << lincov::plan_table(plan);
@@ -78,6 +81,7 @@ int run_plan_command(const PlanCommand& command) {
             << (plan.branched_at_s ? fmt::format("branched at t = {:g} s", *plan.branched_at_s)
                                    : std::string("full runs"))
             << "); wrote " << command.out_dir << "/{plan.json,report.html,summary.md}\n";
+  finish_outputs(out, command.provenance);
   return 0;
 }
 

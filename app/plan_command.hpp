@@ -6,17 +6,20 @@
 
 #include <string>
 
+#include "lincov_mc/core/provenance.hpp"
 #include "system_factory.hpp"
 
 namespace lincov_mc::app {
 
 /// What `plan` is asked to do.
 struct PlanCommand {
-  std::string scenario;   ///< scenario file
-  std::string out_dir;    ///< output folder
-  SystemRequest request;  ///< --filter, --error-scale
-  std::string filter;     ///< the --filter text as given ("" if none), for the report
-  bool autodiff = false;  ///< --autodiff: Ceres autodiff Jacobians in every LinCov run
+  std::string scenario;         ///< scenario file
+  std::string out_dir;          ///< output folder
+  SystemRequest request;        ///< --filter, --error-scale
+  std::string filter;           ///< the --filter text as given ("" if none), for the report
+  bool autodiff = false;        ///< --autodiff: Ceres autodiff Jacobians in every LinCov run
+  bool force = false;           ///< --force: replace another run's outputs in out_dir
+  core::Provenance provenance;  ///< how the run is made (stamped into every output)
 };
 
 /// Runs `plan`; @return the exit status (0).

@@ -95,7 +95,7 @@ double monte_carlo_s(const ClosedLoopSystem& system, long n, int threads, int re
     options.first_sample = 0;
     options.end_sample = n;
     options.threads = threads;
-    options.keep_samples = false;
+    options.kept_samples = 0;
     t.push_back(lincov_mc::montecarlo::run_monte_carlo(system, options).timing_s);
     cpu.push_back(process_cpu_s() - c0);
   }

@@ -9,3 +9,6 @@ find_package(tomlplusplus REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 include(FindRandom123)
+find_package(OpenSSL REQUIRED)               # SHA-256 of scenario files and outputs (provenance)
+enable_language(C)                            # FindHDF5 test-compiles a C program
+find_package(HDF5 REQUIRED COMPONENTS C)   # the Monte Carlo sample store

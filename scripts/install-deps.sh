@@ -7,7 +7,8 @@ packages=(
   libeigen3-dev libboost-dev libtbb-dev libceres-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   libfmt-dev libtomlplusplus-dev libcli11-dev librandom123-dev nlohmann-json3-dev
-  gnuplot-nox chromium
+  libhdf5-dev libssl-dev python3 python3-numpy python3-h5py
+  gnuplot-nox chromium time bc
 )
 missing=()
 for p in "${packages[@]}"; do

@@ -1,9 +1,10 @@
 #!/usr/bin/env python3
-# Usage: scripts/nav_error_tail.py OUT_DIR   (a compare output folder: montecarlo.json with
-# per-sample records, lincov.json)
+# Usage: scripts/nav_error_tail.py OUT_DIR   (a compare output folder: montecarlo.json,
+# lincov.json and the sample store store.h5, read with h5py)
 # Share of samples whose relative-position navigation error lies outside LinCov's 3σ ellipsoid
 # (Mahalanobis d² > χ²₃(0.9973) = 14.16), per key time, and the σ of the samples inside d² < 40.
 import json, sys, math
+import h5py
 def inv3(m):
     a,b,c=m[0];d,e,f=m[1];g,h,i=m[2]
     A=e*i-f*h;B=-(d*i-f*g);C=d*h-e*g;det=a*A+b*B+c*C
@@ -17,7 +18,8 @@ for key in ['transfer-', 'midcourse-', 'arrival-', 'end']:
     k = names.index(key)
     P = [r[0:3] for r in lc['key_times'][k]['report']['P_true']['matrix'][0:3]]
     Pi = inv3(P)
-    E = [s['key_times'][k]['report_de'][0:3] for s in mc['per_sample']]
+    with h5py.File(d + '/store.h5', 'r') as store:
+        E = [list(row[0:3]) for row in store['key/report_de'][:, k, :]]
     d2 = [sum(e[i]*Pi[i][j]*e[j] for i in range(3) for j in range(3)) for e in E]
     n = len(d2); out = sum(1 for x in d2 if x > 14.16)
     inl = [e for e, x in zip(E, d2) if x < 40]

@@ -79,6 +79,14 @@ ExactSum ExactSum::from_terms(const std::vector<double>& terms) {
   return s;
 }
 
+ExactSum ExactSum::from_raw(std::vector<double> partials, double special) {
+  ExactSum s;
+  // Re-adding keeps the invariant (non-overlapping, increasing) even for a damaged input.
+  for (double p : partials) s.add(p);
+  s.special_ = special;
+  return s;
+}
+
 void ExactSumMatrix::add(const Eigen::MatrixXd& m) {
   if (m.rows() != rows_ || m.cols() != cols_) {
     throw std::invalid_argument("ExactSumMatrix::add: matrix is " + std::to_string(m.rows()) + "x" +

@@ -112,27 +112,45 @@ class ReferenceObserver final : public core::FlightObserver {
   ReferenceFlight& ref_;
 };
 
-CovarianceSums empty_sums(const core::ClosedLoopSystem& system, const ReferenceFlight& ref) {
-  const Eigen::Index nn = system.nav_layout().error_size();
-  const Eigen::Index nr = system.report_layout().error_size();
-  CovarianceSums sums;
-  sums.key_P_hat.assign(ref.key_x.size(), ExactSumMatrix(nn, nn));
-  sums.key_report_P_hat.assign(ref.key_x.size(), ExactSumMatrix(nr, nr));
-  sums.grid_report_P_hat.assign(ref.grid_r.size(), ExactSumMatrix(nr, nr));
-  return sums;
-}
+/// A sample whose flight broke the timeline contract (a system bug, not a failed sample).
+class TimelineMismatch : public std::logic_error {
+ public:
+  using std::logic_error::logic_error;
+};
+
+/// A non-finite truth or navigation state: the sample has failed at `t_s`.
+class NonFiniteState : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
 
 /// Records one sample's values against the reference.
 class SampleObserver final : public core::FlightObserver {
  public:
   SampleObserver(const core::ClosedLoopSystem& system, const ReferenceFlight& ref,
-                 SampleRecord& record, CovarianceSums& sums)
-      : system_(system), ref_(ref), record_(record), sums_(sums) {}
+                 SampleRecord& record)
+      : system_(system), ref_(ref), record_(record) {}
 
-  void after_maneuver(const core::ClosedLoopState& /*s*/, int /*maneuver*/,
+  void after_step(const core::ClosedLoopState& s, double /*t_start_s*/) override {
+    if (!s.x.allFinite()) throw NonFiniteState("non-finite true state after a propagation step");
+    if (!s.x_hat.allFinite() || !s.P_hat.diagonal().allFinite()) {
+      throw NonFiniteState("non-finite navigation state or covariance after a propagation step");
+    }
+  }
+  void after_measurement(const core::ClosedLoopState& s, int sensor) override {
+    if (!s.x_hat.allFinite() || !s.P_hat.diagonal().allFinite()) {
+      throw NonFiniteState("non-finite navigation state or covariance after an update of sensor " +
+                           sensor_name(sensor));
+    }
+  }
+  void after_maneuver(const core::ClosedLoopState& s, int /*maneuver*/,
                       const core::ManeuverResult& result) override {
     const std::size_t k = record_.maneuvers.size();
     if (k >= ref_.events.dv_commanded.size()) fail("more maneuvers");
+    if (!s.x.allFinite() || !s.x_hat.allFinite() || !result.dv_commanded.allFinite() ||
+        !result.dv_applied.allFinite()) {
+      throw NonFiniteState("non-finite state or Δv at a maneuver");
+    }
     record_.maneuvers.push_back({result.dv_commanded - ref_.events.dv_commanded[k],
                                  result.dv_applied - ref_.events.dv_applied[k]});
   }
@@ -153,8 +171,8 @@ class SampleObserver final : public core::FlightObserver {
     v.report_dx_hat = report.minus(r_hat, ref_.key_r[k]);
     v.report_de = report.minus(r_hat, r_x);
     record_.key_times.push_back(std::move(v));
-    sums_.key_P_hat[k].add(s.P_hat);
-    sums_.key_report_P_hat[k].add(report_P_hat(s));
+    record_.covariances.key_P_hat.push_back(s.P_hat);
+    record_.covariances.key_report_P_hat.push_back(report_P_hat(s));
   }
   void at_grid(const core::ClosedLoopState& s, int /*grid_index*/) override {
     const std::size_t k = record_.grid.size();
@@ -164,7 +182,7 @@ class SampleObserver final : public core::FlightObserver {
     const Eigen::VectorXd r_hat = system_.report_nav(s.x_hat);
     record_.grid.push_back({report.minus(r_x, ref_.grid_r[k]), report.minus(r_hat, ref_.grid_r[k]),
                             report.minus(r_hat, r_x)});
-    sums_.grid_report_P_hat[k].add(report_P_hat(s));
+    record_.covariances.grid_report_P_hat.push_back(report_P_hat(s));
   }
 
   void check_complete() const {
@@ -176,6 +194,12 @@ class SampleObserver final : public core::FlightObserver {
   }
 
  private:
+  std::string sensor_name(int sensor) const {
+    const auto& names = system_.timeline().sensor_names;
+    return sensor >= 0 && static_cast<std::size_t>(sensor) < names.size()
+               ? names[static_cast<std::size_t>(sensor)]
+               : std::to_string(sensor);
+  }
   /// R̂ P̂ R̂ᵀ with R̂ = ∂report_nav/∂x̂ at the sample's state.
   Eigen::MatrixXd report_P_hat(const core::ClosedLoopState& s) const {
     const Eigen::MatrixXd R =
@@ -184,15 +208,14 @@ class SampleObserver final : public core::FlightObserver {
     return 0.5 * (C + C.transpose()).eval();
   }
   [[noreturn]] void fail(const char* what) const {
-    throw std::runtime_error("Monte Carlo sample " + std::to_string(record_.index) + " of system " +
-                             system_.name() + " visited " + what +
-                             " than the reference flight (the timeline must not depend on the "
-                             "dispersions)");
+    throw TimelineMismatch("Monte Carlo sample " + std::to_string(record_.index) + " of system " +
+                           system_.name() + " visited " + what +
+                           " than the reference flight (the timeline must not depend on the "
+                           "dispersions)");
   }
   const core::ClosedLoopSystem& system_;
   const ReferenceFlight& ref_;
   SampleRecord& record_;
-  CovarianceSums& sums_;
 };
 
 /// Progress on stderr: samples done / total, rate, time left; at most one line per second.
@@ -226,28 +249,6 @@ class Progress {
   std::mutex mutex_;
 };
 
-/// Sample mean and covariance (N − 1) of get(0..N−1), summed in sample order. N < 2 gives a zero
-/// covariance.
-template <typename Get>
-void mean_cov(std::size_t N, Eigen::Index dim, Get get, Eigen::VectorXd& mean,
-              Eigen::MatrixXd& cov) {
-  mean = Eigen::VectorXd::Zero(dim);
-  cov = Eigen::MatrixXd::Zero(dim, dim);
-  if (N == 0) return;
-  for (std::size_t i = 0; i < N; ++i) mean += get(i);
-  mean /= static_cast<double>(N);
-  if (N < 2) return;
-  for (std::size_t i = 0; i < N; ++i) {
-    const Eigen::VectorXd d = get(i) - mean;
-    cov.noalias() += d * d.transpose();
-  }
-  cov /= static_cast<double>(N - 1);
-}
-
-bool matrices_equal(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) {
-  return a.rows() == b.rows() && a.cols() == b.cols() && (a.size() == 0 || a == b);
-}
-
 void require_same(bool same, const std::string& what, const MonteCarloRun& a,
                   const MonteCarloRun& b) {
   if (!same) {
@@ -258,23 +259,67 @@ void require_same(bool same, const std::string& what, const MonteCarloRun& a,
   }
 }
 
-}  // namespace
-
-void CovarianceSums::add(const CovarianceSums& other) {
-  if (other.key_P_hat.size() != key_P_hat.size() ||
-      other.key_report_P_hat.size() != key_report_P_hat.size() ||
-      other.grid_report_P_hat.size() != grid_report_P_hat.size()) {
-    throw std::invalid_argument(
-        "CovarianceSums::add: different numbers of key times or grid points");
-  }
-  for (std::size_t k = 0; k < key_P_hat.size(); ++k) key_P_hat[k].add(other.key_P_hat[k]);
-  for (std::size_t k = 0; k < key_report_P_hat.size(); ++k) {
-    key_report_P_hat[k].add(other.key_report_P_hat[k]);
-  }
-  for (std::size_t k = 0; k < grid_report_P_hat.size(); ++k) {
-    grid_report_P_hat[k].add(other.grid_report_P_hat[k]);
-  }
+bool matrices_equal(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) {
+  return a.rows() == b.rows() && a.cols() == b.cols() && (a.size() == 0 || a == b);
 }
+
+Eigen::Index report_size(const MonteCarloRun& run) {
+  return run.report_blocks.empty()
+             ? 0
+             : run.report_blocks.back().error_offset + run.report_blocks.back().error_size;
+}
+
+/// Calls two observers in turn (the Monte Carlo's own first).
+class BothObservers final : public core::FlightObserver {
+ public:
+  BothObservers(core::FlightObserver& a, core::FlightObserver& b) : a_(a), b_(b) {}
+  void before_step(const core::ClosedLoopState& s, double t) override {
+    a_.before_step(s, t);
+    b_.before_step(s, t);
+  }
+  void after_step(const core::ClosedLoopState& s, double t) override {
+    a_.after_step(s, t);
+    b_.after_step(s, t);
+  }
+  void before_measurement(const core::ClosedLoopState& s, int k) override {
+    a_.before_measurement(s, k);
+    b_.before_measurement(s, k);
+  }
+  void after_measurement(const core::ClosedLoopState& s, int k) override {
+    a_.after_measurement(s, k);
+    b_.after_measurement(s, k);
+  }
+  void before_maneuver(const core::ClosedLoopState& s, int k) override {
+    a_.before_maneuver(s, k);
+    b_.before_maneuver(s, k);
+  }
+  void after_maneuver(const core::ClosedLoopState& s, int k,
+                      const core::ManeuverResult& r) override {
+    a_.after_maneuver(s, k, r);
+    b_.after_maneuver(s, k, r);
+  }
+  void at_key_time(const core::ClosedLoopState& s, int k) override {
+    a_.at_key_time(s, k);
+    b_.at_key_time(s, k);
+  }
+  void at_grid(const core::ClosedLoopState& s, int k) override {
+    a_.at_grid(s, k);
+    b_.at_grid(s, k);
+  }
+
+ private:
+  core::FlightObserver& a_;
+  core::FlightObserver& b_;
+};
+
+/// One slot of a block: the sample's record, or its failure.
+struct Slot {
+  SampleRecord record;
+  bool failed = false;
+  SampleFailure failure;
+};
+
+}  // namespace
 
 bool MonteCarloRun::draws_consistent() const {
   return std::all_of(draw_check.begin(), draw_check.end(),
@@ -322,47 +367,24 @@ std::vector<DrawCheckRow> check_draws(const std::string& quantity,
   return rows;
 }
 
-void reduce_statistics(MonteCarloRun& run) {
-  const std::size_t N = run.samples.size();
-  if (static_cast<long>(N) != run.sample_count()) {
-    throw std::invalid_argument(
-        "reduce_statistics: " + std::to_string(N) + " per-sample records for the range [" +
-        std::to_string(run.first_sample) + ", " + std::to_string(run.end_sample) + ")");
-  }
-  for (std::size_t i = 0; i < N; ++i) {
-    if (run.samples[i].index != run.first_sample + static_cast<long>(i)) {
-      throw std::invalid_argument("reduce_statistics: record " + std::to_string(i) +
-                                  " holds sample " + std::to_string(run.samples[i].index) +
-                                  ", expected " +
-                                  std::to_string(run.first_sample + static_cast<long>(i)));
-    }
-  }
-  const auto& S = run.samples;
-  run.counters.clear();
-  for (std::size_t c = 0; c < run.counter_names.size(); ++c) {
-    CounterSummary summary;
-    summary.name = run.counter_names[c];
-    for (const SampleRecord& r : S) {
-      if (r.counters.size() != static_cast<Eigen::Index>(run.counter_names.size())) {
-        throw std::invalid_argument("reduce_statistics: sample " + std::to_string(r.index) +
-                                    " holds " + std::to_string(r.counters.size()) +
-                                    " counters, expected " +
-                                    std::to_string(run.counter_names.size()));
-      }
-      const double v = r.counters(static_cast<Eigen::Index>(c));
-      summary.total += v;  // integer counts: exact in any order
-      if (v > 0.0) ++summary.samples_with_any;
-      summary.max = std::max(summary.max, v);
-    }
-    run.counters.push_back(summary);
-  }
-  const Eigen::Index n = run.initial_dispersion_covariance.rows();
-  const Eigen::Index nn = run.initial_knowledge_covariance.rows();
-  const Eigen::Index nr = run.report_blocks.empty() ? 0
-                                                    : run.report_blocks.back().error_offset +
-                                                          run.report_blocks.back().error_size;
-  const double inv_n = N > 0 ? 1.0 / static_cast<double>(N) : 0.0;
+RunSums zero_sums(const MonteCarloRun& run) {
+  std::vector<Eigen::Index> dv_sizes;
+  for (const Eigen::VectorXd& dv : run.reference.dv_commanded) dv_sizes.push_back(dv.size());
+  return RunSums::zero(run.initial_dispersion_covariance.rows(),
+                       run.initial_knowledge_covariance.rows(), report_size(run),
+                       run.reference.key_names.size(), dv_sizes, run.reference.grid_t_s.size(),
+                       run.counter_names.size());
+}
 
+void reduce_statistics(MonteCarloRun& run) {
+  const RunSums& S = run.sums;
+  const long N = S.samples;
+  run.counters.clear();
+  for (std::size_t c = 0; c < run.counter_names.size() && c < S.counters.size(); ++c) {
+    run.counters.push_back({run.counter_names[c], S.counters[c].total,
+                            S.counters[c].samples_with_any, S.counters[c].max});
+  }
+  const double inv_n = N > 0 ? 1.0 / static_cast<double>(N) : 0.0;
   core::EngineResults& R = run.results;
   R = core::EngineResults{};
   R.engine = "montecarlo";
@@ -372,27 +394,15 @@ void reduce_statistics(MonteCarloRun& run) {
     kr.name = ev.key_names[k];
     kr.t_s = ev.key_t_s[k];
     core::CovarianceSet& c = kr.stats;
-    mean_cov(
-        N, n, [&](std::size_t i) -> const Eigen::VectorXd& { return S[i].key_times[k].dx; },
-        c.mean_dx, c.D_true);
-    mean_cov(
-        N, nn, [&](std::size_t i) -> const Eigen::VectorXd& { return S[i].key_times[k].dx_hat; },
-        c.mean_dx_hat, c.D_nav);
-    mean_cov(
-        N, nn, [&](std::size_t i) -> const Eigen::VectorXd& { return S[i].key_times[k].de; },
-        c.mean_de, c.P_true);
-    mean_cov(
-        N, nr, [&](std::size_t i) -> const Eigen::VectorXd& { return S[i].key_times[k].report_dx; },
-        c.report_mean_dx, c.report_D_true);
-    mean_cov(
-        N, nr,
-        [&](std::size_t i) -> const Eigen::VectorXd& { return S[i].key_times[k].report_dx_hat; },
-        c.report_mean_dx_hat, c.report_D_nav);
-    mean_cov(
-        N, nr, [&](std::size_t i) -> const Eigen::VectorXd& { return S[i].key_times[k].report_de; },
-        c.report_mean_de, c.report_P_true);
-    c.P_hat = run.sums.key_P_hat[k].value() * inv_n;
-    c.report_P_hat = run.sums.key_report_P_hat[k].value() * inv_n;
+    const KeyTimeSums& t = S.key_times[k];
+    t.dx.mean_cov(N, c.mean_dx, c.D_true);
+    t.dx_hat.mean_cov(N, c.mean_dx_hat, c.D_nav);
+    t.de.mean_cov(N, c.mean_de, c.P_true);
+    t.report_dx.mean_cov(N, c.report_mean_dx, c.report_D_true);
+    t.report_dx_hat.mean_cov(N, c.report_mean_dx_hat, c.report_D_nav);
+    t.report_de.mean_cov(N, c.report_mean_de, c.report_P_true);
+    c.P_hat = t.P_hat.value() * inv_n;
+    c.report_P_hat = t.report_P_hat.value() * inv_n;
     R.key_times.push_back(std::move(kr));
   }
   for (std::size_t k = 0; k < ev.maneuver_names.size(); ++k) {
@@ -401,47 +411,33 @@ void reduce_statistics(MonteCarloRun& run) {
     m.t_s = ev.maneuver_t_s[k];
     m.dv_commanded_reference = ev.dv_commanded[k];
     m.dv_applied_reference = ev.dv_applied[k];
-    mean_cov(
-        N, ev.dv_commanded[k].size(),
-        [&](std::size_t i) -> const Eigen::VectorXd& { return S[i].maneuvers[k].dv_commanded; },
-        m.dv_commanded_mean, m.dv_commanded_cov);
-    mean_cov(
-        N, ev.dv_applied[k].size(),
-        [&](std::size_t i) -> const Eigen::VectorXd& { return S[i].maneuvers[k].dv_applied; },
-        m.dv_applied_mean, m.dv_applied_cov);
+    S.maneuvers[k].commanded.mean_cov(N, m.dv_commanded_mean, m.dv_commanded_cov);
+    S.maneuvers[k].applied.mean_cov(N, m.dv_applied_mean, m.dv_applied_cov);
     R.maneuvers.push_back(std::move(m));
   }
   for (std::size_t k = 0; k < ev.grid_t_s.size(); ++k) {
     core::GridPointResult g;
     g.t_s = ev.grid_t_s[k];
     Eigen::VectorXd unused;
-    mean_cov(
-        N, nr, [&](std::size_t i) -> const Eigen::VectorXd& { return S[i].grid[k].report_dx; },
-        unused, g.report_D_true);
-    mean_cov(
-        N, nr, [&](std::size_t i) -> const Eigen::VectorXd& { return S[i].grid[k].report_dx_hat; },
-        unused, g.report_D_nav);
-    mean_cov(
-        N, nr, [&](std::size_t i) -> const Eigen::VectorXd& { return S[i].grid[k].report_de; },
-        unused, g.report_P_true);
-    g.report_P_hat = run.sums.grid_report_P_hat[k].value() * inv_n;
+    S.grid[k].report_dx.mean_cov(N, unused, g.report_D_true);
+    S.grid[k].report_dx_hat.mean_cov(N, unused, g.report_D_nav);
+    S.grid[k].report_de.mean_cov(N, unused, g.report_P_true);
+    g.report_P_hat = S.grid[k].report_P_hat.value() * inv_n;
     R.grid.push_back(std::move(g));
   }
 
   Eigen::VectorXd mean0;
   Eigen::MatrixXd cov_dx0;
   Eigen::MatrixXd cov_de0;
-  mean_cov(
-      N, n, [&](std::size_t i) -> const Eigen::VectorXd& { return S[i].dx0; }, mean0, cov_dx0);
-  mean_cov(
-      N, nn, [&](std::size_t i) -> const Eigen::VectorXd& { return S[i].de0; }, mean0, cov_de0);
+  S.dx0.mean_cov(N, mean0, cov_dx0);
+  S.de0.mean_cov(N, mean0, cov_de0);
+  const Eigen::Index n = run.initial_dispersion_covariance.rows();
+  const Eigen::Index nn = run.initial_knowledge_covariance.rows();
   const int family = static_cast<int>(n + nn);  // every row of both checks, one 99.73 % family
-  run.draw_check =
-      check_draws("initial_dispersion", run.truth_blocks, run.initial_dispersion_covariance,
-                  cov_dx0, static_cast<long>(N), family);
-  const auto knowledge =
-      check_draws("initial_knowledge", run.nav_blocks, run.initial_knowledge_covariance, cov_de0,
-                  static_cast<long>(N), family);
+  run.draw_check = check_draws("initial_dispersion", run.truth_blocks,
+                               run.initial_dispersion_covariance, cov_dx0, N, family);
+  const auto knowledge = check_draws("initial_knowledge", run.nav_blocks,
+                                     run.initial_knowledge_covariance, cov_de0, N, family);
   run.draw_check.insert(run.draw_check.end(), knowledge.begin(), knowledge.end());
 }
 
@@ -496,128 +492,225 @@ MonteCarloRun run_monte_carlo(const core::ClosedLoopSystem& system,
   }
   run.reference = ref.events;
 
-  const long count = run.sample_count();
-  std::vector<SampleRecord> records(static_cast<std::size_t>(count));
-  const CovarianceSums zero = empty_sums(system, ref);
-  Progress progress(options.progress, count);
-
-  auto fly_sample = [&](long slot, CovarianceSums& sums) {
-    const long index = options.first_sample + slot;
-    std::unique_ptr<core::RandomDraws> draws =
-        options.draws_factory
-            ? options.draws_factory(options.seed, index)
-            : std::make_unique<SampleDraws>(options.seed, static_cast<std::uint64_t>(index));
-    SampleRecord& record = records[static_cast<std::size_t>(slot)];
-    record.index = index;
-    const Eigen::VectorXd dx0 = L_D * draws->normal(kStreamInitialDispersion, truth.error_size());
-    const Eigen::VectorXd de0 = L_P * draws->normal(kStreamInitialKnowledge, nav.error_size());
-    core::ClosedLoopState s = ref.initial;
-    s.x = truth.plus(ref.initial.x, dx0);
-    s.x_hat = nav.plus(system.map_to_nav(s.x), de0);
-    record.dx0 = truth.minus(s.x, ref.initial.x);
-    record.de0 = nav.minus(s.x_hat, system.map_to_nav(s.x));
-    SampleObserver observer(system, ref, record, sums);
-    core::fly(system, s, draws.get(), observer);
-    observer.check_complete();
-    if (s.discrete.size() < static_cast<Eigen::Index>(run.counter_names.size())) {
-      throw std::logic_error(
-          system.name() + ": counter_names() lists " + std::to_string(run.counter_names.size()) +
-          " counters but ClosedLoopState::discrete holds " + std::to_string(s.discrete.size()));
+  MonteCarloCheckpoint state;
+  state.next_sample = options.first_sample;
+  state.sums = zero_sums(run);
+  if (options.resume != nullptr) {
+    const MonteCarloCheckpoint& r = *options.resume;
+    if (r.next_sample < options.first_sample || r.next_sample > options.end_sample ||
+        !r.sums.same_shape(state.sums) ||
+        r.sums.samples + static_cast<long>(r.sums.failures.size()) !=
+            r.next_sample - options.first_sample) {
+      throw std::invalid_argument(
+          "run_monte_carlo: the resumed state does not belong to this run (its sums or its "
+          "sample count do not match the system and range)");
     }
-    record.counters = s.discrete.head(static_cast<Eigen::Index>(run.counter_names.size()));
+    state = r;
+  }
+  if (options.observer != nullptr) {
+    options.observer->on_start(run);
+    options.observer->at_start_state(state);
+  }
+  const RunSums zero = zero_sums(run);
+  const long remaining = options.end_sample - state.next_sample;
+  Progress progress(options.progress, remaining);
+  const long block_size =
+      options.block_samples > 0 ? options.block_samples : std::max<long>(16, 8L * run.threads);
+
+  auto fly_sample = [&](long index, Slot& slot, RunSums& sums) {
+    SampleRecord& record = slot.record;
+    record = SampleRecord{};
+    record.index = index;
+    core::ClosedLoopState s = ref.initial;
+    try {
+      std::unique_ptr<core::RandomDraws> draws =
+          options.draws_factory
+              ? options.draws_factory(options.seed, index)
+              : std::make_unique<SampleDraws>(options.seed, static_cast<std::uint64_t>(index));
+      const Eigen::VectorXd dx0 = L_D * draws->normal(kStreamInitialDispersion, truth.error_size());
+      const Eigen::VectorXd de0 = L_P * draws->normal(kStreamInitialKnowledge, nav.error_size());
+      s.x = truth.plus(ref.initial.x, dx0);
+      s.x_hat = nav.plus(system.map_to_nav(s.x), de0);
+      record.dx0 = truth.minus(s.x, ref.initial.x);
+      record.de0 = nav.minus(s.x_hat, system.map_to_nav(s.x));
+      if (!record.dx0.allFinite() || !record.de0.allFinite()) {
+        throw NonFiniteState("non-finite initial dispersion or knowledge error");
+      }
+      SampleObserver observer(system, ref, record);
+      if (options.sample_observer) {
+        const std::unique_ptr<core::FlightObserver> extra = options.sample_observer(index);
+        BothObservers both(observer, *extra);
+        core::fly(system, s, draws.get(), both);
+      } else {
+        core::fly(system, s, draws.get(), observer);
+      }
+      observer.check_complete();
+      if (s.discrete.size() < static_cast<Eigen::Index>(run.counter_names.size())) {
+        throw TimelineMismatch(
+            system.name() + ": counter_names() lists " + std::to_string(run.counter_names.size()) +
+            " counters but ClosedLoopState::discrete holds " + std::to_string(s.discrete.size()));
+      }
+      record.counters = s.discrete.head(static_cast<Eigen::Index>(run.counter_names.size()));
+      sums.add(record);
+      slot.failed = false;
+    } catch (const TimelineMismatch&) {
+      throw;  // a system bug, not a failed sample
+    } catch (const std::exception& e) {
+      slot.failed = true;
+      slot.failure = {index, s.t_s, e.what()};
+    }
+    record.covariances = SampleCovariances{};
     progress.tick();
   };
 
-  // Exact sums: the combination order (threads) cannot change the result.
-  run.sums = zero;
+  // Each worker adds its samples to its own exact sums; after each block they are added to the
+  // run's and cleared. Exact sums: the combination order (threads) cannot change the result.
+  std::vector<Slot> slots;
 #if defined(LINCOV_MC_STD_THREADS)
   // ThreadSanitizer builds: the same per-sample work on std::thread workers pulling slots from an
   // atomic counter, so that every hand-off is visible to TSan (Debian's oneTBB is not
   // instrumented; docs/montecarlo.md). Results are identical: sums are exact, records per slot.
-  const int workers = run.threads;
-  std::vector<CovarianceSums> parts(static_cast<std::size_t>(workers), zero);
-  std::vector<std::exception_ptr> errors(static_cast<std::size_t>(workers));
-  std::atomic<long> next_slot{0};
-  std::vector<std::thread> pool;
-  for (int w = 0; w < workers; ++w) {
-    pool.emplace_back([&, w] {
-      try {
-        for (long slot = next_slot++; slot < count; slot = next_slot++) {
-          fly_sample(slot, parts[static_cast<std::size_t>(w)]);
-        }
-      } catch (...) {
-        errors[static_cast<std::size_t>(w)] = std::current_exception();
-      }
-    });
-  }
-  for (std::thread& t : pool) t.join();
-  for (const std::exception_ptr& e : errors) {
-    if (e) std::rethrow_exception(e);
-  }
-  for (const CovarianceSums& part : parts) run.sums.add(part);
+  std::vector<RunSums> parts(static_cast<std::size_t>(run.threads), zero);
 #else
-  tbb::enumerable_thread_specific<CovarianceSums> local_sums(zero);
+  tbb::enumerable_thread_specific<RunSums> local_sums(zero);
   tbb::task_arena arena(options.threads > 0 ? options.threads : tbb::task_arena::automatic);
-  arena.execute([&] {
-    tbb::parallel_for(tbb::blocked_range<long>(0, count), [&](const tbb::blocked_range<long>& r) {
-      for (long slot = r.begin(); slot != r.end(); ++slot) fly_sample(slot, local_sums.local());
-    });
-  });
-  for (const CovarianceSums& part : local_sums) run.sums.add(part);
 #endif
-  run.samples = std::move(records);
+  std::vector<SampleRecord> block_records;
+  while (state.next_sample < options.end_sample) {
+    const long first = state.next_sample;
+    const long end = std::min(options.end_sample, first + block_size);
+    const long count = end - first;
+    slots.resize(static_cast<std::size_t>(count));
+#if defined(LINCOV_MC_STD_THREADS)
+    std::vector<std::exception_ptr> errors(static_cast<std::size_t>(run.threads));
+    std::atomic<long> next_slot{0};
+    std::vector<std::thread> pool;
+    for (int w = 0; w < run.threads; ++w) {
+      pool.emplace_back([&, w] {
+        try {
+          for (long k = next_slot++; k < count; k = next_slot++) {
+            fly_sample(first + k, slots[static_cast<std::size_t>(k)],
+                       parts[static_cast<std::size_t>(w)]);
+          }
+        } catch (...) {
+          errors[static_cast<std::size_t>(w)] = std::current_exception();
+        }
+      });
+    }
+    for (std::thread& t : pool) t.join();
+    for (const std::exception_ptr& e : errors) {
+      if (e) std::rethrow_exception(e);
+    }
+    for (RunSums& part : parts) {
+      state.sums.add(part);
+      part.clear();
+    }
+#else
+    arena.execute([&] {
+      tbb::parallel_for(tbb::blocked_range<long>(0, count), [&](const tbb::blocked_range<long>& r) {
+        RunSums& sums = local_sums.local();
+        for (long k = r.begin(); k != r.end(); ++k) {
+          fly_sample(first + k, slots[static_cast<std::size_t>(k)], sums);
+        }
+      });
+    });
+    for (RunSums& part : local_sums) {
+      state.sums.add(part);
+      part.clear();
+    }
+#endif
+    // In sample order: failures, kept records, the block for the observer.
+    block_records.clear();
+    for (Slot& slot : slots) {
+      if (slot.failed) {
+        state.sums.failures.push_back(slot.failure);
+        continue;
+      }
+      if (static_cast<long>(state.kept.size()) < options.kept_samples) {
+        SampleRecord kept = slot.record;
+        if (static_cast<long>(state.kept.size()) >= options.kept_grid_samples) kept.grid.clear();
+        state.kept.push_back(std::move(kept));
+      }
+      if (options.observer != nullptr) block_records.push_back(std::move(slot.record));
+    }
+    state.sums.sort_failures();
+    state.next_sample = end;
+    if (options.observer != nullptr) options.observer->after_block(block_records, state);
+    if (options.max_failures >= 0 &&
+        static_cast<long>(state.sums.failures.size()) > options.max_failures) {
+      run.stop_reason = std::to_string(state.sums.failures.size()) +
+                        " samples failed, more than --max-failures " +
+                        std::to_string(options.max_failures);
+      break;
+    }
+    if (state.next_sample < options.end_sample && options.observer != nullptr &&
+        options.observer->stop_requested()) {
+      run.stop_reason =
+          "stopped on request (a signal) after sample " + std::to_string(state.next_sample - 1);
+      break;
+    }
+  }
+  run.next_sample = state.next_sample;
+  run.complete = state.next_sample == options.end_sample && run.stop_reason.empty();
+  run.sums = std::move(state.sums);
+  run.samples = std::move(state.kept);
   reduce_statistics(run);
-  if (!options.keep_samples) run.samples.clear();
   run.timing_s = std::chrono::duration<double>(Clock::now() - t_start).count();
   return run;
 }
 
-MonteCarloRun merge_monte_carlo(std::vector<MonteCarloRun> shards) {
+void merge_into(MonteCarloRun& merged, const MonteCarloRun& s, long kept_samples) {
+  const MonteCarloRun& f = merged;
+  if (!s.complete) {
+    throw std::invalid_argument("merge_monte_carlo: shard [" + std::to_string(s.first_sample) +
+                                ", " + std::to_string(s.end_sample) +
+                                ") is incomplete (resume it first)");
+  }
+  require_same(s.system == f.system, "system", f, s);
+  require_same(s.seed == f.seed, "seed", f, s);
+  require_same(s.truth_blocks == f.truth_blocks && s.nav_blocks == f.nav_blocks &&
+                   s.report_blocks == f.report_blocks && s.dv_labels == f.dv_labels,
+               "layouts", f, s);
+  require_same(matrices_equal(s.initial_dispersion_covariance, f.initial_dispersion_covariance) &&
+                   matrices_equal(s.initial_knowledge_covariance, f.initial_knowledge_covariance),
+               "initial covariances", f, s);
+  require_same(s.reference == f.reference, "reference flight", f, s);
+  require_same(s.counter_names == f.counter_names, "counters", f, s);
+  require_same(s.sums.same_shape(f.sums), "the shape of their sums", f, s);
+  if (s.first_sample < merged.end_sample) {
+    throw std::invalid_argument(
+        "merge_monte_carlo: shards [" + std::to_string(merged.first_sample) + ", " +
+        std::to_string(merged.end_sample) + ") and [" + std::to_string(s.first_sample) + ", " +
+        std::to_string(s.end_sample) + ") overlap");
+  }
+  if (s.first_sample > merged.end_sample) {
+    throw std::invalid_argument("merge_monte_carlo: samples [" + std::to_string(merged.end_sample) +
+                                ", " + std::to_string(s.first_sample) + ") are missing");
+  }
+  merged.sums.add(s.sums);
+  for (const SampleRecord& r : s.samples) {
+    if (static_cast<long>(merged.samples.size()) >= kept_samples) break;
+    merged.samples.push_back(r);
+  }
+  merged.end_sample = s.end_sample;
+  merged.next_sample = s.end_sample;
+  merged.timing_s += s.timing_s;
+  reduce_statistics(merged);
+}
+
+MonteCarloRun merge_monte_carlo(std::vector<MonteCarloRun> shards, long kept_samples) {
   if (shards.empty()) throw std::invalid_argument("merge_monte_carlo: no shards");
   std::sort(shards.begin(), shards.end(), [](const MonteCarloRun& a, const MonteCarloRun& b) {
     return a.first_sample < b.first_sample;
   });
-  MonteCarloRun merged = shards.front();
-  merged.samples.clear();
-  merged.timing_s = 0.0;
-  for (std::size_t i = 0; i < shards.size(); ++i) {
-    const MonteCarloRun& s = shards[i];
-    if (static_cast<long>(s.samples.size()) != s.sample_count()) {
-      throw std::invalid_argument("merge_monte_carlo: shard [" + std::to_string(s.first_sample) +
-                                  ", " + std::to_string(s.end_sample) + ") holds " +
-                                  std::to_string(s.samples.size()) +
-                                  " per-sample records (run it with keep_samples)");
-    }
-    const MonteCarloRun& f = shards.front();
-    require_same(s.system == f.system, "system", f, s);
-    require_same(s.seed == f.seed, "seed", f, s);
-    require_same(s.truth_blocks == f.truth_blocks && s.nav_blocks == f.nav_blocks &&
-                     s.report_blocks == f.report_blocks && s.dv_labels == f.dv_labels,
-                 "layouts", f, s);
-    require_same(matrices_equal(s.initial_dispersion_covariance, f.initial_dispersion_covariance) &&
-                     matrices_equal(s.initial_knowledge_covariance, f.initial_knowledge_covariance),
-                 "initial covariances", f, s);
-    require_same(s.reference == f.reference, "reference flight", f, s);
-    require_same(s.counter_names == f.counter_names, "counters", f, s);
-    if (i > 0) {
-      const MonteCarloRun& prev = shards[i - 1];
-      if (s.first_sample < prev.end_sample) {
-        throw std::invalid_argument(
-            "merge_monte_carlo: shards [" + std::to_string(prev.first_sample) + ", " +
-            std::to_string(prev.end_sample) + ") and [" + std::to_string(s.first_sample) + ", " +
-            std::to_string(s.end_sample) + ") overlap");
-      }
-      if (s.first_sample > prev.end_sample) {
-        throw std::invalid_argument("merge_monte_carlo: samples [" +
-                                    std::to_string(prev.end_sample) + ", " +
-                                    std::to_string(s.first_sample) + ") are missing");
-      }
-      merged.sums.add(s.sums);
-    }
-    merged.samples.insert(merged.samples.end(), s.samples.begin(), s.samples.end());
-    merged.timing_s += s.timing_s;
+  if (!shards.front().complete) {
+    throw std::invalid_argument(
+        "merge_monte_carlo: shard [" + std::to_string(shards.front().first_sample) + ", " +
+        std::to_string(shards.front().end_sample) + ") is incomplete (resume it first)");
   }
-  merged.end_sample = shards.back().end_sample;
+  MonteCarloRun merged = std::move(shards.front());
+  if (static_cast<long>(merged.samples.size()) > kept_samples) merged.samples.resize(kept_samples);
+  for (std::size_t i = 1; i < shards.size(); ++i) merge_into(merged, shards[i], kept_samples);
   reduce_statistics(merged);
   return merged;
 }
@@ -656,7 +749,7 @@ bool GridSample::operator==(const GridSample& o) const {
          same(report_de, o.report_de);
 }
 
-bool SampleRecord::operator==(const SampleRecord& o) const {
+bool SampleRecord::operator==(const SampleRecord& o) const {  // covariances are transient
   return index == o.index && same(dx0, o.dx0) && same(de0, o.de0) && key_times == o.key_times &&
          maneuvers == o.maneuvers && grid == o.grid && same(counters, o.counters);
 }

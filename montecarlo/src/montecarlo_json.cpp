@@ -11,7 +11,10 @@
 #include <string>
 #include <vector>
 
+#include "json_values.hpp"
 #include "lincov_mc/core/atomic_file.hpp"
+#include "lincov_mc/core/provenance.hpp"
+#include "lincov_mc/montecarlo/binary_io.hpp"
 
 namespace lincov_mc::montecarlo {
 
@@ -19,11 +22,8 @@ namespace {
 
 using Json = nlohmann::ordered_json;
 
-Json vec(const Eigen::VectorXd& v) {
-  Json a = Json::array();
-  for (Eigen::Index i = 0; i < v.size(); ++i) a.push_back(v(i));
-  return a;
-}
+using detail::sigma;
+using detail::vec;
 
 Json mat(const Eigen::MatrixXd& m) {
   Json rows = Json::array();
@@ -33,12 +33,6 @@ Json mat(const Eigen::MatrixXd& m) {
     rows.push_back(std::move(row));
   }
   return rows;
-}
-
-Json sigma(const Eigen::MatrixXd& cov) {
-  Json a = Json::array();
-  for (Eigen::Index i = 0; i < cov.rows(); ++i) a.push_back(std::sqrt(std::max(cov(i, i), 0.0)));
-  return a;
 }
 
 Json blocks_json(const std::vector<BlockInfo>& blocks) {
@@ -68,18 +62,6 @@ Json stat_json(const Eigen::VectorXd* mean, const Eigen::MatrixXd& cov,
   }
   j["blocks"] = std::move(by_block);
   return j;
-}
-
-Json sums_json(const std::vector<ExactSumMatrix>& sums) {
-  Json a = Json::array();
-  for (const ExactSumMatrix& s : sums) {
-    Json terms = Json::array();
-    for (Eigen::Index k = 0; k < s.rows() * s.cols(); ++k) {
-      terms.push_back(s.element(k).canonical_terms());
-    }
-    a.push_back({{"rows", s.rows()}, {"cols", s.cols()}, {"terms", std::move(terms)}});
-  }
-  return a;
 }
 
 // --- Reading ------------------------------------------------------------------------------------
@@ -130,35 +112,20 @@ std::vector<BlockInfo> read_blocks(const Json& j) {
   return out;
 }
 
-std::vector<ExactSumMatrix> read_sums(const Json& j) {
-  std::vector<ExactSumMatrix> out;
-  for (const Json& s : j) {
-    ExactSumMatrix m(at(s, "rows").get<Eigen::Index>(), at(s, "cols").get<Eigen::Index>());
-    const Json& terms = at(s, "terms");
-    if (static_cast<Eigen::Index>(terms.size()) != m.rows() * m.cols()) {
-      throw std::invalid_argument("montecarlo.json: covariance_sums terms of the wrong size");
-    }
-    for (Eigen::Index k = 0; k < m.rows() * m.cols(); ++k) {
-      std::vector<double> t;
-      for (const Json& x : terms[static_cast<std::size_t>(k)]) t.push_back(num(x));
-      m.element(k) = ExactSum::from_terms(t);
-    }
-    out.push_back(std::move(m));
-  }
-  return out;
-}
-
 }  // namespace
 
 nlohmann::ordered_json monte_carlo_to_json(const MonteCarloRun& run) {
   Json j;
+  j["format"] = kMonteCarloFormat;
   j["samples"] = run.sample_count();
   j["sample_range"] = {run.first_sample, run.end_sample};
+  j["completed_samples"] = run.completed_samples();
+  j["failed_samples"] = run.failed_samples();
+  j["complete"] = run.complete;
   j["seed"] = run.seed;
   j["threads"] = run.threads;
   j["timing_s"] = run.timing_s;
   j["system"] = run.system;
-  j["format"] = "lincov_mc.montecarlo/1";
   j["engine"] = run.results.engine;
   j["layouts"] = {{"truth", blocks_json(run.truth_blocks)},
                   {"nav", blocks_json(run.nav_blocks)},
@@ -270,47 +237,22 @@ nlohmann::ordered_json monte_carlo_to_json(const MonteCarloRun& run) {
   ref["grid_t_s"] = ev.grid_t_s;
   j["reference"] = std::move(ref);
 
-  j["covariance_sums"] = {{"key_P_hat", sums_json(run.sums.key_P_hat)},
-                          {"key_report_P_hat", sums_json(run.sums.key_report_P_hat)},
-                          {"grid_report_P_hat", sums_json(run.sums.grid_report_P_hat)}};
-
-  Json per_sample = Json::array();
-  for (const SampleRecord& s : run.samples) {
-    Json sj;
-    sj["index"] = s.index;
-    sj["dx0"] = vec(s.dx0);
-    sj["de0"] = vec(s.de0);
-    Json k = Json::array();
-    for (const KeyTimeSample& v : s.key_times) {
-      k.push_back({{"dx", vec(v.dx)},
-                   {"dx_hat", vec(v.dx_hat)},
-                   {"de", vec(v.de)},
-                   {"report_dx", vec(v.report_dx)},
-                   {"report_dx_hat", vec(v.report_dx_hat)},
-                   {"report_de", vec(v.report_de)}});
-    }
-    Json m = Json::array();
-    for (const ManeuverSample& v : s.maneuvers) {
-      m.push_back({{"dv_commanded", vec(v.dv_commanded)}, {"dv_applied", vec(v.dv_applied)}});
-    }
-    Json g = Json::array();
-    for (const GridSample& v : s.grid) {
-      g.push_back({{"report_dx", vec(v.report_dx)},
-                   {"report_dx_hat", vec(v.report_dx_hat)},
-                   {"report_de", vec(v.report_de)}});
-    }
-    sj["key_times"] = std::move(k);
-    sj["maneuvers"] = std::move(m);
-    sj["grid"] = std::move(g);
-    sj["counters"] = vec(s.counters);
-    per_sample.push_back(std::move(sj));
+  Json failures = Json::array();
+  for (const SampleFailure& f : run.sums.failures) {
+    failures.push_back({{"index", f.index}, {"t_s", f.t_s}, {"reason", f.reason}});
   }
-  j["per_sample"] = std::move(per_sample);
+  j["failures"] = std::move(failures);
+  j["provenance"] = core::to_json(run.provenance);
   return j;
 }
 
 MonteCarloRun monte_carlo_from_json(const nlohmann::ordered_json& j) {
   MonteCarloRun run;
+  const std::string format = at(j, "format").is_string() ? at(j, "format").get<std::string>() : "";
+  if (format != kMonteCarloFormat) {
+    throw std::invalid_argument("montecarlo.json: format \"" + format + "\", expected \"" +
+                                kMonteCarloFormat + "\"");
+  }
   const Json& range = at(j, "sample_range");
   if (!range.is_array() || range.size() != 2) {
     throw std::invalid_argument("montecarlo.json: sample_range must be [A, B]");
@@ -341,11 +283,6 @@ MonteCarloRun monte_carlo_from_json(const nlohmann::ordered_json& j) {
     run.reference.dv_applied.push_back(read_vec(at(m, "dv_applied")));
   }
   for (const Json& t : at(ref, "grid_t_s")) run.reference.grid_t_s.push_back(num(t));
-
-  const Json& sums = at(j, "covariance_sums");
-  run.sums.key_P_hat = read_sums(at(sums, "key_P_hat"));
-  run.sums.key_report_P_hat = read_sums(at(sums, "key_report_P_hat"));
-  run.sums.grid_report_P_hat = read_sums(at(sums, "grid_report_P_hat"));
 
   run.results.engine = at(j, "engine").get<std::string>();
   for (const Json& kj : at(j, "key_times")) {
@@ -416,26 +353,16 @@ MonteCarloRun monte_carlo_from_json(const nlohmann::ordered_json& j) {
     run.counter_names.push_back(summary.name);
     run.counters.push_back(std::move(summary));
   }
-  for (const Json& sj : at(j, "per_sample")) {
-    SampleRecord s;
-    s.index = at(sj, "index").get<long>();
-    s.dx0 = read_vec(at(sj, "dx0"));
-    s.de0 = read_vec(at(sj, "de0"));
-    for (const Json& v : at(sj, "key_times")) {
-      s.key_times.push_back({read_vec(at(v, "dx")), read_vec(at(v, "dx_hat")),
-                             read_vec(at(v, "de")), read_vec(at(v, "report_dx")),
-                             read_vec(at(v, "report_dx_hat")), read_vec(at(v, "report_de"))});
-    }
-    for (const Json& v : at(sj, "maneuvers")) {
-      s.maneuvers.push_back({read_vec(at(v, "dv_commanded")), read_vec(at(v, "dv_applied"))});
-    }
-    for (const Json& v : at(sj, "grid")) {
-      s.grid.push_back({read_vec(at(v, "report_dx")), read_vec(at(v, "report_dx_hat")),
-                        read_vec(at(v, "report_de"))});
-    }
-    s.counters = read_vec(at(sj, "counters"));
-    run.samples.push_back(std::move(s));
+  for (const Json& f : at(j, "failures")) {
+    run.sums.failures.push_back(
+        {at(f, "index").get<long>(), num(at(f, "t_s")), at(f, "reason").get<std::string>()});
   }
+  run.sums.samples = at(j, "completed_samples").get<long>();
+  run.complete = at(j, "complete").get<bool>();
+  run.next_sample = run.complete ? run.end_sample
+                                 : run.first_sample + run.sums.samples +
+                                       static_cast<long>(run.sums.failures.size());
+  run.provenance = core::provenance_from_json(at(j, "provenance"));
   return run;
 }
 
@@ -445,6 +372,46 @@ std::string monte_carlo_json_text(const MonteCarloRun& run) {
 
 void write_monte_carlo_json(const MonteCarloRun& run, const std::filesystem::path& file) {
   core::write_file_atomically(file, monte_carlo_json_text(run) + '\n');
+}
+
+void write_monte_carlo_outputs(const MonteCarloRun& run, const std::filesystem::path& dir) {
+  BinaryWriter w;
+  run.sums.write(w);
+  core::write_file_atomically(dir / kSumsFile, w.take());
+  write_monte_carlo_json(run, dir / kMonteCarloFile);
+}
+
+MonteCarloRun read_monte_carlo_outputs(const std::filesystem::path& dir) {
+  MonteCarloRun run = read_monte_carlo_json(dir / kMonteCarloFile);
+  const std::filesystem::path sums_file = dir / kSumsFile;
+  std::ifstream in(sums_file, std::ios::binary);
+  if (!in) throw std::runtime_error("cannot open " + sums_file.string());
+  std::ostringstream bytes;
+  bytes << in.rdbuf();
+  const std::string data = bytes.str();
+  BinaryReader r(data);
+  RunSums sums;
+  try {
+    sums = RunSums::read(r);
+  } catch (const std::exception& e) {
+    throw std::invalid_argument(sums_file.string() + ": " + e.what());
+  }
+  if (!r.at_end()) throw std::invalid_argument(sums_file.string() + ": trailing bytes");
+  const core::EngineResults from_json = run.results;
+  const std::vector<SampleFailure> failures = run.sums.failures;
+  if (!sums.same_shape(zero_sums(run)) || sums.samples != run.sums.samples ||
+      !(sums.failures == failures)) {
+    throw std::invalid_argument(sums_file.string() + " does not belong to " +
+                                (dir / kMonteCarloFile).string() +
+                                " (another shape, sample count or failures)");
+  }
+  run.sums = std::move(sums);
+  reduce_statistics(run);
+  if (!core::results_identical(run.results, from_json)) {
+    throw std::invalid_argument(sums_file.string() + " and " + (dir / kMonteCarloFile).string() +
+                                " give different statistics (one of them was changed)");
+  }
+  return run;
 }
 
 MonteCarloRun read_monte_carlo_json(const std::filesystem::path& file) {

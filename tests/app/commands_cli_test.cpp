@@ -16,6 +16,7 @@
 
 #include "../core/scenario_mutation.hpp"
 #include "browser.hpp"
+#include "cli_support.hpp"
 #include "short_example_a.hpp"
 
 namespace lincov_mc::app {
@@ -23,39 +24,10 @@ namespace {
 
 namespace fs = std::filesystem;
 
-struct RunResult {
-  int status = -1;
-  std::string out;
-  std::string err;
-};
-
-std::string ReadAll(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream os;
-  os << in.rdbuf();
-  return os.str();
-}
-
-fs::path Scratch(const std::string& name) {
-  const fs::path dir = fs::temp_directory_path() / ("lincov_mc_cli_" + name);
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  return dir;
-}
-
-// Runs `lincov-mc ARGS` (ARGS already shell-quoted where needed) in the repository root.
-RunResult RunCli(const std::string& args, const fs::path& dir) {
-  const fs::path out = dir / "stdout";
-  const fs::path err = dir / "stderr";
-  const std::string command = std::string("'") + LINCOV_MC_EXE + "' " + args + " >'" +
-                              out.string() + "' 2>'" + err.string() + "' </dev/null";
-  const int raw = std::system(command.c_str());
-  RunResult r;
-  if (raw != -1 && WIFEXITED(raw)) r.status = WEXITSTATUS(raw);
-  r.out = ReadAll(out);
-  r.err = ReadAll(err);
-  return r;
-}
+using testing::ReadAll;
+using testing::RunCli;
+using testing::RunResult;
+using testing::Scratch;
 
 const char* kScenario = "scenarios/translational.toml";
 
@@ -137,6 +109,7 @@ TEST(CommandsCli, ShardsMergeToTheWholeRun) {
   for (auto* j : {&whole, &merged}) {
     j->erase("threads");
     j->erase("timing_s");
+    j->erase("provenance");
   }
   EXPECT_TRUE(whole == merged) << "merged shards differ from the whole run";
 }
@@ -257,7 +230,7 @@ TEST(CommandsCli, BadOptionsExitTwoAndWriteNothing) {
   std::ofstream(dir / "broken" / "montecarlo.json") << "{\"samples\": ";
   const RunResult m = RunCli("merge '" + (dir / "broken").string() + "'" + out_opt, dir);
   EXPECT_EQ(m.status, 2) << m.err;
-  EXPECT_NE(m.err.find("montecarlo.json"), std::string::npos) << m.err;
+  EXPECT_NE(m.err.find("manifest.json"), std::string::npos) << m.err;
   EXPECT_FALSE(fs::exists(out));
 }
 

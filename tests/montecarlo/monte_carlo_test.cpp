@@ -11,6 +11,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <memory>
 #include <stdexcept>
 #include <string>
@@ -34,6 +35,8 @@ MonteCarloOptions options(long first, long end, int threads) {
   o.first_sample = first;
   o.end_sample = end;
   o.threads = threads;
+  o.kept_samples = 100000;  // every record (tests compare them)
+  o.kept_grid_samples = 100000;
   return o;
 }
 
@@ -105,28 +108,30 @@ TEST(MonteCarlo, ThreadCountDoesNotChangeTheBits) {
   EXPECT_TRUE(one.samples == four.samples);
 }
 
-// (b) Two shards merged equal the whole run to the bit (through montecarlo.json files).
+// (b) Two shards merged equal the whole run to the bit (through their output files).
 TEST(MonteCarlo, ShardsMergeToTheWholeRunExactly) {
   const LinearToySystem toy;
   const auto dir = temp_dir("merge");
   const MonteCarloRun whole = run_monte_carlo(toy, options(0, 600, 2));
-  write_monte_carlo_json(run_monte_carlo(toy, options(300, 600, 2)), dir / "b.json");
-  write_monte_carlo_json(run_monte_carlo(toy, options(0, 300, 1)), dir / "a.json");
+  std::filesystem::create_directories(dir / "a");
+  std::filesystem::create_directories(dir / "b");
+  write_monte_carlo_outputs(run_monte_carlo(toy, options(300, 600, 2)), dir / "b");
+  write_monte_carlo_outputs(run_monte_carlo(toy, options(0, 300, 1)), dir / "a");
   std::vector<MonteCarloRun> shards;
-  shards.push_back(read_monte_carlo_json(dir / "b.json"));  // out of order on purpose
-  shards.push_back(read_monte_carlo_json(dir / "a.json"));
+  shards.push_back(read_monte_carlo_outputs(dir / "b"));  // out of order on purpose
+  shards.push_back(read_monte_carlo_outputs(dir / "a"));
   const MonteCarloRun merged = merge_monte_carlo(shards);
   EXPECT_EQ(merged.first_sample, 0);
   EXPECT_EQ(merged.end_sample, 600);
   expect_same_results(whole.results, merged.results);
   EXPECT_TRUE(SameText(result_text(whole), result_text(merged)));
-  // No temporary file is left behind by the atomic write.
+  // No temporary file is left behind by the atomic writes.
   int files = 0;
-  for (const auto& e : std::filesystem::directory_iterator(dir)) {
+  for (const auto& e : std::filesystem::directory_iterator(dir / "a")) {
     (void)e;
     ++files;
   }
-  EXPECT_EQ(files, 2);
+  EXPECT_EQ(files, 2);  // montecarlo.json, sums.bin
 
   // Gaps, overlaps and different seeds are refused.
   EXPECT_EQ(merge_monte_carlo({shards[1]}).end_sample, 300);  // one shard merges to itself
@@ -139,10 +144,19 @@ TEST(MonteCarlo, ShardsMergeToTheWholeRunExactly) {
   other_seed.seed = kSeed + 1;
   EXPECT_THROW(merge_monte_carlo({shards[1], run_monte_carlo(toy, other_seed)}),
                std::invalid_argument);
-  MonteCarloOptions no_samples = options(300, 310, 1);
-  no_samples.keep_samples = false;
-  EXPECT_THROW(merge_monte_carlo({shards[1], run_monte_carlo(toy, no_samples)}),
-               std::invalid_argument);
+  // A shard needs no per-sample records: its sums merge.
+  MonteCarloOptions no_samples = options(300, 600, 1);
+  no_samples.kept_samples = 0;
+  const MonteCarloRun merged_without =
+      merge_monte_carlo({shards[1], run_monte_carlo(toy, no_samples)});
+  expect_same_results(whole.results, merged_without.results);
+  // Another shard's sums.bin (same shape and count) no longer gives its partner's statistics,
+  // and a truncated one does not read: both refused.
+  std::filesystem::copy_file(dir / "b" / "sums.bin", dir / "a" / "sums.bin",
+                             std::filesystem::copy_options::overwrite_existing);
+  EXPECT_THROW(read_monte_carlo_outputs(dir / "a"), std::invalid_argument);
+  std::filesystem::resize_file(dir / "a" / "sums.bin", 1000);
+  EXPECT_THROW(read_monte_carlo_outputs(dir / "a"), std::invalid_argument);
   std::filesystem::remove_all(dir);
 }
 
@@ -408,11 +422,10 @@ TEST(MonteCarlo, JsonRoundTripIsExact) {
   const auto dir = temp_dir("json");
   MonteCarloOptions o = options(5, 55, 2);
   const MonteCarloRun run = run_monte_carlo(toy, o);
-  write_monte_carlo_json(run, dir / "montecarlo.json");
-  const MonteCarloRun back = read_monte_carlo_json(dir / "montecarlo.json");
+  write_monte_carlo_outputs(run, dir);
+  const MonteCarloRun back = read_monte_carlo_outputs(dir);
   EXPECT_TRUE(SameText(monte_carlo_json_text(run), monte_carlo_json_text(back)));
   expect_same_results(run.results, back.results);
-  EXPECT_TRUE(run.samples == back.samples);
   EXPECT_EQ(run.draw_check, back.draw_check);
   const nlohmann::ordered_json j = monte_carlo_to_json(run);
   EXPECT_EQ(j.at("samples"), 50);
@@ -421,8 +434,12 @@ TEST(MonteCarlo, JsonRoundTripIsExact) {
   EXPECT_EQ(j.at("system"), "linear_toy");
   EXPECT_TRUE(j.at("key_times").at(0).at("D_true").at("blocks").contains("b"));
   EXPECT_EQ(j.at("maneuvers").at(0).at("labels"), nlohmann::ordered_json({"x"}));
-  EXPECT_EQ(j.at("per_sample").size(), 50u);
+  EXPECT_FALSE(j.contains("per_sample"));  // statistics and provenance only: flat in N
+  EXPECT_EQ(j.at("format"), kMonteCarloFormat);
   EXPECT_THROW(read_monte_carlo_json(dir / "missing.json"), std::runtime_error);
+  nlohmann::ordered_json foreign = j;
+  foreign["format"] = "lincov_mc.montecarlo/1";
+  EXPECT_THROW(monte_carlo_from_json(foreign), std::invalid_argument);
   std::filesystem::remove_all(dir);
 }
 
@@ -430,7 +447,7 @@ TEST(MonteCarlo, ProgressGoesToStderr) {
   const LinearToySystem toy;
   MonteCarloOptions o = options(0, 20, 2);
   o.progress = true;
-  o.keep_samples = false;
+  o.kept_samples = 0;
   ::testing::internal::CaptureStderr();
   const MonteCarloRun run = run_monte_carlo(toy, o);
   const std::string err = ::testing::internal::GetCapturedStderr();

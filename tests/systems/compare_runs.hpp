@@ -21,7 +21,7 @@ inline montecarlo::MonteCarloRun run_mc(const core::ClosedLoopSystem& sys, long 
   mo.seed = seed;
   mo.end_sample = n;
   mo.threads = 0;
-  mo.keep_samples = false;
+  mo.kept_samples = 0;
   return montecarlo::run_monte_carlo(sys, mo);
 }
 

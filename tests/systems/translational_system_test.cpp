@@ -230,7 +230,7 @@ void expect_monte_carlo_agrees(const TranslationalOptions& options,
   mo.seed = 20261214;
   mo.end_sample = 300;
   mo.threads = 2;
-  mo.keep_samples = false;
+  mo.kept_samples = 0;
   const montecarlo::MonteCarloRun mc = montecarlo::run_monte_carlo(sys, mo);
   const long N = mc.sample_count();
   const int rows = 4 * 6 + static_cast<int>(p_true_keys.size()) * 6 + 9;

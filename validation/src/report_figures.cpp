@@ -146,6 +146,15 @@ int sample_count_shown(const ReportContext& ctx, int limit) {
   return static_cast<int>(std::min<std::size_t>(ctx.samples->size(), std::max(0, limit)));
 }
 
+/// The sample trajectories shown: the leading records that kept their grid values (the Monte
+/// Carlo keeps them for its first samples only), at most `limit`.
+int trajectory_count_shown(const ReportContext& ctx, int limit) {
+  const int most = sample_count_shown(ctx, limit);
+  int shown = 0;
+  while (shown < most && !(*ctx.samples)[static_cast<std::size_t>(shown)].grid.empty()) ++shown;
+  return shown;
+}
+
 /// `set xtics` with a round step giving about five tics over the output grid.
 std::string time_tics(const ReportContext& ctx) {
   const double span = ctx.lincov.grid.back().t_s - ctx.lincov.grid.front().t_s;
@@ -202,7 +211,7 @@ std::string history_script(const ReportContext& ctx, const core::StateBlock& b,
     s << '\n';
   }
   s << "EOD\n";
-  const int shown = p_hat ? 0 : sample_count_shown(ctx, ctx.options.trajectory_samples);
+  const int shown = p_hat ? 0 : trajectory_count_shown(ctx, ctx.options.trajectory_samples);
   if (shown > 0) {
     s << "$smp << EOD\n";
     for (int k = 0; k < shown; ++k) {
@@ -558,7 +567,9 @@ void attach_samples(ReportContext& ctx) {
   }
   const auto* s = ctx.data.samples;
   if (s == nullptr || s->empty()) {
-    ctx.samples_note = "no per-sample records were passed (Monte Carlo keep_samples)";
+    ctx.samples_note =
+        "no per-sample records were passed (the Monte Carlo kept none, or the run has no sample "
+        "store)";
     return;
   }
   const long nr = ctx.setup.report_layout.error_size();
@@ -568,8 +579,8 @@ void attach_samples(ReportContext& ctx) {
       why = "key times";
     } else if (r.maneuvers.size() != ctx.mc.maneuvers.size()) {
       why = "maneuvers";
-    } else if (r.grid.size() != ctx.mc.grid.size()) {
-      why = "grid points";
+    } else if (!r.grid.empty() && r.grid.size() != ctx.mc.grid.size()) {
+      why = "grid points";  // (a record may have dropped its grid values: not a trajectory)
     }
     for (const auto& k : r.key_times) {
       if (why.empty() &&
@@ -604,7 +615,7 @@ void history_section(const ReportContext& ctx, FigureSink& sink) {
               (ctx.lincov.grid.empty() ? "LinCov" : "Monte Carlo") + " results.</p>\n");
     return;
   }
-  const int shown = sample_count_shown(ctx, ctx.options.trajectory_samples);
+  const int shown = trajectory_count_shown(ctx, ctx.options.trajectory_samples);
   std::ostringstream intro;
   if (ctx.lincov_only) {
     intro << "<p>Per report block and component, on the output grid: LinCov ±3σ. P̂ panels: "

@@ -73,4 +73,59 @@ struct EngineResults {
   std::vector<GridPointResult> grid;
 };
 
+namespace detail {
+inline bool same_bits(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) {
+  return a.rows() == b.rows() && a.cols() == b.cols() && (a.size() == 0 || a == b);
+}
+inline bool same_bits(const CovarianceSet& a, const CovarianceSet& b) {
+  return same_bits(a.D_true, b.D_true) && same_bits(a.D_nav, b.D_nav) &&
+         same_bits(a.P_true, b.P_true) && same_bits(a.P_hat, b.P_hat) &&
+         same_bits(a.report_D_true, b.report_D_true) && same_bits(a.report_D_nav, b.report_D_nav) &&
+         same_bits(a.report_P_true, b.report_P_true) && same_bits(a.report_P_hat, b.report_P_hat) &&
+         same_bits(a.mean_dx, b.mean_dx) && same_bits(a.mean_dx_hat, b.mean_dx_hat) &&
+         same_bits(a.mean_de, b.mean_de) && same_bits(a.report_mean_dx, b.report_mean_dx) &&
+         same_bits(a.report_mean_dx_hat, b.report_mean_dx_hat) &&
+         same_bits(a.report_mean_de, b.report_mean_de);
+}
+}  // namespace detail
+
+/// Whether two results are the same to the bit (names, times, every matrix and vector).
+inline bool results_identical(const EngineResults& a, const EngineResults& b) {
+  using detail::same_bits;
+  if (a.engine != b.engine || a.key_times.size() != b.key_times.size() ||
+      a.maneuvers.size() != b.maneuvers.size() || a.grid.size() != b.grid.size()) {
+    return false;
+  }
+  for (std::size_t k = 0; k < a.key_times.size(); ++k) {
+    if (a.key_times[k].name != b.key_times[k].name || a.key_times[k].t_s != b.key_times[k].t_s ||
+        !same_bits(a.key_times[k].stats, b.key_times[k].stats)) {
+      return false;
+    }
+  }
+  for (std::size_t k = 0; k < a.maneuvers.size(); ++k) {
+    const ManeuverResultStats& x = a.maneuvers[k];
+    const ManeuverResultStats& y = b.maneuvers[k];
+    if (x.name != y.name || x.t_s != y.t_s ||
+        !same_bits(x.dv_commanded_reference, y.dv_commanded_reference) ||
+        !same_bits(x.dv_applied_reference, y.dv_applied_reference) ||
+        !same_bits(x.dv_commanded_cov, y.dv_commanded_cov) ||
+        !same_bits(x.dv_applied_cov, y.dv_applied_cov) ||
+        !same_bits(x.dv_commanded_mean, y.dv_commanded_mean) ||
+        !same_bits(x.dv_applied_mean, y.dv_applied_mean)) {
+      return false;
+    }
+  }
+  for (std::size_t k = 0; k < a.grid.size(); ++k) {
+    const GridPointResult& x = a.grid[k];
+    const GridPointResult& y = b.grid[k];
+    if (x.t_s != y.t_s || !same_bits(x.report_D_true, y.report_D_true) ||
+        !same_bits(x.report_D_nav, y.report_D_nav) ||
+        !same_bits(x.report_P_true, y.report_P_true) ||
+        !same_bits(x.report_P_hat, y.report_P_hat)) {
+      return false;
+    }
+  }
+  return true;
+}
+
 }  // namespace lincov_mc::core

@@ -22,6 +22,11 @@ class ExactSum {
   void add(double x);
   /// Adds another exact sum exactly.
   void add(const ExactSum& other);
+  /// Back to zero, keeping the storage (a thread's part of a run, reused after each block).
+  void clear() {
+    partials_.clear();
+    special_ = 0.0;
+  }
   /// The exact sum rounded to the nearest double (ties to even).
   double value() const;
   /// A canonical representation of the exact value: t₀ = value(), t₁ = the rounded remainder,
@@ -29,6 +34,11 @@ class ExactSum {
   std::vector<double> canonical_terms() const;
   /// The sum of the given terms (exact).
   static ExactSum from_terms(const std::vector<double>& terms);
+  /// The internal representation (non-overlapping partials, and the sum of the non-finite
+  /// addends), for a checkpoint; from_raw() restores the same exact value.
+  const std::vector<double>& partials() const { return partials_; }
+  double special() const { return special_; }
+  static ExactSum from_raw(std::vector<double> partials, double special);
 
  private:
   std::vector<double> partials_;  ///< non-overlapping, increasing magnitude
@@ -48,6 +58,10 @@ class ExactSumMatrix {
   void add(const Eigen::MatrixXd& m);
   /// Adds another exact sum. @throws std::invalid_argument on a size mismatch.
   void add(const ExactSumMatrix& other);
+  /// Every element back to zero, keeping the storage.
+  void clear() {
+    for (ExactSum& s : sums_) s.clear();
+  }
   /// The correctly rounded sum of every element.
   Eigen::MatrixXd value() const;
   /// Element (i, j)'s exact sum (column-major index i + j·rows in `element(k)`).

@@ -20,9 +20,16 @@
 /// the sample's own state) into exact sums; at each maneuver δΔv = Δv − Δv̄ (commanded and applied);
 /// at each grid point the three report dispersions and R̂ P̂ R̂ᵀ.
 ///
-/// Statistics (reduce_statistics()): for every recorded quantity the sample mean
-/// m = (1/N) Σᵢ vᵢ and covariance S = 1/(N−1) Σᵢ (vᵢ − m)(vᵢ − m)ᵀ, both summed in SAMPLE ORDER
-/// (i ascending), so the bits do not depend on threads or shards; mean P̂ = (exact Σ P̂ᵢ) / N.
+/// Statistics (reduce_statistics(), run_sums.hpp): every quantity goes, as its sample finishes,
+/// into exact running sums Σv and Σvvᵀ (and Σ P̂); m = (1/N) Σv and S = (Σvvᵀ − m Σvᵀ)/(N − 1)
+/// are rounded once from them, so the bits do not depend on threads, shards, MPI ranks or an
+/// interruption and resume, and no sample is kept to compute them: memory is flat in N.
+///
+/// Samples run in blocks (MonteCarloOptions::block_samples): the samples of a block in
+/// parallel, then, on the calling thread, the block's records in sample order to the
+/// RunObserver (the sample store, the checkpoint), which may end the run (a signal).
+/// A sample whose flight fails — a non-finite state, an exception from a model — is recorded
+/// (SampleFailure) and left out of the statistics; the run goes on (max_failures).
 
 #include <Eigen/Core>
 #include <cstdint>
@@ -31,72 +38,73 @@
 #include <string>
 #include <vector>
 
+#include "lincov_mc/core/closed_loop_driver.hpp"
 #include "lincov_mc/core/closed_loop_system.hpp"
 #include "lincov_mc/core/engine_results.hpp"
+#include "lincov_mc/core/provenance.hpp"
 #include "lincov_mc/montecarlo/exact_sum.hpp"
+#include "lincov_mc/montecarlo/run_sums.hpp"
+#include "lincov_mc/montecarlo/sample_record.hpp"
 
 namespace lincov_mc::montecarlo {
+
+struct MonteCarloCheckpoint;
+struct MonteCarloRun;
+class RunObserver;
 
 /// How to run a Monte Carlo campaign or one shard of it.
 struct MonteCarloOptions {
   std::uint64_t seed = 1;  ///< master seed (the Philox key's first word)
   long first_sample = 0;   ///< shard [first_sample, end_sample)
   long end_sample = 100;
-  int threads = 1;  ///< worker threads; ≤ 0: all cores (oneTBB's default)
-  /// Keep the per-sample values in the result (needed for merge, scatter plots and JSON
-  /// per_sample); statistics are computed either way.
-  bool keep_samples = true;
+  int threads = 1;        ///< worker threads; ≤ 0: all cores (oneTBB's default)
   bool progress = false;  ///< progress lines on stderr, at most one per second
+  /// The records of the first `kept_samples` completed samples stay in MonteCarloRun::samples
+  /// (the report's scatter plots and histograms); the others leave memory after their block.
+  long kept_samples = 300;
+  /// Of the kept samples, the first `kept_grid_samples` keep their grid values (the report's
+  /// sample trajectories); the rest keep key times, maneuvers and counters only.
+  long kept_grid_samples = 20;
+  /// Samples per block; ≤ 0: max(16, 8 × threads). The results do not depend on it.
+  long block_samples = 0;
+  /// The run stops after the block in which more than this many samples have failed
+  /// (MonteCarloRun::complete false); < 0: never.
+  long max_failures = -1;
+  /// Continue a run from this state (a checkpoint of the same system, seed and range):
+  /// samples [first_sample, resume->next_sample) are taken as done.
+  const MonteCarloCheckpoint* resume = nullptr;
+  /// Told of every block, in sample order; may stop the run. nullptr: none.
+  RunObserver* observer = nullptr;
+  /// Diagnostic hook (replay): an observer of one sample's flight, called beside the Monte
+  /// Carlo's own at every step and event. Empty: none.
+  std::function<std::unique_ptr<core::FlightObserver>(long sample)> sample_observer;
   /// Test hook: makes the random draws of one sample. Empty (the default):
   /// SampleDraws(seed, sample). Used to inject faults (e.g. a dropped dispersion) in tests.
   std::function<std::unique_ptr<core::RandomDraws>(std::uint64_t seed, long sample)> draws_factory;
 };
 
-/// One sample's values at one key time (error coordinates of the layouts).
-struct KeyTimeSample {
-  Eigen::VectorXd dx;                                 ///< δx = x ⊖ x̄, n
-  Eigen::VectorXd dx_hat;                             ///< δx̂ = x̂ ⊖ m(x̄), n̂
-  Eigen::VectorXd de;                                 ///< δe = x̂ ⊖ m(x), n̂
-  Eigen::VectorXd report_dx;                          ///< r(x) ⊖ r(x̄), n_r
-  Eigen::VectorXd report_dx_hat;                      ///< r̂(x̂) ⊖ r(x̄), n_r
-  Eigen::VectorXd report_de;                          ///< r̂(x̂) ⊖ r(x), n_r
-  bool operator==(const KeyTimeSample& other) const;  ///< exact (bitwise) equality, sizes included
+/// The state of a run between blocks: everything needed to continue it.
+struct MonteCarloCheckpoint {
+  long next_sample = 0;            ///< samples [first_sample, next_sample) are done
+  RunSums sums;                    ///< over the completed samples of those, and the failures
+  std::vector<SampleRecord> kept;  ///< the kept records so far (MonteCarloOptions::kept_samples)
 };
 
-/// One sample's Δv dispersions at one maneuver (system's Δv frame).
-struct ManeuverSample {
-  Eigen::VectorXd dv_commanded;                        ///< Δv_com − Δv̄_com
-  Eigen::VectorXd dv_applied;                          ///< Δv_app − Δv̄_app
-  bool operator==(const ManeuverSample& other) const;  ///< exact (bitwise) equality, sizes included
-};
-
-/// One sample's report dispersions at one output-grid point.
-struct GridSample {
-  Eigen::VectorXd report_dx;
-  Eigen::VectorXd report_dx_hat;
-  Eigen::VectorXd report_de;
-  bool operator==(const GridSample& other) const;  ///< exact (bitwise) equality, sizes included
-};
-
-/// Everything kept of one sample.
-struct SampleRecord {
-  long index = 0;
-  Eigen::VectorXd dx0;                    ///< applied initial dispersion x₀ ⊖ x̄₀
-  Eigen::VectorXd de0;                    ///< applied initial knowledge error x̂₀ ⊖ m(x₀)
-  std::vector<KeyTimeSample> key_times;   ///< per key-time occurrence, in timeline order
-  std::vector<ManeuverSample> maneuvers;  ///< per maneuver occurrence, in timeline order
-  std::vector<GridSample> grid;           ///< per output-grid point
-  Eigen::VectorXd counters;  ///< the system's counters at the end of the flight (counter_names)
-  bool operator==(const SampleRecord& other) const;  ///< exact (bitwise) equality, sizes included
-};
-
-/// Exact sums of the flight computer's covariances over the samples (exact_sum.hpp).
-struct CovarianceSums {
-  std::vector<ExactSumMatrix> key_P_hat;          ///< Σ P̂ per key time, n̂×n̂
-  std::vector<ExactSumMatrix> key_report_P_hat;   ///< Σ R̂P̂R̂ᵀ per key time, n_r×n_r
-  std::vector<ExactSumMatrix> grid_report_P_hat;  ///< Σ R̂P̂R̂ᵀ per grid point
-  /// Adds another set of sums of the same shape. @throws std::invalid_argument otherwise.
-  void add(const CovarianceSums& other);
+/// Told of the progress of a run, on the thread that called run_monte_carlo().
+class RunObserver {
+ public:
+  virtual ~RunObserver() = default;
+  /// Once the reference is flown, before any sample: the run's skeleton (layouts, reference
+  /// events, no statistics).
+  virtual void on_start(const MonteCarloRun& /*run*/) {}
+  /// Then the state the run starts from (zero sums, or the resumed checkpoint).
+  virtual void at_start_state(const MonteCarloCheckpoint& /*state*/) {}
+  /// After each block: `block` holds its completed samples' records in index order (grid
+  /// included), `state` the run so far (next_sample is the block's end).
+  virtual void after_block(const std::vector<SampleRecord>& /*block*/,
+                           const MonteCarloCheckpoint& /*state*/) {}
+  /// Asked after each block: true ends the run there (MonteCarloRun::complete false).
+  virtual bool stop_requested() { return false; }
 };
 
 /// Family-wise confidence of the draw check: all rows of δx₀ and δe₀ together.
@@ -155,6 +163,7 @@ struct ReferenceEvents {
 /// A Monte Carlo run or shard: what was run, the per-sample values, and the statistics.
 struct MonteCarloRun {
   std::string system;
+  core::Provenance provenance;  ///< how the run was made (set by the caller; written to outputs)
   std::uint64_t seed = 0;
   long first_sample = 0;
   long end_sample = 0;
@@ -167,19 +176,28 @@ struct MonteCarloRun {
   Eigen::MatrixXd initial_dispersion_covariance;  ///< D₀ as the system states it
   Eigen::MatrixXd initial_knowledge_covariance;   ///< P₀ as the system states it
   ReferenceEvents reference;
-  std::vector<SampleRecord> samples;  ///< sorted by index; empty unless keep_samples
-  CovarianceSums sums;
+  /// The kept records (MonteCarloOptions::kept_samples), sorted by index.
+  std::vector<SampleRecord> samples;
+  RunSums sums;          ///< exact sums over the completed samples; sums.failures: the failed ones
+  long next_sample = 0;  ///< samples [first_sample, next_sample) were flown
+  bool complete = true;  ///< next_sample == end_sample
+  std::string stop_reason;      ///< why an incomplete run stopped
   core::EngineResults results;  ///< engine "montecarlo"
   std::vector<DrawCheckRow> draw_check;
   std::vector<std::string> counter_names;  ///< the system's counters (counter_names())
   std::vector<CounterSummary> counters;    ///< per counter, from the samples (reduce_statistics)
 
+  /// Samples of the range, flown or not.
   long sample_count() const { return end_sample - first_sample; }
+  /// Samples whose statistics were taken (N − F of a complete run).
+  long completed_samples() const { return sums.samples; }
+  long failed_samples() const { return static_cast<long>(sums.failures.size()); }
   /// Every row of draw_check inside its interval.
   bool draws_consistent() const;
 };
 
-/// Runs samples [first_sample, end_sample) of `system` (see the file comment).
+/// Runs samples [first_sample, end_sample) of `system` (see the file comment), or what is left
+/// of them after options.resume.
 /// @throws std::invalid_argument on an empty or negative range, or initial covariances of the
 ///   wrong size or not positive semi-definite; std::runtime_error if a sample's flight does not
 ///   visit the reference's key times, maneuvers and grid points.
@@ -187,15 +205,22 @@ MonteCarloRun run_monte_carlo(const core::ClosedLoopSystem& system,
                               const MonteCarloOptions& options);
 
 /// Merges shards of one campaign: sorted by first sample, they must have the same system, seed,
-/// layouts, initial covariances and reference, keep their per-sample values, and be disjoint and
-/// contiguous. The statistics are recomputed in sample order, so they equal the whole run's to
-/// the bit. threads is the first shard's; timing_s the sum.
+/// layouts, initial covariances and reference, be complete, disjoint and contiguous. Their sums
+/// add exactly, so the statistics equal the whole run's to the bit; the kept records are the
+/// first `kept_samples` of theirs. threads is the first shard's; timing_s the sum.
 /// @throws std::invalid_argument naming the first mismatch, gap or overlap.
-MonteCarloRun merge_monte_carlo(std::vector<MonteCarloRun> shards);
+MonteCarloRun merge_monte_carlo(std::vector<MonteCarloRun> shards, long kept_samples = 300);
 
-/// Recomputes run.results and run.draw_check from run.samples and run.sums (sample order).
-/// @throws std::invalid_argument if run.samples does not hold every sample of the range.
+/// Adds `shard` to `merged` (merge_monte_carlo() one shard at a time, so a merge holds one
+/// shard in memory): the same checks against `merged`, which must end where `shard` starts.
+/// @throws std::invalid_argument naming the first mismatch, gap or overlap.
+void merge_into(MonteCarloRun& merged, const MonteCarloRun& shard, long kept_samples = 300);
+
+/// Recomputes run.results, run.counters and run.draw_check from run.sums.
 void reduce_statistics(MonteCarloRun& run);
+
+/// The zero sums of `run`'s shape (its layouts, reference events and counters).
+RunSums zero_sums(const MonteCarloRun& run);
 
 /// The check of what was drawn for one quantity (see DrawCheckRow); `family_size` rows share the
 /// 99.73 % (0: this quantity's own rows).

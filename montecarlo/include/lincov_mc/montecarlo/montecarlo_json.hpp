@@ -16,11 +16,17 @@
 
 namespace lincov_mc::montecarlo {
 
+/// The format of montecarlo.json (a reader refuses any other).
+inline constexpr const char* kMonteCarloFormat = "lincov_mc.montecarlo/2";
+/// File names in a Monte Carlo output folder.
+inline constexpr const char* kMonteCarloFile = "montecarlo.json";
+inline constexpr const char* kSumsFile = "sums.bin";
+
 /// The JSON document of a run (field order as in docs/montecarlo.md).
 nlohmann::ordered_json monte_carlo_to_json(const MonteCarloRun& run);
 
-/// The run a JSON document describes: metadata, reference, per-sample values (if present),
-/// covariance sums, statistics (from the full matrices) and the drawn-value check.
+/// The run a JSON document describes: metadata, reference, statistics (from the full matrices),
+/// the drawn-value check, failures and provenance — not the exact sums (sums.bin).
 /// @throws std::invalid_argument naming the missing or malformed field.
 MonteCarloRun monte_carlo_from_json(const nlohmann::ordered_json& j);
 
@@ -31,6 +37,16 @@ std::string monte_carlo_json_text(const MonteCarloRun& run);
 /// then renamed over `file` (std::filesystem::rename), so a reader never sees half a file.
 /// @throws std::runtime_error if the file cannot be written.
 void write_monte_carlo_json(const MonteCarloRun& run, const std::filesystem::path& file);
+
+/// Writes a run's outputs into `dir`: sums.bin (its exact sums: what merge adds) and
+/// montecarlo.json (statistics, failures, provenance), each atomically.
+void write_monte_carlo_outputs(const MonteCarloRun& run, const std::filesystem::path& dir);
+
+/// Reads the outputs write_monte_carlo_outputs() wrote, checking that sums.bin and
+/// montecarlo.json belong together (the statistics recomputed from the sums equal the JSON's to
+/// the bit). @throws std::runtime_error if a file cannot be read, std::invalid_argument if
+/// malformed or inconsistent.
+MonteCarloRun read_monte_carlo_outputs(const std::filesystem::path& dir);
 
 /// Reads a montecarlo.json written by write_monte_carlo_json().
 /// @throws std::runtime_error if the file cannot be read or parsed, std::invalid_argument if a
