@@ -319,6 +319,38 @@ TEST(CampaignCli, ResumeAfterAnInterruptionIsBitIdentical) {
   }
 }
 
+// An interrupted compare resumes too, and its comparison equals an uninterrupted one's.
+TEST(CampaignCli, InterruptedCompareResumes) {
+  const fs::path dir = Scratch("compare_resume");
+  const std::vector<std::string> run = {"compare", kScenario, "--samples",          "80", "--seed",
+                                        "13",      "--quiet", "--checkpoint-every", "0.2"};
+  auto with = [&](std::vector<std::string> extra) {
+    std::vector<std::string> a = run;
+    a.insert(a.end(), extra.begin(), extra.end());
+    return a;
+  };
+  const pid_t whole = Spawn(with({"--out", (dir / "whole").string()}), dir);
+  const int whole_status = WaitFor(whole);
+  ASSERT_LE(whole_status, 1) << ReadAll(dir / "child.err");
+  const pid_t pid = Spawn(with({"--out", (dir / "cut").string()}), dir);
+  std::this_thread::sleep_for(std::chrono::milliseconds(900));
+  kill(pid, SIGTERM);
+  const int status = WaitFor(pid);
+  if (status == whole_status) GTEST_SKIP() << "the compare finished before the signal";
+  EXPECT_EQ(status, 128 + SIGTERM) << ReadAll(dir / "child.err");
+  EXPECT_FALSE(fs::exists(dir / "cut" / "comparison.json"));
+  const pid_t again = Spawn(with({"--resume", (dir / "cut").string()}), dir);
+  EXPECT_EQ(WaitFor(again), whole_status) << ReadAll(dir / "child.err");
+  auto comparison = [](const fs::path& d) {
+    Json j = ReadJson(d / "comparison.json");
+    j.erase("provenance");
+    j.erase("timing_s");
+    return j.dump(1);
+  };
+  EXPECT_EQ(comparison(dir / "cut"), comparison(dir / "whole"));
+  EXPECT_EQ(Statistics(dir / "cut").dump(1), Statistics(dir / "whole").dump(1));
+}
+
 TEST(CampaignCli, ReplayFliesOneSampleAsInTheCampaign) {
   const fs::path dir = Scratch("replay");
   ASSERT_EQ(RunCli(std::string("montecarlo ") + kScenario +
