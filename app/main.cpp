@@ -124,7 +124,7 @@ struct RunOptions {
   std::string store = "keytimes";    ///< `--store none|keytimes|full`
   std::string resume;                ///< `--resume DIR`: continue the interrupted run in DIR
   std::string montecarlo_dir;        ///< compare `--montecarlo DIR`: an existing run
-  long replay = -1;                  ///< montecarlo `--replay I`
+  std::optional<long> replay;        ///< montecarlo `--replay I`
   long max_failures = -1;            ///< `--max-failures F` (-1: no limit)
   double checkpoint_every_s = 30.0;  ///< `--checkpoint-every S`
   std::vector<std::string> argv;     ///< the command line, for the provenance
@@ -139,6 +139,14 @@ std::string filter_name(const RunOptions& o, const core::Scenario& scenario) {
 lincov_mc::montecarlo::StoreLevel store_level(const RunOptions& o) {
   const auto level = lincov_mc::montecarlo::parse_store_level(o.store);
   if (!level) throw bad_option("--store", "none, keytimes or full", "\"" + o.store + "\"");
+  if (!(std::isfinite(o.checkpoint_every_s) && o.checkpoint_every_s > 0.0)) {
+    throw bad_option("--checkpoint-every", "a finite number of seconds > 0",
+                     fmt::format("{}", o.checkpoint_every_s));
+  }
+  if (o.max_failures < -1) {
+    throw bad_option("--max-failures", "a count >= 0, or -1 (no limit)",
+                     std::to_string(o.max_failures));
+  }
   return *level;
 }
 
@@ -309,13 +317,13 @@ int run_replay_command(const RunOptions& o, const core::Scenario& scenario) {
   const auto system = lincov_mc::app::make_system(scenario, system_request(o));
   core::Provenance provenance = run_provenance("montecarlo --replay", o, scenario);
   provenance.settings["seed"] = o.seed;
-  provenance.settings["replay"] = o.replay;
-  const auto replay = lincov_mc::montecarlo::replay_sample(*system, o.seed, o.replay);
+  provenance.settings["replay"] = *o.replay;
+  const auto replay = lincov_mc::montecarlo::replay_sample(*system, o.seed, *o.replay);
   core::prepare_output_folder(o.out_dir, o.force);
   core::write_file_atomically(std::filesystem::path(o.out_dir) / "replay.json",
                               replay.dump(1) + "\n");
   lincov_mc::app::finish_outputs(o.out_dir, provenance);
-  std::cout << "montecarlo: replayed sample " << o.replay << " (" << replay.at("history").size()
+  std::cout << "montecarlo: replayed sample " << *o.replay << " (" << replay.at("history").size()
             << " steps and events"
             << (replay.contains("failure")
                     ? ", FAILED: " + replay.at("failure").at("reason").get<std::string>()
@@ -332,7 +340,12 @@ int run_montecarlo_command(const RunOptions& o) {
   if (o.threads < 0)
     throw bad_option("--threads", "a count >= 0 (0: all cores)", std::to_string(o.threads));
   (void)store_level(o);
-  if (o.replay >= 0) return run_replay_command(o, scenario);
+  if (o.replay) {
+    if (*o.replay < 0) {
+      throw bad_option("--replay", "a sample index >= 0", std::to_string(*o.replay));
+    }
+    return run_replay_command(o, scenario);
+  }
   const std::filesystem::path dir = run_folder(o);
   const auto system = lincov_mc::app::make_system(scenario, system_request(o));
   core::Provenance provenance = run_provenance("montecarlo", o, scenario);
