@@ -145,4 +145,21 @@ void StateLayout::check_count(const char* what, const char* quantity, long got,
   }
 }
 
+void StateLayout::plus_in_place(Eigen::Ref<VecX<double>> x,
+                                const Eigen::Ref<const VecX<double>>& delta) const {
+  if (x.size() != size_) internal::layout_size_abort("plus_in_place", "x.size()", x.size(), size_);
+  if (delta.size() != error_size_) {
+    internal::layout_size_abort("plus_in_place", "delta.size()", delta.size(), error_size_);
+  }
+  for (const StateBlock& b : blocks_) {
+    if (b.kind == BlockKind::kVector) {
+      x.segment(b.offset, b.size) += delta.segment(b.error_offset, b.size);
+    } else {
+      const Quat<double> q_bar = x.segment<4>(b.offset);
+      const Vec3<double> d_theta = delta.segment<3>(b.error_offset);
+      x.segment<4>(b.offset) = quat_multiply(delta_quat(d_theta), q_bar);
+    }
+  }
+}
+
 }  // namespace lincov_mc::core

@@ -142,6 +142,22 @@ MatrixXd nav_process_noise_psd(const VectorXd& xh, const RendezvousNavParams& p)
   return S;
 }
 
+void propagate_nav_state_into(const VectorXd& xh, const Vector3d& omega_meas, double dt,
+                              const RendezvousNavParams& p, NavStepBuffers& b, VectorXd& y) {
+  // propagate_nav_state<double>() term for term, into buffers.
+  nav_value_rate_into<double>(xh, omega_meas, p, b.k, b.k1);
+  b.x = xh + (0.5 * dt) * b.k1;
+  nav_value_rate_into<double>(b.x, omega_meas, p, b.k, b.k2);
+  b.x = xh + (0.5 * dt) * b.k2;
+  nav_value_rate_into<double>(b.x, omega_meas, p, b.k, b.k3);
+  b.x = xh + dt * b.k3;
+  nav_value_rate_into<double>(b.x, omega_meas, p, b.k, b.k4);
+  y = xh + (dt / 6.0) * (b.k1 + 2.0 * b.k2 + 2.0 * b.k3 + b.k4);
+  for (const int qv : {I::kOq, I::kCq}) {
+    y.segment<4>(qv) = core::quat_normalized(core::Quat<double>(y.segment<4>(qv)));
+  }
+}
+
 MatrixXd propagate_nav_covariance(const MatrixXd& P, const VectorXd& xh_lin,
                                   const Vector3d& omega_meas, double dt,
                                   const RendezvousNavParams& p) {

@@ -3,6 +3,7 @@
 #include <Random123/philox.h>
 
 #include <Random123/uniform.hpp>
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <stdexcept>
@@ -74,18 +75,31 @@ double normal_draw(std::uint64_t seed, std::uint64_t sample, int stream, std::ui
 Eigen::VectorXd SampleDraws::normal(int stream, int n) {
   check_stream(stream);
   if (n < 0) throw std::invalid_argument("normal(): n is " + std::to_string(n) + ", expected >= 0");
-  Stream& st = normals_[stream];
   Eigen::VectorXd out(n);
-  for (int i = 0; i < n; ++i) {
+  normal_into(stream, out);
+  return out;
+}
+
+void SampleDraws::normal_into(int stream, Eigen::Ref<Eigen::VectorXd> out) {
+  check_stream(stream);
+  Stream& st = normals_[stream];
+  const Eigen::Index n = out.size();
+  // Block by block: the rest of the block held, then whole blocks (the same draws as one at a
+  // time).
+  Eigen::Index i = 0;
+  while (i < n) {
     const std::uint64_t block = st.next / 4;
     if (block != st.block) {
       st.values = normal_block(seed_, sample_, stream, block);
       st.block = block;
     }
-    out(i) = st.values[st.next % 4];
-    ++st.next;
+    const auto k0 = static_cast<Eigen::Index>(st.next % 4);
+    const Eigen::Index take = std::min<Eigen::Index>(n - i, 4 - k0);
+    for (Eigen::Index j = 0; j < take; ++j)
+      out(i + j) = st.values[static_cast<std::size_t>(k0 + j)];
+    i += take;
+    st.next += static_cast<std::uint64_t>(take);
   }
-  return out;
 }
 
 Eigen::VectorXd SampleDraws::uniform(int stream, int n) {

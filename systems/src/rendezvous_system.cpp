@@ -5,6 +5,7 @@
 
 #include <Eigen/Eigenvalues>
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
@@ -173,6 +174,8 @@ RendezvousSystem::RendezvousSystem(const RendezvousOptions& options)
     : options_(options),
       truth_(with_aero(options.truth, options.truth_aerodynamics)),
       nav_map_(truth_.layout()) {
+  static std::atomic<std::uint64_t> instances{0};
+  instance_id_ = ++instances;
   const RendezvousOptions& o = options_;
   if (!(o.control_step_s > 0.0)) {
     throw std::invalid_argument("RendezvousSystem: control_step_s must be > 0");
@@ -182,6 +185,29 @@ RendezvousSystem::RendezvousSystem(const RendezvousOptions& options)
                                               : core::mean_motion(o.truth.gravity.mu, a);
   report_.add_vector("rel.r", 3).add_vector("rel.v", 3).add_attitude("rel.q");
   noise_psd_ = truth_.continuous_jacobians(truth_.layout().zero_value(), Vector3d::Zero()).S_noise;
+  {
+    const truth::RendezvousOffsets& e = truth_.error_offsets();
+    const Matrix3d I_o_inv = o.truth.object.inertia_kg_m2.inverse();
+    const Matrix3d I_c_inv = o.truth.chaser.inertia_kg_m2.inverse();
+    const Matrix3d ident = Matrix3d::Identity();
+    struct Pair {
+      const char* noise;
+      int pos, vel;
+      const Matrix3d* inv_inertia;
+    };
+    const Pair pairs[4] = {{"object.accel", e.r_o, e.v_o, &ident},
+                           {"object.torque", e.q_o, e.w_o, &I_o_inv},
+                           {"chaser.accel", e.r_c, e.v_c, &ident},
+                           {"chaser.torque", e.q_c, e.w_c, &I_c_inv}};
+    for (int p = 0; p < 4; ++p) {
+      const core::StateBlock& nb = truth_.noise_layout().block(pairs[p].noise);
+      const Matrix3d S = noise_psd_.block<3, 3>(nb.error_offset, nb.error_offset);
+      NoisePair& np = noise_pairs_[static_cast<std::size_t>(p)];
+      np.pos = pairs[p].pos;
+      np.vel = pairs[p].vel;
+      np.L = sqrt_psd(*pairs[p].inv_inertia * S * pairs[p].inv_inertia->transpose());
+    }
+  }
 
   std::vector<TimedManeuver> burns;
   maneuvers_ = o.maneuvers;
@@ -341,6 +367,26 @@ MatrixXd RendezvousSystem::initial_knowledge_covariance() const {
   return P;
 }
 
+namespace {
+
+/// propagate()'s buffers, one set per thread (a system is shared by the Monte Carlo's workers):
+/// sized at a thread's first step, so the steps after allocate nothing.
+struct PropagateBuffers {
+  VectorXd x_hat_lin, w_zero, x0, xs, tangent, k1, k2, k3, k4, x, noise, dx, x_g, x_hat_next;
+  VectorXd markov_gain;  ///< √(−σ² expm1(−2h/τ)) per parameter, for markov_gain_of at h
+  const void* markov_gain_of = nullptr;  ///< the system (instance_id_) the gains are for
+  std::uint64_t markov_gain_id = 0;
+  double markov_gain_h = -1.0;
+  flight::NavStepBuffers nav;
+};
+
+PropagateBuffers& propagate_buffers() {
+  thread_local PropagateBuffers b;
+  return b;
+}
+
+}  // namespace
+
 void RendezvousSystem::propagate(core::ClosedLoopState& s, double t_end_s,
                                  core::RandomDraws* draws) const {
   const double dt = t_end_s - s.t_s;
@@ -349,83 +395,92 @@ void RendezvousSystem::propagate(core::ClosedLoopState& s, double t_end_s,
   const core::StateLayout& nl = truth_.noise_layout();
   const truth::RendezvousOffsets& v = truth_.value_offsets();
   const truth::RendezvousOffsets& e = truth_.error_offsets();
-  const VectorXd x_hat_lin = linearization_point(s, true);  // copy: s.x_hat changes below
-  const VectorXd w_zero = VectorXd::Zero(nl.error_size());
+  PropagateBuffers& b = propagate_buffers();
+  b.x_hat_lin = linearization_point(s, true);  // a copy: s.x_hat changes below
+  if (b.w_zero.size() != nl.error_size()) b.w_zero = VectorXd::Zero(nl.error_size());
+  const int n_p = truth_.parameter_count();
   const int n_sub = std::max(1, static_cast<int>(std::ceil(dt / options_.control_step_s - 1e-9)));
   const double h = dt / n_sub;
+  if (draws != nullptr &&
+      (h != b.markov_gain_h || b.markov_gain_of != this || b.markov_gain_id != instance_id_)) {
+    // Markov parameters' exact discrete noise over h (Eq. 56): σ √(1 − e^(−2h/τ)).
+    const VectorXd& tau = truth_.parameter_tau_s();
+    const VectorXd& sig = truth_.parameter_sigma();
+    b.markov_gain.resize(n_p);
+    for (int i = 0; i < n_p; ++i) {
+      b.markov_gain(i) =
+          std::isinf(tau(i)) ? 0.0 : std::sqrt(-sig(i) * sig(i) * std::expm1(-2.0 * h / tau(i)));
+    }
+    b.markov_gain_h = h;
+    b.markov_gain_of = this;
+    b.markov_gain_id = instance_id_;
+  }
   Vector3d omega_sum = Vector3d::Zero();
   for (int k = 0; k < n_sub; ++k) {
-    const VectorXd x0 = s.x;
+    b.x0 = s.x;
+    const VectorXd& x0 = b.x0;
     // Flight software: wheel torque from x̂ and the gyro's rate output (Eq. 117), held over h.
     const Vector3d torque =
         flight::attitude_torque_command<double>(s.x_hat, truth_.gyro<double>(x0), options_.control);
     // Truth: RK4 of the value rate (Eqs. 47–56) with the torque held, quaternions renormalised.
-    auto f = [&](const VectorXd& x) { return truth_.rate<double>(x, torque, w_zero); };
-    const VectorXd k1 = f(x0);
-    const VectorXd k2 = f(x0 + 0.5 * h * k1);
-    const VectorXd k3 = f(x0 + 0.5 * h * k2);
-    const VectorXd k4 = f(x0 + h * k3);
-    VectorXd x = x0 + (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+    truth_.rate_into<double>(x0, torque, b.w_zero, b.tangent, b.k1);
+    b.xs = x0 + 0.5 * h * b.k1;
+    truth_.rate_into<double>(b.xs, torque, b.w_zero, b.tangent, b.k2);
+    b.xs = x0 + 0.5 * h * b.k2;
+    truth_.rate_into<double>(b.xs, torque, b.w_zero, b.tangent, b.k3);
+    b.xs = x0 + h * b.k3;
+    truth_.rate_into<double>(b.xs, torque, b.w_zero, b.tangent, b.k4);
+    VectorXd& x = b.x;
+    x = x0 + (h / 6.0) * (b.k1 + 2.0 * b.k2 + 2.0 * b.k3 + b.k4);
     for (const int q : {v.q_o, v.q_c}) {
       x.segment<4>(q) = core::quat_normalized(Quat<double>(x.segment<4>(q)));
     }
     if (draws != nullptr) {
       // White accelerations and torques as double integrators (exact discrete covariance
       // S [[h³/3, h²/2], [h²/2, h]]); Markov parameters by their exact discrete noise.
-      const VectorXd n = draws->normal(kStreamProcess, 24 + truth_.parameter_count());
-      VectorXd dx = VectorXd::Zero(layout.error_size());
+      b.noise.resize(24 + n_p);
+      draws->normal_into(kStreamProcess, b.noise);
+      const VectorXd& n = b.noise;
+      b.dx.setZero(layout.error_size());
+      VectorXd& dx = b.dx;
       const double a11 = std::sqrt(h * h * h / 3.0);
       const double a21 = 0.5 * std::sqrt(3.0 * h);
       const double a22 = 0.5 * std::sqrt(h);
-      struct Pair {
-        const char* noise;
-        int pos, vel;
-        const Matrix3d* inv_inertia;
-      };
-      const Matrix3d I_o_inv = options_.truth.object.inertia_kg_m2.inverse();
-      const Matrix3d I_c_inv = options_.truth.chaser.inertia_kg_m2.inverse();
-      const Matrix3d ident = Matrix3d::Identity();
-      const Pair pairs[4] = {{"object.accel", e.r_o, e.v_o, &ident},
-                             {"object.torque", e.q_o, e.w_o, &I_o_inv},
-                             {"chaser.accel", e.r_c, e.v_c, &ident},
-                             {"chaser.torque", e.q_c, e.w_c, &I_c_inv}};
       for (int p = 0; p < 4; ++p) {
-        const core::StateBlock& nb = nl.block(pairs[p].noise);
-        const Matrix3d S = noise_psd_.block<3, 3>(nb.error_offset, nb.error_offset);
-        const Matrix3d L = sqrt_psd(*pairs[p].inv_inertia * S * pairs[p].inv_inertia->transpose());
+        const NoisePair& np = noise_pairs_[static_cast<std::size_t>(p)];
         // two independent 3-vectors per pair: n(3p..), n(12 + 3p..)
         const Vector3d m1 = n.segment<3>(3 * p);
         const Vector3d m2 = n.segment<3>(12 + 3 * p);
-        dx.segment<3>(pairs[p].pos) += L * (a11 * m1);
-        dx.segment<3>(pairs[p].vel) += L * (a21 * m1 + a22 * m2);
+        dx.segment<3>(np.pos) += np.L * (a11 * m1);
+        dx.segment<3>(np.vel) += np.L * (a21 * m1 + a22 * m2);
       }
-      const VectorXd& tau = truth_.parameter_tau_s();
-      const VectorXd& sig = truth_.parameter_sigma();
-      for (int i = 0; i < truth_.parameter_count(); ++i) {
-        if (std::isinf(tau(i))) continue;
-        dx(e.params + i) += std::sqrt(-sig(i) * sig(i) * std::expm1(-2.0 * h / tau(i))) * n(24 + i);
+      for (int i = 0; i < n_p; ++i) {
+        if (std::isinf(truth_.parameter_tau_s()(i))) continue;
+        dx(e.params + i) += b.markov_gain(i) * n(24 + i);
       }
-      x = layout.plus(x, dx);
+      layout.plus_in_place(x, dx);
     }
-    s.x = x;
     // Gyro delta-angle output over h (rate-integrating gyro): the chaser's rotation over the
     // period, through the gyro's scale factor, misalignment and bias (Eq. 74), plus ARW.
-    VectorXd x_g = x0;
-    x_g.segment<3>(v.w_c) = core::quat_to_rotvec(core::quat_multiply(
-                                Quat<double>(x.segment<4>(v.q_c)),
-                                core::quat_conjugate(Quat<double>(x0.segment<4>(v.q_c))))) /
-                            h;
-    Vector3d omega_meas = truth_.gyro<double>(x_g);
+    b.x_g = x0;
+    b.x_g.segment<3>(v.w_c) = core::quat_to_rotvec(core::quat_multiply(
+                                  Quat<double>(x.segment<4>(v.q_c)),
+                                  core::quat_conjugate(Quat<double>(x0.segment<4>(v.q_c))))) /
+                              h;
+    s.x.swap(b.x);  // s.x = x; b.x keeps its buffer (the old s.x, overwritten next step)
+    Vector3d omega_meas = truth_.gyro<double>(b.x_g);
     if (draws != nullptr) {
-      omega_meas += std::sqrt(options_.truth.gyro_arw_psd_rad2_per_s / h) *
-                    Vector3d(draws->normal(kStreamGyro, 3));
+      Vector3d arw;
+      draws->normal_into(kStreamGyro, arw);
+      omega_meas += std::sqrt(options_.truth.gyro_arw_psd_rad2_per_s / h) * arw;
     }
-    s.x_hat = flight::propagate_nav_state<double>(s.x_hat, omega_meas, h, options_.nav);
+    flight::propagate_nav_state_into(s.x_hat, omega_meas, h, options_.nav, b.nav, b.x_hat_next);
+    s.x_hat.swap(b.x_hat_next);
     omega_sum += h * omega_meas;
     s.t_s += h;
   }
   s.t_s = t_end_s;
-  s.P_hat = flight::propagate_nav_covariance(s.P_hat, x_hat_lin, Vector3d(omega_sum / dt), dt,
+  s.P_hat = flight::propagate_nav_covariance(s.P_hat, b.x_hat_lin, Vector3d(omega_sum / dt), dt,
                                              options_.nav);
 }
 

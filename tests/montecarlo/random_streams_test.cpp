@@ -71,6 +71,26 @@ TEST(RandomStreams, DrawIsAPureFunctionOfSeedSampleStreamIndex) {
   Eigen::VectorXd chunked(37);
   chunked << c.normal(2, 5), c.normal(2, 1), c.normal(2, 31);
   EXPECT_TRUE(chunked == za);
+  // normal_into() (the Monte Carlo's step loop) gives the same draws, in chunks of every offset
+  // within a block, into a dynamic segment and into a fixed-size vector.
+  SampleDraws d(kSeed, 3);
+  Eigen::VectorXd into = Eigen::VectorXd::Zero(37);
+  d.normal_into(2, into.segment(0, 2));
+  d.normal_into(2, into.segment(2, 7));
+  Eigen::Vector3d three;
+  d.normal_into(2, three);
+  into.segment<3>(9) = three;
+  d.normal_into(2, into.segment(12, 25));
+  EXPECT_TRUE(into == za);
+  EXPECT_EQ(d.normals_used(2), 37u);
+  // The interface's default normal_into() copies normal(): the same values.
+  struct Wrapped final : core::RandomDraws {
+    SampleDraws inner{kSeed, 3};
+    Eigen::VectorXd normal(int stream, int n) override { return inner.normal(stream, n); }
+  } w;
+  Eigen::VectorXd via_default(37);
+  w.core::RandomDraws::normal_into(2, via_default);
+  EXPECT_TRUE(via_default == za);
   // Different sample, seed or stream: different draws.
   EXPECT_NE(normal_draw(kSeed, 4, 2, 0), za(0));
   EXPECT_NE(normal_draw(kSeed + 1, 3, 2, 0), za(0));

@@ -37,3 +37,12 @@ lincov_mc_add_test(systems_rendezvous_plan_branch_test
   DEPS
     lincov_mc::systems
     lincov_mc::lincov)
+
+# Heap allocations in the Monte Carlo's step loop (Example A), counted by a replaced malloc: its
+# own binary, since the replacement counts for every test in it.
+lincov_mc_add_test(systems_step_allocation_test
+  SOURCES
+    step_allocation_test.cpp
+  DEPS
+    lincov_mc::systems
+    lincov_mc::montecarlo)

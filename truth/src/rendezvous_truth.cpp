@@ -363,6 +363,11 @@ template VecX<double> RendezvousTruth::rate_tangent<double>(const VecX<double>&,
                                                             const VecX<double>&) const;
 template VecX<double> RendezvousTruth::rate<double>(const VecX<double>&, const Vec3<double>&,
                                                     const VecX<double>&) const;
+template void RendezvousTruth::rate_tangent_into<double>(const VecX<double>&, const Vec3<double>&,
+                                                         const VecX<double>&, VecX<double>&) const;
+template void RendezvousTruth::rate_into<double>(const VecX<double>&, const Vec3<double>&,
+                                                 const VecX<double>&, VecX<double>&,
+                                                 VecX<double>&) const;
 template Vec3<double> RendezvousTruth::gyro<double>(const VecX<double>&) const;
 template Quat<double> RendezvousTruth::star_camera<double>(const VecX<double>&) const;
 template Vec2<double> RendezvousTruth::optical_camera<double>(const VecX<double>&, int) const;

@@ -83,6 +83,12 @@ class RandomDraws {
   virtual ~RandomDraws() = default;
   /// The next `n` standard normal draws of stream `stream`.
   virtual Eigen::VectorXd normal(int stream, int n) = 0;
+  /// The next `out.size()` draws of stream `stream` into `out`: the values normal() would give.
+  /// An implementation overrides it to draw without a heap allocation (the Monte Carlo's step
+  /// loop calls it); this default copies normal()'s result.
+  virtual void normal_into(int stream, Eigen::Ref<Eigen::VectorXd> out) {
+    out = normal(stream, static_cast<int>(out.size()));
+  }
 };
 
 /// Result of one impulsive maneuver in the Monte Carlo (and on the reference).

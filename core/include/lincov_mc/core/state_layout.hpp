@@ -114,6 +114,10 @@ class StateLayout {
   VecX<typename DerivedD::Scalar> plus(const Eigen::MatrixBase<DerivedX>& x,
                                        const Eigen::MatrixBase<DerivedD>& delta) const;
 
+  /// x ← x ⊕ δ in place, for doubles: the arithmetic of plus(), without a heap allocation.
+  /// @pre x.size() == size(), delta.size() == error_size() (aborts otherwise).
+  void plus_in_place(Eigen::Ref<VecX<double>> x, const Eigen::Ref<const VecX<double>>& delta) const;
+
   /// y ⊖ x: additive for vector blocks, `quat_to_rotvec(q_y ⊗ q_x*)` for attitude blocks, the
   /// shortest rotation, |δθ| ≤ π. The result has the scalar of y; x may be double when y is a Jet.
   /// @pre sizes == size() (aborts otherwise); the quaternions of x are unit.

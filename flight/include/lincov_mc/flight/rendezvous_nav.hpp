@@ -165,10 +165,24 @@ Vec3<T> compensated_rate(const VecX<T>& xh, const Vec3<T>& omega_meas) {
 /// vector blocks are the time derivatives (Eqs. 85, 86, 88, 89, 90, 92) and whose attitude blocks
 /// are the body rates ω with q̇ = ½ω ⊗ q (Eqs. 87, 91): ω̂_o for the object, ω̂_c for the chaser.
 template <typename T>
+void nav_tangent_rate_given_rate_into(const VecX<T>& xh, const Vec3<T>& omega_c,
+                                      const RendezvousNavParams& p, VecX<T>& d);
+
+template <typename T>
 VecX<T> nav_tangent_rate_given_rate(const VecX<T>& xh, const Vec3<T>& omega_c,
                                     const RendezvousNavParams& p) {
+  VecX<T> d(NavIndex::kErrorSize);
+  nav_tangent_rate_given_rate_into<T>(xh, omega_c, p, d);
+  return d;
+}
+
+/// nav_tangent_rate_given_rate() into `d` (resized only if its size differs: no heap allocation
+/// in the Monte Carlo's step loop).
+template <typename T>
+void nav_tangent_rate_given_rate_into(const VecX<T>& xh, const Vec3<T>& omega_c,
+                                      const RendezvousNavParams& p, VecX<T>& d) {
   using I = NavIndex;
-  VecX<T> d(I::kErrorSize);
+  if (d.size() != I::kErrorSize) d.resize(I::kErrorSize);
   const Vec3<T> r_o = xh.template segment<3>(I::kOr);
   const Quat<T> q_o = xh.template segment<4>(I::kOq);
   const Vec3<T> w_o = xh.template segment<3>(I::kOw);
@@ -185,7 +199,6 @@ VecX<T> nav_tangent_rate_given_rate(const VecX<T>& xh, const Vec3<T>& omega_c,
     const double tau = p.tau_s[static_cast<std::size_t>(i)];
     d(I::eParams + i) = std::isinf(tau) ? T(0.0) : T(-1.0 / tau) * xh(I::kParams + i);
   }
-  return d;
 }
 
 /// nav_tangent_rate_given_rate() with ω̂_c from the gyro measurement ω̃ (Eqs. 91, 93).
@@ -219,10 +232,25 @@ VecX<T> nav_error_rate(const VecX<T>& xh, const VecX<T>& rate, const Eigen::Vect
 /// The time derivative of the 47-long value vector: tangent rates, with q̇ = ½ω ⊗ q for the two
 /// quaternions (Eqs. 85–92).
 template <typename T>
+void nav_value_rate_into(const VecX<T>& xh, const Vec3<T>& omega_meas, const RendezvousNavParams& p,
+                         VecX<T>& k, VecX<T>& d);
+
+template <typename T>
 VecX<T> nav_value_rate(const VecX<T>& xh, const Vec3<T>& omega_meas, const RendezvousNavParams& p) {
+  VecX<T> k(NavIndex::kErrorSize);
+  VecX<T> d(NavIndex::kSize);
+  nav_value_rate_into<T>(xh, omega_meas, p, k, d);
+  return d;
+}
+
+/// nav_value_rate() into `d`, with `k` the buffer of the tangent rate (both resized only if
+/// their sizes differ). The same arithmetic as nav_value_rate().
+template <typename T>
+void nav_value_rate_into(const VecX<T>& xh, const Vec3<T>& omega_meas, const RendezvousNavParams& p,
+                         VecX<T>& k, VecX<T>& d) {
   using I = NavIndex;
-  const VecX<T> k = nav_tangent_rate<T>(xh, omega_meas, p);
-  VecX<T> d(I::kSize);
+  nav_tangent_rate_given_rate_into<T>(xh, compensated_rate<T>(xh, omega_meas), p, k);
+  if (d.size() != I::kSize) d.resize(I::kSize);
   d.template segment<6>(I::kOr) = k.template segment<6>(I::eOr);
   d.template segment<3>(I::kOw) = k.template segment<3>(I::eOw);
   d.template segment<6>(I::kCr) = k.template segment<6>(I::eCr);
@@ -232,7 +260,6 @@ VecX<T> nav_value_rate(const VecX<T>& xh, const Vec3<T>& omega_meas, const Rende
     d.template segment<4>(qv) =
         T(0.5) * core::quat_multiply(w, Quat<T>(xh.template segment<4>(qv)));
   }
-  return d;
 }
 
 /// One propagation step of the navigation state over dt with the gyro sample ω̃ held: classical
@@ -250,6 +277,17 @@ VecX<T> propagate_nav_state(const VecX<T>& xh, const Vec3<T>& omega_meas, double
   }
   return y;
 }
+
+/// Buffers of propagate_nav_state_into(): sized at the first step, reused after.
+struct NavStepBuffers {
+  Eigen::VectorXd k, k1, k2, k3, k4, x;
+};
+
+/// propagate_nav_state<double>() into `y` (not aliasing `xh`), with the stage buffers `b`: the
+/// same arithmetic, and no heap allocation once the buffers have their sizes.
+void propagate_nav_state_into(const Eigen::VectorXd& xh, const Eigen::Vector3d& omega_meas,
+                              double dt, const RendezvousNavParams& p, NavStepBuffers& b,
+                              Eigen::VectorXd& y);
 
 /// F̂_x̂ (Eqs. A5, A8, A9): ∂(error rate)/∂δx̂ with the compensated rate ω̂_c held, 45×45.
 Eigen::MatrixXd nav_rate_jacobian(const Eigen::VectorXd& xh, const Eigen::Vector3d& omega_meas,

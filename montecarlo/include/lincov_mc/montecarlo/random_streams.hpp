@@ -55,6 +55,9 @@ class SampleDraws final : public core::RandomDraws {
   /// The next `n` standard normal draws of `stream`.
   /// @throws std::invalid_argument if stream < 0 or n < 0.
   Eigen::VectorXd normal(int stream, int n) override;
+  /// normal(stream, out.size()) into `out`, with no heap allocation once the stream exists.
+  /// @throws std::invalid_argument if stream < 0.
+  void normal_into(int stream, Eigen::Ref<Eigen::VectorXd> out) override;
 
   /// The next `n` uniform draws in (0, 1] of `stream` (a sequence separate from the normals).
   /// @throws std::invalid_argument if stream < 0 or n < 0.

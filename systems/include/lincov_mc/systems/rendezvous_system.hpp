@@ -32,6 +32,8 @@
 /// is therefore off by default (docs/models/rendezvous_system.md measures the residual with it on).
 
 #include <Eigen/Core>
+#include <array>
+#include <cstdint>
 #include <string>
 #include <utility>
 #include <vector>
@@ -219,6 +221,17 @@ class RendezvousSystem final : public core::ClosedLoopSystem {
   core::EventTimeline timeline_;
   double mean_motion_ = 0.0;
   Eigen::MatrixXd noise_psd_;  ///< S of the truth's white-noise input w (noise_layout())
+  /// The four white-noise pairs of propagate() (object and chaser acceleration and torque): the
+  /// truth error offsets of the integrated (position-like) and driven (rate-like) blocks and
+  /// L with L Lᵀ = J⁻¹ S J⁻ᵀ (J = I for the accelerations), fixed for the run.
+  struct NoisePair {
+    int pos = 0;
+    int vel = 0;
+    Eigen::Matrix3d L = Eigen::Matrix3d::Zero();
+  };
+  std::array<NoisePair, 4> noise_pairs_{};
+  /// Distinct for every system constructed (propagate()'s per-thread caches are keyed on it).
+  std::uint64_t instance_id_ = 0;
   /// Reference x̂ by time (LKF), filled by a reference pre-pass; empty for the EKF.
   RendezvousReference reference_steps_;
   RendezvousReference reference_events_;

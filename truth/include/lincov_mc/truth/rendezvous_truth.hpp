@@ -155,6 +155,17 @@ class RendezvousTruth {
   template <typename T>
   VecX<T> rate(const VecX<T>& x, const Vec3<T>& torque_com_c, const VecX<T>& w) const;
 
+  /// rate_tangent() into `xd`, which is resized only if its size differs (the Monte Carlo's
+  /// step loop passes buffers of the right size: no heap allocation).
+  template <typename T>
+  void rate_tangent_into(const VecX<T>& x, const Vec3<T>& torque_com_c, const VecX<T>& w,
+                         VecX<T>& xd) const;
+  /// rate() into `xd`, with `tangent` as the buffer of the tangent rate (both resized only if
+  /// their sizes differ). The same arithmetic as rate().
+  template <typename T>
+  void rate_into(const VecX<T>& x, const Vec3<T>& torque_com_c, const VecX<T>& w, VecX<T>& tangent,
+                 VecX<T>& xd) const;
+
   /// Gyro output without noise (Eq. 74) [rad/s].
   template <typename T>
   Vec3<T> gyro(const VecX<T>& x) const;
@@ -206,10 +217,18 @@ class RendezvousTruth {
 template <typename T>
 VecX<T> RendezvousTruth::rate_tangent(const VecX<T>& x, const Vec3<T>& torque_com_c,
                                       const VecX<T>& w) const {
+  VecX<T> xd(layout_.error_size());
+  rate_tangent_into(x, torque_com_c, w, xd);
+  return xd;
+}
+
+template <typename T>
+void RendezvousTruth::rate_tangent_into(const VecX<T>& x, const Vec3<T>& torque_com_c,
+                                        const VecX<T>& w, VecX<T>& xd) const {
   const RendezvousOffsets& o = val_;
   const RendezvousOffsets& e = err_;
   const RendezvousTruthOptions& m = options_;
-  VecX<T> xd(layout_.error_size());
+  if (xd.size() != layout_.error_size()) xd.resize(layout_.error_size());
   const AtmosphereParams<T> p_atm = AtmosphereParams<T>::from_vector(x.template segment<2>(o.atm));
   struct Body {
     int r, v, q, w, aero, er, ev, eq, ew, wa, wt;
@@ -250,14 +269,22 @@ VecX<T> RendezvousTruth::rate_tangent(const VecX<T>& x, const Vec3<T>& torque_co
   for (int i = 0; i < n_p; ++i) {  // (56)
     xd(e.params + i) = markov_rate(x(o.params + i), param_tau_(i)) + w(noise_params_ + i);
   }
-  return xd;
 }
 
 template <typename T>
 VecX<T> RendezvousTruth::rate(const VecX<T>& x, const Vec3<T>& torque_com_c,
                               const VecX<T>& w) const {
-  const VecX<T> tangent = rate_tangent(x, torque_com_c, w);
+  VecX<T> tangent(layout_.error_size());
   VecX<T> xd(layout_.size());
+  rate_into(x, torque_com_c, w, tangent, xd);
+  return xd;
+}
+
+template <typename T>
+void RendezvousTruth::rate_into(const VecX<T>& x, const Vec3<T>& torque_com_c, const VecX<T>& w,
+                                VecX<T>& tangent, VecX<T>& xd) const {
+  rate_tangent_into(x, torque_com_c, w, tangent);
+  if (xd.size() != layout_.size()) xd.resize(layout_.size());
   for (const core::StateBlock& b : layout_.blocks()) {
     if (b.kind == core::BlockKind::kVector) {
       xd.segment(b.offset, b.size) = tangent.segment(b.error_offset, b.size);
@@ -267,7 +294,6 @@ VecX<T> RendezvousTruth::rate(const VecX<T>& x, const Vec3<T>& torque_com_c,
                                 Vec3<T>(tangent.template segment<3>(b.error_offset)));
     }
   }
-  return xd;
 }
 
 template <typename T>
@@ -316,6 +342,13 @@ extern template VecX<double> RendezvousTruth::rate_tangent<double>(const VecX<do
                                                                    const VecX<double>&) const;
 extern template VecX<double> RendezvousTruth::rate<double>(const VecX<double>&, const Vec3<double>&,
                                                            const VecX<double>&) const;
+extern template void RendezvousTruth::rate_tangent_into<double>(const VecX<double>&,
+                                                                const Vec3<double>&,
+                                                                const VecX<double>&,
+                                                                VecX<double>&) const;
+extern template void RendezvousTruth::rate_into<double>(const VecX<double>&, const Vec3<double>&,
+                                                        const VecX<double>&, VecX<double>&,
+                                                        VecX<double>&) const;
 extern template Vec3<double> RendezvousTruth::gyro<double>(const VecX<double>&) const;
 extern template Quat<double> RendezvousTruth::star_camera<double>(const VecX<double>&) const;
 extern template Vec2<double> RendezvousTruth::optical_camera<double>(const VecX<double>&,

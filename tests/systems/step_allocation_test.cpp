@@ -1,0 +1,128 @@
+// Heap allocations in the Monte Carlo's step loop, counted by a counting allocator: this binary
+// (and only this one) replaces glibc's malloc family with functions that count the calls of the
+// calling thread and forward to glibc's own (__libc_malloc ...). Eigen's dynamic vectors and
+// matrices and operator new all allocate through malloc, so every heap allocation is counted.
+
+#include <gtest/gtest.h>
+
+#include <cstddef>
+#include <cstdio>
+#include <filesystem>
+
+#include "lincov_mc/core/closed_loop_driver.hpp"
+#include "lincov_mc/core/scenario.hpp"
+#include "lincov_mc/montecarlo/random_streams.hpp"
+#include "lincov_mc/systems/rendezvous_scenario.hpp"
+#include "lincov_mc/systems/rendezvous_system.hpp"
+
+#if defined(__GLIBC__)
+extern "C" {
+void* __libc_malloc(std::size_t);
+void* __libc_calloc(std::size_t, std::size_t);
+void* __libc_realloc(void*, std::size_t);
+void* __libc_memalign(std::size_t, std::size_t);
+void __libc_free(void*);
+}
+
+namespace {
+thread_local long t_allocations = 0;
+}  // namespace
+
+extern "C" {
+void* malloc(std::size_t n) {
+  ++t_allocations;
+  return __libc_malloc(n);
+}
+void* calloc(std::size_t n, std::size_t size) {
+  ++t_allocations;
+  return __libc_calloc(n, size);
+}
+void* realloc(void* p, std::size_t n) {
+  ++t_allocations;
+  return __libc_realloc(p, n);
+}
+void* memalign(std::size_t alignment, std::size_t n) {
+  ++t_allocations;
+  return __libc_memalign(alignment, n);
+}
+void* aligned_alloc(std::size_t alignment, std::size_t n) {
+  ++t_allocations;
+  return __libc_memalign(alignment, n);
+}
+int posix_memalign(void** out, std::size_t alignment, std::size_t n) {
+  ++t_allocations;
+  void* p = __libc_memalign(alignment, n);
+  if (p == nullptr) return 12;  // ENOMEM
+  *out = p;
+  return 0;
+}
+void free(void* p) { __libc_free(p); }
+}
+#endif
+
+namespace lincov_mc::systems {
+namespace {
+
+/// Heap allocations the calling thread makes in `f`.
+template <typename F>
+long allocations_in(F&& f) {
+#if defined(__GLIBC__)
+  const long before = t_allocations;
+  f();
+  return t_allocations - before;
+#else
+  f();
+  return -1;
+#endif
+}
+
+RendezvousOptions example_a() {
+  const core::Scenario s = core::load_scenario(std::filesystem::path(LINCOV_MC_SOURCE_DIR) /
+                                               "scenarios" / "example_a.toml");
+  return rendezvous_options_from_scenario(s);
+}
+
+#if defined(__GLIBC__)
+
+// The counter sees allocations at all: one dynamic vector is one malloc. (Without this a
+// counter that never counts would pass the test below.)
+TEST(StepAllocation, TheCounterCountsAnEigenVector) {
+  const long n = allocations_in([] {
+    Eigen::VectorXd v(81);
+    v.setZero();
+    ASSERT_EQ(v.size(), 81);
+  });
+  EXPECT_EQ(n, 1);
+}
+
+// A dispersed sample (the Monte Carlo's draws) of Example A propagated over one covariance step
+// (2 s) in 20 integration steps (0.1 s, the scenario's) and, from the same state, in 40 (0.05 s):
+// the allocations must be the same — nothing per integration step. What a call allocates is its
+// one P̂ step (flight::propagate_nav_covariance()), the same in both.
+TEST(StepAllocation, ExampleAPropagateAllocatesNothingPerIntegrationStep) {
+  const RendezvousOptions options = example_a();
+  ASSERT_EQ(options.control_step_s, 0.1);
+  RendezvousOptions finer = options;
+  finer.control_step_s = 0.05;
+  const RendezvousSystem sys(options);
+  const RendezvousSystem sys_finer(finer);
+  const auto allocations_of = [](const RendezvousSystem& system) {
+    montecarlo::SampleDraws draws(7, 3);
+    core::ClosedLoopState s = system.reference_initial_state();
+    system.propagate(s, 2.0, &draws);  // the first call sizes the buffers
+    const long n = allocations_in([&] { system.propagate(s, 4.0, &draws); });
+    EXPECT_TRUE(s.x.allFinite());
+    return n;
+  };
+  const long twenty = allocations_of(sys);
+  const long forty = allocations_of(sys_finer);
+  std::printf("allocations of propagate() over 2 s: %ld in 20 steps, %ld in 40 steps\n", twenty,
+              forty);
+  EXPECT_EQ(forty, twenty) << "propagate() allocates per integration step";
+  EXPECT_GT(twenty, 0) << "the P̂ step allocates: a count of zero means the counter is broken";
+}
+
+#endif
+
+}  // namespace
+}  // namespace lincov_mc::systems
