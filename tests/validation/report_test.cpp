@@ -9,6 +9,7 @@
 #include <set>
 #include <sstream>
 
+#include "../../validation/src/gnuplot.hpp"
 #include "lincov_mc/validation/comparison_json.hpp"
 #include "synthetic_results.hpp"
 
@@ -401,6 +402,69 @@ TEST(MarkdownSummary, DvPerManeuverAndPlanOptions) {
   EXPECT_NE(md.find("| burn2 | 900 |"), std::string::npos);
   EXPECT_NE(md.find("Chosen: **T-5 min**"), std::string::npos);
   EXPECT_NE(md.find("| T-10 min | 0.04 | 6 / 2 / 7 | NO |"), std::string::npos);
+}
+
+TEST(ReportSvg, CompactSvgDropsIndentationAndEmptyGroupsOnly) {
+  const std::string svg =
+      "<svg>\n\t<g fill=\"none\" stroke=\"black\">\n\t</g>\n"
+      "<g id=\"outer\">\n  <g color=\"gray\">\n  </g>\n</g>\n"
+      "\t<g stroke=\"red\">\n\t\t<path d='M0,0 L1,1'/></g>\n<g/>\n</svg>\n";
+  // The empty group goes; the group that held only an empty group goes with it; the group with
+  // a path and the self-closed group stay; indentation goes.
+  EXPECT_EQ(internal::compact_svg(svg),
+            "<svg>\n<g stroke=\"red\">\n<path d='M0,0 L1,1'/></g>\n<g/>\n</svg>\n");
+}
+
+TEST(ReportSvg, ClassifyGroupsGivesOneClassPerStyleAndLeavesOtherGroups) {
+  std::string page =
+      "<svg><g fill=\"none\" stroke-width=\"1.00\"><path/></g>"
+      "<g id=\"a\" fill=\"none\"><path/></g>"
+      "<g fill=\"none\" stroke-width=\"1.00\"><path/></g>"
+      "<g stroke='red'><path/></g>"
+      "<g transform=\"translate(1,2)\" fill=\"black\" font-size=\"11.00\"><text>x</text></g>"
+      "</svg>";
+  const std::string rules = internal::classify_svg_groups(page);
+  EXPECT_EQ(page,
+            "<svg><g class=\"g1\"><path/></g><g id=\"a\" fill=\"none\"><path/></g>"
+            "<g class=\"g1\"><path/></g><g class=\"g2\"><path/></g>"
+            "<g transform=\"translate(1,2)\" class=\"g3\"><text>x</text></g></svg>");
+  EXPECT_EQ(rules,
+            "g.g3{fill:black;font-size:11.00px;}\ng.g1{fill:none;stroke-width:1.00px;}\n"
+            "g.g2{stroke:red;}\n");
+}
+
+// Figures drawn in one gnuplot process come out as each drawn alone (reset session between
+// them: the log scale of the first must not reach the third), and a figure whose script fails
+// gets its own error while the others are drawn.
+TEST(ReportSvg, BatchDrawsLikeSeparateRunsAndIsolatesAFailingFigure) {
+  if (!gnuplot_available()) GTEST_SKIP() << "gnuplot not installed (Debian: gnuplot-nox)";
+  std::vector<internal::GnuplotFigure> figures(3);
+  figures[0].body = "set logscale y\nset label 1 'first' at 1,1\nplot [1:10] x**2";
+  figures[1].body = "plot [1:10] no_such_function(x)";
+  figures[2].body = "plot [1:10] x**2";
+  for (std::size_t i = 0; i < figures.size(); ++i) {
+    figures[i].width = 300;
+    figures[i].height = 200;
+    figures[i].id_prefix = "p" + std::to_string(i) + "-";
+  }
+  std::vector<internal::GnuplotFigure> alone = figures;
+  internal::run_gnuplot_batch("gnuplot", figures, 1);
+  for (auto& f : alone)
+    f.svg = internal::run_gnuplot("gnuplot", f.body, 300, 200, f.id_prefix, f.error);
+  ASSERT_TRUE(figures[0].svg.has_value());
+  ASSERT_TRUE(figures[2].svg.has_value());
+  EXPECT_FALSE(figures[1].svg.has_value());
+  EXPECT_NE(figures[1].error.find("gnuplot failed"), std::string::npos) << figures[1].error;
+  EXPECT_EQ(*figures[0].svg, *alone[0].svg);
+  EXPECT_EQ(*figures[2].svg, *alone[2].svg);
+  EXPECT_EQ(figures[2].svg->find("first"), std::string::npos);
+  // Two processes for the three: the same figures.
+  std::vector<internal::GnuplotFigure> two = alone;
+  for (auto& f : two) f.svg.reset();
+  internal::run_gnuplot_batch("gnuplot", two, 2);
+  ASSERT_TRUE(two[2].svg.has_value());
+  EXPECT_EQ(*two[2].svg, *alone[2].svg);
+  EXPECT_FALSE(two[1].svg.has_value());
 }
 
 }  // namespace

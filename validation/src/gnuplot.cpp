@@ -3,10 +3,12 @@
 #include <stdlib.h>
 #include <sys/wait.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <memory>
 #include <sstream>
 #include <system_error>
 
@@ -121,6 +123,129 @@ std::string prefix_svg_ids(const std::string& svg, const std::string& prefix) {
   return out;
 }
 
+std::string compact_svg(const std::string& svg) {
+  std::string a;
+  a.reserve(svg.size());
+  bool line_start = true;
+  for (char c : svg) {
+    if (line_start && (c == ' ' || c == '\t')) continue;
+    line_start = c == '\n';
+    a += c;
+  }
+  // Empty groups, innermost first: repeat until none is left (gnuplot nests at most two deep).
+  for (;;) {
+    std::string b;
+    b.reserve(a.size());
+    std::size_t i = 0;
+    bool removed = false;
+    while (i < a.size()) {
+      if (a.compare(i, 3, "<g ") == 0 || a.compare(i, 3, "<g>") == 0) {
+        const std::size_t close = a.find('>', i);
+        if (close != std::string::npos && a[close - 1] != '/') {
+          std::size_t j = close + 1;
+          while (j < a.size() && (a[j] == ' ' || a[j] == '\t' || a[j] == '\n' || a[j] == '\r')) {
+            ++j;
+          }
+          if (a.compare(j, 4, "</g>") == 0) {
+            j += 4;
+            if (j < a.size() && a[j] == '\n') ++j;
+            i = j;
+            removed = true;
+            continue;
+          }
+        }
+      }
+      b += a[i++];
+    }
+    a.swap(b);
+    if (!removed) break;
+  }
+  return a;
+}
+
+namespace {
+
+bool presentation_attribute(const std::string& name) {
+  static const char* const kNames[] = {
+      "fill",           "color",           "stroke",           "stroke-width",
+      "stroke-linecap", "stroke-linejoin", "stroke-dasharray", "opacity",
+      "font-family",    "font-size",       "text-anchor"};
+  for (const char* n : kNames) {
+    if (name == n) return true;
+  }
+  return false;
+}
+
+/// The CSS declarations of a `<g>`'s attribute text (`a="x" b='y'`), or empty if it holds
+/// anything but presentation attributes and a `transform` (or cannot be read); the transform
+/// attribute, if any, into `transform` (it stays an attribute).
+std::string group_css(const std::string& attrs, std::string& transform) {
+  std::string css;
+  transform.clear();
+  std::size_t i = 0;
+  while (i < attrs.size()) {
+    while (i < attrs.size() && (attrs[i] == ' ' || attrs[i] == '\t' || attrs[i] == '\n')) ++i;
+    if (i >= attrs.size()) break;
+    const std::size_t eq = attrs.find('=', i);
+    if (eq == std::string::npos || eq + 1 >= attrs.size()) return "";
+    const std::string name = attrs.substr(i, eq - i);
+    const char quote = attrs[eq + 1];
+    if (quote != '"' && quote != '\'') return "";
+    const std::size_t end = attrs.find(quote, eq + 2);
+    if (end == std::string::npos) return "";
+    if (name == "transform" && transform.empty()) {
+      transform = attrs.substr(i, end + 1 - i);
+      i = end + 1;
+      continue;
+    }
+    if (!presentation_attribute(name)) return "";
+    std::string value = attrs.substr(eq + 2, end - eq - 2);
+    if (value.find_first_of(";{}<>") != std::string::npos) return "";
+    // A bare number is a length in user units; CSS needs the unit.
+    if ((name == "stroke-width" || name == "font-size") && !value.empty() &&
+        value.find_first_not_of("0123456789.") == std::string::npos) {
+      value += "px";
+    }
+    css += name + ":" + value + ";";
+    i = end + 1;
+  }
+  return css;
+}
+
+}  // namespace
+
+std::string classify_svg_groups(std::string& page) {
+  std::map<std::string, std::string> class_of;  // CSS declarations -> class name
+  std::string out;
+  out.reserve(page.size());
+  std::size_t i = 0;
+  while (i < page.size()) {
+    const std::size_t at = page.find("<g ", i);
+    if (at == std::string::npos) break;
+    const std::size_t close = page.find('>', at);
+    if (close == std::string::npos) break;
+    out.append(page, i, at - i);
+    const bool self_closing = page[close - 1] == '/';
+    const std::string attrs = page.substr(at + 3, close - at - 3 - (self_closing ? 1 : 0));
+    std::string transform;
+    const std::string css = group_css(attrs, transform);
+    if (css.empty()) {
+      out.append(page, at, close + 1 - at);
+    } else {
+      auto [it, inserted] = class_of.emplace(css, "");
+      if (inserted) it->second = "g" + std::to_string(class_of.size());
+      out += "<g " + (transform.empty() ? std::string() : transform + " ") + "class=\"" +
+             it->second + (self_closing ? "\"/>" : "\">");
+    }
+    i = close + 1;
+  }
+  out.append(page, i, std::string::npos);
+  page.swap(out);
+  std::string rules;
+  for (const auto& [css, name] : class_of) rules += "g." + name + "{" + css + "}\n";
+  return rules;
+}
+
 std::optional<std::string> run_gnuplot(const std::string& gnuplot, const std::string& body,
                                        int width, int height, const std::string& id_prefix,
                                        std::string& error) {
@@ -152,7 +277,7 @@ std::optional<std::string> run_gnuplot(const std::string& gnuplot, const std::st
     const std::string text = read_file(svg);
     const std::size_t start = text.find("<svg");
     if (status == 0 && start != std::string::npos) {
-      result = prefix_svg_ids(text.substr(start), id_prefix);
+      result = compact_svg(prefix_svg_ids(text.substr(start), id_prefix));
     } else {
       std::string msg = read_file(log);
       if (msg.size() > 300) msg.resize(300);
@@ -164,6 +289,90 @@ std::optional<std::string> run_gnuplot(const std::string& gnuplot, const std::st
   }
   std::filesystem::remove_all(dir, ec);
   return result;
+}
+
+namespace {
+
+/// A temporary folder for one gnuplot run, removed with the object.
+class TempDir {
+ public:
+  TempDir() {
+    std::error_code ec;
+    std::string tmpl =
+        (std::filesystem::temp_directory_path(ec) / "lincov_mc_plot_XXXXXX").string();
+    if (!ec && ::mkdtemp(tmpl.data()) != nullptr) path_ = tmpl;
+  }
+  ~TempDir() {
+    std::error_code ec;
+    if (!path_.empty()) std::filesystem::remove_all(path_, ec);
+  }
+  TempDir(const TempDir&) = delete;
+  TempDir& operator=(const TempDir&) = delete;
+  const std::filesystem::path& path() const { return path_; }
+
+ private:
+  std::filesystem::path path_;
+};
+
+struct BatchRun {
+  std::size_t begin = 0;
+  std::size_t end = 0;
+  std::unique_ptr<TempDir> dir;
+  FILE* pipe = nullptr;
+};
+
+std::filesystem::path batch_svg(const BatchRun& run, std::size_t i) {
+  return run.dir->path() / ("plot_" + std::to_string(i) + ".svg");
+}
+
+}  // namespace
+
+void run_gnuplot_batch(const std::string& gnuplot, std::vector<GnuplotFigure>& figures,
+                       int processes) {
+  if (figures.empty()) return;
+  const std::size_t n_runs =
+      std::min<std::size_t>(figures.size(), static_cast<std::size_t>(std::max(1, processes)));
+  std::vector<BatchRun> runs(n_runs);
+  for (std::size_t r = 0; r < n_runs; ++r) {
+    BatchRun& run = runs[r];
+    run.begin = figures.size() * r / n_runs;
+    run.end = figures.size() * (r + 1) / n_runs;
+    run.dir = std::make_unique<TempDir>();
+    if (run.dir->path().empty()) continue;
+    const std::filesystem::path script = run.dir->path() / "plots.gp";
+    {
+      std::ofstream out(script);
+      for (std::size_t i = run.begin; i < run.end; ++i) {
+        const GnuplotFigure& f = figures[i];
+        out << "reset session\nset terminal svg size " << f.width << "," << f.height
+            << " noenhanced font 'sans,11' background rgb 'white'\n"
+            << "set output " << gp_string(batch_svg(run, i).string()) << "\n"
+            << f.body << "\nunset output\n";
+      }
+    }
+    const std::string cmd = shell_quote(gnuplot) + " >/dev/null 2>/dev/null";
+    run.pipe = ::popen(cmd.c_str(), "w");
+    if (run.pipe != nullptr) {
+      const std::string line = "load " + gp_string(script.string()) + "\n";
+      std::fputs(line.c_str(), run.pipe);
+      std::fflush(run.pipe);
+    }
+  }
+  for (BatchRun& run : runs) {
+    const int status = run.pipe != nullptr ? ::pclose(run.pipe) : -1;
+    for (std::size_t i = run.begin; i < run.end; ++i) {
+      GnuplotFigure& f = figures[i];
+      std::string text;
+      if (status == 0) text = read_file(batch_svg(run, i));
+      const std::size_t start = text.find("<svg");
+      if (status == 0 && start != std::string::npos) {
+        f.svg = compact_svg(prefix_svg_ids(text.substr(start), f.id_prefix));
+      } else {
+        f.svg = run_gnuplot(gnuplot, f.body, f.width, f.height, f.id_prefix, f.error);
+      }
+    }
+    run.dir.reset();
+  }
 }
 
 }  // namespace internal

@@ -56,7 +56,9 @@ class IdSink : public internal::FigureSink {
   UniqueIds unique_;
 };
 
-/// Renders the page: text as given, each figure by gnuplot into an inline SVG.
+/// Renders the page: text as given, each figure by gnuplot into an inline SVG. The figures are
+/// collected (a placeholder in the text) and drawn together by render(), with two gnuplot
+/// processes for all of them instead of one per figure.
 class HtmlSink : public internal::FigureSink {
  public:
   HtmlSink(std::ostringstream& out, const std::string& gnuplot, bool gnuplot_ok)
@@ -69,27 +71,62 @@ class HtmlSink : public internal::FigureSink {
     if (!gnuplot_ok_) {
       out_ << "<p class=\"noplot\">Not drawn: no gnuplot.</p>";
     } else {
-      std::string error;
       // A short prefix keeps the ids of each inline SVG unique (gnuplot names its own).
-      std::string prefix = std::to_string(++figures_);
+      std::string prefix = std::to_string(figures_.size() + 1);
       prefix.insert(prefix.begin(), 'p');
       prefix += '-';
-      if (auto svg = internal::run_gnuplot(gnuplot_, draw(), width, height, prefix, error)) {
-        out_ << *svg;
-      } else {
-        out_ << "<p class=\"noplot\">Plot not available: " << html_escape(error) << "</p>";
-      }
+      internal::GnuplotFigure f;
+      f.body = draw();
+      f.width = width;
+      f.height = height;
+      f.id_prefix = prefix;
+      figures_.push_back(std::move(f));
+      out_ << placeholder(figures_.size() - 1);
     }
     out_ << "<figcaption>" << caption << " <span class=\"pid\">#" << html_escape(id)
          << "</span></figcaption></figure>\n";
   }
   void html(const std::string& text) override { out_ << text; }
 
+  /// `page` (the text written through this sink and around it) with every figure drawn.
+  std::string render(const std::string& page) {
+    internal::run_gnuplot_batch(gnuplot_, figures_, 2);
+    std::string out;
+    out.reserve(page.size() + 64 * 1024 * figures_.size());
+    std::size_t pos = 0;
+    for (std::size_t i = 0; i < figures_.size(); ++i) {
+      const std::string mark = placeholder(i);
+      const std::size_t at = page.find(mark, pos);
+      if (at == std::string::npos) break;  // cannot happen: every figure wrote its mark
+      out.append(page, pos, at - pos);
+      const internal::GnuplotFigure& f = figures_[i];
+      if (f.svg) {
+        out += *f.svg;
+      } else {
+        out += "<p class=\"noplot\">Plot not available: " + html_escape(f.error) + "</p>";
+      }
+      pos = at + mark.size();
+    }
+    out.append(page, pos, std::string::npos);
+    // The figures' repeated group styles as classes, their rules into the page's stylesheet.
+    const std::string rules = internal::classify_svg_groups(out);
+    const std::size_t head = out.find("</style></head>");
+    if (!rules.empty() && head != std::string::npos) out.insert(head, rules);
+    return out;
+  }
+
  private:
+  /// A mark no page text contains (a control character the report never writes).
+  static std::string placeholder(std::size_t i) {
+    return "\x01"
+           "figure " +
+           std::to_string(i) + "\x01";
+  }
+
   std::ostringstream& out_;
   std::string gnuplot_;
   bool gnuplot_ok_;
-  int figures_ = 0;
+  std::vector<internal::GnuplotFigure> figures_;
   UniqueIds unique_;
 };
 
@@ -406,7 +443,7 @@ std::string html_report(const Comparison& c, const core::EngineResults& lincov,
     << row_table(c, false, "ratio-table");
   h << tests_section(c);
   h << "<script>" << kScript << "</script>\n</body></html>\n";
-  return h.str();
+  return sink.render(h.str());
 }
 
 std::string html_report(const Comparison& comparison, const core::EngineResults& lincov,
@@ -469,7 +506,7 @@ std::string lincov_page(const core::EngineResults& lincov, const ComparisonSetup
   internal::dv_section(ctx, sink);
   internal::range_section(ctx, sink);
   h << "<script>" << kScript << "</script>\n</body></html>\n";
-  return h.str();
+  return sink.render(h.str());
 }
 
 }  // namespace
