@@ -3,6 +3,7 @@
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(Boost 1.74 REQUIRED)            # Odeint and Math are header-only
 find_package(TBB REQUIRED)
+find_package(Threads REQUIRED)           # std::async in lincov/ (the plan's branches)
 find_package(Ceres 2.1 REQUIRED)             # checks the version; ceres/jet.h is used header-only
 find_package(fmt REQUIRED)
 find_package(tomlplusplus REQUIRED)

@@ -5,4 +5,4 @@ lincov_mc_add_layer(lincov
     src/lincov_output.cpp
     src/planning.cpp
   DEPS
-    lincov_mc::core fmt::fmt nlohmann_json::nlohmann_json)
+    lincov_mc::core fmt::fmt nlohmann_json::nlohmann_json Threads::Threads)

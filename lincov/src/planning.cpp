@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <future>
 #include <limits>
 #include <memory>
 #include <sstream>
@@ -196,13 +197,18 @@ namespace {
 /// its time: the group splits there into the sets of options whose timelines still agree after
 /// it; a set of one is resumed to its end, a larger set flies what its options share once more
 /// (to plan_branch_time() of the set) and splits again — a tree of branch points, each one
-/// appended to `branch_points_s`.
+/// appended to `branch_points_s` (depth first, in set order).
+/// The sets are independent flights from the same checkpoint: each set but the last runs on a
+/// thread of its own (std::async), the last on the caller's, so the tree's branches use both
+/// cores. Every run is the same computation as alone, whatever thread it is on: the results and
+/// the order of `branch_points_s` do not depend on the scheduling.
 void split_and_run(const std::vector<std::size_t>& group, const LinCovCheckpoint& from,
                    const std::vector<PlanCandidate>& candidates,
                    const std::vector<const core::ClosedLoopSystem*>& systems,
                    std::vector<std::optional<LinCovResults>>& runs,
                    std::vector<double>& branch_points_s) {
   std::vector<bool> placed(group.size(), false);
+  std::vector<std::vector<std::size_t>> sets;
   for (std::size_t a = 0; a < group.size(); ++a) {
     if (placed[a]) continue;
     std::vector<std::size_t> set = {group[a]};
@@ -213,6 +219,10 @@ void split_and_run(const std::vector<std::size_t>& group, const LinCovCheckpoint
         placed[b] = true;
       }
     }
+    sets.push_back(std::move(set));
+  }
+  // The runs of one set: into `runs` (distinct indices per set), its branch points into `points`.
+  const auto run_set = [&](const std::vector<std::size_t>& set, std::vector<double>& points) {
     std::optional<double> t;
     if (set.size() > 1) {
       std::vector<PlanCandidate> set_candidates;
@@ -226,11 +236,21 @@ void split_and_run(const std::vector<std::size_t>& group, const LinCovCheckpoint
     }
     if (!t || *t <= from.t_s()) {
       for (const std::size_t i : set) runs[i] = resume_lincov(from, *systems[i]);
-      continue;
+      return;
     }
-    branch_points_s.push_back(*t);
+    points.push_back(*t);
     split_and_run(set, resume_lincov_until(from, *systems[set.front()], *t), candidates, systems,
-                  runs, branch_points_s);
+                  runs, points);
+  };
+  std::vector<std::vector<double>> points(sets.size());
+  std::vector<std::future<void>> others;
+  for (std::size_t k = 0; k + 1 < sets.size(); ++k) {
+    others.push_back(std::async(std::launch::async, [&, k] { run_set(sets[k], points[k]); }));
+  }
+  if (!sets.empty()) run_set(sets.back(), points.back());
+  for (std::future<void>& f : others) f.get();  // rethrows a run's exception
+  for (const std::vector<double>& p : points) {
+    branch_points_s.insert(branch_points_s.end(), p.begin(), p.end());
   }
 }
 
