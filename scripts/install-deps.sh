@@ -7,7 +7,7 @@ packages=(
   libeigen3-dev libboost-dev libtbb-dev libceres-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   libfmt-dev libtomlplusplus-dev libcli11-dev librandom123-dev nlohmann-json3-dev
-  gnuplot-nox chromium
+  gnuplot-nox chromium linux-perf
 )
 missing=()
 for p in "${packages[@]}"; do
