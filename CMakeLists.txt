@@ -17,6 +17,13 @@ option(LINCOV_MC_BUILD_BENCH "Build the benchmarks under bench/" ON)
 # bit-identical across machines with the same libm.
 option(LINCOV_MC_NATIVE "Compile with -march=native (faster, not bit-portable)" OFF)
 option(LINCOV_MC_TSAN "Build with ThreadSanitizer" OFF)
+option(LINCOV_MC_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
+# The libFuzzer target over the scenario reader (tests/fuzz; needs CXX=clang++-14 and
+# libclang-rt-14-dev), in a build directory of its own: docs/hardening.md.
+option(LINCOV_MC_FUZZ "Build the scenario fuzzer (clang)" OFF)
+if(LINCOV_MC_SANITIZE AND LINCOV_MC_TSAN)
+  message(FATAL_ERROR "LINCOV_MC_SANITIZE and LINCOV_MC_TSAN cannot be combined")
+endif()
 
 list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
 include(LincovMcDependencies)

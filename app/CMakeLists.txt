@@ -1,4 +1,4 @@
-add_executable(lincov-mc main.cpp system_factory.cpp check_jacobians.cpp plan_command.cpp
+add_executable(lincov-mc main.cpp cli_values.cpp system_factory.cpp check_jacobians.cpp plan_command.cpp
                          report_inputs.cpp study.cpp)
 target_link_libraries(lincov-mc PRIVATE lincov_mc::core lincov_mc::systems lincov_mc::validation
                       CLI11::CLI11 fmt::fmt nlohmann_json::nlohmann_json)

@@ -19,11 +19,13 @@
 #include <vector>
 
 #include "check_jacobians.hpp"
+#include "cli_values.hpp"
 #include "lincov_mc/core/allocator.hpp"
 #include "lincov_mc/core/atomic_file.hpp"
 #include "lincov_mc/core/input_error.hpp"
 #include "lincov_mc/core/jacobian_check.hpp"
 #include "lincov_mc/core/scenario.hpp"
+#include "lincov_mc/core/text_escape.hpp"
 #include "lincov_mc/core/version.hpp"
 #include "lincov_mc/flight/jacobian_checks.hpp"
 #include "lincov_mc/lincov/lincov.hpp"
@@ -51,41 +53,8 @@ constexpr int kExitVerdictFailed = 1;
 constexpr int kExitBadInput = 2;
 constexpr int kExitInternal = 3;
 
-/// A command-line value that is wrong: reported like a scenario error, naming the option.
-core::InputError bad_option(const std::string& option, const std::string& expected,
-                            const std::string& found) {
-  return core::InputError({"command line", 0, 0}, option, expected, found,
-                          "option '" + option + "': expected " + expected + ", found " + found);
-}
-
-/// `--samples N` (samples [0, N)) or `--samples A:B` (the shard [A, B)).
-struct SampleRange {
-  long first = 0;
-  long end = 1000;
-};
-
-SampleRange parse_samples(const std::string& text) {
-  auto parse_long = [&](std::string_view s) {
-    long value = 0;
-    const auto [ptr, ec] = std::from_chars(s.data(), s.data() + s.size(), value);
-    if (ec != std::errc() || ptr != s.data() + s.size() || value < 0) {
-      throw bad_option("--samples", "N or A:B with 0 <= A < B (sample indices)", text);
-    }
-    return value;
-  };
-  SampleRange range;
-  const auto colon = text.find(':');
-  if (colon == std::string::npos) {
-    range.end = parse_long(text);
-  } else {
-    range.first = parse_long(std::string_view(text).substr(0, colon));
-    range.end = parse_long(std::string_view(text).substr(colon + 1));
-  }
-  if (range.end <= range.first) {
-    throw bad_option("--samples", "N or A:B with 0 <= A < B (sample indices)", text);
-  }
-  return range;
-}
+using lincov_mc::app::bad_option;
+using lincov_mc::app::SampleRange;
 
 std::optional<core::FilterMode> parse_filter(const std::string& text) {
   if (text.empty()) return std::nullopt;
@@ -94,37 +63,51 @@ std::optional<core::FilterMode> parse_filter(const std::string& text) {
   throw bad_option("--filter", "\"ekf\" or \"reference\"", "\"" + text + "\"");
 }
 
-/// `--error-scale K`: a finite K > 0.
-double parse_error_scale(double k) {
-  if (!(std::isfinite(k) && k > 0.0)) {
-    throw bad_option("--error-scale", "a finite factor > 0", fmt::format("{}", k));
-  }
-  return k;
-}
-
 /// Options shared by the commands that fly a scenario.
 struct RunOptions {
   std::string scenario;
   std::string out_dir = "out";
   std::string filter;
-  double error_scale = 1.0;
+  // Numbers as given, checked before any work by cli_values.hpp (check_run_values()).
+  std::string error_scale = "1";
   bool autodiff = false;
   std::string samples = "1000";
-  std::uint64_t seed = 1;
-  int threads = 0;
+  std::string seed = "1";
+  std::string threads = "0";
   bool quiet = false;
-  int study_index = -1;  ///< `--study-index I`: value I of the [study]; -1: none (docs/outputs.md)
+  std::string study_index;  ///< `--study-index I`: value I of the [study]; "": none
 };
 
-/// The scenario of a run: the file, with `--study-index`'s value of its [study] applied if given.
-core::Scenario load_run_scenario(const RunOptions& o) {
-  const core::Scenario scenario = core::load_scenario(o.scenario);
-  if (o.study_index < 0) return scenario;
-  return lincov_mc::app::load_study_case(o.scenario, scenario, o.study_index);
+/// The checked numbers of a run (cli_values.hpp): every one in range before any work.
+struct RunValues {
+  double error_scale = 1.0;
+  std::uint64_t seed = 1;
+  int threads = 0;
+  int study_index = -1;
+};
+
+RunValues check_run_values(const RunOptions& o, const core::Scenario& file_scenario) {
+  RunValues v;
+  v.study_index = lincov_mc::app::parse_study_index(o.study_index, file_scenario);
+  v.error_scale = lincov_mc::app::check_error_scale(o.error_scale, file_scenario);
+  v.seed = lincov_mc::app::parse_seed("--seed", o.seed);
+  v.threads = static_cast<int>(lincov_mc::app::parse_integer(
+      "--threads", o.threads, 0, lincov_mc::app::kMaxThreads, "a count (0: all cores)"));
+  return v;
 }
 
-lincov_mc::app::SystemRequest system_request(const RunOptions& o) {
-  return {parse_filter(o.filter), parse_error_scale(o.error_scale)};
+/// The scenario of a run: the file, with `--study-index`'s value of its [study] applied if given;
+/// `values` receives the checked numeric options.
+core::Scenario load_run_scenario(const RunOptions& o, RunValues& values) {
+  const core::Scenario scenario = core::load_scenario(o.scenario);
+  values = check_run_values(o, scenario);
+  (void)parse_filter(o.filter);
+  if (values.study_index < 0) return scenario;
+  return lincov_mc::app::load_study_case(o.scenario, scenario, values.study_index);
+}
+
+lincov_mc::app::SystemRequest system_request(const RunOptions& o, const RunValues& values) {
+  return {parse_filter(o.filter), values.error_scale};
 }
 
 /// `lincov-mc validate SCENARIO`: checks the file fully and prints what it describes.
@@ -137,12 +120,13 @@ int run_validate(const RunOptions& o) {
 /// `lincov-mc lincov SCENARIO [--out DIR]`: one LinCov run, lincov.json + CSV histories; a
 /// scenario with a [study] runs every value (study.hpp) unless `--study-index` picks one.
 int run_lincov_command(const RunOptions& o) {
-  const core::Scenario scenario = load_run_scenario(o);
+  RunValues v;
+  const core::Scenario scenario = load_run_scenario(o, v);
   lincov_mc::lincov::LinCovOptions options;
   options.jacobian_source =
       o.autodiff ? core::JacobianSource::kAutodiff : core::JacobianSource::kHandWritten;
-  if (scenario.study && o.study_index < 0) {
-    const auto study = lincov_mc::app::run_lincov_study(scenario, system_request(o), options);
+  if (scenario.study && v.study_index < 0) {
+    const auto study = lincov_mc::app::run_lincov_study(scenario, system_request(o, v), options);
     lincov_mc::app::write_study_outputs(study, scenario, o.out_dir);
     std::cout << lincov_mc::app::study_markdown(study);
     std::cout << "lincov: " << scenario.info.name << ", study of " << study.cases.size()
@@ -150,7 +134,7 @@ int run_lincov_command(const RunOptions& o) {
               << o.out_dir << "/study/<value>/lincov.json\n";
     return kExitOk;
   }
-  const auto system = lincov_mc::app::make_system(scenario, system_request(o));
+  const auto system = lincov_mc::app::make_system(scenario, system_request(o, v));
   const auto results = lincov_mc::lincov::run_lincov(*system, options);
   lincov_mc::lincov::write_lincov_outputs(results, o.out_dir);
   std::cout << "lincov: " << scenario.info.name << ", " << results.steps << " steps in "
@@ -172,16 +156,16 @@ std::string counters_text(const lincov_mc::montecarlo::MonteCarloRun& run) {
 
 /// `lincov-mc montecarlo SCENARIO [--samples N|A:B] [--seed S] [--threads T] [--out DIR]`.
 int run_montecarlo_command(const RunOptions& o) {
-  const core::Scenario scenario = load_run_scenario(o);
-  const SampleRange range = parse_samples(o.samples);
-  if (o.threads < 0)
-    throw bad_option("--threads", "a count >= 0 (0: all cores)", std::to_string(o.threads));
-  const auto system = lincov_mc::app::make_system(scenario, system_request(o));
+  RunValues v;
+  const core::Scenario scenario = load_run_scenario(o, v);
+  const SampleRange range = lincov_mc::app::parse_samples(o.samples);
+  lincov_mc::app::check_samples_memory(range, scenario);
+  const auto system = lincov_mc::app::make_system(scenario, system_request(o, v));
   lincov_mc::montecarlo::MonteCarloOptions options;
-  options.seed = o.seed;
+  options.seed = v.seed;
   options.first_sample = range.first;
   options.end_sample = range.end;
-  options.threads = o.threads;
+  options.threads = v.threads;
   options.progress = !o.quiet;
   const auto run = lincov_mc::montecarlo::run_monte_carlo(*system, options);
   std::filesystem::create_directories(o.out_dir);
@@ -200,6 +184,7 @@ int run_montecarlo_command(const RunOptions& o) {
 
 /// What the report shows beyond the statistics: the samples and the scenario summary.
 lincov_mc::validation::ReportData report_data(const core::Scenario& scenario, const RunOptions& o,
+                                              const RunValues& v,
                                               const lincov_mc::montecarlo::MonteCarloRun& mc) {
   lincov_mc::validation::ReportData data;
   data.samples = &mc.samples;
@@ -207,7 +192,7 @@ lincov_mc::validation::ReportData report_data(const core::Scenario& scenario, co
   data.scenario.inputs.insert(
       data.scenario.inputs.end(),
       {{"Monte Carlo threads",
-        o.threads == 0 ? std::string("all cores") : std::to_string(o.threads)},
+        v.threads == 0 ? std::string("all cores") : std::to_string(v.threads)},
        {"Monte Carlo draw check",
         mc.draws_consistent()
             ? std::string("the drawn initial dispersions and knowledge errors match D0 and P0 "
@@ -226,16 +211,11 @@ lincov_mc::validation::ReportData report_data(const core::Scenario& scenario, co
 /// on one system, then the comparison (comparison.json, report.html, summary.md). Exit 1 when
 /// the verdict is "disagree".
 int run_compare_command(const RunOptions& o) {
-  const core::Scenario scenario = load_run_scenario(o);
-  const SampleRange range = parse_samples(o.samples);
-  if (range.first != 0) {
-    throw bad_option("--samples", "a sample count N for compare (shards: montecarlo + merge)",
-                     o.samples);
-  }
-  if (o.threads < 0) {
-    throw bad_option("--threads", "a count >= 0 (0: all cores)", std::to_string(o.threads));
-  }
-  const auto system = lincov_mc::app::make_system(scenario, system_request(o));
+  RunValues v;
+  const core::Scenario scenario = load_run_scenario(o, v);
+  const SampleRange range = lincov_mc::app::parse_compare_samples(o.samples);
+  lincov_mc::app::check_samples_memory(range, scenario);
+  const auto system = lincov_mc::app::make_system(scenario, system_request(o, v));
 
   lincov_mc::lincov::LinCovOptions lincov_options;
   lincov_options.jacobian_source =
@@ -243,14 +223,14 @@ int run_compare_command(const RunOptions& o) {
   const auto lincov = lincov_mc::lincov::run_lincov(*system, lincov_options);
 
   lincov_mc::montecarlo::MonteCarloOptions mc_options;
-  mc_options.seed = o.seed;
+  mc_options.seed = v.seed;
   mc_options.first_sample = 0;
   mc_options.end_sample = range.end;
-  mc_options.threads = o.threads;
+  mc_options.threads = v.threads;
   mc_options.progress = !o.quiet;
   const auto mc = lincov_mc::montecarlo::run_monte_carlo(*system, mc_options);
 
-  auto setup = lincov_mc::validation::make_setup(*system, static_cast<int>(range.end), o.seed,
+  auto setup = lincov_mc::validation::make_setup(*system, static_cast<int>(range.end), v.seed,
                                                  scenario.info.name);
   setup.lincov_time_s = lincov.timing_s;
   setup.montecarlo_time_s = mc.timing_s;
@@ -261,7 +241,7 @@ int run_compare_command(const RunOptions& o) {
   lincov_mc::lincov::write_lincov_outputs(lincov, out);
   lincov_mc::montecarlo::write_monte_carlo_json(mc, out / "montecarlo.json");
   lincov_mc::validation::write_comparison_outputs(comparison, lincov, mc.results, setup,
-                                                  report_data(scenario, o, mc), out);
+                                                  report_data(scenario, o, v, mc), out);
   std::cout << lincov_mc::validation::markdown_summary(comparison);
   std::cout << "compare: verdict " << comparison.verdict() << " (LinCov " << lincov.timing_s
             << " s, Monte Carlo " << mc.timing_s << " s for " << range.end << " samples); wrote "
@@ -284,11 +264,13 @@ int run_compare_command(const RunOptions& o) {
 /// and the closed-loop system's hand-written vs autodiff Jacobians along its reference run (the
 /// scenario's system if it runs, or, without a scenario, the translational 3-DOF system with its
 /// default options).
-int run_check_jacobians(const std::string& scenario_path, int points, std::uint64_t seed,
-                        const std::string& json_path) {
+int run_check_jacobians(const std::string& scenario_path, const std::string& points_text,
+                        const std::string& seed_text, const std::string& json_path) {
   std::optional<core::Scenario> scenario;
   if (!scenario_path.empty()) scenario = core::load_scenario(scenario_path);
-  if (points < 1) throw bad_option("--points", "a count >= 1", std::to_string(points));
+  const int points = static_cast<int>(lincov_mc::app::parse_integer(
+      "--points", points_text, 1, lincov_mc::app::kMaxPoints, "a count of random points"));
+  const std::uint64_t seed = lincov_mc::app::parse_seed("--seed", seed_text);
   std::vector<core::JacobianCheckResult> results =
       lincov_mc::truth::check_truth_jacobians(points, seed);
   auto append = [&](const std::vector<core::JacobianCheckResult>& more) {
@@ -369,6 +351,7 @@ int main(int argc, char** argv) {
       "lincov-mc"};
   app.set_version_flag("--version", std::string("lincov-mc ") + lincov_mc::kVersion);
   app.require_subcommand(1);
+  app.option_defaults()->always_capture_default();  // --help shows every option's default
 
   RunOptions o;
   auto add_scenario = [&](CLI::App* cmd) {
@@ -376,18 +359,23 @@ int main(int argc, char** argv) {
   };
   auto add_filter = [&](CLI::App* cmd) {
     cmd->add_option("--filter", o.filter,
-                    "Navigation filter linearization, overriding the scenario: ekf | reference");
+                    "Navigation filter linearization, overriding the scenario: ekf | reference "
+                    "(default: the scenario's filter)");
     cmd->add_option("--error-scale", o.error_scale,
                     "Scale every input error (initial, parameter, noise) by K, reference "
-                    "unchanged: the nonlinearity diagnostic");
+                    "unchanged: the nonlinearity diagnostic (1e-6 <= K <= the limit validate "
+                    "prints)")
+        ->type_name("K");
     cmd->add_option("--study-index", o.study_index,
                     "Run value I of the scenario's [study] alone (default: lincov runs every "
                     "value; montecarlo and compare the file's own value)");
   };
   auto add_mc = [&](CLI::App* cmd) {
-    cmd->add_option("--samples", o.samples, "N samples, or a shard A:B (samples A..B-1)");
-    cmd->add_option("--seed", o.seed, "Master random seed");
-    cmd->add_option("--threads", o.threads, "Worker threads (0: all cores)");
+    cmd->add_option("--samples", o.samples, "N samples, or a shard A:B (samples A..B-1)")
+        ->type_name("N|A:B");
+    cmd->add_option("--seed", o.seed, "Master random seed, 0 to 2^64-1")->type_name("S");
+    cmd->add_option("--threads", o.threads, "Worker threads, 0 to 1024 (0: all cores)")
+        ->type_name("T");
     cmd->add_flag("--quiet", o.quiet, "No progress lines on stderr");
   };
 
@@ -428,13 +416,14 @@ int main(int argc, char** argv) {
                  "Use Ceres autodiff Jacobians instead of the hand-written ones");
 
   std::string check_scenario;
-  int check_points = 20;
+  std::string check_points = "20";
   std::string check_json;
   CLI::App* check = app.add_subcommand("check-jacobians",
                                        "Check every hand-written Jacobian against Ceres autodiff");
   check->add_option("SCENARIO", check_scenario, "Scenario file (validated; optional)");
-  check->add_option("--points", check_points, "Random points per function");
-  check->add_option("--seed", o.seed, "Seed of the random points");
+  check->add_option("--points", check_points, "Random points per function, 1 to 10^6")
+      ->type_name("K");
+  check->add_option("--seed", o.seed, "Seed of the random points, 0 to 2^64-1")->type_name("S");
   check->add_option("--json", check_json, "Also write the results as JSON to this file");
 
   std::vector<std::string> merge_dirs;
@@ -444,6 +433,17 @@ int main(int argc, char** argv) {
   merge->add_option("DIR", merge_dirs, "Shard output folders")->required();
   merge->add_option("--out", merge_out, "Output folder")->required();
 
+  try {
+    // An unknown first word is named (CLI11 would only say "not expected").
+    if (argc > 1 && argv[1][0] != '-') {
+      std::vector<std::string> names;
+      for (const CLI::App* sub : app.get_subcommands({})) names.push_back(sub->get_name());
+      lincov_mc::app::check_subcommand(argv[1], names);
+    }
+  } catch (const core::InputError& e) {
+    std::cerr << e.what() << "\n";
+    return kExitBadInput;
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -458,8 +458,10 @@ int main(int argc, char** argv) {
     if (montecarlo->parsed()) return run_montecarlo_command(o);
     if (compare->parsed()) return run_compare_command(o);
     if (plan->parsed()) {
+      RunValues v;
+      (void)load_run_scenario(o, v);  // the file and the options, checked before any work
       return lincov_mc::app::run_plan_command(
-          {o.scenario, o.out_dir, system_request(o), o.filter, o.autodiff});
+          {o.scenario, o.out_dir, system_request(o, v), o.filter, o.autodiff});
     }
     if (merge->parsed()) return run_merge(merge_dirs, merge_out);
     if (check->parsed())
@@ -468,7 +470,7 @@ int main(int argc, char** argv) {
     std::cerr << e.what() << "\n";
     return kExitBadInput;
   } catch (const std::exception& e) {
-    std::cerr << "lincov-mc: internal error: " << e.what() << "\n";
+    std::cerr << "lincov-mc: internal error: " << core::escape_terminal(e.what()) << "\n";
     return kExitInternal;
   }
   return kExitBadInput;

@@ -13,6 +13,7 @@
 #include "lincov_mc/core/atomic_file.hpp"
 #include "lincov_mc/core/closed_loop_driver.hpp"
 #include "lincov_mc/core/input_error.hpp"
+#include "lincov_mc/core/text_escape.hpp"
 #include "lincov_mc/lincov/lincov_output.hpp"
 #include "lincov_mc/systems/rendezvous_system.hpp"
 #include "lincov_mc/validation/comparison.hpp"
@@ -252,7 +253,8 @@ StudyReport study_report(const StudyResult& study, const core::Scenario& scenari
 
 std::string study_markdown(const StudyResult& study) {
   std::ostringstream md;
-  md << "# Study: " << study.key << "\n\n" << study.description << "\n\n";
+  md << "# Study: " << core::escape_markdown(study.key) << "\n\n"
+     << core::escape_markdown(study.description) << "\n\n";
   md << "RSS of the three axes' 3σ; P_true (P̂ in parentheses).\n\n";
   md << "| value | key time | range [m] | position [m] | attitude [rad] |\n";
   md << "|---|---|---|---|---|\n";

@@ -9,6 +9,21 @@ target_compile_options(lincov_mc_options INTERFACE
 if(LINCOV_MC_NATIVE)
   target_compile_options(lincov_mc_options INTERFACE $<BUILD_INTERFACE:-march=native>)
 endif()
+if(LINCOV_MC_SANITIZE)
+  # AddressSanitizer + UndefinedBehaviorSanitizer; any finding aborts (docs/hardening.md).
+  set(lincov_mc_sanitize_flags -fsanitize=address,undefined -fno-sanitize-recover=all
+      -fno-omit-frame-pointer)
+  target_compile_options(lincov_mc_options INTERFACE
+    $<BUILD_INTERFACE:${lincov_mc_sanitize_flags} -g>)
+  target_link_options(lincov_mc_options INTERFACE $<BUILD_INTERFACE:${lincov_mc_sanitize_flags}>)
+endif()
+if(LINCOV_MC_FUZZ)
+  # Coverage instrumentation for libFuzzer (clang only); the fuzz target links -fsanitize=fuzzer.
+  target_compile_options(lincov_mc_options INTERFACE
+    $<BUILD_INTERFACE:-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all -g>)
+  target_link_options(lincov_mc_options INTERFACE
+    $<BUILD_INTERFACE:-fsanitize=address,undefined>)
+endif()
 if(LINCOV_MC_TSAN)
   target_compile_options(lincov_mc_options INTERFACE $<BUILD_INTERFACE:-fsanitize=thread -g>)
   # The Monte Carlo runner on std::thread instead of (uninstrumented) oneTBB: docs/montecarlo.md.

@@ -14,6 +14,7 @@ lincov_mc_add_layer(core
     src/discretization.cpp
     src/atomic_file.cpp
     src/allocator.cpp
+    src/text_escape.cpp
   DEPS
     Eigen3::Eigen Boost::boost fmt::fmt tomlplusplus::tomlplusplus)
 target_include_directories(lincov_mc_core PUBLIC

@@ -8,6 +8,7 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   libfmt-dev libtomlplusplus-dev libcli11-dev librandom123-dev nlohmann-json3-dev
   gnuplot-nox chromium
+  clang-14 libclang-rt-14-dev   # the opt-in fuzzer (docs/hardening.md): clang 14 and libFuzzer
 )
 missing=()
 for p in "${packages[@]}"; do

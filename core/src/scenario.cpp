@@ -20,6 +20,7 @@
 #include "lincov_mc/core/cw.hpp"
 #include "lincov_mc/core/frames.hpp"
 #include "lincov_mc/core/rotation.hpp"
+#include "lincov_mc/core/text_escape.hpp"
 #include "lincov_mc/core/units.hpp"
 #include "scenario_schema.hpp"
 
@@ -148,11 +149,112 @@ void reject_shared_only_keys(Context& ctx, const toml::table& table, const schem
 
 std::string seconds(double t) { return fmt::format("{:g} s", t); }
 
-void derive(Scenario& s) {
+// Derived quantities: the orbit's mean motion and perigee, the step and grid counts over the
+// duration, the memory of the stored histories (docs/scenarios.md "Derived checks").
+constexpr double kMinMeanMotion_rad_per_s = 1e-7;  // period ≤ 2 years
+constexpr double kMaxMeanMotion_rad_per_s = 1e-2;  // period ≥ 10.5 min
+constexpr double kMinPerigeeAltitude_m = 1e5;      // 100 km: below it there is no orbit
+constexpr double kMaxIntegrationSteps = 1e7;
+constexpr double kMaxCovarianceSteps = 1e6;
+constexpr double kMaxOutputPoints = 1e5;
+
+// Bytes one output-grid point costs a run, and each kept Monte Carlo sample per point, measured
+// as the growth of the peak resident memory between output_interval_s = 10 and 1 (1710 more
+// points) of `lincov-mc montecarlo --samples N` for N = 4 and 20 (example_a.toml) and 5, 20 and
+// 40 (translational.toml): 63 KB + 4.3 KB·N and 36 KB + 1.9 KB·N per point; doubled for margin
+// (docs/scenarios.md, "Derived checks").
+struct PointCost {
+  double fixed_bytes;
+  double per_sample_bytes;
+};
+PointCost point_cost(const Scenario& s) {
+  if (s.info.system == SystemKind::kTranslational3Dof) return {72e3, 3.8e3};
+  return {126e3, 8.6e3};
+}
+
+void check_orbit(const Context& ctx, const Scenario& s) {
+  const Orbit& o = s.orbit;
+  const double n = o.mean_motion_rad_per_s;
+  if (!(n >= kMinMeanMotion_rad_per_s && n <= kMaxMeanMotion_rad_per_s)) {
+    ctx.fail("orbit.altitude_km",
+             fmt::format("an orbit whose mean motion sqrt(μ/a³) is in [{:g}, {:g}] rad/s (a "
+                         "period between 10.5 min and 2 years)",
+                         kMinMeanMotion_rad_per_s, kMaxMeanMotion_rad_per_s),
+             fmt::format("{:g} km (a = {:g} m, n = {:g} rad/s)", o.altitude_m / 1e3,
+                         o.semi_major_axis_m, n));
+  }
+  const double perigee_altitude_m =
+      o.semi_major_axis_m * (1.0 - o.eccentricity) - s.environment.earth_radius_m;
+  if (perigee_altitude_m < kMinPerigeeAltitude_m) {
+    ctx.fail(
+        "orbit.eccentricity",
+        fmt::format("an eccentricity whose perigee a(1 − e) − R_e stays ≥ {:g} km",
+                    kMinPerigeeAltitude_m / 1e3),
+        fmt::format("{:g} (perigee altitude {:g} km)", o.eccentricity, perigee_altitude_m / 1e3));
+  }
+}
+
+// The exponential atmosphere ρ0·exp(−(h − h0)/H) at the orbit's altitude stays within the
+// range of ρ0 (a reference altitude far above the orbit would overflow it).
+void check_atmosphere(const Context& ctx, const Scenario& s) {
+  if (s.info.system != SystemKind::kRendezvous6Dof) return;
+  const Atmosphere& a = s.environment.atmosphere;
+  const double exponent = (a.reference_altitude_m - s.orbit.altitude_m) / a.scale_height_m;
+  const double rho = a.reference_density_kg_per_m3 * std::exp(exponent);
+  if (!(rho <= 2.0)) {
+    ctx.fail("environment.atmosphere.reference_altitude_km",
+             "a reference altitude and scale height giving a density ≤ 2 kg/m³ at the orbit's "
+             "altitude",
+             fmt::format("{:g} km (density {:g} kg/m³ at {:g} km)", a.reference_altitude_m / 1e3,
+                         rho, s.orbit.altitude_m / 1e3));
+  }
+}
+
+void check_sizes(const Context& ctx, Scenario& s) {
+  const double duration = s.timeline.duration_s;
+  s.integration_steps = std::ceil(duration / s.simulation.integration_step_s);
+  s.covariance_steps = std::ceil(duration / s.simulation.covariance_step_s);
+  s.output_points = std::floor(duration / s.timeline.output_interval_s) + 1.0;
+  if (s.integration_steps > kMaxIntegrationSteps) {
+    ctx.fail(
+        "simulation.integration_step_s",
+        fmt::format("a step giving at most {:g} steps over the duration {}", kMaxIntegrationSteps,
+                    seconds(duration)),
+        fmt::format("{:g} ({:g} steps)", s.simulation.integration_step_s, s.integration_steps));
+  }
+  if (s.covariance_steps > kMaxCovarianceSteps) {
+    // translational_3dof: the covariance step is the integration step.
+    const bool own_key = s.info.system == SystemKind::kRendezvous6Dof;
+    ctx.fail(own_key ? "simulation.covariance_step_s" : "simulation.integration_step_s",
+             fmt::format("a step giving at most {:g} LinCov steps over the duration {}",
+                         kMaxCovarianceSteps, seconds(duration)),
+             fmt::format("{:g} ({:g} steps)", s.simulation.covariance_step_s, s.covariance_steps));
+  }
+  if (s.output_points > kMaxOutputPoints) {
+    ctx.fail("timeline.output_interval_s",
+             fmt::format("an interval giving at most {:g} output points over the duration {}",
+                         kMaxOutputPoints, seconds(duration)),
+             fmt::format("{:g} ({:g} points)", s.timeline.output_interval_s, s.output_points));
+  }
+  s.estimated_history_bytes = estimated_run_bytes(s, 0.0);
+  if (s.estimated_history_bytes > kMaxRunBytes) {
+    ctx.fail("timeline.output_interval_s",
+             fmt::format("an interval whose histories fit in {:g} GiB (estimated {:g} bytes per "
+                         "output point for system {})",
+                         kMaxRunBytes / (1024.0 * 1024.0 * 1024.0), point_cost(s).fixed_bytes,
+                         s.info.system_name),
+             fmt::format("{:g} ({:g} points, {:.3g} GiB)", s.timeline.output_interval_s,
+                         s.output_points + static_cast<double>(s.timeline.key_times.size()),
+                         s.estimated_history_bytes / (1024.0 * 1024.0 * 1024.0)));
+  }
+}
+
+void derive(const Context& ctx, Scenario& s) {
   Orbit& o = s.orbit;
   o.semi_major_axis_m = s.environment.earth_radius_m + o.altitude_m;
   o.mean_motion_rad_per_s = mean_motion(s.environment.mu_m3_per_s2, o.semi_major_axis_m);
   o.period_s = units::orbit_period_s(o.mean_motion_rad_per_s);
+  check_orbit(ctx, s);  // before the disturbance densities, which need a valid mean motion
 
   Disturbances& d = s.errors.disturbances;
   switch (d.translational_model) {
@@ -273,6 +375,13 @@ void check_maneuvers(const Context& ctx, Scenario& s) {
 
     const std::string tkey = time_key(m, i);
     if (m.kind != ManeuverKind::kNullVelocity) check_within_duration(ctx, s, tkey, m.t_s);
+    // Both engines' timelines place a maneuver after the start, in (0, duration].
+    if (!(m.t_s > 0.0)) {
+      ctx.fail(tkey,
+               "a time after the start, in (0, duration] (a maneuver follows the first "
+               "propagation)",
+               fmt::format("{}", m.t_s));
+    }
     if (i > 0 && !(m.t_s > ms[i - 1].t_s)) {
       const std::string what = m.kind == ManeuverKind::kNullVelocity
                                    ? fmt::format("{} (the arrival of '{}')", m.t_s, m.targeting)
@@ -516,7 +625,13 @@ void check_study(Context& ctx, Scenario& s, const toml::table& root,
     for (const ScenarioOverride& o : overrides) apply_override(copy, o, ctx.file());
     Context inner(ctx.file());
     try {
-      (void)build(inner, copy, path, overrides, BuildOptions{.check_study = false});
+      const Scenario value =
+          build(inner, copy, path, overrides, BuildOptions{.check_study = false});
+      if (value.error_scale_limit < s.error_scale_limit) {
+        s.error_scale_limit = value.error_scale_limit;
+        s.error_scale_limit_key = fmt::format("{} (with {} = {})", value.error_scale_limit_key,
+                                              study.key, study.values[i]);
+      }
     } catch (const InputError& e) {
       const std::string key = fmt::format("study.values[{}]", i);
       ctx.fail(key, e.expected(), e.found(),
@@ -584,12 +699,16 @@ Scenario build(Context& ctx, const toml::table& root, const std::filesystem::pat
   }
   schema::read_maneuvers(root_reader, s);
 
-  derive(s);
+  derive(ctx, s);
+  check_sizes(ctx, s);
+  check_atmosphere(ctx, s);
   check_intervals(ctx, s);
   check_maneuvers(ctx, s);
   check_key_times(ctx, s);
   check_proximity(ctx, s);
   check_planning(ctx, s);
+  s.error_scale_limit = ctx.error_scale_limit();
+  s.error_scale_limit_key = ctx.error_scale_limit_key();
   if (options.check_study) check_study(ctx, s, root, path, base_overrides);
   return s;
 }
@@ -609,6 +728,19 @@ Scenario load_scenario(const std::filesystem::path& path,
   for (const ScenarioOverride& o : list) apply_override(root, o, shown);
   Context ctx(shown);
   return build(ctx, root, path, list, BuildOptions{});
+}
+
+double estimated_run_bytes(const Scenario& s, double samples) {
+  const PointCost c = point_cost(s);
+  const double points = s.output_points + static_cast<double>(s.timeline.key_times.size());
+  return points * (c.fixed_bytes + c.per_sample_bytes * samples);
+}
+
+Scenario load_scenario_text(std::string_view text, const std::filesystem::path& shown) {
+  const std::string name = shown.string();
+  const toml::table root = parse_toml(std::string(text), name);
+  Context ctx(name);
+  return build(ctx, root, shown, {}, BuildOptions{});
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -656,8 +788,9 @@ std::string describe(const Scenario& s) {
   using units::rad_to_deg;
   std::string out;
   const schema::SystemDef* sys = schema::find_system(s.info.system_name);
-  out += fmt::format("Scenario '{}': {}\n", s.info.name, s.info.description);
-  out += fmt::format("  file     {}\n", s.source_path.string());
+  out += fmt::format("Scenario '{}': {}\n", escape_terminal(s.info.name),
+                     escape_terminal(s.info.description));
+  out += fmt::format("  file     {}\n", escape_terminal(s.source_path.string()));
   out += fmt::format("  system   {} — {}\n", s.info.system_name,
                      sys == nullptr ? std::string_view("?") : sys->summary);
   out += fmt::format("  filter   {} ({})\n", to_string(s.info.filter),
@@ -670,6 +803,15 @@ std::string describe(const Scenario& s) {
       "Timeline: duration {}, output every {}; Monte Carlo step {}, LinCov step at most {}\n",
       time_text(tl.duration_s), seconds(tl.output_interval_s),
       seconds(s.simulation.integration_step_s), seconds(s.simulation.covariance_step_s));
+  out += fmt::format(
+      "  sizes: {:g} output points, {:g} Monte Carlo steps, {:g} LinCov steps at most; memory "
+      "about {:.3g} MiB + {:.3g} MiB per Monte Carlo sample; --error-scale at most {}\n",
+      s.output_points, s.integration_steps, s.covariance_steps,
+      s.estimated_history_bytes / (1024.0 * 1024.0),
+      (estimated_run_bytes(s, 1.0) - s.estimated_history_bytes) / (1024.0 * 1024.0),
+      std::isinf(s.error_scale_limit) ? std::string("unbounded (every error is zero)")
+                                      : fmt::format("{:.6g} (set by {})", s.error_scale_limit,
+                                                    escape_terminal(s.error_scale_limit_key)));
 
   const Orbit& o = s.orbit;
   out += fmt::format(
@@ -893,7 +1035,8 @@ std::string describe(const Scenario& s) {
     std::string values;
     for (const double v : s.study->values)
       values += fmt::format("{}{:g}", values.empty() ? "" : ", ", v);
-    out += fmt::format("Study: {} = [{}] — {}\n", s.study->key, values, s.study->description);
+    out += fmt::format("Study: {} = [{}] — {}\n", escape_terminal(s.study->key), values,
+                       escape_terminal(s.study->description));
   }
   out += "Key times:\n";
   if (tl.key_times.empty()) out += "  none\n";

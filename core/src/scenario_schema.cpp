@@ -15,6 +15,7 @@
 #include <utility>
 
 #include "lincov_mc/core/cw.hpp"
+#include "lincov_mc/core/text_escape.hpp"
 #include "lincov_mc/core/units.hpp"
 
 namespace lincov_mc::core {
@@ -50,7 +51,7 @@ std::string compose_message(const SourceLocation& where, const std::string& key,
   if (where.line > 0) {
     prefix += fmt::format(":{}:{}", where.line, std::max(where.column, 1));
   }
-  return one_line(prefix + ": " + text);
+  return escape_terminal(one_line(prefix + ": " + text));
 }
 
 }  // namespace
@@ -166,18 +167,16 @@ std::string with_unit(std::string text, std::string_view unit) {
 
 std::string number_expectation(Check check, double lo, double hi, std::string_view unit) {
   switch (check) {
-    case Check::kPositive:
-      return with_unit("a positive number", unit);
     case Check::kNonNegative:
-      return with_unit("a non-negative number", unit);
+      return with_unit(fmt::format("a non-negative number ≤ {:g}", hi), unit);
     case Check::kPositiveOrInf:
-      return with_unit("a positive number or inf", unit);
+      return with_unit(fmt::format("a number in [{:g}, {:g}] or inf", lo, hi), unit);
+    case Check::kPositive:
     case Check::kRange:
-      return with_unit(fmt::format("a number in [{}, {}]", lo, hi), unit);
-    case Check::kFinite:
     case Check::kRotationVector:
-    case Check::kUnitVector:
     case Check::kInertia:
+      return with_unit(fmt::format("a number in [{:g}, {:g}]", lo, hi), unit);
+    case Check::kUnitVector:
       break;
   }
   return with_unit("a finite number", unit);
@@ -218,17 +217,22 @@ std::string expectation(const KeySpec& spec) {
         return with_unit("an array of 3 numbers, a rotation vector of at most 180 deg", spec.unit);
       }
       if (spec.check == Check::kUnitVector) return "an array of 3 numbers of unit length";
-      return with_unit("an array of 3 numbers", spec.unit);
-    case Type::kMat3:
-      if (spec.check == Check::kInertia) {
-        return with_unit(
-            "a 3×3 array of arrays of numbers: a symmetric positive-definite inertia whose "
-            "principal moments satisfy the triangle inequality",
-            spec.unit);
+      if (spec.check == Check::kNonNegative) {
+        return with_unit(fmt::format("an array of 3 non-negative numbers ≤ {:g}", spec.hi),
+                         spec.unit);
       }
-      return with_unit("a 3×3 array of arrays of numbers", spec.unit);
+      return with_unit(fmt::format("an array of 3 numbers in [{:g}, {:g}]", spec.lo, spec.hi),
+                       spec.unit);
+    case Type::kMat3:
+      return with_unit(
+          fmt::format("a 3×3 array of arrays of numbers in [{:g}, {:g}]: a symmetric "
+                      "positive-definite inertia whose smallest principal moment is ≥ {:g} and "
+                      "whose principal moments satisfy the triangle inequality",
+                      -spec.hi, spec.hi, spec.lo),
+          spec.unit);
     case Type::kNumberList:
-      return with_unit("a non-empty array of numbers", spec.unit);
+      return fmt::format("a non-empty array, each element {}",
+                         number_expectation(spec.check, spec.lo, spec.hi, spec.unit));
     case Type::kArrayOfTables:
       return "an array of tables ([[...]])";
   }
@@ -333,6 +337,15 @@ SourceLocation Context::location_of(const std::string& key) const {
   return SourceLocation{file_, 0, 0};
 }
 
+void Context::note_error(const std::string& key, double value, double hi, int power) {
+  if (!(value > 0.0)) return;
+  const double limit = power == 2 ? std::sqrt(hi / value) : hi / value;
+  if (limit < error_scale_limit_) {
+    error_scale_limit_ = limit;
+    error_scale_limit_key_ = key;
+  }
+}
+
 void Context::fail(const std::string& key, std::string expected, std::string found,
                    std::string message) const {
   throw InputError(location_of(key), key, std::move(expected), std::move(found),
@@ -358,34 +371,31 @@ double as_double(const toml::node& n) { return n.value<double>().value(); }
 
 bool passes(Check check, double x, double lo, double hi) {
   switch (check) {
-    case Check::kPositive:
-      return std::isfinite(x) && x > 0.0;
-    case Check::kNonNegative:
-      return std::isfinite(x) && x >= 0.0;
     case Check::kPositiveOrInf:
-      return x > 0.0;  // +inf passes; NaN and −inf fail
+      return x == std::numeric_limits<double>::infinity() || (x >= lo && x <= hi);
+    case Check::kNonNegative:
+    case Check::kPositive:
     case Check::kRange:
-      return std::isfinite(x) && x >= lo && x <= hi;
-    case Check::kFinite:
     case Check::kRotationVector:
-    case Check::kUnitVector:
     case Check::kInertia:
+      return std::isfinite(x) && x >= lo && x <= hi;
+    case Check::kUnitVector:
       return std::isfinite(x);
   }
   return false;
 }
 
-// The check applied to each element of a vector or matrix.
+// The check applied to each element of a vector or matrix, and its bounds.
 Check element_check(Check check) {
   switch (check) {
     case Check::kRotationVector:
-    case Check::kUnitVector:
     case Check::kInertia:
-      return Check::kFinite;
+      return Check::kRange;
     default:
       return check;
   }
 }
+double element_lo(const KeySpec& s) { return s.check == Check::kInertia ? -s.hi : s.lo; }
 
 }  // namespace
 
@@ -484,8 +494,9 @@ const toml::node* TableReader::node(const KeySpec& s) const {
 double TableReader::checked_number(const KeySpec& s, const toml::node& value,
                                    const std::string& where, SourceLocation loc) const {
   const Check check = element_check(s.check);
-  if (!is_number(value) || !passes(check, as_double(value), s.lo, s.hi)) {
-    const std::string expected = number_expectation(check, s.lo, s.hi, s.unit);
+  const double lo = element_lo(s);
+  if (!is_number(value) || !passes(check, as_double(value), lo, s.hi)) {
+    const std::string expected = number_expectation(check, lo, s.hi, s.unit);
     const std::string found = describe_node(value);
     const std::string key = key_path(s.name);
     std::string message;
@@ -495,7 +506,9 @@ double TableReader::checked_number(const KeySpec& s, const toml::node& value,
     }
     throw InputError(loc, key, expected, found, message);
   }
-  return as_double(value);
+  const double x = as_double(value);
+  if (s.error_power > 0) ctx_->note_error(where, x, s.hi, s.error_power);
+  return x;
 }
 
 double TableReader::number(std::string_view key) const {
@@ -589,6 +602,10 @@ Eigen::Matrix3d TableReader::mat3(std::string_view key) const {
         ok = false;
         why = fmt::format("principal moments {:.6g}, {:.6g}, {:.6g}: not positive-definite", p(0),
                           p(1), p(2));
+      } else if (p(0) < s.lo) {
+        ok = false;
+        why = fmt::format("principal moments {:.6g}, {:.6g}, {:.6g}: the smallest is below {:g}",
+                          p(0), p(1), p(2), s.lo);
       } else if (p(2) > (p(0) + p(1)) * (1.0 + 1e-9)) {
         ok = false;
         why = fmt::format(
@@ -655,17 +672,22 @@ TableReader TableReader::child(std::string_view name, std::span<const KeySpec> k
 
 namespace {
 
-constexpr KeySpec Num(std::string_view name, std::string_view unit, Check check = Check::kFinite) {
-  return KeySpec{.name = name, .type = Type::kNumber, .unit = unit, .check = check};
-}
-constexpr KeySpec Sigma(std::string_view name, std::string_view unit) {
-  return Num(name, unit, Check::kNonNegative);
-}
-constexpr KeySpec Positive(std::string_view name, std::string_view unit) {
-  return Num(name, unit, Check::kPositive);
-}
-constexpr KeySpec Tau(std::string_view name) { return Num(name, "s", Check::kPositiveOrInf); }
-constexpr KeySpec Range(std::string_view name, std::string_view unit, double lo, double hi) {
+// Every number has a physical range: docs/scenarios.md, "Physical ranges", gives each bound
+// and its reason. The bounds are named here once per class of key.
+constexpr double kMaxDuration_s = 864000.0;      // 10 days
+constexpr double kMinStep_s = 1e-4;              // 0.1 ms
+constexpr double kMaxTau_s = 1e9;                // ~32 years (inf: a random constant)
+constexpr double kMinTau_s = 1.0;                // faster than 1 s is noise, not a parameter
+constexpr double kMaxAngleSigma3_mrad = 1000.0;  // 1 rad 3σ: the small-angle error model
+constexpr double kMaxAngleSigma3_rad = 1.0;
+constexpr double kMaxPpm = 1e5;                 // 10 % scale factor 3σ
+constexpr double kMaxPercent = 300.0;           // a 100 % 1σ relative error
+constexpr double kMaxRelativePosition_m = 1e6;  // CW relative motion: ≪ orbit radius
+constexpr double kMaxRelativeVelocity_m_per_s = 1e3;
+constexpr double kMaxBodyOffset_m = 100.0;  // points on a vehicle's body
+constexpr double kMaxAngleDeg = 360.0;      // orbit angles, one turn either way
+
+constexpr KeySpec Num(std::string_view name, std::string_view unit, double lo, double hi) {
   return KeySpec{.name = name,
                  .type = Type::kNumber,
                  .unit = unit,
@@ -673,12 +695,87 @@ constexpr KeySpec Range(std::string_view name, std::string_view unit, double lo,
                  .lo = lo,
                  .hi = hi};
 }
-constexpr KeySpec Vec(std::string_view name, std::string_view unit, Check check = Check::kFinite) {
-  return KeySpec{.name = name, .type = Type::kVec3, .unit = unit, .check = check};
+// A 3σ error (scaled by --error-scale K): 0 ≤ x ≤ hi.
+constexpr KeySpec Sigma(std::string_view name, std::string_view unit, double hi) {
+  return KeySpec{.name = name,
+                 .type = Type::kNumber,
+                 .unit = unit,
+                 .check = Check::kNonNegative,
+                 .lo = 0.0,
+                 .hi = hi,
+                 .error_power = 1};
 }
-constexpr KeySpec Rotvec(std::string_view name) { return Vec(name, "deg", Check::kRotationVector); }
-constexpr KeySpec Mat(std::string_view name, std::string_view unit, Check check) {
-  return KeySpec{.name = name, .type = Type::kMat3, .unit = unit, .check = check};
+// A noise density (scaled by K²): 0 ≤ x ≤ hi.
+constexpr KeySpec Psd(std::string_view name, std::string_view unit, double hi) {
+  KeySpec s = Sigma(name, unit, hi);
+  s.error_power = 2;
+  return s;
+}
+// A non-negative quantity that is not an error: 0 ≤ x ≤ hi.
+constexpr KeySpec NonNegative(std::string_view name, std::string_view unit, double hi) {
+  KeySpec s = Sigma(name, unit, hi);
+  s.error_power = 0;
+  return s;
+}
+// A strictly positive quantity: 0 < lo ≤ x ≤ hi.
+constexpr KeySpec Positive(std::string_view name, std::string_view unit, double lo, double hi) {
+  return KeySpec{.name = name,
+                 .type = Type::kNumber,
+                 .unit = unit,
+                 .check = Check::kPositive,
+                 .lo = lo,
+                 .hi = hi};
+}
+// A Markov time constant: kMinTau_s ≤ τ ≤ kMaxTau_s, or inf (a random constant).
+constexpr KeySpec Tau(std::string_view name) {
+  return KeySpec{.name = name,
+                 .type = Type::kNumber,
+                 .unit = "s",
+                 .check = Check::kPositiveOrInf,
+                 .lo = kMinTau_s,
+                 .hi = kMaxTau_s};
+}
+constexpr KeySpec Range(std::string_view name, std::string_view unit, double lo, double hi) {
+  return Num(name, unit, lo, hi);
+}
+// A time within the longest duration.
+constexpr KeySpec Time(std::string_view name) { return Num(name, "s", 0.0, kMaxDuration_s); }
+// A vector whose elements lie in [lo, hi].
+constexpr KeySpec Vec(std::string_view name, std::string_view unit, double lo, double hi) {
+  return KeySpec{
+      .name = name, .type = Type::kVec3, .unit = unit, .check = Check::kRange, .lo = lo, .hi = hi};
+}
+// A vector of 3σ errors per axis (scaled by K): elements in [0, hi].
+constexpr KeySpec SigmaVec(std::string_view name, std::string_view unit, double hi) {
+  KeySpec s = Vec(name, unit, 0.0, hi);
+  s.check = Check::kNonNegative;
+  s.error_power = 1;
+  return s;
+}
+constexpr KeySpec Rotvec(std::string_view name) {
+  return KeySpec{.name = name,
+                 .type = Type::kVec3,
+                 .unit = "deg",
+                 .check = Check::kRotationVector,
+                 .lo = -180.0,
+                 .hi = 180.0};
+}
+constexpr KeySpec UnitVec(std::string_view name) {
+  return KeySpec{.name = name,
+                 .type = Type::kVec3,
+                 .unit = "-",
+                 .check = Check::kUnitVector,
+                 .lo = -1.0 - 1e-6,
+                 .hi = 1.0 + 1e-6};
+}
+// An inertia: elements in [-hi, hi], the smallest principal moment ≥ lo.
+constexpr KeySpec Inertia(std::string_view name, double lo, double hi) {
+  return KeySpec{.name = name,
+                 .type = Type::kMat3,
+                 .unit = "kg·m²",
+                 .check = Check::kInertia,
+                 .lo = lo,
+                 .hi = hi};
 }
 constexpr KeySpec Str(std::string_view name) {
   return KeySpec{.name = name, .type = Type::kString};
@@ -687,8 +784,10 @@ constexpr KeySpec Name(std::string_view name) { return KeySpec{.name = name, .ty
 constexpr KeySpec Enum(std::string_view name, std::span<const std::string_view> choices) {
   return KeySpec{.name = name, .type = Type::kEnum, .choices = choices};
 }
-constexpr KeySpec List(std::string_view name, std::string_view unit, Check check) {
-  return KeySpec{.name = name, .type = Type::kNumberList, .unit = unit, .check = check};
+constexpr KeySpec List(std::string_view name, std::string_view unit, Check check, double lo,
+                       double hi) {
+  return KeySpec{
+      .name = name, .type = Type::kNumberList, .unit = unit, .check = check, .lo = lo, .hi = hi};
 }
 constexpr KeySpec Tables(std::string_view name) {
   return KeySpec{.name = name, .type = Type::kArrayOfTables};
@@ -708,135 +807,136 @@ const KeySpec kScenarioKeys[] = {
 };
 
 const KeySpec kTimelineKeys[] = {
-    Positive("duration_s", "s"),
-    Positive("output_interval_s", "s"),
+    Positive("duration_s", "s", 1e-3, kMaxDuration_s),
+    Positive("output_interval_s", "s", 1e-3, kMaxDuration_s),
     Optional(Tables("key_times")),
 };
 
 const KeySpec kKeyTimeKeys[] = {
     Name("name"),
-    Optional(Num("t_s", "s", Check::kNonNegative)),
+    Optional(Time("t_s")),
     Optional(Name("event")),
     Optional(Enum("side", kSideChoices)),
 };
 
 const KeySpec kSimulationKeys[] = {
-    Positive("integration_step_s", "s"),
-    Positive("covariance_step_s", "s"),
+    Positive("integration_step_s", "s", kMinStep_s, 1e3),
+    Positive("covariance_step_s", "s", kMinStep_s, 1e4),
 };
 
 const KeySpec kOrbitKeys[] = {
-    Positive("altitude_km", "km"),
+    Positive("altitude_km", "km", 100.0, 4e5),
     Range("eccentricity", "-", 0.0, 0.1),
     Range("inclination_deg", "deg", 0.0, 180.0),
-    Num("raan_deg", "deg"),
-    Num("arg_perigee_deg", "deg"),
-    Num("arg_latitude_deg", "deg"),
+    Num("raan_deg", "deg", -kMaxAngleDeg, kMaxAngleDeg),
+    Num("arg_perigee_deg", "deg", -kMaxAngleDeg, kMaxAngleDeg),
+    Num("arg_latitude_deg", "deg", -kMaxAngleDeg, kMaxAngleDeg),
 };
 
 const KeySpec kEnvironmentKeys[] = {
-    Positive("mu_m3_per_s2", "m³/s²"),
-    Positive("earth_radius_m", "m"),
-    Num("j2", "-", Check::kNonNegative),
+    Positive("mu_m3_per_s2", "m³/s²", 1e9, 1e18),
+    Positive("earth_radius_m", "m", 1e4, 1e8),
+    NonNegative("j2", "-", 0.1),
 };
 
 const KeySpec kAtmosphereKeys[] = {
-    Num("reference_altitude_km", "km", Check::kNonNegative),
-    Num("reference_density_kg_per_m3", "kg/m³", Check::kNonNegative),
-    Positive("scale_height_km", "km"),
-    Sigma("density_sigma3_percent", "%"),
-    Sigma("scale_height_sigma3_percent", "%"),
+    NonNegative("reference_altitude_km", "km", 4e5),
+    NonNegative("reference_density_kg_per_m3", "kg/m³", 2.0),
+    Positive("scale_height_km", "km", 1.0, 1e4),
+    Sigma("density_sigma3_percent", "%", kMaxPercent),
+    Sigma("scale_height_sigma3_percent", "%", kMaxPercent),
     Tau("time_constant_s"),
 };
 
 const KeySpec kVehicleKeys[] = {
-    Positive("mass_kg", "kg"),
-    Mat("inertia_kg_m2", "kg·m²", Check::kInertia),
-    Num("drag_coefficient", "-", Check::kNonNegative),
-    Num("drag_area_m2", "m²", Check::kNonNegative),
-    Vec("center_of_pressure_body_m", "m"),
-    Sigma("drag_coefficient_sigma3_percent", "%"),
-    Sigma("drag_area_sigma3_percent", "%"),
-    Sigma("cp_scale_factor_sigma3_percent", "%"),
-    Sigma("cp_direction_sigma3_mrad", "mrad"),
-    Sigma("cp_bias_sigma3_m", "m"),
+    Positive("mass_kg", "kg", 1.0, 1e6),
+    Inertia("inertia_kg_m2", 1e-3, 1e9),
+    NonNegative("drag_coefficient", "-", 10.0),
+    NonNegative("drag_area_m2", "m²", 1e4),
+    Vec("center_of_pressure_body_m", "m", -kMaxBodyOffset_m, kMaxBodyOffset_m),
+    Sigma("drag_coefficient_sigma3_percent", "%", kMaxPercent),
+    Sigma("drag_area_sigma3_percent", "%", kMaxPercent),
+    Sigma("cp_scale_factor_sigma3_percent", "%", kMaxPercent),
+    Sigma("cp_direction_sigma3_mrad", "mrad", kMaxAngleSigma3_mrad),
+    Sigma("cp_bias_sigma3_m", "m", kMaxBodyOffset_m),
     Tau("aero_time_constant_s"),
-    Num("unmodeled_aero_accel_psd_m2_per_s3", "m²/s³", Check::kNonNegative),
+    Psd("unmodeled_aero_accel_psd_m2_per_s3", "m²/s³", 1e-6),
 };
 
 const KeySpec kInitialKeys[] = {
-    Vec("position_lvlh_m", "m"),
-    Vec("velocity_lvlh_m_per_s", "m/s"),
+    Vec("position_lvlh_m", "m", -kMaxRelativePosition_m, kMaxRelativePosition_m),
+    Vec("velocity_lvlh_m_per_s", "m/s", -kMaxRelativeVelocity_m_per_s,
+        kMaxRelativeVelocity_m_per_s),
     Rotvec("object_attitude_lvlh_rotvec_deg"),
-    Vec("object_rate_wrt_lvlh_deg_per_s", "deg/s"),
+    Vec("object_rate_wrt_lvlh_deg_per_s", "deg/s", -10.0, 10.0),
 };
 
 const KeySpec kKnowledgeKeys[] = {
-    Vec("relative_position_sigma3_m", "m", Check::kNonNegative),
-    Vec("relative_velocity_sigma3_m_per_s", "m/s", Check::kNonNegative),
-    Vec("object_position_sigma3_m", "m", Check::kNonNegative),
-    Vec("object_velocity_sigma3_m_per_s", "m/s", Check::kNonNegative),
-    Sigma("object_attitude_sigma3_rad", "rad"),
-    Sigma("object_rate_sigma3_mrad_per_s", "mrad/s"),
-    Sigma("chaser_attitude_sigma3_rad", "rad"),
+    SigmaVec("relative_position_sigma3_m", "m", 1e5),
+    SigmaVec("relative_velocity_sigma3_m_per_s", "m/s", 100.0),
+    SigmaVec("object_position_sigma3_m", "m", 1e6),
+    SigmaVec("object_velocity_sigma3_m_per_s", "m/s", 1e3),
+    Sigma("object_attitude_sigma3_rad", "rad", kMaxAngleSigma3_rad),
+    Sigma("object_rate_sigma3_mrad_per_s", "mrad/s", 100.0),
+    Sigma("chaser_attitude_sigma3_rad", "rad", kMaxAngleSigma3_rad),
 };
 
 const KeySpec kDispersionKeys[] = {
-    Vec("relative_position_sigma3_m", "m", Check::kNonNegative),
-    Vec("relative_velocity_sigma3_m_per_s", "m/s", Check::kNonNegative),
-    Vec("object_position_sigma3_m", "m", Check::kNonNegative),
-    Vec("object_velocity_sigma3_m_per_s", "m/s", Check::kNonNegative),
-    Sigma("object_attitude_sigma3_rad", "rad"),
-    Sigma("object_rate_sigma3_mrad_per_s", "mrad/s"),
-    Sigma("chaser_attitude_sigma3_rad", "rad"),
-    Sigma("chaser_rate_sigma3_mrad_per_s", "mrad/s"),
+    SigmaVec("relative_position_sigma3_m", "m", 1e5),
+    SigmaVec("relative_velocity_sigma3_m_per_s", "m/s", 100.0),
+    SigmaVec("object_position_sigma3_m", "m", 1e6),
+    SigmaVec("object_velocity_sigma3_m_per_s", "m/s", 1e3),
+    Sigma("object_attitude_sigma3_rad", "rad", kMaxAngleSigma3_rad),
+    Sigma("object_rate_sigma3_mrad_per_s", "mrad/s", 100.0),
+    Sigma("chaser_attitude_sigma3_rad", "rad", kMaxAngleSigma3_rad),
+    Sigma("chaser_rate_sigma3_mrad_per_s", "mrad/s", 100.0),
 };
 
 const KeySpec kDisturbanceKeys[] = {
     Enum("translational_model", kTranslationalModelChoices),
-    Sigma("translational_downrange_sigma3_m_per_rev", "m/rev"),
-    Sigma("rotational_sigma3_rad_per_rev", "rad/rev"),
+    Sigma("translational_downrange_sigma3_m_per_rev", "m/rev", 1e5),
+    Sigma("rotational_sigma3_rad_per_rev", "rad/rev", 10.0),
 };
 
 const KeySpec kGyroKeys[] = {
-    Sigma("bias_sigma3_deg_per_hr", "deg/h"),
-    Sigma("scale_factor_sigma3_ppm", "ppm"),
-    Sigma("misalignment_sigma3_mrad", "mrad"),
-    Sigma("random_walk_sigma3_mrad_per_sqrt_s", "mrad/√s"),
+    Sigma("bias_sigma3_deg_per_hr", "deg/h", 3600.0),
+    Sigma("scale_factor_sigma3_ppm", "ppm", kMaxPpm),
+    Sigma("misalignment_sigma3_mrad", "mrad", kMaxAngleSigma3_mrad),
+    Sigma("random_walk_sigma3_mrad_per_sqrt_s", "mrad/√s", 100.0),
     Tau("parameter_time_constant_s"),
 };
 
 const KeySpec kStarCameraKeys[] = {
-    Positive("interval_s", "s"),
-    Sigma("noise_sigma3_mrad", "mrad"),
-    Sigma("misalignment_sigma3_mrad", "mrad"),
+    Positive("interval_s", "s", kMinStep_s, kMaxDuration_s),
+    Sigma("noise_sigma3_mrad", "mrad", kMaxAngleSigma3_mrad),
+    Sigma("misalignment_sigma3_mrad", "mrad", kMaxAngleSigma3_mrad),
     Rotvec("mounting_rotvec_deg"),
     Tau("parameter_time_constant_s"),
 };
 
 const KeySpec kOpticalCameraKeys[] = {
-    Positive("interval_s", "s"),
-    Sigma("noise_sigma3_mrad", "mrad"),
-    Sigma("misalignment_sigma3_mrad", "mrad"),
-    Vec("position_body_m", "m"),
+    Positive("interval_s", "s", kMinStep_s, kMaxDuration_s),
+    Sigma("noise_sigma3_mrad", "mrad", kMaxAngleSigma3_mrad),
+    Sigma("misalignment_sigma3_mrad", "mrad", kMaxAngleSigma3_mrad),
+    Vec("position_body_m", "m", -kMaxBodyOffset_m, kMaxBodyOffset_m),
     Rotvec("mounting_rotvec_deg"),
     Tau("parameter_time_constant_s"),
     Enum("tracking", kTrackingChoices),
-    Optional(Sigma("feature_knowledge_sigma3_m", "m")),
+    Optional(Sigma("feature_knowledge_sigma3_m", "m", kMaxBodyOffset_m)),
     Optional(Tables("features")),
 };
 
 // translational_3dof variants and sections (docs/models/translational.md).
 
 const KeySpec kTranslationalSimulationKeys[] = {
-    Positive("integration_step_s", "s"),
+    Positive("integration_step_s", "s", kMinStep_s, 1e3),
 };
 
 const KeySpec kCircularOrbitKeys[] = {
-    Positive("altitude_km", "km"),
+    Positive("altitude_km", "km", 100.0, 4e5),
     Range("inclination_deg", "deg", 0.0, 180.0),
-    Num("raan_deg", "deg"),
-    Num("arg_latitude_deg", "deg"),
+    Num("raan_deg", "deg", -kMaxAngleDeg, kMaxAngleDeg),
+    Num("arg_latitude_deg", "deg", -kMaxAngleDeg, kMaxAngleDeg),
 };
 
 const KeySpec kTruthKeys[] = {
@@ -844,76 +944,86 @@ const KeySpec kTruthKeys[] = {
 };
 
 const KeySpec kTranslationalInitialKeys[] = {
-    Vec("position_lvlh_m", "m"),
-    Vec("velocity_lvlh_m_per_s", "m/s"),
+    Vec("position_lvlh_m", "m", -kMaxRelativePosition_m, kMaxRelativePosition_m),
+    Vec("velocity_lvlh_m_per_s", "m/s", -kMaxRelativeVelocity_m_per_s,
+        kMaxRelativeVelocity_m_per_s),
 };
 
 const KeySpec kTranslationalKnowledgeKeys[] = {
-    Vec("relative_position_sigma3_m", "m", Check::kNonNegative),
-    Vec("relative_velocity_sigma3_m_per_s", "m/s", Check::kNonNegative),
+    SigmaVec("relative_position_sigma3_m", "m", 1e5),
+    SigmaVec("relative_velocity_sigma3_m_per_s", "m/s", 100.0),
 };
 
 const KeySpec kTranslationalDispersionKeys[] = {
-    Vec("relative_position_sigma3_m", "m", Check::kNonNegative),
-    Vec("relative_velocity_sigma3_m_per_s", "m/s", Check::kNonNegative),
-    Vec("object_position_sigma3_m", "m", Check::kNonNegative),
-    Vec("object_velocity_sigma3_m_per_s", "m/s", Check::kNonNegative),
+    SigmaVec("relative_position_sigma3_m", "m", 1e5),
+    SigmaVec("relative_velocity_sigma3_m_per_s", "m/s", 100.0),
+    SigmaVec("object_position_sigma3_m", "m", 1e6),
+    SigmaVec("object_velocity_sigma3_m_per_s", "m/s", 1e3),
 };
 
 const KeySpec kTranslationalDisturbanceKeys[] = {
     Enum("translational_model", kTranslationalModelChoices),
-    Sigma("translational_downrange_sigma3_m_per_rev", "m/rev"),
+    Sigma("translational_downrange_sigma3_m_per_rev", "m/rev", 1e5),
 };
 
 const KeySpec kRangeCameraKeys[] = {
-    Positive("interval_s", "s"),
-    Sigma("range_noise_sigma3_m", "m"),
-    Sigma("range_bias_sigma3_m", "m"),
+    Positive("interval_s", "s", kMinStep_s, kMaxDuration_s),
+    Sigma("range_noise_sigma3_m", "m", 1e5),
+    Sigma("range_bias_sigma3_m", "m", 1e5),
     Tau("range_bias_time_constant_s"),
-    Sigma("angle_noise_sigma3_mrad", "mrad"),
-    Sigma("angle_bias_sigma3_mrad", "mrad"),
+    Sigma("angle_noise_sigma3_mrad", "mrad", kMaxAngleSigma3_mrad),
+    Sigma("angle_bias_sigma3_mrad", "mrad", kMaxAngleSigma3_mrad),
     Tau("angle_bias_time_constant_s"),
-    Num("residual_gate_sigma", "σ", Check::kPositiveOrInf),
+    KeySpec{.name = "residual_gate_sigma",
+            .type = Type::kNumber,
+            .unit = "σ",
+            .check = Check::kPositiveOrInf,
+            .lo = 1.0,
+            .hi = 1e6},
 };
 
 const KeySpec kFeatureKeys[] = {
     Name("name"),
-    Vec("position_object_m", "m"),
+    Vec("position_object_m", "m", -kMaxBodyOffset_m, kMaxBodyOffset_m),
 };
 
 const KeySpec kThrusterKeys[] = {
-    Sigma("direction_sigma3_mrad", "mrad"),  Sigma("bias_sigma3_mm_per_s", "mm/s"),
-    Sigma("scale_factor_sigma3_ppm", "ppm"), Sigma("noise_sigma3_mm_per_s", "mm/s"),
+    Sigma("direction_sigma3_mrad", "mrad", kMaxAngleSigma3_mrad),
+    Sigma("bias_sigma3_mm_per_s", "mm/s", 1e4),
+    Sigma("scale_factor_sigma3_ppm", "ppm", kMaxPpm),
+    Sigma("noise_sigma3_mm_per_s", "mm/s", 1e4),
     Tau("parameter_time_constant_s"),
 };
 
 const KeySpec kWheelKeys[] = {
-    Sigma("direction_sigma3_mrad", "mrad"),  Sigma("bias_sigma3_mN_m", "mN·m"),
-    Sigma("scale_factor_sigma3_ppm", "ppm"), Sigma("noise_sigma3_mN_m_sqrt_s", "mN·m·√s"),
+    Sigma("direction_sigma3_mrad", "mrad", kMaxAngleSigma3_mrad),
+    Sigma("bias_sigma3_mN_m", "mN·m", 1e4),
+    Sigma("scale_factor_sigma3_ppm", "ppm", kMaxPpm),
+    Sigma("noise_sigma3_mN_m_sqrt_s", "mN·m·√s", 1e4),
     Tau("parameter_time_constant_s"),
 };
 
 const KeySpec kAttitudeControlKeys[] = {
-    Positive("natural_frequency_rad_per_s", "rad/s"),
-    Positive("damping_ratio", "-"),
-    Num("pointing_range_m", "m", Check::kNonNegative),
+    Positive("natural_frequency_rad_per_s", "rad/s", 1e-4, 10.0),
+    Positive("damping_ratio", "-", 1e-3, 10.0),
+    NonNegative("pointing_range_m", "m", kMaxRelativePosition_m),
     Rotvec("desired_offset_object_rotvec_deg"),
 };
 
 const KeySpec kTranslationControlKeys[] = {
-    Positive("interval_s", "s"),
-    Positive("position_gain_per_s", "1/s"),
-    Positive("velocity_gain", "-"),
+    Positive("interval_s", "s", kMinStep_s, kMaxDuration_s),
+    Positive("position_gain_per_s", "1/s", 1e-9, 100.0),
+    Positive("velocity_gain", "-", 1e-9, 2.0),
 };
 
 const KeySpec kProximityKeys[] = {
-    Num("start_t_s", "s", Check::kNonNegative),
-    Positive("start_range_m", "m"),
-    Positive("end_range_m", "m"),
-    Positive("approach_speed_m_per_s", "m/s"),
-    Vec("docking_port_object_m", "m"),
-    Vec("approach_axis_object", "-", Check::kUnitVector),
-    Vec("attach_point_chaser_m", "m"),
+    Time("start_t_s"),
+    Positive("start_range_m", "m", 1e-3, kMaxRelativePosition_m),
+    Positive("end_range_m", "m", 1e-3, kMaxRelativePosition_m),
+    Positive("approach_speed_m_per_s", "m/s", 1e-6, 100.0),
+    Vec("docking_port_object_m", "m", -kMaxBodyOffset_m, kMaxBodyOffset_m),
+    UnitVec("approach_axis_object"),
+    Vec("attach_point_chaser_m", "m", -kMaxBodyOffset_m, kMaxBodyOffset_m),
 };
 
 const KeySpec kManeuverCommonKeys[] = {
@@ -922,17 +1032,15 @@ const KeySpec kManeuverCommonKeys[] = {
 };
 
 const KeySpec kCwTargetKeys[] = {
-    Name("name"),
-    Enum("kind", kManeuverKindChoices),
-    Num("t_s", "s", Check::kNonNegative),
-    Vec("aim_lvlh_m", "m"),
-    Num("arrival_t_s", "s", Check::kNonNegative),
+    Name("name"),        Enum("kind", kManeuverKindChoices),
+    Time("t_s"),         Vec("aim_lvlh_m", "m", -kMaxRelativePosition_m, kMaxRelativePosition_m),
+    Time("arrival_t_s"),
 };
 
 const KeySpec kCwMidcourseKeys[] = {
     Name("name"),
     Enum("kind", kManeuverKindChoices),
-    Num("t_s", "s", Check::kNonNegative),
+    Time("t_s"),
     Name("targeting"),
 };
 
@@ -944,14 +1052,16 @@ const KeySpec kNullVelocityKeys[] = {
 
 const KeySpec kPlanningKeys[] = {
     Name("maneuver"),
-    List("midcourse_options_min_before_arrival", "min", Check::kPositive),
-    Positive("arrival_position_dispersion_sigma3_m", "m"),
+    List("midcourse_options_min_before_arrival", "min", Check::kPositive, 1e-3,
+         kMaxDuration_s / 60.0),
+    Positive("arrival_position_dispersion_sigma3_m", "m", 1e-6, kMaxRelativePosition_m),
 };
 
+// Each value is then checked against the range of the key it replaces (check_study).
 const KeySpec kStudyKeys[] = {
     Str("description"),
     Name("key"),
-    List("values", "the unit of the key", Check::kFinite),
+    List("values", "the unit of the key", Check::kRange, -1e300, 1e300),
 };
 
 // ---------------------------------------------------------------------------------------------

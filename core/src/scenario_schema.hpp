@@ -11,6 +11,7 @@
 
 #include <Eigen/Core>
 #include <cstddef>
+#include <limits>
 #include <span>
 #include <string>
 #include <string_view>
@@ -34,17 +35,19 @@ enum class Type {
   kArrayOfTables,  // [[name]] entries (read with TableReader::tables)
 };
 
-/// The range check of a number (applied to each element of a vector, matrix or list).
+/// The range check of a number (applied to each element of a vector, matrix or list). Every
+/// check but kUnitVector bounds the number by KeySpec::lo and KeySpec::hi (inclusive): every
+/// number of a scenario has a physical range (docs/scenarios.md, "Physical ranges").
 enum class Check {
-  kFinite,          // any finite number
-  kPositive,        // > 0, finite
-  kNonNegative,     // ≥ 0, finite
-  kPositiveOrInf,   // > 0, or +inf (Markov time constants: inf = random constant)
-  kRange,           // lo ≤ x ≤ hi, finite
-  kRotationVector,  // kVec3 only: finite, |θ| ≤ 180 [deg]
+  kNonNegative,     // 0 = lo ≤ x ≤ hi
+  kPositive,        // 0 < lo ≤ x ≤ hi
+  kPositiveOrInf,   // 0 < lo ≤ x ≤ hi, or +inf (Markov time constants: inf = random constant)
+  kRange,           // lo ≤ x ≤ hi
+  kRotationVector,  // kVec3 only: elements in [lo, hi], |θ| ≤ 180 [deg]
   kUnitVector,      // kVec3 only: finite, |v| = 1 within 1e-6
-  kInertia,         // kMat3 only: symmetric positive-definite, principal moments obey the
-                    // triangle inequality
+  kInertia,         // kMat3 only: elements in [−hi, hi], symmetric positive-definite, the
+                    // smallest principal moment ≥ lo, principal moments obey the triangle
+                    // inequality
 };
 
 /// One key of a table.
@@ -52,11 +55,14 @@ struct KeySpec {
   std::string_view name;
   Type type = Type::kNumber;
   std::string_view unit = {};  // shown in messages as " [unit]"
-  Check check = Check::kFinite;
-  double lo = 0.0;  // kRange bounds, inclusive
+  Check check = Check::kRange;
+  double lo = 0.0;  // bounds, inclusive (see Check)
   double hi = 0.0;
   std::span<const std::string_view> choices = {};  // kEnum
   bool required = true;
+  /// An input error that `--error-scale K` scales: 1 for a σ (×K), 2 for a noise density
+  /// (×K²), 0 for anything else. Context::error_scale_limit() follows these.
+  int error_power = 0;
 };
 
 /// What a key expects, in words: "a non-negative number [deg/h]".
@@ -86,8 +92,17 @@ class Context {
   [[noreturn]] void fail(const std::string& key, std::string expected, std::string found,
                          std::string message = {}) const;
 
+  /// Records an error input of `key` (value > 0, upper bound hi, scaled by K^power): the
+  /// largest K that keeps it within range is (hi/value)^(1/power).
+  void note_error(const std::string& key, double value, double hi, int power);
+  /// The largest K over every error input noted (inf if none is nonzero), and its key.
+  double error_scale_limit() const { return error_scale_limit_; }
+  const std::string& error_scale_limit_key() const { return error_scale_limit_key_; }
+
  private:
   std::string file_;
+  double error_scale_limit_ = std::numeric_limits<double>::infinity();
+  std::string error_scale_limit_key_;
   std::unordered_map<std::string, SourceLocation> locations_;
 };
 

@@ -2,6 +2,11 @@ lincov_mc_add_test(app_cli_test SOURCES validate_cli_test.cpp commands_cli_test.
                    DEPS nlohmann_json::nlohmann_json)
 add_dependencies(app_cli_test lincov-mc)
 
+# Every documented class of bad input and bad option through every command (exit 2, nothing
+# written).
+lincov_mc_add_test(app_bad_input_test SOURCES bad_input_cli_test.cpp)
+add_dependencies(app_bad_input_test lincov-mc)
+
 # The closed-loop part of check-jacobians (compiled from the app's source).
 lincov_mc_add_test(app_check_jacobians_test
   SOURCES check_jacobians_test.cpp ${PROJECT_SOURCE_DIR}/app/check_jacobians.cpp

@@ -57,6 +57,9 @@ struct Mutation {
   std::string key;          ///< the key the error must name ("" for a syntax error)
   bool at_table_header = false;  ///< the error names the line of `after` (a missing key)
   std::string message_part;      ///< a piece of text the message must contain
+  /// A derived check reported at another key: the error names the first line starting with
+  /// this ("" = the changed line).
+  std::string error_line_prefix = {};
 };
 
 /// gtest prints a case by its name.
@@ -85,6 +88,12 @@ inline MutatedFile apply(const Mutation& m) {
   MutatedFile out;
   out.path = scratch_dir() / (m.name + ".toml");
   out.expected_line = static_cast<int>(m.at_table_header ? header : i) + 1;
+  if (!m.error_line_prefix.empty()) {
+    std::size_t k = 0;
+    while (k < lines.size() && lines[k].rfind(m.error_line_prefix, 0) != 0) ++k;
+    if (k == lines.size()) throw std::runtime_error("no line '" + m.error_line_prefix + "'");
+    out.expected_line = static_cast<int>(k) + 1;
+  }
   write_lines(out.path, lines);
   return out;
 }
@@ -107,10 +116,10 @@ inline std::vector<Mutation> error_cases() {
        "missing key"},
       {"wrong_type", a, gyro, bias, "bias_sigma3_deg_per_hr = \"3.0\"",
        "sensors.gyro.bias_sigma3_deg_per_hr", false,
-       "expected a non-negative number [deg/h], found \"3.0\""},
+       "expected a non-negative number ≤ 3600 [deg/h], found \"3.0\""},
       {"negative_sigma", a, gyro, bias, "bias_sigma3_deg_per_hr = -3.0",
        "sensors.gyro.bias_sigma3_deg_per_hr", false,
-       "expected a non-negative number [deg/h], found -3.0"},
+       "expected a non-negative number ≤ 3600 [deg/h], found -3.0"},
       {"negative_vector_element", a, "[errors.initial_dispersion]", "relative_position_sigma3_m",
        "relative_position_sigma3_m = [300.0, -300.0, 30.0]",
        "errors.initial_dispersion.relative_position_sigma3_m", false, "element [1]"},
@@ -120,15 +129,16 @@ inline std::vector<Mutation> error_cases() {
        "sensors.gyro.bias_sigma3_deg_per_hr", false, "found inf"},
       {"negative_inf_time_constant", a, gyro, "parameter_time_constant_s",
        "parameter_time_constant_s = -inf", "sensors.gyro.parameter_time_constant_s", false,
-       "a positive number or inf"},
+       "a number in [1, 1e+09] or inf [s]"},
       {"unknown_enum_value", a, "[scenario]", "filter", "filter = \"ekff\"", "scenario.filter",
        false, "did you mean \"ekf\"?"},
       {"maneuvers_out_of_order", a, "", "t_s = 1500.0", "t_s = 500.0", "maneuvers[1].t_s", false,
        "strictly increasing"},
       {"measurement_interval_zero", a, "[sensors.optical_camera]", "interval_s", "interval_s = 0.0",
-       "sensors.optical_camera.interval_s", false, "a positive number"},
+       "sensors.optical_camera.interval_s", false, "a number in [0.0001, 864000] [s]"},
       {"measurement_interval_negative", a, "[sensors.star_camera]", "interval_s",
-       "interval_s = -10.0", "sensors.star_camera.interval_s", false, "a positive number"},
+       "interval_s = -10.0", "sensors.star_camera.interval_s", false,
+       "a number in [0.0001, 864000] [s]"},
       {"maneuver_after_arrival", a, "", "t_s = 1500.0", "t_s = 1850.0", "maneuvers[1].t_s", false,
        "before the arrival of 'transfer'"},
       {"key_time_unknown_event", a, "", "event = \"midcourse\"", "event = \"midcourze\"",
@@ -148,8 +158,11 @@ inline std::vector<Mutation> error_cases() {
        "inertia_kg_m2 = [[2500.0, 0.0, 0.0], [0.0, -3000.0, 0.0], [0.0, 0.0, 1500.0]]",
        "object.inertia_kg_m2", false, "not positive-definite"},
       {"rotation_vector_too_large", a, "[sensors.star_camera]", "mounting_rotvec_deg",
+       "mounting_rotvec_deg = [150.0, 150.0, 0.0]", "sensors.star_camera.mounting_rotvec_deg",
+       false, "at most 180 deg"},
+      {"rotation_vector_element_too_large", a, "[sensors.star_camera]", "mounting_rotvec_deg",
        "mounting_rotvec_deg = [190.0, 0.0, 0.0]", "sensors.star_camera.mounting_rotvec_deg", false,
-       "at most 180 deg"},
+       "element [0]: expected a number in [-180, 180] [deg]"},
       {"planning_option_before_transfer", a, "[planning]", "midcourse_options_min_before_arrival",
        "midcourse_options_min_before_arrival = [2.0, 25.0]",
        "planning.midcourse_options_min_before_arrival[1]", false, "25 min"},
@@ -158,7 +171,7 @@ inline std::vector<Mutation> error_cases() {
        "sensors.range_camera.range_noise_sigma3_mm", false, "did you mean 'range_noise_sigma3_m'?"},
       {"tr_negative_sigma", t, cam, "angle_noise_sigma3_mrad", "angle_noise_sigma3_mrad = -1.0",
        "sensors.range_camera.angle_noise_sigma3_mrad", false,
-       "expected a non-negative number [mrad], found -1.0"},
+       "expected a non-negative number ≤ 1000 [mrad], found -1.0"},
       {"tr_missing_sensor_key", t, cam, "range_bias_time_constant_s", "",
        "sensors.range_camera.range_bias_time_constant_s", true, "missing key"},
       {"tr_attitude_key_not_allowed", t, "[initial]", "# placed so that",
@@ -174,6 +187,75 @@ inline std::vector<Mutation> error_cases() {
        "sensors.gyro", false, "unknown key 'sensors.gyro' in [sensors]"},
       {"tr_unknown_truth_dynamics", t, "[truth]", "dynamics", "dynamics = \"two_body\"",
        "truth.dynamics", false, "did you mean \"two_body_j2\"?"},
+  };
+}
+
+/// Values that parse but cannot be flown: every number outside its physical range, and the
+/// derived quantities (mean motion, perigee, atmosphere, step and grid counts, memory) out of
+/// theirs (docs/scenarios.md, "Physical ranges" and "Derived checks"). Each must be rejected
+/// before any work by every command (tests/app/bad_input_cli_test.cpp).
+inline std::vector<Mutation> range_cases() {
+  const std::string a = "example_a.toml";
+  const std::string t = "translational.toml";
+  const std::string b = "example_b_short.toml";
+  return {
+      {"noise_too_large", a, "[sensors.optical_camera]", "noise_sigma3_mrad",
+       "noise_sigma3_mrad = 1e308", "sensors.optical_camera.noise_sigma3_mrad", false,
+       "expected a non-negative number ≤ 1000 [mrad], found 1e+308"},
+      {"dispersion_too_large", a, "[errors.initial_dispersion]", "relative_position_sigma3_m",
+       "relative_position_sigma3_m = [1e308, 300.0, 30.0]",
+       "errors.initial_dispersion.relative_position_sigma3_m", false, "element [0]"},
+      {"object_rate_too_large", a, "[initial]", "object_rate_wrt_lvlh_deg_per_s",
+       "object_rate_wrt_lvlh_deg_per_s = [1e308, 0.0, 0.0]",
+       "initial.object_rate_wrt_lvlh_deg_per_s", false, "a number in [-10, 10] [deg/s]"},
+      {"gyro_tau_too_small", a, "[sensors.gyro]", "parameter_time_constant_s",
+       "parameter_time_constant_s = 1e-300", "sensors.gyro.parameter_time_constant_s", false,
+       "a number in [1, 1e+09] or inf [s]"},
+      {"altitude_too_large", a, "[orbit]", "altitude_km", "altitude_km = 1e308",
+       "orbit.altitude_km", false, "a number in [100, 400000] [km]"},
+      {"duration_too_large", a, "[timeline]", "duration_s", "duration_s = 1e308",
+       "timeline.duration_s", false, "a number in [0.001, 864000] [s]"},
+      {"integration_step_too_small", a, "[simulation]", "integration_step_s",
+       "integration_step_s = 1e-300", "simulation.integration_step_s", false,
+       "a number in [0.0001, 1000] [s]"},
+      {"too_many_integration_steps", a, "[simulation]", "integration_step_s",
+       "integration_step_s = 0.0001", "simulation.integration_step_s", false,
+       "at most 1e+07 steps"},
+      {"too_many_covariance_steps", a, "[simulation]", "covariance_step_s",
+       "covariance_step_s = 0.001", "simulation.covariance_step_s", false,
+       "at most 1e+06 LinCov steps"},
+      {"too_many_output_points", a, "[timeline]", "output_interval_s", "output_interval_s = 0.01",
+       "timeline.output_interval_s", false, "at most 100000 output points"},
+      {"histories_too_large", a, "[timeline]", "output_interval_s", "output_interval_s = 0.05",
+       "timeline.output_interval_s", false, "whose histories fit in 4 GiB"},
+      {"mean_motion_too_fast", a, "[environment]", "mu_m3_per_s2", "mu_m3_per_s2 = 1e18",
+       "orbit.altitude_km", false, "mean motion", "altitude_km"},
+      {"perigee_below_100km", a, "[orbit]", "eccentricity", "eccentricity = 0.1",
+       "orbit.eccentricity", false, "perigee"},
+      {"atmosphere_overflow", a, "[environment.atmosphere]", "reference_altitude_km",
+       "reference_altitude_km = 400000.0", "environment.atmosphere.reference_altitude_km", false,
+       "density ≤ 2 kg/m³"},
+      {"inertia_too_small", a, "[chaser]", "inertia_kg_m2",
+       "inertia_kg_m2 = [[1e-4, 0.0, 0.0], [0.0, 1e-4, 0.0], [0.0, 0.0, 1e-4]]",
+       "chaser.inertia_kg_m2", false, "the smallest is below 0.001"},
+      {"inertia_element_too_large", a, "[chaser]", "inertia_kg_m2",
+       "inertia_kg_m2 = [[1e308, 0.0, 0.0], [0.0, 1e308, 0.0], [0.0, 0.0, 1e308]]",
+       "chaser.inertia_kg_m2", false, "a number in [-1e+09, 1e+09] [kg·m²]"},
+      {"mass_too_large", a, "[chaser]", "mass_kg", "mass_kg = 1e308", "chaser.mass_kg", false,
+       "a number in [1, 1e+06] [kg]"},
+      {"tr_maneuver_at_start", t, "", "t_s = 600.0", "t_s = 0.0", "maneuvers[0].t_s", false,
+       "a time after the start"},
+      {"study_value_out_of_range", b, "[study]", "values", "values = [0.0, 1e308]", "study.values",
+       false, "element [1]"},
+      {"tr_noise_too_large", t, "[sensors.range_camera]", "range_noise_sigma3_m",
+       "range_noise_sigma3_m = 1e308", "sensors.range_camera.range_noise_sigma3_m", false,
+       "a non-negative number ≤ 100000 [m]"},
+      {"tr_integration_step_too_small", t, "[simulation]", "integration_step_s",
+       "integration_step_s = 1e-300", "simulation.integration_step_s", false,
+       "a number in [0.0001, 1000] [s]"},
+      {"tr_gate_too_small", t, "[sensors.range_camera]", "residual_gate_sigma",
+       "residual_gate_sigma = 0.5", "sensors.range_camera.residual_gate_sigma", false,
+       "a number in [1, 1e+06] or inf"},
   };
 }
 

@@ -372,6 +372,11 @@ INSTANTIATE_TEST_SUITE_P(AllKinds, ScenarioErrorTest, ::testing::ValuesIn(error_
                          [](const ::testing::TestParamInfo<Mutation>& info) {
                            return info.param.name;
                          });
+INSTANTIATE_TEST_SUITE_P(Ranges, ScenarioErrorTest,
+                         ::testing::ValuesIn(::lincov_mc::testing::range_cases()),
+                         [](const ::testing::TestParamInfo<Mutation>& info) {
+                           return info.param.name;
+                         });
 
 TEST(ScenarioErrors, ExampleMessageFormat) {
   const Mutation m{"format",
@@ -387,8 +392,8 @@ TEST(ScenarioErrors, ExampleMessageFormat) {
   EXPECT_EQ(std::string(e.what()),
             f.path.string() + ":" + std::to_string(f.expected_line) +
                 ":1: key 'sensors.gyro.bias_sigma3_deg_per_hr': expected a non-negative number "
-                "[deg/h], found -3.0");
-  EXPECT_EQ(e.expected(), "a non-negative number [deg/h]");
+                "≤ 3600 [deg/h], found -3.0");
+  EXPECT_EQ(e.expected(), "a non-negative number ≤ 3600 [deg/h]");
   EXPECT_EQ(e.found(), "-3.0");
 }
 

@@ -10,6 +10,7 @@
 #include <sstream>
 #include <system_error>
 
+#include "lincov_mc/core/text_escape.hpp"
 #include "lincov_mc/validation/report.hpp"
 
 namespace lincov_mc::validation {
@@ -55,29 +56,7 @@ std::string gp_string(const std::string& s) {
   return out + "'";
 }
 
-std::string html_escape(const std::string& s) {
-  std::string out;
-  out.reserve(s.size());
-  for (char c : s) {
-    switch (c) {
-      case '&':
-        out += "&amp;";
-        break;
-      case '<':
-        out += "&lt;";
-        break;
-      case '>':
-        out += "&gt;";
-        break;
-      case '"':
-        out += "&quot;";
-        break;
-      default:
-        out += c;
-    }
-  }
-  return out;
-}
+std::string html_escape(const std::string& s) { return core::escape_html(s); }
 
 std::string prefix_svg_ids(const std::string& svg, const std::string& prefix) {
   std::string out;

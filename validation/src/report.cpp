@@ -8,6 +8,7 @@
 #include <system_error>
 
 #include "gnuplot.hpp"
+#include "lincov_mc/core/text_escape.hpp"
 #include "lincov_mc/core/version.hpp"
 #include "lincov_mc/validation/comparison_json.hpp"
 #include "report_figures.hpp"
@@ -526,13 +527,13 @@ void write_html_report(const Comparison& comparison, const core::EngineResults& 
 
 std::string markdown_summary(const Comparison& c) {
   std::ostringstream m;
-  m << "# LinCov vs Monte Carlo — " << c.scenario << "\n\n";
+  m << "# LinCov vs Monte Carlo — " << core::escape_markdown(c.scenario) << "\n\n";
   m << "**Verdict: " << c.verdict() << "** — " << c.rows_outside_family << " of " << c.rows_compared
     << " compared σ ratios outside the family-wise interval " << interval_text(c.family_interval)
     << " (Bonferroni, α = " << fmt(c.family_alpha)
     << ", per row 1 − α/m = " << fmt(c.row_confidence, "%.6f") << ").\n\n";
   m << "| | |\n|---|---|\n"
-    << "| scenario | " << c.scenario << " |\n"
+    << "| scenario | " << core::escape_markdown(c.scenario) << " |\n"
     << "| samples N | " << c.samples << " |\n"
     << "| seed | " << c.seed << " |\n"
     << "| time LinCov / Monte Carlo | " << fmt(c.lincov_time_s) << " s / "
@@ -572,7 +573,9 @@ std::string markdown_details(const core::EngineResults& lincov, const core::Engi
   m << "Program: "
     << (data.scenario.program_version.empty() ? std::string("lincov-mc ") + kVersion
                                               : data.scenario.program_version)
-    << (data.scenario.file.empty() ? "" : "; scenario file " + data.scenario.file) << ".\n\n";
+    << (data.scenario.file.empty() ? ""
+                                   : "; scenario file " + core::escape_markdown(data.scenario.file))
+    << ".\n\n";
   if (!lincov.maneuvers.empty()) {
     m << "## Δv per maneuver (applied, RSS 3σ = 3·√trace [m/s])\n\n"
       << "| maneuver | t [s] | reference \\|Δv\\| | LinCov RSS 3σ |" << (mc ? " MC RSS 3σ |" : "")
@@ -625,7 +628,7 @@ std::string markdown_summary(const Comparison& c, const core::EngineResults& lin
 std::string lincov_markdown_summary(const core::EngineResults& lincov, const ComparisonSetup& setup,
                                     const ReportData& data) {
   std::ostringstream m;
-  m << "# LinCov — " << setup.scenario << "\n\n";
+  m << "# LinCov — " << core::escape_markdown(setup.scenario) << "\n\n";
   if (data.plan) {
     const PlanSection& p = *data.plan;
     m << "**Plan: " << (p.chosen.empty() ? std::string("no option") : p.chosen) << "** — "

@@ -24,6 +24,7 @@
 #include <Eigen/Core>
 #include <cstddef>
 #include <filesystem>
+#include <limits>
 #include <lincov_mc/core/input_error.hpp>
 #include <optional>
 #include <span>
@@ -413,6 +414,18 @@ struct Scenario {
   std::optional<Proximity> proximity;
   std::optional<Planning> planning;
   std::optional<Study> study;
+  /// The largest `--error-scale K` that keeps every error input within its range (a σ key times
+  /// K, a noise-density key times K²; docs/scenarios.md "Physical ranges"), over the file and
+  /// every [study] value; inf if every error is zero. `error_scale_limit_key` names the key.
+  double error_scale_limit = std::numeric_limits<double>::infinity();
+  std::string error_scale_limit_key;
+  /// Derived sizes `validate` checks (docs/scenarios.md "Derived checks"): output-grid points,
+  /// Monte Carlo integration steps and LinCov covariance steps over the duration, and the
+  /// estimated memory of one run's stored histories [bytes].
+  double output_points = 0.0;
+  double integration_steps = 0.0;
+  double covariance_steps = 0.0;
+  double estimated_history_bytes = 0.0;
 };
 
 /// Replaces one numeric value of the file before validation (used for [study] sweeps and by
@@ -429,6 +442,20 @@ struct ScenarioOverride {
 /// @param path the file; messages name it as given
 /// @throws InputError for the first problem found, naming file, line, column and key
 Scenario load_scenario(const std::filesystem::path& path);
+
+/// The most memory one run may need (docs/scenarios.md, "Derived checks"): `validate` checks a
+/// LinCov run, montecarlo and compare their sample count.
+inline constexpr double kMaxRunBytes = 4.0 * 1024.0 * 1024.0 * 1024.0;  // 4 GiB
+
+/// The estimated peak memory of one run's histories [bytes]: (output points + key times) ×
+/// (a fixed cost per point + a cost per kept Monte Carlo sample and point), both measured per
+/// system. `samples` = 0: LinCov and the Monte Carlo's sums alone.
+double estimated_run_bytes(const Scenario& s, double samples);
+
+/// load_scenario() of a file's text already in memory (the fuzzer's entry, tests/fuzz).
+/// @param shown the file name messages use
+/// @throws InputError for the first problem found
+Scenario load_scenario_text(std::string_view text, const std::filesystem::path& shown);
 
 /// load_scenario() with numeric values replaced before validation.
 /// @throws InputError also if an override's key is not a number in the file
