@@ -7,6 +7,7 @@
 
 #include "lincov_mc/core/atomic_file.hpp"
 #include "lincov_mc/core/output_folder.hpp"
+#include "lincov_mc/core/text_escape.hpp"
 
 namespace lincov_mc::app {
 
@@ -36,32 +37,7 @@ std::string read_text(const fs::path& file) {
   return out.str();
 }
 
-std::string html_escape(const std::string& s) {
-  std::string out;
-  for (const char c : s) {
-    switch (c) {
-      case '<':
-        out += "&lt;";
-        break;
-      case '>':
-        out += "&gt;";
-        break;
-      case '&':
-        out += "&amp;";
-        break;
-      case '"':
-        out += "&quot;";
-        break;
-      default:
-        if (static_cast<unsigned char>(c) < 0x20 && c != '\n' && c != '\t') {
-          out += "&#xFFFD;";
-        } else {
-          out += c;
-        }
-    }
-  }
-  return out;
-}
+std::string html_escape(const std::string& s) { return core::escape_html(s); }
 
 std::string command_line_text(const core::Provenance& p) {
   std::string text;
@@ -112,7 +88,8 @@ std::string provenance_markdown(const core::Provenance& p) {
   std::string m = "\n## Provenance\n\n";
   m += "- program: " + p.program + " " + p.version + " (" + p.revision + ")\n";
   m += "- command line: `" + command_line_text(p) + "`\n";
-  m += "- scenario: " + p.scenario_path + " (SHA-256 " + p.scenario_sha256 + ")\n";
+  m += "- scenario: " + core::escape_markdown(p.scenario_path) + " (SHA-256 " + p.scenario_sha256 +
+       ")\n";
   m += "- settings: `" + p.settings.dump() + "`\n";
   m += "- started " + p.started_utc + ", finished " + p.finished_utc + " (UTC)\n";
   return m;

@@ -21,6 +21,7 @@ lincov_mc_add_layer(core
     src/discretization.cpp
     src/atomic_file.cpp
     src/allocator.cpp
+    src/text_escape.cpp
     src/provenance.cpp
     src/output_folder.cpp
     ${CMAKE_CURRENT_BINARY_DIR}/generated/revision.cpp

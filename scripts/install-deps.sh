@@ -9,6 +9,7 @@ packages=(
   libfmt-dev libtomlplusplus-dev libcli11-dev librandom123-dev nlohmann-json3-dev
   libhdf5-dev libssl-dev python3 python3-numpy python3-h5py
   gnuplot-nox chromium time bc
+  clang-14 libclang-rt-14-dev   # the opt-in fuzzer (docs/hardening.md): clang 14 and libFuzzer
 )
 missing=()
 for p in "${packages[@]}"; do
