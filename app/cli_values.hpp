@@ -3,7 +3,7 @@
 // Strict command-line values: every number is parsed in full (no sign where none is allowed, no
 // wrap-around, no trailing text) and checked against its range before any work starts. A wrong
 // value throws core::InputError naming the option ("command line" as its file), which
-// lincov-mc reports with exit status 2 (docs/outputs.md, "Command-line values").
+// lincov-mc reports with exit status 2 (docs/hardening.md, "A strict command line").
 
 #include <cstdint>
 #include <string>

@@ -1,8 +1,13 @@
 #!/usr/bin/env bash
 # Installs what is missing, builds, and runs every test. This is README's test command and
-# what .ci/run calls.
+# what .ci/run calls. Then the AddressSanitizer + UndefinedBehaviorSanitizer subset (the tests
+# labelled `sanitize`, in build-asan/): docs/hardening.md.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/install-deps.sh
 bash scripts/build.sh
 ctest --test-dir build --output-on-failure -j2
+cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DLINCOV_MC_SANITIZE=ON \
+  -DLINCOV_MC_BUILD_BENCH=OFF >/dev/null
+cmake --build build-asan -j2 --target core_scenario_test fuzz_corpus_test
+ctest --test-dir build-asan -L sanitize --output-on-failure -j2

@@ -8,14 +8,21 @@ target_include_directories(lincov_mc_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_
 target_link_libraries(lincov_mc_test_support PUBLIC lincov_mc::core GTest::gtest)
 
 # lincov_mc_add_test(NAME SOURCES... [DEPS ...]): one GoogleTest binary, registered with CTest.
+# LABELS: CTest labels of every test of the binary (`sanitize`: the subset CI runs under
+# AddressSanitizer + UndefinedBehaviorSanitizer, docs/hardening.md).
 function(lincov_mc_add_test name)
-  cmake_parse_arguments(T "" "" "SOURCES;DEPS" ${ARGN})
+  cmake_parse_arguments(T "" "" "SOURCES;DEPS;LABELS" ${ARGN})
   add_executable(${name} ${T_SOURCES})
   target_link_libraries(${name} PRIVATE lincov_mc_test_support GTest::gtest_main ${T_DEPS})
   target_compile_definitions(${name} PRIVATE
     LINCOV_MC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     LINCOV_MC_EXE="$<TARGET_FILE:lincov-mc>")
-  gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+  if(T_LABELS)
+    gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
+                         PROPERTIES LABELS "${T_LABELS}")
+  else()
+    gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+  endif()
 endfunction()
 
 add_subdirectory(core)

@@ -12,4 +12,5 @@ if(LINCOV_MC_FUZZ)
 endif()
 
 # Every corpus file through the same function, in the normal (gcc) build.
-lincov_mc_add_test(fuzz_corpus_test SOURCES corpus_replay_test.cpp DEPS lincov_mc_fuzz_entry)
+lincov_mc_add_test(fuzz_corpus_test SOURCES corpus_replay_test.cpp DEPS lincov_mc_fuzz_entry
+  LABELS sanitize)

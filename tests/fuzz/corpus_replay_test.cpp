@@ -30,7 +30,7 @@ std::vector<fs::path> CorpusFiles() {
 
 TEST(FuzzCorpus, EveryFileEndsInAScenarioOrAnInputError) {
   const std::vector<fs::path> files = CorpusFiles();
-  ASSERT_GE(files.size(), 5u) << "the corpus is missing";
+  ASSERT_GE(files.size(), 100u) << "the corpus is missing";
   for (const fs::path& file : files) {
     std::ifstream in(file, std::ios::binary);
     const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
