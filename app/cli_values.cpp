@@ -115,18 +115,17 @@ SampleRange parse_compare_samples(std::string_view text) {
 }
 
 void check_samples_memory(const SampleRange& range, const core::Scenario& scenario) {
-  const double n = static_cast<double>(range.end - range.first);
+  // The Monte Carlo streams its statistics: it holds the records of its first kept samples only
+  // (MonteCarloOptions::kept_samples, 300), whatever N (docs/montecarlo.md).
+  constexpr double kKeptSamples = 300.0;
+  const double n = std::min(static_cast<double>(range.end - range.first), kKeptSamples);
   if (core::estimated_run_bytes(scenario, n) <= core::kMaxRunBytes) return;
-  const double fixed = core::estimated_run_bytes(scenario, 0.0);
-  const double per_sample = core::estimated_run_bytes(scenario, 1.0) - fixed;
-  const double most = std::floor((core::kMaxRunBytes - fixed) / per_sample);
   throw bad_option(
       "--samples",
-      fmt::format("at most {:g} samples in one run for this scenario (its {:g} output "
-                  "points keep each sample's history in memory, {:g} GiB at most; "
-                  "split the run: --samples A:B and merge)",
-                  most, scenario.output_points, core::kMaxRunBytes / (1024.0 * 1024.0 * 1024.0)),
-      fmt::format("{:g} samples", n));
+      fmt::format("a scenario whose {:g} output points fit in memory with the {:g} samples the "
+                  "Monte Carlo keeps ({:g} GiB at most; a coarser output grid)",
+                  scenario.output_points, n, core::kMaxRunBytes / (1024.0 * 1024.0 * 1024.0)),
+      fmt::format("{:.3g} GiB", core::estimated_run_bytes(scenario, n) / (1024.0 * 1024.0 * 1024.0)));
 }
 
 double check_error_scale(std::string_view text, const core::Scenario& scenario) {
