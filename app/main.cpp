@@ -113,7 +113,8 @@ struct RunOptions {
   std::uint64_t seed = 1;
   int threads = 0;
   bool quiet = false;
-  int study_index = -1;  ///< `--study-index I`: value I of the [study]; -1: none (docs/outputs.md)
+  int study_index = -1;   ///< `--study-index I`: value I of the [study]; -1: none (docs/outputs.md)
+  bool validity = false;  ///< `--validity`: LinCov's second-order index (docs/validity.md)
 };
 
 /// The scenario of a run: the file, with `--study-index`'s value of its [study] applied if given.
@@ -141,6 +142,7 @@ int run_lincov_command(const RunOptions& o) {
   lincov_mc::lincov::LinCovOptions options;
   options.jacobian_source =
       o.autodiff ? core::JacobianSource::kAutodiff : core::JacobianSource::kHandWritten;
+  options.validity = o.validity;
   if (scenario.study && o.study_index < 0) {
     const auto study = lincov_mc::app::run_lincov_study(scenario, system_request(o), options);
     lincov_mc::app::write_study_outputs(study, scenario, o.out_dir);
@@ -240,6 +242,7 @@ int run_compare_command(const RunOptions& o) {
   lincov_mc::lincov::LinCovOptions lincov_options;
   lincov_options.jacobian_source =
       o.autodiff ? core::JacobianSource::kAutodiff : core::JacobianSource::kHandWritten;
+  lincov_options.validity = o.validity;
   const auto lincov = lincov_mc::lincov::run_lincov(*system, lincov_options);
 
   lincov_mc::montecarlo::MonteCarloOptions mc_options;
@@ -254,7 +257,8 @@ int run_compare_command(const RunOptions& o) {
                                                  scenario.info.name);
   setup.lincov_time_s = lincov.timing_s;
   setup.montecarlo_time_s = mc.timing_s;
-  const auto comparison = lincov_mc::validation::compare(lincov, mc.results, setup);
+  auto comparison = lincov_mc::validation::compare(lincov, mc.results, setup);
+  lincov_mc::validation::annotate_validity(comparison, lincov.validity);
 
   const std::filesystem::path out(o.out_dir);
   std::filesystem::create_directories(out);
@@ -416,6 +420,11 @@ int main(int argc, char** argv) {
   compare->add_option("--out", o.out_dir, "Output folder");
   compare->add_flag("--autodiff", o.autodiff,
                     "LinCov with Ceres autodiff Jacobians instead of the hand-written ones");
+  for (CLI::App* cmd : {lincov, compare}) {
+    cmd->add_flag("--validity", o.validity,
+                  "LinCov's second-order validity index at every update and burn "
+                  "(docs/validity.md)");
+  }
 
   CLI::App* plan = app.add_subcommand(
       "plan",

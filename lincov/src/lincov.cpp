@@ -185,6 +185,11 @@ class LinCovObserver final : public core::FlightObserver {
     expect_size(J.H_hat_xhat, nz, nh_, where, "H_hat_xhat", "n_z x nav n");
     expect_size(J.R_nu, nz, nz, where, "R_nu", "n_z x n_z");
     expect_size(J.K_hat, nh_, nz, where, "K_hat", "nav n x n_z");
+    if (options_.validity) {
+      if (auto v = measurement_validity(system_, s, sensor, J.R_nu, C_, M_T_, M_)) {
+        results_.validity.push_back(std::move(*v));
+      }
+    }
     if (!options_.exploit_structure) {
       MatrixXd A = MatrixXd::Identity(n_ + nh_, n_ + nh_);
       A.bottomLeftCorner(nh_, n_) = J.K_hat * (J.H_x - J.H_hat_xhat * M_T_);
@@ -247,6 +252,12 @@ class LinCovObserver final : public core::FlightObserver {
     pending_.dv_applied_cov = (L_app * C_) * L_app.transpose() + J.dv_app_noise;
     core::symmetrize(pending_.dv_applied_cov);
     pending_.dv_commanded_mean = VectorXd::Zero(ndv);
+    if (options_.validity) {
+      if (auto v =
+              maneuver_validity(system_, s, maneuver, pending_.dv_commanded_cov, C_, M_T_, M_)) {
+        results_.validity.push_back(std::move(*v));
+      }
+    }
     pending_.dv_applied_mean = VectorXd::Zero(ndv);
 
     // 𝓓 in the carried coordinates (T 𝓓 T⁻¹, the ±M_T terms cancelled analytically):

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <limits>
 #include <sstream>
 #include <stdexcept>
 #include <system_error>
@@ -158,8 +159,36 @@ json lincov_json(const LinCovResults& r) {
     }
   }
   doc["grid"] = {{"t_s", std::move(t)}, {"components", labels}, {"sigma", std::move(hist)}};
+  if (!r.validity.empty()) {
+    json events = json::array();
+    for (const ValidityEvent& e : r.validity) {
+      events.push_back({{"kind", to_string(e.kind)},
+                        {"name", e.name},
+                        {"t_s", e.t_s},
+                        {"argument", to_string(e.argument)},
+                        {"index", to_json(e.index)},
+                        {"bias", to_json(e.bias)},
+                        {"sigma", to_json(e.sigma)},
+                        {"max_index", e.max_index}});
+    }
+    doc["validity"] = {{"threshold", kValidityThreshold}, {"events", std::move(events)}};
+  }
   return doc;
 }
+
+namespace {
+
+/// The sources of validity events in first-seen order ("star_camera", ..., "maneuver").
+std::vector<std::string> validity_sources(const LinCovResults& r) {
+  std::vector<std::string> out;
+  for (const ValidityEvent& e : r.validity) {
+    const std::string src = e.kind == ValidityEvent::Kind::kManeuver ? "maneuver" : e.name;
+    if (std::find(out.begin(), out.end(), src) == out.end()) out.push_back(src);
+  }
+  return out;
+}
+
+}  // namespace
 
 std::string lincov_history_csv(const LinCovResults& r) {
   const std::vector<std::string> labels = component_labels(r.report_layout);
@@ -169,12 +198,15 @@ std::string lincov_history_csv(const LinCovResults& r) {
   for (const char* name : names) {
     for (const std::string& l : labels) out << "," << name << "." << l << "_3sigma";
   }
+  const std::vector<std::string> sources = validity_sources(r);
+  for (const std::string& src : sources) out << ",validity." << src << "_max";
   out << "\n";
   char buf[40];
   auto put = [&](double x) {
     std::snprintf(buf, sizeof buf, "%.17g", x);
     out << buf;
   };
+  double t_prev = -std::numeric_limits<double>::infinity();
   for (const core::GridPointResult& g : r.grid) {
     put(g.t_s);
     const Eigen::MatrixXd* mats[] = {&g.report_D_true, &g.report_D_nav, &g.report_P_true,
@@ -186,6 +218,19 @@ std::string lincov_history_csv(const LinCovResults& r) {
         put(s(i));
       }
     }
+    // The largest index of each source's events since the previous grid point (0: none).
+    for (const std::string& src : sources) {
+      double worst = 0.0;
+      for (const ValidityEvent& e : r.validity) {
+        const std::string es = e.kind == ValidityEvent::Kind::kManeuver ? "maneuver" : e.name;
+        if (es == src && e.t_s > t_prev + 1e-9 && e.t_s <= g.t_s + 1e-9) {
+          worst = std::max(worst, e.max_index);
+        }
+      }
+      out << ",";
+      put(worst);
+    }
+    t_prev = g.t_s;
     out << "\n";
   }
   return out.str();

@@ -11,6 +11,7 @@
 
 #include "lincov_mc/core/closed_loop_driver.hpp"
 #include "lincov_mc/core/frames.hpp"
+#include "lincov_mc/core/hessian.hpp"
 #include "lincov_mc/core/jacobian_check.hpp"
 #include "lincov_mc/core/kalman.hpp"
 #include "lincov_mc/systems/event_timeline.hpp"
@@ -871,6 +872,24 @@ core::ReportJacobians RendezvousSystem::report_jacobians(const core::ClosedLoopS
   fill(J.R_hat_xhat, ref.x_hat, NI::kOr, NI::kOv, NI::kOq, NI::kCr, NI::kCv, NI::kCq, NI::eOr,
        NI::eOv, NI::eOth, NI::eCr, NI::eCv, NI::eCth, NI::kErrorSize);
   return J;
+}
+
+std::optional<core::SecondOrderTerms> RendezvousSystem::maneuver_second_order(
+    const core::ClosedLoopState& ref, int maneuver, const core::ArgumentSigmas& sigma) const {
+  // The command is computed from x̂ by either filter: second order in δx̂ (docs/validity.md).
+  const RendezvousManeuverOptions& m = maneuvers_.at(static_cast<std::size_t>(maneuver));
+  const double t = ref.t_s;
+  auto g = [&](const auto& xx) {
+    using T = typename std::decay_t<decltype(xx)>::Scalar;
+    return VecX<T>(guidance_command<T>(xx, t, m, mean_motion_, options_.proximity));
+  };
+  core::ErrorHessian h = core::error_hessian(g, flight::rendezvous_nav_layout(), additive(3),
+                                             ref.x_hat, 0.01 * sigma.dx_hat.cwiseMax(0.0));
+  core::SecondOrderTerms out;
+  out.argument = core::SecondOrderArgument::kNavigationDispersion;
+  out.active = std::move(h.active);
+  out.hessians = std::move(h.hessians);
+  return out;
 }
 
 }  // namespace lincov_mc::systems

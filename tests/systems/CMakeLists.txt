@@ -37,3 +37,12 @@ lincov_mc_add_test(systems_rendezvous_plan_branch_test
   DEPS
     lincov_mc::systems
     lincov_mc::lincov)
+
+# LinCov's second-order validity index: Hessians against the hand-written Jacobians, the
+# Gaussian variance formula, the scaling with the error scale, the outputs.
+lincov_mc_add_test(systems_validity_test
+  SOURCES
+    validity_test.cpp
+  DEPS
+    lincov_mc::systems
+    lincov_mc::lincov)

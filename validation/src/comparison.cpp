@@ -470,4 +470,18 @@ Comparison compare(const core::EngineResults& lincov, const core::EngineResults&
   return out;
 }
 
+void annotate_validity(Comparison& comparison, const std::vector<lincov::ValidityEvent>& events) {
+  if (events.empty()) return;
+  for (ComparisonRow& r : comparison.rows) {
+    const lincov::ValidityEvent* e = lincov::largest_before(events, r.t_s);
+    if (e == nullptr) {
+      r.validity_index = 0.0;
+      r.validity_event.clear();
+      continue;
+    }
+    r.validity_index = e->max_index;
+    r.validity_event = e->name + " at " + fmt_g(e->t_s) + " s";
+  }
+}
+
 }  // namespace lincov_mc::validation

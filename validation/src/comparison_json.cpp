@@ -45,6 +45,10 @@ json to_json(const Comparison& c) {
                     {"inside", inside(r.inside, r.excluded)},
                     {"excluded", reason(r.excluded)},
                     {"same_as", reason(r.same_as)}});
+    if (r.validity_index >= 0.0) {
+      rows.back()["validity_index"] = num(r.validity_index);
+      rows.back()["validity_event"] = r.validity_event;
+    }
   }
 
   json tests = json::array();

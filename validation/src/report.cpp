@@ -546,14 +546,19 @@ std::string markdown_summary(const Comparison& c) {
     << "| correlations | " << verdict_word(c.correlations_agree) << " (" << c.correlations_compared
     << ") |\n\n";
   if (c.rows_outside_family > 0) {
+    // With LinCov's validity index (--validity): the largest index before each row's time.
+    const bool validity = !c.rows.empty() && c.rows.front().validity_index >= 0.0;
     m << "## Rows outside the family-wise interval\n\n"
-      << "| key time | t [s] | matrix | block | comp. | LinCov σ | MC σ | ratio |\n"
-      << "|---|---|---|---|---|---|---|---|\n";
+      << "| key time | t [s] | matrix | block | comp. | LinCov σ | MC σ | ratio |"
+      << (validity ? " largest validity index before |\n" : "\n")
+      << "|---|---|---|---|---|---|---|---|" << (validity ? "---|\n" : "\n");
     for (const auto& r : c.rows) {
       if (!r.excluded.empty() || r.inside) continue;
       m << "| " << r.key_time << " | " << fmt(r.t_s, "%.6g") << " | " << r.matrix << " | "
         << r.block << " | " << component_name(r) << " | " << fmt(r.lincov_sigma) << " | "
-        << fmt(r.mc_sigma) << " | " << fmt(r.ratio, "%.4f") << " |\n";
+        << fmt(r.mc_sigma) << " | " << fmt(r.ratio, "%.4f") << " |";
+      if (validity) m << " " << fmt(r.validity_index, "%.3g") << " (" << r.validity_event << ") |";
+      m << "\n";
     }
     m << "\n";
   }

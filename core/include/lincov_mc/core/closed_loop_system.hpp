@@ -23,6 +23,7 @@
 
 #include <Eigen/Core>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -149,6 +150,30 @@ struct ReportJacobians {
   Eigen::MatrixXd R_hat_xhat;  ///< ∂report_nav/∂x̂, n_r×n̂
 };
 
+/// The quantity a second-order term is quadratic in (LinCov's validity index, docs/validity.md).
+enum class SecondOrderArgument {
+  kTruthDispersion,       ///< δx = x ⊖ x̄, truth error coordinates (covariance D_true)
+  kNavigationDispersion,  ///< δx̂ = x̂ ⊖ m(x̄), navigation error coordinates (D_nav)
+  kNavigationError,       ///< δe = x̂ ⊖ m(x), navigation error coordinates (P_true)
+};
+
+/// Second derivatives of a measurement or a Δv command along the reference: the term
+/// ½ δᵀ H_i δ of output component i, δ the `argument` restricted to the error indices `active`
+/// (increasing); hessians[i] is |active|×|active| and symmetric (core/hessian.hpp).
+struct SecondOrderTerms {
+  SecondOrderArgument argument = SecondOrderArgument::kTruthDispersion;
+  std::vector<int> active;
+  std::vector<Eigen::MatrixXd> hessians;
+};
+
+/// Standard deviations of the three arguments at an event (diagonals of D_true, D_nav, P_true),
+/// from which a system takes its difference steps.
+struct ArgumentSigmas {
+  Eigen::VectorXd dx;      ///< n
+  Eigen::VectorXd dx_hat;  ///< n̂
+  Eigen::VectorXd de;      ///< n̂
+};
+
 /// The closed-loop system interface. See the file comment.
 class ClosedLoopSystem {
  public:
@@ -217,6 +242,22 @@ class ClosedLoopSystem {
                                            JacobianSource source) const = 0;
   virtual ReportJacobians report_jacobians(const ClosedLoopState& ref,
                                            JacobianSource source) const = 0;
+
+  // --- Where the linearization is not to be trusted (docs/validity.md) ------------------------
+  /// The second-order term of sensor `sensor`'s measurement as its filter sees it: in the
+  /// navigation error for a filter that evaluates ĥ at x̂ (EKF), in the dispersion for one that
+  /// evaluates it at the reference. Output components are those of MeasurementJacobians::R_nu.
+  /// Default: none (no index for this system).
+  virtual std::optional<SecondOrderTerms> measurement_second_order(
+      const ClosedLoopState& /*ref*/, int /*sensor*/, const ArgumentSigmas& /*sigma*/) const {
+    return std::nullopt;
+  }
+  /// The second-order term of maneuver `maneuver`'s commanded Δv (Eq. 21) in the navigation
+  /// dispersion, components as ManeuverJacobians::dv_com_xhat's rows. Default: none.
+  virtual std::optional<SecondOrderTerms> maneuver_second_order(
+      const ClosedLoopState& /*ref*/, int /*maneuver*/, const ArgumentSigmas& /*sigma*/) const {
+    return std::nullopt;
+  }
 };
 
 }  // namespace lincov_mc::core

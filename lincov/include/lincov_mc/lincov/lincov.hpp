@@ -33,6 +33,7 @@
 #include "lincov_mc/core/discretization.hpp"
 #include "lincov_mc/core/engine_results.hpp"
 #include "lincov_mc/core/state_layout.hpp"
+#include "lincov_mc/lincov/validity.hpp"
 
 namespace lincov_mc::lincov {
 
@@ -100,6 +101,9 @@ struct LinCovOptions {
   /// must outlive the run (and the resumes of a checkpoint, which keep these options). nullptr:
   /// none.
   StepObserver* step_observer = nullptr;
+  /// The second-order validity index at every measurement update and maneuver the system gives
+  /// second-order terms for (validity.hpp, docs/validity.md): LinCovResults::validity.
+  bool validity = false;
 };
 
 /// Full augmented covariance at one key time.
@@ -133,6 +137,9 @@ struct LinCovResults : core::EngineResults {
   /// The layout of AugmentedSnapshot::carried ("nav_error." blocks in kNavigationError).
   core::StateLayout carried_layout;
   std::vector<AugmentedSnapshot> augmented;  ///< one per key time if keep_augmented
+  /// With LinCovOptions::validity: the index at each event, in flight order, from C just
+  /// before the event.
+  std::vector<ValidityEvent> validity;
 };
 
 /// Runs LinCov on `system` (see the file comment).

@@ -186,6 +186,15 @@ class RendezvousSystem final : public core::ClosedLoopSystem {
                                    core::JacobianSource source) const override;
   core::ReportJacobians report_jacobians(const core::ClosedLoopState& ref,
                                          core::JacobianSource source) const override;
+  /// EKF: ĥ over x̂ (argument δe); linearized filter: the truth's h over x (argument δx)
+  /// (rendezvous_second_order.cpp).
+  std::optional<core::SecondOrderTerms> measurement_second_order(
+      const core::ClosedLoopState& ref, int sensor,
+      const core::ArgumentSigmas& sigma) const override;
+  /// Δĝ(x̂) of Eqs. 111–116 over x̂ (argument δx̂).
+  std::optional<core::SecondOrderTerms> maneuver_second_order(
+      const core::ClosedLoopState& ref, int maneuver,
+      const core::ArgumentSigmas& sigma) const override;
 
   const RendezvousOptions& options() const { return options_; }
   /// Every impulsive maneuver by id: options().maneuvers, then the proximity burns.

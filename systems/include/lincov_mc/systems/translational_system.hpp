@@ -140,6 +140,15 @@ class TranslationalSystem final : public core::ClosedLoopSystem {
                                    core::JacobianSource source) const override;
   core::ReportJacobians report_jacobians(const core::ClosedLoopState& ref,
                                          core::JacobianSource source) const override;
+  /// EKF: ĥ over x̂ (argument δe); linearized filter: h over x (argument δx)
+  /// (translational_second_order.cpp).
+  std::optional<core::SecondOrderTerms> measurement_second_order(
+      const core::ClosedLoopState& ref, int sensor,
+      const core::ArgumentSigmas& sigma) const override;
+  /// The guidance Δv command over x̂ (argument δx̂).
+  std::optional<core::SecondOrderTerms> maneuver_second_order(
+      const core::ClosedLoopState& ref, int maneuver,
+      const core::ArgumentSigmas& sigma) const override;
 
   const TranslationalOptions& options() const { return options_; }
   const truth::TranslationalTruthParams& truth_params() const { return truth_params_; }

@@ -16,6 +16,7 @@
 
 #include "lincov_mc/core/engine_results.hpp"
 #include "lincov_mc/core/state_layout.hpp"
+#include "lincov_mc/lincov/validity.hpp"
 #include "lincov_mc/validation/statistics.hpp"
 
 namespace lincov_mc::core {
@@ -83,6 +84,10 @@ struct ComparisonRow {
   /// component whose LinCov correlation with the D_true one is ≥ 0.99 (the navigation error is
   /// small against the dispersion, so both sample variances are nearly the same statistic).
   std::string same_as;
+  /// annotate_validity(): the largest LinCov validity index at or before t_s (−1: not computed)
+  /// and the event it is from ("optical_camera at 480 s").
+  double validity_index = -1.0;
+  std::string validity_event;
 };
 
 /// Sample-mean check of one component: |mean_mc − mean_lincov| < z·σ_lincov/√N.
@@ -177,5 +182,9 @@ struct Comparison {
 ///   time mismatch, an unknown block or matrix name, or a matrix of the wrong size.
 Comparison compare(const core::EngineResults& lincov, const core::EngineResults& mc,
                    const ComparisonSetup& setup);
+
+/// Sets every row's validity_index and validity_event from LinCov's validity events (the
+/// largest index at or before the row's time; docs/validity.md). Nothing when `events` is empty.
+void annotate_validity(Comparison& comparison, const std::vector<lincov::ValidityEvent>& events);
 
 }  // namespace lincov_mc::validation

@@ -1,0 +1,176 @@
+// LinCov's second-order validity index (validity.hpp; docs/validity.md).
+
+#include "lincov_mc/lincov/validity.hpp"
+
+#include <cmath>
+#include <limits>
+#include <sstream>
+#include <stdexcept>
+
+namespace lincov_mc::lincov {
+
+namespace {
+
+using Eigen::MatrixXd;
+using Eigen::VectorXd;
+
+/// Rows L of the argument in the carried coordinates: δ = L Y (validity.hpp).
+MatrixXd argument_rows(core::SecondOrderArgument argument, const MatrixXd& M_T, const MatrixXd& M_x,
+                       const std::vector<int>& active) {
+  const long n = M_T.cols();
+  const long nh = M_T.rows();
+  const auto na = static_cast<long>(active.size());
+  MatrixXd L = MatrixXd::Zero(na, n + nh);
+  for (long a = 0; a < na; ++a) {
+    const int j = active[static_cast<std::size_t>(a)];
+    if (argument == core::SecondOrderArgument::kTruthDispersion) {
+      L(a, j) = 1.0;
+    } else if (argument == core::SecondOrderArgument::kNavigationDispersion) {
+      L.row(a).head(n) = M_T.row(j);
+      L(a, n + j) = 1.0;
+    } else {
+      L.row(a).head(n) = M_T.row(j) - M_x.row(j);
+      L(a, n + j) = 1.0;
+    }
+  }
+  return L;
+}
+
+/// diag(L C Lᵀ) for L = [A, I]: diag(A C₁₁ Aᵀ) + 2 diag(A C₁₂) + diag(C₂₂), A's zeros skipped.
+VectorXd nav_diagonal(const MatrixXd& C, const MatrixXd& A) {
+  const long n = A.cols();
+  const long nh = A.rows();
+  VectorXd d = C.diagonal().tail(nh);
+  for (long i = 0; i < nh; ++i) {
+    double s = 0.0;
+    for (long j = 0; j < n; ++j) {
+      const double a = A(i, j);
+      if (a == 0.0) continue;
+      s += 2.0 * a * C(j, n + i);
+      for (long k = 0; k < n; ++k) {
+        if (A(i, k) != 0.0) s += a * C(j, k) * A(i, k);
+      }
+    }
+    d(i) += s;
+  }
+  return d;
+}
+
+VectorXd sqrt_nonnegative(const VectorXd& v) { return v.cwiseMax(0.0).cwiseSqrt(); }
+
+std::string name_of(const std::vector<std::string>& names, int id) {
+  if (id >= 0 && static_cast<std::size_t>(id) < names.size()) {
+    return names[static_cast<std::size_t>(id)];
+  }
+  std::string unnamed = "#";  // (not "#" + ...: GCC 12 -Wrestrict false positive)
+  unnamed += std::to_string(id);
+  return unnamed;
+}
+
+}  // namespace
+
+std::string to_string(ValidityEvent::Kind kind) {
+  return kind == ValidityEvent::Kind::kManeuver ? "maneuver" : "measurement";
+}
+
+std::string to_string(core::SecondOrderArgument argument) {
+  switch (argument) {
+    case core::SecondOrderArgument::kTruthDispersion:
+      return "truth_dispersion";
+    case core::SecondOrderArgument::kNavigationDispersion:
+      return "navigation_dispersion";
+    case core::SecondOrderArgument::kNavigationError:
+      break;
+  }
+  return "navigation_error";
+}
+
+core::ArgumentSigmas argument_sigmas(const MatrixXd& C, const MatrixXd& M_T, const MatrixXd& M_x) {
+  const long n = M_T.cols();
+  core::ArgumentSigmas s;
+  s.dx = sqrt_nonnegative(C.diagonal().head(n));
+  s.dx_hat = sqrt_nonnegative(nav_diagonal(C, M_T));
+  s.de = sqrt_nonnegative(nav_diagonal(C, M_T - M_x));
+  return s;
+}
+
+ValidityEvent validity_of(const core::SecondOrderTerms& terms, const MatrixXd& noise,
+                          const MatrixXd& C, const MatrixXd& M_T, const MatrixXd& M_x) {
+  const auto m = static_cast<long>(terms.hessians.size());
+  const auto na = static_cast<long>(terms.active.size());
+  if (noise.rows() != m || noise.cols() != m) {
+    std::ostringstream msg;
+    msg << "validity: " << m << " second-order terms against a " << noise.rows() << "x"
+        << noise.cols() << " noise covariance";
+    throw std::invalid_argument(msg.str());
+  }
+  for (const MatrixXd& H : terms.hessians) {
+    if (H.rows() != na || H.cols() != na) {
+      throw std::invalid_argument("validity: a Hessian is not |active| x |active|");
+    }
+  }
+  const MatrixXd L = argument_rows(terms.argument, M_T, M_x, terms.active);
+  const MatrixXd C_a = (L * C) * L.transpose();  // the argument's covariance on `active`
+  ValidityEvent e;
+  e.argument = terms.argument;
+  e.index = VectorXd::Zero(m);
+  e.bias = VectorXd::Zero(m);
+  e.sigma = sqrt_nonnegative(noise.diagonal());
+  for (long i = 0; i < m; ++i) {
+    const MatrixXd HC = terms.hessians[static_cast<std::size_t>(i)] * C_a;
+    const double var = 0.5 * HC.cwiseProduct(HC.transpose()).sum();  // ½ tr((HC)²)
+    const double mean = 0.5 * HC.trace();
+    const double sd = std::sqrt(std::max(var, 0.0));
+    const double sigma = e.sigma(i);
+    if (sigma > 0.0) {
+      e.index(i) = sd / sigma;
+      e.bias(i) = mean / sigma;
+    } else {
+      e.index(i) = sd > 0.0 ? std::numeric_limits<double>::infinity() : 0.0;
+      e.bias(i) = mean != 0.0 ? std::copysign(std::numeric_limits<double>::infinity(), mean) : 0.0;
+    }
+  }
+  e.max_index = m > 0 ? e.index.maxCoeff() : 0.0;
+  return e;
+}
+
+std::optional<ValidityEvent> measurement_validity(const core::ClosedLoopSystem& system,
+                                                  const core::ClosedLoopState& ref, int sensor,
+                                                  const MatrixXd& R_nu, const MatrixXd& C,
+                                                  const MatrixXd& M_T, const MatrixXd& M_x) {
+  const std::optional<core::SecondOrderTerms> terms =
+      system.measurement_second_order(ref, sensor, argument_sigmas(C, M_T, M_x));
+  if (!terms) return std::nullopt;
+  ValidityEvent e = validity_of(*terms, R_nu, C, M_T, M_x);
+  e.kind = ValidityEvent::Kind::kMeasurement;
+  e.t_s = ref.t_s;
+  e.id = sensor;
+  e.name = name_of(system.timeline().sensor_names, sensor);
+  return e;
+}
+
+std::optional<ValidityEvent> maneuver_validity(const core::ClosedLoopSystem& system,
+                                               const core::ClosedLoopState& ref, int maneuver,
+                                               const MatrixXd& dv_commanded_cov, const MatrixXd& C,
+                                               const MatrixXd& M_T, const MatrixXd& M_x) {
+  const std::optional<core::SecondOrderTerms> terms =
+      system.maneuver_second_order(ref, maneuver, argument_sigmas(C, M_T, M_x));
+  if (!terms) return std::nullopt;
+  ValidityEvent e = validity_of(*terms, dv_commanded_cov, C, M_T, M_x);
+  e.kind = ValidityEvent::Kind::kManeuver;
+  e.t_s = ref.t_s;
+  e.id = maneuver;
+  e.name = name_of(system.timeline().maneuver_names, maneuver);
+  return e;
+}
+
+const ValidityEvent* largest_before(const std::vector<ValidityEvent>& events, double t_s) {
+  const ValidityEvent* best = nullptr;
+  for (const ValidityEvent& e : events) {
+    if (e.t_s > t_s + 1e-9) continue;
+    if (best == nullptr || e.max_index > best->max_index) best = &e;
+  }
+  return best;
+}
+
+}  // namespace lincov_mc::lincov

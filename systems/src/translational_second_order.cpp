@@ -1,0 +1,55 @@
+// Second-order terms of the translational system's measurement and Δv commands for LinCov's
+// validity index (translational_system.hpp; docs/validity.md).
+
+#include <optional>
+
+#include "lincov_mc/core/hessian.hpp"
+#include "lincov_mc/systems/translational_system.hpp"
+
+namespace lincov_mc::systems {
+
+namespace {
+
+core::SecondOrderTerms terms(core::SecondOrderArgument argument, core::ErrorHessian h) {
+  core::SecondOrderTerms t;
+  t.argument = argument;
+  t.active = std::move(h.active);
+  t.hessians = std::move(h.hessians);
+  return t;
+}
+
+}  // namespace
+
+std::optional<core::SecondOrderTerms> TranslationalSystem::measurement_second_order(
+    const core::ClosedLoopState& ref, int /*sensor*/, const core::ArgumentSigmas& sigma) const {
+  const Eigen::Matrix3d T_cam = camera_frame(ref.t_s);
+  // Steps of 1 % of σ (rendezvous_second_order.cpp says why).
+  if (options_.filter == TranslationalFilter::kReference) {
+    // ĥ(x̂̄) + Ĥ(x̂ − x̂̄) against h(x): second order in the dispersion δx.
+    const truth::TranslationalTruthParams& p = truth_params_;
+    auto h = [&p, &T_cam](const auto& x) { return truth::translational_measurement(x, T_cam, p); };
+    return terms(core::SecondOrderArgument::kTruthDispersion,
+                 core::error_hessian(h, 3, ref.x, 0.01 * sigma.dx.cwiseMax(0.0)));
+  }
+  // The EKF's ĥ(x̂): second order in the navigation error δe.
+  auto hh = [&T_cam](const auto& xh) { return flight::nav_measurement(xh, T_cam); };
+  return terms(core::SecondOrderArgument::kNavigationError,
+               core::error_hessian(hh, 3, ref.x_hat, 0.01 * sigma.de.cwiseMax(0.0)));
+}
+
+std::optional<core::SecondOrderTerms> TranslationalSystem::maneuver_second_order(
+    const core::ClosedLoopState& ref, int maneuver, const core::ArgumentSigmas& sigma) const {
+  const TranslationalManeuverOptions& mo =
+      options_.maneuvers.at(static_cast<std::size_t>(maneuver));
+  const flight::TranslationalNavParams& np = nav_params_;
+  const flight::TranslationalGuidance& g = mo.guidance;
+  const double t = ref.t_s;
+  auto guid = [&np, &g, t](const auto& xh) {
+    using T = typename std::decay_t<decltype(xh)>::Scalar;
+    return core::VecX<T>(flight::guidance_dv(xh, t, g, np));
+  };
+  return terms(core::SecondOrderArgument::kNavigationDispersion,
+               core::error_hessian(guid, 3, ref.x_hat, 0.01 * sigma.dx_hat.cwiseMax(0.0)));
+}
+
+}  // namespace lincov_mc::systems
