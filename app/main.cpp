@@ -201,6 +201,13 @@ int run_montecarlo_command(const RunOptions& o) {
 }
 
 /// What the report shows beyond the statistics: the samples and the scenario summary.
+/// `data` with LinCov's validity events for the report's validity section (docs/validity.md).
+lincov_mc::validation::ReportData with_validity(lincov_mc::validation::ReportData data,
+                                                std::vector<lincov_mc::lincov::ValidityEvent> v) {
+  data.validity = std::move(v);
+  return data;
+}
+
 lincov_mc::validation::ReportData report_data(const core::Scenario& scenario, const RunOptions& o,
                                               const lincov_mc::montecarlo::MonteCarloRun& mc) {
   lincov_mc::validation::ReportData data;
@@ -264,8 +271,9 @@ int run_compare_command(const RunOptions& o) {
   std::filesystem::create_directories(out);
   lincov_mc::lincov::write_lincov_outputs(lincov, out);
   lincov_mc::montecarlo::write_monte_carlo_json(mc, out / "montecarlo.json");
-  lincov_mc::validation::write_comparison_outputs(comparison, lincov, mc.results, setup,
-                                                  report_data(scenario, o, mc), out);
+  lincov_mc::validation::write_comparison_outputs(
+      comparison, lincov, mc.results, setup,
+      with_validity(report_data(scenario, o, mc), lincov.validity), out);
   std::cout << lincov_mc::validation::markdown_summary(comparison);
   std::cout << "compare: verdict " << comparison.verdict() << " (LinCov " << lincov.timing_s
             << " s, Monte Carlo " << mc.timing_s << " s for " << range.end << " samples); wrote "

@@ -6,7 +6,8 @@
 // N = --samples.
 //
 // With --scenario of a rendezvous_6dof scenario (Example A), the figures of issue #6:
-//   - LinCov run time (run_lincov, one core; wall and thread CPU time);
+//   - LinCov run time (run_lincov, one core; wall and thread CPU time), and with the validity
+//     index on (LinCovOptions::validity) for each filter, against the same run without;
 //   - plan-equivalent: building the system and running LinCov for each of the four planning
 //     options — no midcourse, and the midcourse at T−2, T−5, T−10 min before arrival (the
 //     scenario's [planning] options) — one core, summed;
@@ -134,6 +135,24 @@ int rendezvous(const std::string& file, long mc_samples, int repeats) {
   const Timing lincov = time_median(repeats, [&] { last = lincov_mc::lincov::run_lincov(system); });
   std::cout << "  LinCov run:            " << lincov.wall_s << " s wall, " << lincov.cpu_s
             << " s CPU (" << last.steps << " steps, " << last.exponentials << " exponentials)\n";
+  // The same run with the second-order validity index at every update and burn (issue #22:
+  // within 2x of one run), each filter, the ratio of medians taken in this invocation.
+  for (const sys::RendezvousFilter f :
+       {sys::RendezvousFilter::kEkf, sys::RendezvousFilter::kReference}) {
+    sys::RendezvousOptions fo = base;
+    fo.filter = f;
+    const sys::RendezvousSystem fs(fo);
+    lincov_mc::lincov::LinCovOptions with;
+    with.validity = true;
+    const Timing plain = time_median(repeats, [&] { lincov_mc::lincov::run_lincov(fs); });
+    std::size_t events = 0;
+    const Timing valid = time_median(
+        repeats, [&] { events = lincov_mc::lincov::run_lincov(fs, with).validity.size(); });
+    std::cout << "  LinCov with --validity ("
+              << (f == sys::RendezvousFilter::kEkf ? "ekf" : "reference") << "): " << valid.cpu_s
+              << " s CPU against " << plain.cpu_s << " s without, ratio "
+              << valid.cpu_s / plain.cpu_s << " (" << events << " events)\n";
+  }
   // The part of it that is the system's own reference flight (truth, flight software, P̂).
   const Timing flight = time_median(repeats, [&] {
     lincov_mc::core::ClosedLoopState s = system.reference_initial_state();

@@ -36,6 +36,26 @@ MatrixXd argument_rows(core::SecondOrderArgument argument, const MatrixXd& M_T, 
   return L;
 }
 
+/// kEkfUpdate: the stacked argument [δx̂; δe] on `active`, and the form A = [[0, H], [H, H]]
+/// with ½ [δx̂; δe]ᵀ A [δx̂; δe] = δx̂ᵀHδe + ½ δeᵀHδe.
+MatrixXd ekf_rows(const MatrixXd& M_T, const MatrixXd& M_x, const std::vector<int>& active) {
+  const MatrixXd Lx =
+      argument_rows(core::SecondOrderArgument::kNavigationDispersion, M_T, M_x, active);
+  const MatrixXd Le = argument_rows(core::SecondOrderArgument::kNavigationError, M_T, M_x, active);
+  MatrixXd L(Lx.rows() + Le.rows(), Lx.cols());
+  L << Lx, Le;
+  return L;
+}
+
+MatrixXd ekf_form(const MatrixXd& H) {
+  const long na = H.rows();
+  MatrixXd A = MatrixXd::Zero(2 * na, 2 * na);
+  A.topRightCorner(na, na) = H;
+  A.bottomLeftCorner(na, na) = H;
+  A.bottomRightCorner(na, na) = H;
+  return A;
+}
+
 /// diag(L C Lᵀ) for L = [A, I]: diag(A C₁₁ Aᵀ) + 2 diag(A C₁₂) + diag(C₂₂), A's zeros skipped.
 VectorXd nav_diagonal(const MatrixXd& C, const MatrixXd& A) {
   const long n = A.cols();
@@ -79,6 +99,8 @@ std::string to_string(core::SecondOrderArgument argument) {
       return "truth_dispersion";
     case core::SecondOrderArgument::kNavigationDispersion:
       return "navigation_dispersion";
+    case core::SecondOrderArgument::kEkfUpdate:
+      return "ekf_update";
     case core::SecondOrderArgument::kNavigationError:
       break;
   }
@@ -109,7 +131,9 @@ ValidityEvent validity_of(const core::SecondOrderTerms& terms, const MatrixXd& n
       throw std::invalid_argument("validity: a Hessian is not |active| x |active|");
     }
   }
-  const MatrixXd L = argument_rows(terms.argument, M_T, M_x, terms.active);
+  const bool ekf = terms.argument == core::SecondOrderArgument::kEkfUpdate;
+  const MatrixXd L = ekf ? ekf_rows(M_T, M_x, terms.active)
+                         : argument_rows(terms.argument, M_T, M_x, terms.active);
   const MatrixXd C_a = (L * C) * L.transpose();  // the argument's covariance on `active`
   ValidityEvent e;
   e.argument = terms.argument;
@@ -117,7 +141,8 @@ ValidityEvent validity_of(const core::SecondOrderTerms& terms, const MatrixXd& n
   e.bias = VectorXd::Zero(m);
   e.sigma = sqrt_nonnegative(noise.diagonal());
   for (long i = 0; i < m; ++i) {
-    const MatrixXd HC = terms.hessians[static_cast<std::size_t>(i)] * C_a;
+    const MatrixXd& H = terms.hessians[static_cast<std::size_t>(i)];
+    const MatrixXd HC = (ekf ? ekf_form(H) : H) * C_a;
     const double var = 0.5 * HC.cwiseProduct(HC.transpose()).sum();  // ½ tr((HC)²)
     const double mean = 0.5 * HC.trace();
     const double sd = std::sqrt(std::max(var, 0.0));

@@ -14,11 +14,15 @@ namespace {
 using core::VecX;
 using Eigen::VectorXd;
 
-/// Central-difference steps: 1 % of each argument's standard deviation (zero: left out).
-/// The truncation error of the difference is (h/L)² relative for a model that varies on the
-/// length L (the range, for the cameras), so 1 % of σ is exact to 1e-4 wherever σ < L, and
-/// rounding (the Jacobians are exact Jets) stays below 1e-6 for σ ≥ 1e-7 of the values.
-VectorXd difference_steps(const VectorXd& sigma) { return 0.01 * sigma.cwiseMax(0.0); }
+/// Central-difference steps: 1 % of each argument's standard deviation (zero: left out), at most
+/// 1e-3 in the state's unit (m, m/s, rad). The truncation error of the difference is (h/L)²
+/// relative for a model that curves on the length L (the range, for the cameras): the cap keeps
+/// it below 3e-6 down to Example B's 0.6 m where σ exceeds the range (a step of 1 % of a 1-km
+/// inertial σ would cross the camera's singularity at 10 m); rounding (the Jacobians are exact
+/// Jets) stays below 1e-6 of the inertial positions' 7e6 m at the 1-mm cap.
+VectorXd difference_steps(const VectorXd& sigma) {
+  return (0.01 * sigma.cwiseMax(0.0)).cwiseMin(1e-3);
+}
 
 core::StateLayout attitude_output() {
   core::StateLayout l;
@@ -48,10 +52,13 @@ std::optional<core::SecondOrderTerms> RendezvousSystem::measurement_second_order
   const core::StateLayout& layout = truth_.layout();
   const core::StateLayout& nav = flight::rendezvous_nav_layout();
   const flight::RendezvousNavParams& p = options_.nav;
-  // The EKF predicts ĥ(x̂): its residual departs from linear by ½ δeᵀ∇²ĥ δe. The linearized
-  // filter predicts ĥ(x̂̄) + Ĥ(x̂ ⊖ x̂̄) against the truth's h(x): by ½ δxᵀ∇²h δx.
-  const auto argument = lkf ? core::SecondOrderArgument::kTruthDispersion
-                            : core::SecondOrderArgument::kNavigationError;
+  // The EKF evaluates ĥ and Ĥ at x̂: against LinCov's Ĥ on the reference its update departs by
+  // δx̂ᵀ∇²ĥ δe + ½ δeᵀ∇²ĥ δe (kEkfUpdate). The linearized filter predicts ĥ(x̂̄) + Ĥ(x̂ ⊖ x̂̄)
+  // against the truth's h(x): by ½ δxᵀ∇²h δx.
+  const auto argument =
+      lkf ? core::SecondOrderArgument::kTruthDispersion : core::SecondOrderArgument::kEkfUpdate;
+  // The EKF's steps: its Hessian is seen by both δx̂ and δe (kEkfUpdate), the larger σ.
+  const VectorXd ekf_sigma = sigma.de.cwiseMax(sigma.dx_hat);
   if (sensor == kSensorStarCamera) {
     if (lkf) {
       auto h = [&](const auto& xx) {
@@ -66,7 +73,7 @@ std::optional<core::SecondOrderTerms> RendezvousSystem::measurement_second_order
       return VecX<T>(flight::star_camera_prediction<T>(xx, p));
     };
     return terms(argument, core::error_hessian(hh, nav, attitude_output(), ref.x_hat,
-                                               difference_steps(sigma.de)));
+                                               difference_steps(ekf_sigma)));
   }
   const int K = truth_.camera_targets();
   std::vector<Eigen::Vector3d> r_f(static_cast<std::size_t>(K), Eigen::Vector3d::Zero());
@@ -94,7 +101,7 @@ std::optional<core::SecondOrderTerms> RendezvousSystem::measurement_second_order
     return z;
   };
   return terms(argument, core::error_hessian(hh, nav, additive_output(2 * K), ref.x_hat,
-                                             difference_steps(sigma.de)));
+                                             difference_steps(ekf_sigma)));
 }
 
 }  // namespace lincov_mc::systems

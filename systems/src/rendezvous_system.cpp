@@ -883,8 +883,9 @@ std::optional<core::SecondOrderTerms> RendezvousSystem::maneuver_second_order(
     using T = typename std::decay_t<decltype(xx)>::Scalar;
     return VecX<T>(guidance_command<T>(xx, t, m, mean_motion_, options_.proximity));
   };
-  core::ErrorHessian h = core::error_hessian(g, flight::rendezvous_nav_layout(), additive(3),
-                                             ref.x_hat, 0.01 * sigma.dx_hat.cwiseMax(0.0));
+  core::ErrorHessian h =
+      core::error_hessian(g, flight::rendezvous_nav_layout(), additive(3), ref.x_hat,
+                          (0.01 * sigma.dx_hat.cwiseMax(0.0)).cwiseMin(1e-3));
   core::SecondOrderTerms out;
   out.argument = core::SecondOrderArgument::kNavigationDispersion;
   out.active = std::move(h.active);

@@ -23,18 +23,20 @@ core::SecondOrderTerms terms(core::SecondOrderArgument argument, core::ErrorHess
 std::optional<core::SecondOrderTerms> TranslationalSystem::measurement_second_order(
     const core::ClosedLoopState& ref, int /*sensor*/, const core::ArgumentSigmas& sigma) const {
   const Eigen::Matrix3d T_cam = camera_frame(ref.t_s);
-  // Steps of 1 % of σ (rendezvous_second_order.cpp says why).
+  // Steps of 1 % of σ, at most 1e-3 (rendezvous_second_order.cpp says why).
   if (options_.filter == TranslationalFilter::kReference) {
     // ĥ(x̂̄) + Ĥ(x̂ − x̂̄) against h(x): second order in the dispersion δx.
     const truth::TranslationalTruthParams& p = truth_params_;
     auto h = [&p, &T_cam](const auto& x) { return truth::translational_measurement(x, T_cam, p); };
     return terms(core::SecondOrderArgument::kTruthDispersion,
-                 core::error_hessian(h, 3, ref.x, 0.01 * sigma.dx.cwiseMax(0.0)));
+                 core::error_hessian(h, 3, ref.x, (0.01 * sigma.dx.cwiseMax(0.0)).cwiseMin(1e-3)));
   }
-  // The EKF's ĥ(x̂): second order in the navigation error δe.
+  // The EKF's ĥ and Ĥ at x̂ (kEkfUpdate: δx̂ᵀ∇²ĥ δe + ½ δeᵀ∇²ĥ δe).
   auto hh = [&T_cam](const auto& xh) { return flight::nav_measurement(xh, T_cam); };
-  return terms(core::SecondOrderArgument::kNavigationError,
-               core::error_hessian(hh, 3, ref.x_hat, 0.01 * sigma.de.cwiseMax(0.0)));
+  return terms(
+      core::SecondOrderArgument::kEkfUpdate,
+      core::error_hessian(hh, 3, ref.x_hat,
+                          (0.01 * sigma.de.cwiseMax(sigma.dx_hat).cwiseMax(0.0)).cwiseMin(1e-3)));
 }
 
 std::optional<core::SecondOrderTerms> TranslationalSystem::maneuver_second_order(
@@ -48,8 +50,9 @@ std::optional<core::SecondOrderTerms> TranslationalSystem::maneuver_second_order
     using T = typename std::decay_t<decltype(xh)>::Scalar;
     return core::VecX<T>(flight::guidance_dv(xh, t, g, np));
   };
-  return terms(core::SecondOrderArgument::kNavigationDispersion,
-               core::error_hessian(guid, 3, ref.x_hat, 0.01 * sigma.dx_hat.cwiseMax(0.0)));
+  return terms(
+      core::SecondOrderArgument::kNavigationDispersion,
+      core::error_hessian(guid, 3, ref.x_hat, (0.01 * sigma.dx_hat.cwiseMax(0.0)).cwiseMin(1e-3)));
 }
 
 }  // namespace lincov_mc::systems

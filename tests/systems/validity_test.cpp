@@ -133,16 +133,18 @@ TEST(Validity, RendezvousMeasurementHessiansMatchDifferencesOfTheHandWrittenJaco
         };
         fd = fd_of_hand_jacobian(jac, sys.truth_layout(), s.x, sig.dx, terms->active, kFdFactor);
       } else {
-        EXPECT_EQ(terms->argument, core::SecondOrderArgument::kNavigationError);
+        EXPECT_EQ(terms->argument, core::SecondOrderArgument::kEkfUpdate);
         const auto jac = [&](const VectorXd& xh) {
           return sensor == RendezvousSystem::kSensorStarCamera
                      ? flight::star_camera_jacobian(xh, p)
                      : flight::optical_jacobian(xh, Eigen::Vector3d::Zero(), p);
         };
-        fd = fd_of_hand_jacobian(jac, sys.nav_layout(), s.x_hat, sig.de, terms->active, kFdFactor);
+        fd = fd_of_hand_jacobian(jac, sys.nav_layout(), s.x_hat, sig.de.cwiseMax(sig.dx_hat),
+                                 terms->active, kFdFactor);
       }
-      expect_hessians_close(terms->hessians, fd, lkf ? sig.dx : sig.de, terms->active, kHessianRel,
-                            what);
+      expect_hessians_close(terms->hessians, fd,
+                            lkf ? sig.dx : VectorXd(sig.de.cwiseMax(sig.dx_hat)), terms->active,
+                            kHessianRel, what);
     }
   }
 }
@@ -168,11 +170,13 @@ TEST(Validity, TranslationalHessiansMatchDifferencesOfTheHandWrittenJacobians) {
       const auto jac = [&](const VectorXd& xh) {
         return flight::nav_measurement_jacobian(xh, T_cam);
       };
-      fd = fd_of_hand_jacobian(jac, sys.nav_layout(), s.x_hat, sig.de, terms->active, kFdFactor);
+      fd = fd_of_hand_jacobian(jac, sys.nav_layout(), s.x_hat, sig.de.cwiseMax(sig.dx_hat),
+                               terms->active, kFdFactor);
     }
-    expect_hessians_close(terms->hessians, fd,
-                          filter == TranslationalFilter::kReference ? sig.dx : sig.de,
-                          terms->active, kHessianRel, "translational measurement");
+    expect_hessians_close(
+        terms->hessians, fd,
+        filter == TranslationalFilter::kReference ? sig.dx : VectorXd(sig.de.cwiseMax(sig.dx_hat)),
+        terms->active, kHessianRel, "translational measurement");
   }
 }
 

@@ -100,6 +100,7 @@ void figure_sections(const internal::ReportContext& ctx, internal::FigureSink& s
   internal::dv_section(ctx, sink);
   internal::plan_section(ctx, sink);
   internal::range_section(ctx, sink);
+  internal::validity_section(ctx, sink);
 }
 
 const char* kCss = R"(
@@ -468,6 +469,7 @@ std::string lincov_page(const core::EngineResults& lincov, const ComparisonSetup
   internal::ellipse_section(ctx, sink);
   internal::dv_section(ctx, sink);
   internal::range_section(ctx, sink);
+  internal::validity_section(ctx, sink);
   h << "<script>" << kScript << "</script>\n</body></html>\n";
   return h.str();
 }
@@ -492,6 +494,7 @@ std::vector<std::string> lincov_plot_ids(const core::EngineResults& lincov,
   internal::ellipse_section(ctx, sink);
   internal::dv_section(ctx, sink);
   internal::range_section(ctx, sink);
+  internal::validity_section(ctx, sink);
   return sink.ids;
 }
 

@@ -823,4 +823,53 @@ void range_section(const ReportContext& ctx, FigureSink& sink) {
   }
 }
 
+void validity_section(const ReportContext& ctx, FigureSink& sink) {
+  const std::vector<lincov::ValidityEvent>& ev = ctx.data.validity;
+  if (ev.empty()) return;
+  std::vector<std::string> sources;
+  const auto source_of = [](const lincov::ValidityEvent& e) {
+    return e.kind == lincov::ValidityEvent::Kind::kManeuver ? std::string("maneuver") : e.name;
+  };
+  for (const auto& e : ev) {
+    if (std::find(sources.begin(), sources.end(), source_of(e)) == sources.end()) {
+      sources.push_back(source_of(e));
+    }
+  }
+  const double thr = lincov::kValidityThreshold;
+  sink.html(
+      "<h2 id=\"validity\">LinCov validity index</h2>\n<p>At every update and burn, the "
+      "standard deviation of the second-order term LinCov leaves out, over the sensor's "
+      "noise σ (a burn: over LinCov's σ of the commanded Δv); events at or above the "
+      "threshold " +
+      fmt(thr, "%.2g") +
+      " are red. A measurement update of an EKF corrupts most the navigation error "
+      "(P_true) after it, one of the reference-linearized filter the navigation error and "
+      "the dispersions it steers; a burn its Δv rows (docs/validity.md).</p>\n");
+  for (const std::string& src : sources) {
+    sink.figure("validity-" + id_part(src), "Validity index of " + html_escape(src) + ".", 640, 320,
+                [&ev, &src, &source_of, thr] {
+                  std::ostringstream s;
+                  s.precision(10);
+                  s << "set title " << gp_string("validity index: " + src)
+                    << "\nset grid\nset key top right opaque font ',8'\nset xlabel 't [s]'\n"
+                    << "set ylabel 'max over components of std(q)/sigma'\nset logscale y\n";
+                  s << "$ok << EOD\n";
+                  for (const auto& e : ev) {
+                    if (source_of(e) == src && e.max_index < thr && e.max_index > 0.0)
+                      s << e.t_s << ' ' << e.max_index << '\n';
+                  }
+                  s << "EOD\n$bad << EOD\n";
+                  for (const auto& e : ev) {
+                    if (source_of(e) == src && e.max_index >= thr)
+                      s << e.t_s << ' ' << e.max_index << '\n';
+                  }
+                  s << "EOD\nplot $ok with points pt 7 ps 0.4 lc rgb '#1f77b4' title 'below "
+                       "threshold', $bad with points pt 7 ps 0.6 lc rgb '#d62728' title 'at or "
+                       "above', "
+                    << thr << " with lines dt 2 lc rgb '#444444' title 'threshold'\n";
+                  return s.str();
+                });
+  }
+}
+
 }  // namespace lincov_mc::validation::internal

@@ -56,6 +56,8 @@ void dv_section(const ReportContext& ctx, FigureSink& sink);
 void plan_section(const ReportContext& ctx, FigureSink& sink);
 /// Error against range (only with data.error_vs_range).
 void range_section(const ReportContext& ctx, FigureSink& sink);
+/// LinCov's validity index against time, one figure per source, the threshold marked.
+void validity_section(const ReportContext& ctx, FigureSink& sink);
 
 /// A plot id from free text: letters, digits, '_', '-' and '.' kept, '+' written "plus",
 /// anything else '_'.

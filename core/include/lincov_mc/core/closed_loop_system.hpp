@@ -155,6 +155,10 @@ enum class SecondOrderArgument {
   kTruthDispersion,       ///< δx = x ⊖ x̄, truth error coordinates (covariance D_true)
   kNavigationDispersion,  ///< δx̂ = x̂ ⊖ m(x̄), navigation error coordinates (D_nav)
   kNavigationError,       ///< δe = x̂ ⊖ m(x), navigation error coordinates (P_true)
+  /// An EKF's update: ĥ and its Jacobian evaluated at x̂ = x̂̄ ⊕ δx̂ against LinCov's at x̂̄; the
+  /// term is δx̂ᵀ H δe + ½ δeᵀ H δe (the Jacobian's change over the navigation dispersion
+  /// applied to the navigation error, and the EKF's own second-order residual), H over x̂.
+  kEkfUpdate,
 };
 
 /// Second derivatives of a measurement or a Δv command along the reference: the term

@@ -6,10 +6,11 @@
 /// noise it is compared with.
 ///
 /// For an event whose output y (a measurement, a commanded Δv) the system expands to second
-/// order in an argument δ (core::SecondOrderTerms: the navigation error δe for an EKF's
-/// measurement, the dispersion δx for a reference-linearized filter's, the navigation dispersion
-/// δx̂ for a Δv command), with δ ~ N(0, C) under LinCov's covariance just before the event,
-/// component i's second-order term q_i = ½ δᵀ H_i δ has (Isserlis)
+/// order in an argument δ (core::SecondOrderTerms: (δx̂, δe) for an EKF's measurement, the
+/// dispersion δx for a reference-linearized filter's, the navigation dispersion δx̂ for a Δv
+/// command), with δ ~ N(0, C) under LinCov's covariance just before the event, component i's
+/// second-order term q_i = ½ δᵀ H_i δ (for the EKF, ½ δᵀ [[0, H_i], [H_i, H_i]] δ) has
+/// (Isserlis)
 ///
 ///     E[q_i] = ½ tr(H_i C),   var[q_i] = ½ tr((H_i C)²),
 ///
@@ -48,7 +49,7 @@ struct ValidityEvent {
 
 /// "measurement" or "maneuver".
 std::string to_string(ValidityEvent::Kind kind);
-/// "truth_dispersion", "navigation_dispersion" or "navigation_error".
+/// "truth_dispersion", "navigation_dispersion", "navigation_error" or "ekf_update".
 std::string to_string(core::SecondOrderArgument argument);
 
 /// The argument standard deviations at an event from the carried covariance C (n + n̂ square),

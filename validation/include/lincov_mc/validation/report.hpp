@@ -22,6 +22,7 @@
 #include <vector>
 
 #include "lincov_mc/core/engine_results.hpp"
+#include "lincov_mc/lincov/validity.hpp"
 #include "lincov_mc/montecarlo/monte_carlo.hpp"
 #include "lincov_mc/validation/comparison.hpp"
 
@@ -106,6 +107,9 @@ struct ReportData {
   std::map<std::string, BlockAxes> axes;  ///< by report block name; default_block_axes() else
   std::optional<PlanSection> plan;        ///< the `plan` section, if any
   std::vector<RangePlot> error_vs_range;  ///< the error-against-range section, if any
+  /// LinCov's validity events (LinCovResults::validity, `--validity`): plotted per sensor
+  /// against time with the threshold marked (docs/validity.md). Empty: no section.
+  std::vector<lincov::ValidityEvent> validity;
 };
 
 /// Whether `gnuplot` runs (`gnuplot --version` exits 0).
