@@ -90,6 +90,7 @@ struct RunOptions {
   long max_failures = -1;            ///< `--max-failures F` (-1: no limit)
   double checkpoint_every_s = 30.0;  ///< `--checkpoint-every S`
   std::vector<std::string> argv;     ///< the command line, for the provenance
+  bool validity = false;  ///< `--validity`: LinCov's second-order index (docs/validity.md)
 };
 
 /// The checked numbers of a run (cli_values.hpp): every one in range before any work.
@@ -141,6 +142,7 @@ core::Provenance run_provenance(const std::string& command, const RunOptions& o,
   p.settings["error_scale"] = v.error_scale;
   p.settings["study_index"] = v.study_index;
   p.settings["jacobians"] = o.autodiff ? "autodiff" : "hand-written";
+  p.settings["validity"] = o.validity;
   return p;
 }
 
@@ -217,6 +219,7 @@ int run_lincov_command(const RunOptions& o) {
   lincov_mc::lincov::LinCovOptions options;
   options.jacobian_source =
       o.autodiff ? core::JacobianSource::kAutodiff : core::JacobianSource::kHandWritten;
+  options.validity = o.validity;
   if (scenario.study && v.study_index < 0) {
     const auto study = lincov_mc::app::run_lincov_study(scenario, system_request(o, v), options);
     core::prepare_output_folder(o.out_dir, o.force);
@@ -356,6 +359,13 @@ int run_montecarlo_command(const RunOptions& o) {
 }
 
 /// What the report shows beyond the statistics: the samples and the scenario summary.
+/// `data` with LinCov's validity events for the report's validity section (docs/validity.md).
+lincov_mc::validation::ReportData with_validity(lincov_mc::validation::ReportData data,
+                                                std::vector<lincov_mc::lincov::ValidityEvent> v) {
+  data.validity = std::move(v);
+  return data;
+}
+
 lincov_mc::validation::ReportData report_data(const core::Scenario& scenario, const RunOptions& o,
                                               const RunValues& v,
                                               const lincov_mc::montecarlo::MonteCarloRun& mc) {
@@ -448,6 +458,7 @@ int run_compare_command(const RunOptions& o) {
   lincov_mc::lincov::LinCovOptions lincov_options;
   lincov_options.jacobian_source =
       o.autodiff ? core::JacobianSource::kAutodiff : core::JacobianSource::kHandWritten;
+  lincov_options.validity = o.validity;
   const auto lincov = lincov_mc::lincov::run_lincov(*system, lincov_options);
 
   if (o.montecarlo_dir.empty()) {
@@ -464,12 +475,14 @@ int run_compare_command(const RunOptions& o) {
                                                  mc.seed, scenario.info.name);
   setup.lincov_time_s = lincov.timing_s;
   setup.montecarlo_time_s = mc.timing_s;
-  const auto comparison = lincov_mc::validation::compare(lincov, mc.results, setup);
+  auto comparison = lincov_mc::validation::compare(lincov, mc.results, setup);
+  lincov_mc::validation::annotate_validity(comparison, lincov.validity);
 
   lincov_mc::lincov::write_lincov_outputs(lincov, out);
   if (o.montecarlo_dir.empty()) lincov_mc::montecarlo::write_monte_carlo_outputs(mc, out);
-  lincov_mc::validation::write_comparison_outputs(comparison, lincov, mc.results, setup,
-                                                  report_data(scenario, o, v, mc), out);
+  lincov_mc::validation::write_comparison_outputs(
+      comparison, lincov, mc.results, setup,
+      with_validity(report_data(scenario, o, v, mc), lincov.validity), out);
   provenance.settings["completed_samples"] = mc.completed_samples();
   provenance.settings["failed_samples"] = mc.failed_samples();
   lincov_mc::app::finish_outputs(out, provenance);
@@ -732,6 +745,11 @@ int main(int argc, char** argv) {
                       "Compare this existing Monte Carlo run (whole, merged or resumed) instead "
                       "of flying one");
   add_force(compare);
+  for (CLI::App* cmd : {lincov, compare}) {
+    cmd->add_flag("--validity", o.validity,
+                  "LinCov's second-order validity index at every update and burn "
+                  "(docs/validity.md)");
+  }
 
   CLI::App* plan = app.add_subcommand(
       "plan",
