@@ -125,7 +125,8 @@ void check_samples_memory(const SampleRange& range, const core::Scenario& scenar
       fmt::format("a scenario whose {:g} output points fit in memory with the {:g} samples the "
                   "Monte Carlo keeps ({:g} GiB at most; a coarser output grid)",
                   scenario.output_points, n, core::kMaxRunBytes / (1024.0 * 1024.0 * 1024.0)),
-      fmt::format("{:.3g} GiB", core::estimated_run_bytes(scenario, n) / (1024.0 * 1024.0 * 1024.0)));
+      fmt::format("{:.3g} GiB",
+                  core::estimated_run_bytes(scenario, n) / (1024.0 * 1024.0 * 1024.0)));
 }
 
 double check_error_scale(std::string_view text, const core::Scenario& scenario) {
