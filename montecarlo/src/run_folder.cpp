@@ -187,8 +187,15 @@ MonteCarloRun run_monte_carlo_in_folder(const core::ClosedLoopSystem& system,
   Checkpoint resumed;
   bool have_resumed = false;
   if (folder.resume && has_checkpoint(folder.dir)) {
-    resumed = read_checkpoint(folder.dir);
-    const core::Provenance old = core::provenance_from_json(Json::parse(resumed.provenance));
+    core::Provenance old;
+    try {
+      resumed = read_checkpoint(folder.dir);
+      old = core::provenance_from_json(Json::parse(resumed.provenance));
+    } catch (const std::exception& e) {
+      // A damaged checkpoint is bad input to --resume, not a bug.
+      throw std::invalid_argument("the checkpoint in " + folder.dir.string() + " cannot be read (" +
+                                  e.what() + ")");
+    }
     const Json a = run_identity(old);
     const Json b = run_identity(provenance);
     for (auto it = a.begin(); it != a.end(); ++it) {

@@ -351,6 +351,19 @@ TEST(CampaignCli, InterruptedCompareResumes) {
   EXPECT_EQ(Statistics(dir / "cut").dump(1), Statistics(dir / "whole").dump(1));
 }
 
+// A damaged checkpoint is bad input to --resume (exit 2, naming the option), never a bug.
+TEST(CampaignCli, ADamagedCheckpointIsRefused) {
+  const fs::path dir = Scratch("damaged_checkpoint");
+  fs::create_directories(dir / "run" / ".partial");
+  std::ofstream(dir / "run" / ".partial" / "checkpoint.bin", std::ios::binary) << "not one";
+  const RunResult r = RunCli(
+      std::string("montecarlo ") + kScenario + " --samples 20 --quiet --resume " + Q(dir / "run"),
+      dir);
+  EXPECT_EQ(r.status, 2) << r.err;
+  EXPECT_NE(r.err.find("--resume"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("cannot be read"), std::string::npos) << r.err;
+}
+
 TEST(CampaignCli, ReplayFliesOneSampleAsInTheCampaign) {
   const fs::path dir = Scratch("replay");
   ASSERT_EQ(RunCli(std::string("montecarlo ") + kScenario +
