@@ -12,7 +12,7 @@ endif()
 
 option(LINCOV_MC_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(LINCOV_MC_BUILD_BENCH "Build the benchmarks under bench/" ON)
-# -march=native is a 3x lever on dense covariance algebra (NUMERICS.md) but brings FMA
+# -march=native is a 3x lever on dense covariance algebra (docs/numerics.md) but brings FMA
 # contraction, which changes the last bits between machines. Off by default: results are then
 # bit-identical across machines with the same libm.
 option(LINCOV_MC_NATIVE "Compile with -march=native (faster, not bit-portable)" OFF)

@@ -4,7 +4,7 @@ add_library(lincov_mc::options ALIAS lincov_mc_options)
 target_compile_features(lincov_mc_options INTERFACE cxx_std_20)
 target_compile_options(lincov_mc_options INTERFACE
   $<BUILD_INTERFACE:-Wall -Wextra -Wpedantic>
-  # No FMA contraction and no fast-math: the same seed gives the same bits (NUMERICS.md).
+  # No FMA contraction and no fast-math: the same seed gives the same bits (docs/numerics.md).
   $<BUILD_INTERFACE:-ffp-contract=off>)
 if(LINCOV_MC_NATIVE)
   target_compile_options(lincov_mc_options INTERFACE $<BUILD_INTERFACE:-march=native>)

@@ -8,7 +8,7 @@ add_custom_target(lincov_mc_revision
 configure_file(${CMAKE_CURRENT_SOURCE_DIR}/version.hpp.in
                ${CMAKE_CURRENT_BINARY_DIR}/generated/lincov_mc/core/version.hpp @ONLY)
 # Ceres is used header-only (ceres/jet.h, in /usr/include): Ceres::ceres is not linked, it would
-# pull glog, gflags, SuiteSparse and LAPACK into every binary (NUMERICS.md).
+# pull glog, gflags, SuiteSparse and LAPACK into every binary (docs/numerics.md).
 lincov_mc_add_layer(core
   SOURCES
     src/cw.cpp

@@ -585,7 +585,7 @@ void discretize_structured(const Eigen::MatrixXd& F, const Eigen::MatrixXd& Q_c,
     const double f = F(s, s);
     const double q = Q_c(s, s);
     out.phi_s(i) = std::exp(f * dt_s);
-    // First-order Markov state (NUMERICS.md): q_d = q (e^{2fΔt} − 1)/(2f), q Δt for f = 0.
+    // First-order Markov state (docs/numerics.md): q_d = q (e^{2fΔt} − 1)/(2f), q Δt for f = 0.
     out.q_d_s(i) = f == 0.0 ? q * dt_s : q * std::expm1(2.0 * f * dt_s) / (2.0 * f);
   }
 }

@@ -168,7 +168,7 @@ TEST(ShippedScenarios, DisturbancePsdsFollowTheirDefinitions) {
   const double n = s.orbit.mean_motion_rad_per_s;
   const double sigma = 100.0 / 3.0;
   EXPECT_DOUBLE_EQ(d.relative_accel_psd_m2_per_s3, cw_downrange_accel_psd(sigma, n));
-  EXPECT_NEAR(d.relative_accel_psd_m2_per_s3, 1.637e-9, 0.001e-9);  // NUMERICS.md: 1.6e-9
+  EXPECT_NEAR(d.relative_accel_psd_m2_per_s3, 1.637e-9, 0.001e-9);  // docs/numerics.md: 1.6e-9
   EXPECT_DOUBLE_EQ(d.vehicle_accel_psd_m2_per_s3, 0.5 * d.relative_accel_psd_m2_per_s3);
   const double q = 3.0 * std::pow(0.05 / 3.0, 2) / std::pow(s.orbit.period_s, 3);
   EXPECT_NEAR(d.angular_accel_psd_rad2_per_s3, q, 1e-12 * q);

@@ -64,7 +64,7 @@ TEST(Units, DoubleIntegratorPsdGivesBackSigmaAfterOneRevolution) {
   const double period = 5553.624271252229;
   const double sigma = 100.0 / 3.0;
   const double q = double_integrator_psd_from_sigma_per_rev(sigma, period);
-  EXPECT_NEAR(q, 1.946e-8, 0.001e-8);  // "≈ 1.9e-8 m²/s³" (NUMERICS.md)
+  EXPECT_NEAR(q, 1.946e-8, 0.001e-8);  // "≈ 1.9e-8 m²/s³" (docs/numerics.md)
   ExpectRel(std::sqrt(q * period * period * period / 3.0), sigma, 1e-15);
 
   // The same q through the exact discrete double integrator ∫₀ᴾ Φ Q Φᵀ ds, Φ = [[1, s], [0, 1]]:
@@ -94,7 +94,7 @@ TEST(Units, CwDownrangePsdGivesBackSigmaThroughCwDynamics) {
   const Eigen::Matrix<double, 6, 6> qd =
       core::cw_process_noise(n, period, Eigen::Vector3d::Constant(q));
   ExpectRel(std::sqrt(qd(0, 0)), sigma, 1e-13);
-  // About 0.084× the double-integrator reading (NUMERICS.md: 1.6e-9 vs 1.9e-8).
+  // About 0.084× the double-integrator reading (docs/numerics.md: 1.6e-9 vs 1.9e-8).
   EXPECT_NEAR(q, 1.637e-9, 0.001e-9);
   EXPECT_NEAR(q / double_integrator_psd_from_sigma_per_rev(sigma, period), 0.0841, 0.0005);
   EXPECT_DOUBLE_EQ(core::cw_downrange_accel_psd(0.0, n), 0.0);

@@ -195,7 +195,7 @@ std::pair<double, double> anees_bounds(int runs, int n, int times, double alpha)
 // propagate_nav_covariance() takes the structured step (core/discretization.hpp: sparse Taylor
 // series over the groups of coupled states, closed forms for the rest, Φ P̂ Φᵀ by Φ's nonzeros):
 // with star-camera, camera and Δv errors random constants (zero rows and columns of A and Q) and
-// with every τ finite, it must equal the full 90×90 Van Loan exponential (NUMERICS.md, Padé) to
+// with every τ finite, it must equal the full 90×90 Van Loan exponential (docs/numerics.md) to
 // rounding, 1e-13 of the largest entry.
 TEST(FlightRendezvousFilter, CovarianceStepEqualsTheFullVanLoanExponential) {
   NeesSetup s = nees_setup();

@@ -222,7 +222,7 @@ TEST(LinCovTest, UnmodelledBiasMakesTrueErrorExceedFilterCovariance) {
   }
 }
 
-// (b, NUMERICS.md "Cancellation") Dispersions 10⁵ times the navigation error in σ: carrying
+// (b, docs/numerics.md "Cancellation") Dispersions 10⁵ times the navigation error in σ: carrying
 // [δx; δe] keeps P_true = P̂ to 1e-9; the paper's [δx; δx̂] loses digits in Eq. 42.
 class LargeDispersionToy final : public ForwardingSystem {
  public:
@@ -649,7 +649,7 @@ TEST(LinCovTest, StepObserverSeesEveryStep) {
   EXPECT_LT(key_time_change(r, run_lincov(system)), 1e-15);  // watching changes nothing
 }
 
-// Van Loan against the scalar closed form of a first-order Markov state (NUMERICS.md):
+// Van Loan against the scalar closed form of a first-order Markov state (docs/numerics.md):
 // φ = e^(fΔt), q_d = q (e^(2fΔt) − 1) / (2f), f = −1/τ.
 TEST(LinCovTest, VanLoanMatchesScalarMarkovClosedForm) {
   const double tau = 50.0, q = 2.0 * 4.0 / tau, dt = 7.0, f = -1.0 / tau;

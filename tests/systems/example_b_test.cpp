@@ -80,7 +80,7 @@ TEST(ExampleB, HandWrittenAndAutodiffJacobianStructsAgreeAlongTheApproach) {
 // reference, every input error ×0.01 (at the short case's own errors — 0.3 m downrange at 7 m —
 // the camera geometry is visibly nonlinear; ×0.01 leaves the linear algebra of the two engines,
 // which must agree), N = 200, seed 11. Bound: each row's s/σ inside the family-wise chi-square
-// interval of a sample σ, Bonferroni at α = 1 % over all rows (validation/, NUMERICS.md): a
+// interval of a sample σ, Bonferroni at α = 1 % over all rows (validation/, docs/numerics.md): a
 // correct LinCov passes with probability ≥ 0.99; for this fixed seed it does. Then LinCov of the
 // same system with the proximity velocity gain halved (the ΔĜ_x̂ path) must disagree with the
 // same samples.

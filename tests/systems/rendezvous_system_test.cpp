@@ -114,7 +114,7 @@ validation::Comparison compare_runs(const core::ClosedLoopSystem& sys,
 // measurement models visibly nonlinear; docs/models/rendezvous_system.md gives the figures at
 // K = 1, 0.1, 0.01); at ×0.01 the nonlinearity is gone and what remains is the linear algebra of
 // the two engines, which must agree. Bound: each row's s/σ inside the family-wise chi-square
-// interval of a sample σ, Bonferroni at α = 1 % over all rows (validation/, NUMERICS.md): a correct
+// interval of a sample σ, Bonferroni at α = 1 % over all rows (validation/, docs/numerics.md): a correct
 // LinCov passes with probability ≥ 0.99; for this fixed seed it does. Then LinCov of the same
 // system with the optical camera's noise σ ×0.5 (truth and filter) must disagree with the same
 // samples.

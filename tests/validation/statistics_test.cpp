@@ -11,7 +11,7 @@
 namespace lincov_mc::validation {
 namespace {
 
-// NUMERICS.md, "Agreement statistics": the interval of s/σ for N samples, to 3 decimals.
+// docs/numerics.md, "Agreement statistics": the interval of s/σ for N samples, to 3 decimals.
 TEST(SigmaRatioInterval, MatchesNumericsTable) {
   struct Entry {
     int n;

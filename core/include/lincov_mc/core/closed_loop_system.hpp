@@ -1,7 +1,7 @@
 #pragma once
 
 /// @file
-/// The closed-loop system interface (DESIGN.md, "The closed-loop system interface"; paper Sec. II).
+/// The closed-loop system interface (docs/architecture.md; paper Sec. II).
 ///
 /// A closed-loop system is one set of truth models and one set of flight software, wired together
 /// with their event timeline. Both engines run any system behind this interface and know nothing
@@ -15,7 +15,7 @@
 ///
 /// All Jacobians are in error coordinates of the StateLayouts (`x ⊕ δ`, `y ⊖ x`): additive for
 /// vector blocks, `q = δq(δθ) ⊗ q̄` for attitude blocks. Dispersions and errors are, in both engines
-/// (DESIGN.md, "Keeping the two engines one system"):
+/// (docs/architecture.md, "Keeping the two engines one system"):
 ///   δx = x ⊖ x̄,   δx̂ = x̂ ⊖ m(x̄),   δe = x̂ ⊖ m(x).
 ///
 /// Implementations must be safe to call concurrently from several threads on distinct states
@@ -212,7 +212,7 @@ class ClosedLoopSystem {
   /// altitude).
   virtual std::vector<std::string> dv_labels() const = 0;
 
-  // --- Initial conditions (DESIGN.md "Initial covariance") --------------------------------------
+  // --- Initial conditions (docs/architecture.md "Keeping the two engines one system") --------------------------------------
   /// The reference initial state: x̄(0), x̂ = m(x̄(0)), P̂(0) as the flight computer has it.
   virtual ClosedLoopState reference_initial_state() const = 0;
   /// D₀: covariance of the initial true dispersions δx₀ (truth error coordinates).

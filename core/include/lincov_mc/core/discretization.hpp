@@ -3,7 +3,7 @@
 /// @file
 /// Discretisation of one covariance propagation step — LinCov's augmented system and the flight
 /// filter's P̂ (flight/rendezvous_nav.hpp) alike — Ẏ = F Y + w with w white of PSD Q_c, into
-/// Y(t+Δt) = Φ Y(t) + w_d, Q_d = E[w_d w_dᵀ] = ∫₀^Δt Φ(s) Q_c Φ(s)ᵀ ds (NUMERICS.md "Covariance
+/// Y(t+Δt) = Φ Y(t) + w_d, Q_d = E[w_d w_dᵀ] = ∫₀^Δt Φ(s) Q_c Φ(s)ᵀ ds (docs/numerics.md "Covariance
 /// propagation"), and the covariance step C ← Φ C Φᵀ + Q_d.
 ///
 /// Dense forms (van_loan(), van_loan_taylor()) take the exponential of the whole 2N×2N Van Loan
@@ -18,7 +18,7 @@
 
 namespace lincov_mc::core {
 
-/// Van Loan's method (NUMERICS.md): with M = [[−F, Q_c], [0, Fᵀ]]·Δt, Φ = ((e^M)₂₂)ᵀ and
+/// Van Loan's method (docs/numerics.md): with M = [[−F, Q_c], [0, Fᵀ]]·Δt, Φ = ((e^M)₂₂)ᵀ and
 /// Q_d = Φ·(e^M)₁₂ = ∫₀^Δt Φ(s) Q_c Φ(s)ᵀ ds (symmetrised). Exact for constant F and Q_c.
 /// e^M by van_loan_taylor() when its series converges, else Eigen's Padé.
 void van_loan(const Eigen::MatrixXd& F, const Eigen::MatrixXd& Q_c, double dt_s,

@@ -2,7 +2,7 @@
 
 /// @file
 /// Checking hand-written Jacobians against automatic differentiation (ceres::Jet, header-only) in
-/// error coordinates (DESIGN.md, "Error states").
+/// error coordinates (docs/architecture.md).
 ///
 /// For a model y = f(x) with input layout L_in and output layout L_out (state_layout.hpp), the
 /// error-coordinate Jacobian at x̄ is

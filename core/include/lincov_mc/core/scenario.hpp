@@ -16,7 +16,7 @@
 ///   the second frame rotated by |θ| about θ/|θ|, `T = rotvec_to_dcm(θ)` maps components in the
 ///   second frame to the first.
 /// - First-order Markov parameters (Eq. 56) are given by a steady-state σ and a time constant τ;
-///   τ = +∞ (TOML `inf`) is a random constant. The driving PSD is 2σ²/τ (NUMERICS.md).
+///   τ = +∞ (TOML `inf`) is a random constant. The driving PSD is 2σ²/τ (docs/numerics.md).
 ///
 /// No value the analysis uses has a default in code: each comes from the file (derived values,
 /// marked "derived", are computed from file values by the formula given).
@@ -55,7 +55,7 @@ enum class FilterMode {
   kReference,  ///< "reference": partials along the nominal (reference) trajectory
 };
 
-/// Which side of an event a key time sits on (DESIGN.md, "Events").
+/// Which side of an event a key time sits on (docs/architecture.md, "Events").
 enum class EventSide {
   kNone,    ///< a key time given by `t_s`: after every event at that time
   kBefore,  ///< just before the maneuver (`maneuver−`)

@@ -2,7 +2,7 @@
 
 /// @file
 /// Named state blocks, the ⊕/⊖ maps between a state and its error state, and named views on
-/// error-state vectors and matrices (DESIGN.md, "Error states" and "State layouts").
+/// error-state vectors and matrices (docs/architecture.md and "State layouts").
 ///
 /// A layout is an ordered list of blocks. Each block has a value size (its length in the state
 /// vector x) and an error size (its length in the error state δx):

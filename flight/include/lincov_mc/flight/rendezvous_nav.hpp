@@ -312,7 +312,7 @@ Eigen::MatrixXd nav_dynamics_matrix(const Eigen::VectorXd& xh, const Eigen::Vect
 Eigen::MatrixXd nav_process_noise_psd(const Eigen::VectorXd& xh, const RendezvousNavParams& p);
 
 /// Discrete covariance step of Eq. 94 over dt, exact for A and the PSD held over the step
-/// (Van Loan, NUMERICS.md; by core::discretize_structured()): P̂⁺ = Φ P̂ Φᵀ + Q_d with A and the
+/// (Van Loan, docs/numerics.md; by core::discretize_structured()): P̂⁺ = Φ P̂ Φᵀ + Q_d with A and the
 /// PSD evaluated at xh_lin (x̂ for the EKF, x̄ for the LKF).
 Eigen::MatrixXd propagate_nav_covariance(const Eigen::MatrixXd& P, const Eigen::VectorXd& xh_lin,
                                          const Eigen::Vector3d& omega_meas, double dt,

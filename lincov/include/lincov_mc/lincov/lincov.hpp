@@ -1,13 +1,13 @@
 #pragma once
 
 /// @file
-/// The LinCov engine (DESIGN.md "LinCov"; paper Sec. II.C–E, Eqs. 29–42).
+/// The LinCov engine (docs/lincov.md; paper Sec. II.C–E, Eqs. 29–42).
 ///
 /// run_lincov() flies the system's reference trajectory once with core::fly() (every error and
 /// noise zero, the same event loop the Monte Carlo uses) and carries the augmented covariance
 /// alongside it on the FlightObserver hooks:
 ///
-/// - C_A(0) = [[D₀, D₀M_xᵀ], [M_x D₀, M_x D₀ M_xᵀ + P₀]] (DESIGN.md "Initial covariance");
+/// - C_A(0) = [[D₀, D₀M_xᵀ], [M_x D₀, M_x D₀ M_xᵀ + P₀]] (docs/architecture.md "Keeping the two engines one system");
 /// - each propagation step: Eq. 36 discretised exactly for the step (Φ = e^{𝓕Δt} and
 ///   Q_d = ∫Φ Q_c Φᵀ; core/discretization.hpp: by groups of coupled states and sparse Taylor
 ///   series, or one Van Loan exponential), 𝓕 and the noise PSD evaluated at the step start (or the
@@ -20,7 +20,7 @@
 /// The engine is carried by default in navigation-error coordinates Y = [δx; δe] with
 /// δe = δx̂ − M_x δx (a congruence Y = T X, T = [[I, 0], [−M_x, I]], of the paper's
 /// X = [δx; δx̂]), so P_true is read off a diagonal block instead of being the small difference
-/// of large numbers (NUMERICS.md "Cancellation"). docs/lincov.md has every equation as
+/// of large numbers (docs/numerics.md "Cancellation"). docs/lincov.md has every equation as
 /// implemented.
 
 #include <Eigen/Core>
@@ -81,7 +81,7 @@ struct LinCovOptions {
   /// Health check (smallest eigenvalue ≥ −psd_tolerance · largest) every this many propagation
   /// steps, and after every measurement update, maneuver and at every key time. 0: events only.
   int health_check_every_steps = 20;
-  /// Relative tolerance of the positive semi-definiteness check. NUMERICS.md suggests 1e-12; C_A
+  /// Relative tolerance of the positive semi-definiteness check. a tighter 1e-12 is too strict; C_A
   /// is legitimately near-singular (true and navigation states strongly correlated) and the
   /// symmetric eigen-solver's own error is ~n·ε·largest, so 1e-9 leaves room for n ≈ 250 states
   /// and long runs while still catching a real loss of definiteness.

@@ -1,7 +1,7 @@
 #pragma once
 
 /// @file
-/// The planning loop (DESIGN.md "LinCov", Planning; paper Sec. V.A, Figs. 3–5): LinCov of each
+/// The planning loop (docs/planning.md; paper Sec. V.A, Figs. 3–5): LinCov of each
 /// candidate placement of one midcourse maneuver, and the choice of the least-Δv candidate that
 /// meets an arrival position dispersion requirement.
 ///

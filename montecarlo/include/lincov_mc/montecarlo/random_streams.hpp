@@ -1,7 +1,7 @@
 #pragma once
 
 /// @file
-/// Counter-based random streams for the Monte Carlo (DESIGN.md "Monte Carlo", NUMERICS.md
+/// Counter-based random streams for the Monte Carlo (docs/montecarlo.md, docs/numerics.md
 /// "Random numbers").
 ///
 /// Every draw is a pure function of (seed, sample, stream, draw index), computed with Random123's

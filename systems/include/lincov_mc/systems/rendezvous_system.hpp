@@ -8,7 +8,7 @@
 /// rates, the impulsive maneuvers (CW transfer, midcourse, arrival velocity nulling) and, inside
 /// every propagation step, the continuous attitude control and gyro (Eqs. 2–5, 20–24).
 ///
-/// How continuous control and the gyro enter (DESIGN.md "Control"):
+/// How continuous control and the gyro enter (docs/architecture.md "Keeping the two engines one system"):
 /// - Monte Carlo and the reference: each propagation step (≤ EventTimeline::max_step_s, the
 ///   covariance step) is split into control periods h (the scenario's integration_step_s). Over
 ///   each, the wheel torque T̂_com = ĝ(x̂, ω̃) (Eq. 117) is held (zero-order hold), ω̃ the gyro's
@@ -48,7 +48,7 @@
 
 namespace lincov_mc::systems {
 
-/// How the filter linearizes (DESIGN.md, NUMERICS.md "Lessons"): at x̂ (extended Kalman filter)
+/// How the filter linearizes (docs/numerics.md "What a small independent computation showed"): at x̂ (extended Kalman filter)
 /// or along the stored reference x̂̄ (linearized Kalman filter: ĥ(x̂̄) + Ĥ(x̂̄)(x̂ ⊖ x̂̄), every
 /// partial at x̂̄, and the update applied to the deviation, x̂⁺ = x̂̄ ⊕ ((x̂ ⊖ x̂̄) + K r)).
 enum class RendezvousFilter { kEkf, kReference };
@@ -140,7 +140,7 @@ struct RendezvousOptions {
 
 /// Every input error scaled by `factor`: initial dispersion and knowledge σ, parameter σ (truth
 /// and the filter's), sensor and actuator noise, process-noise PSDs by factor²; the reference
-/// unchanged (the nonlinearity diagnostic, NUMERICS.md).
+/// unchanged (the nonlinearity diagnostic, docs/numerics.md).
 RendezvousOptions scale_errors(RendezvousOptions options, double factor);
 
 /// The reference navigation state at a sorted list of times (the LKF's linearization points).

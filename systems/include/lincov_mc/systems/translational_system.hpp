@@ -19,7 +19,7 @@
 
 namespace lincov_mc::systems {
 
-/// How the filter linearizes its measurement model (DESIGN.md, NUMERICS.md "Lessons").
+/// How the filter linearizes its measurement model (docs/numerics.md "What a small independent computation showed").
 enum class TranslationalFilter {
   kEkf,        ///< partials and predicted measurement at the estimate x̂
   kReference,  ///< linearized Kalman filter: ĥ(x̂_ref) + Ĥ(x̂_ref)(x̂ − x̂_ref), x̂_ref stored
@@ -97,7 +97,7 @@ TranslationalOptions translational_example_a_options();
 
 /// Every error source of `options` scaled by `factor` (σ of initial dispersions and knowledge,
 /// Δv execution, sensor noise and biases; process-noise PSDs by factor²), the reference
-/// unchanged. A nonlinearity shrinks under such scaling while a bug stays (NUMERICS.md).
+/// unchanged. A nonlinearity shrinks under such scaling while a bug stays (docs/numerics.md).
 TranslationalOptions scale_errors(TranslationalOptions options, double factor);
 
 class TranslationalSystem final : public core::ClosedLoopSystem {

@@ -1,7 +1,7 @@
 #pragma once
 
 /// @file
-/// LinCov vs Monte Carlo comparison (DESIGN.md, "Validation"; docs/validation.md).
+/// LinCov vs Monte Carlo comparison (docs/validation.md; docs/validation.md).
 ///
 /// compare() takes what both engines report (core::EngineResults) and compares, at every key
 /// time and for every selected block, the LinCov σ of each component with the Monte Carlo sample

@@ -2,7 +2,7 @@
 
 /// @file
 /// Sampling statistics for comparing a Monte Carlo sample covariance with a LinCov covariance
-/// (NUMERICS.md, "Agreement statistics"; docs/validation.md). All functions are pure and take the
+/// (docs/numerics.md, "Agreement statistics"; docs/validation.md). All functions are pure and take the
 /// number of Monte Carlo samples N; the sample covariance S is the usual unbiased one about the
 /// sample mean (divisor N − 1), so (N − 1)·S ~ Wishart(Σ, N − 1) for Gaussian samples.
 
@@ -48,7 +48,7 @@ struct LikelihoodRatioResult {
 };
 
 /// Likelihood-ratio test of H₀: Cov = Σ₀ for a p×p sample covariance S of N samples
-/// (Mardia, Kent & Bibby 1979, §5.2.1; NUMERICS.md "Whole block"):
+/// (Mardia, Kent & Bibby 1979, §5.2.1; docs/numerics.md "Agreement statistics"):
 ///   λ = n·Σᵢ(λᵢ − ln λᵢ − 1),  λᵢ the eigenvalues of L⁻¹SL⁻ᵀ, Σ₀ = LLᵀ, n = N − 1,
 /// asymptotically χ² with p(p + 1)/2 degrees of freedom (needs p ≪ N). A singular S gives λ = ∞
 /// and p = 0.
