@@ -27,6 +27,7 @@ endif()
 
 list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
 include(LincovMcDependencies)
+include(LincovMcLayers)
 include(LincovMcWarnings)
 
 add_subdirectory(core)

@@ -34,6 +34,18 @@ endif()
 # lincov_mc_add_layer(NAME SOURCES... DEPS ...): one library per folder, linked only downward.
 function(lincov_mc_add_layer name)
   cmake_parse_arguments(L "" "" "SOURCES;DEPS" ${ARGN})
+  # Only downward (cmake/LincovMcLayers.cmake).
+  if(NOT DEFINED LINCOV_MC_LAYER_DEPS_${name})
+    message(FATAL_ERROR "lincov_mc_add_layer(${name}): not a layer of cmake/LincovMcLayers.cmake")
+  endif()
+  foreach(dep IN LISTS L_DEPS)
+    if(dep MATCHES "^lincov_mc::(.+)$" AND NOT CMAKE_MATCH_1 STREQUAL "options")
+      if(NOT CMAKE_MATCH_1 IN_LIST LINCOV_MC_LAYER_DEPS_${name})
+        message(FATAL_ERROR "layer '${name}' may not link ${dep}: it may link only "
+                            "'${LINCOV_MC_LAYER_DEPS_${name}}' (cmake/LincovMcLayers.cmake)")
+      endif()
+    endif()
+  endforeach()
   if(L_SOURCES)
     add_library(lincov_mc_${name} ${L_SOURCES})
     set(scope PUBLIC)

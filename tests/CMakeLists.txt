@@ -7,21 +7,27 @@ add_library(lincov_mc_test_support STATIC support/test_support.cpp support/linea
 target_include_directories(lincov_mc_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/support)
 target_link_libraries(lincov_mc_test_support PUBLIC lincov_mc::core GTest::gtest)
 
-# lincov_mc_add_test(NAME SOURCES... [DEPS ...]): one GoogleTest binary, registered with CTest.
-# LABELS: CTest labels of every test of the binary (`sanitize`: the subset CI runs under
-# AddressSanitizer + UndefinedBehaviorSanitizer, docs/hardening.md).
+# lincov_mc_add_test(NAME SOURCES... [DEPS ...] [LABELS ...] [SLOW filter]): one GoogleTest
+# binary, registered with CTest. Every test is labelled `fast` or `slow`: SLOW is a GoogleTest
+# filter (`Suite.*:Other.Name*`) of the binary's tests that take more than a few seconds; the
+# others are `fast` (`ctest -L fast` runs in under a minute on 2 cores). LABELS are added to every
+# test of the binary (`sanitize`: the subset CI runs under AddressSanitizer +
+# UndefinedBehaviorSanitizer, docs/hardening.md).
 function(lincov_mc_add_test name)
-  cmake_parse_arguments(T "" "" "SOURCES;DEPS;LABELS" ${ARGN})
+  cmake_parse_arguments(T "" "SLOW" "SOURCES;DEPS;LABELS" ${ARGN})
   add_executable(${name} ${T_SOURCES})
   target_link_libraries(${name} PRIVATE lincov_mc_test_support GTest::gtest_main ${T_DEPS})
   target_compile_definitions(${name} PRIVATE
     LINCOV_MC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     LINCOV_MC_EXE="$<TARGET_FILE:lincov-mc>")
-  if(T_LABELS)
+  if(T_SLOW)
     gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
-                         PROPERTIES LABELS "${T_LABELS}")
+                         TEST_FILTER "${T_SLOW}" PROPERTIES LABELS "slow;${T_LABELS}")
+    gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
+                         TEST_FILTER "-${T_SLOW}" PROPERTIES LABELS "fast;${T_LABELS}")
   else()
-    gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+    gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
+                         PROPERTIES LABELS "fast;${T_LABELS}")
   endif()
 endfunction()
 
@@ -35,3 +41,4 @@ add_subdirectory(validation)
 add_subdirectory(app)
 add_subdirectory(consumer)
 add_subdirectory(fuzz)
+add_subdirectory(layering)

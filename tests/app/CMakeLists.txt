@@ -1,5 +1,6 @@
 lincov_mc_add_test(app_cli_test SOURCES validate_cli_test.cpp commands_cli_test.cpp campaign_cli_test.cpp
-                   DEPS nlohmann_json::nlohmann_json lincov_mc::montecarlo)
+                   DEPS nlohmann_json::nlohmann_json lincov_mc::montecarlo
+                   SLOW "CampaignCli.*:CommandsCli.Compare*:CommandsCli.ShardsMerge*:CommandsCli.LincovRunsTheStudy*:CommandsCli.Plan*")
 add_dependencies(app_cli_test lincov-mc)
 
 # Every documented class of bad input and bad option through every command (exit 2, nothing
@@ -18,5 +19,6 @@ lincov_mc_add_test(app_study_test
   SOURCES study_test.cpp ${PROJECT_SOURCE_DIR}/app/study.cpp
           ${PROJECT_SOURCE_DIR}/app/system_factory.cpp
   DEPS lincov_mc::systems lincov_mc::lincov lincov_mc::validation fmt::fmt
-       nlohmann_json::nlohmann_json)
+       nlohmann_json::nlohmann_json
+  SLOW "Study.*")
 target_include_directories(app_study_test PRIVATE ${PROJECT_SOURCE_DIR}/app)

@@ -6,4 +6,4 @@ add_test(NAME consumer_find_package
     -DCONSUMER_SOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/project
     -DSCRATCH_DIR=${CMAKE_CURRENT_BINARY_DIR}/scratch
     -P ${CMAKE_CURRENT_SOURCE_DIR}/run_consumer.cmake)
-set_tests_properties(consumer_find_package PROPERTIES TIMEOUT 600)
+set_tests_properties(consumer_find_package PROPERTIES TIMEOUT 600 LABELS slow)

@@ -8,7 +8,8 @@ lincov_mc_add_test(systems_translational_test
     lincov_mc::systems
     lincov_mc::lincov
     lincov_mc::montecarlo
-    lincov_mc::validation)
+    lincov_mc::validation
+  SLOW "TranslationalSystem.MonteCarlo*:TranslationalSystem.Compare*:TranslationalSystem.Coast*")
 
 # the closed-loop 6-DOF rendezvous system (example_a.toml, example_b.toml): reference, Jacobians,
 # short compares.
@@ -20,7 +21,8 @@ lincov_mc_add_test(systems_rendezvous_test
     lincov_mc::systems
     lincov_mc::lincov
     lincov_mc::montecarlo
-    lincov_mc::validation)
+    lincov_mc::validation
+  SLOW "RendezvousSystem.ShortCompare*:ExampleB.ShortProximityCompare*")
 
 # LinCov's structured propagation against the dense reference path on a short Example A span.
 lincov_mc_add_test(systems_rendezvous_lincov_structure_test
@@ -28,7 +30,8 @@ lincov_mc_add_test(systems_rendezvous_lincov_structure_test
     rendezvous_lincov_structure_test.cpp
   DEPS
     lincov_mc::systems
-    lincov_mc::lincov)
+    lincov_mc::lincov
+  SLOW "*")
 
 # The plan branched at the options' shared flight against full runs, on the short Example A.
 lincov_mc_add_test(systems_rendezvous_plan_branch_test
