@@ -37,6 +37,7 @@
 #include "lincov_mc/montecarlo/replay.hpp"
 #include "lincov_mc/montecarlo/run_folder.hpp"
 #include "lincov_mc/montecarlo/sample_store.hpp"
+#include "lincov_mc/systems/rendezvous_scenario.hpp"
 #include "lincov_mc/systems/translational_system.hpp"
 #include "lincov_mc/truth/jacobian_checks.hpp"
 #include "lincov_mc/truth/rendezvous_checks.hpp"
@@ -533,7 +534,7 @@ int run_check_jacobians(const std::string& scenario_path, const std::string& poi
   } else {
     if (scenario->info.system == core::SystemKind::kRendezvous6Dof) {
       const lincov_mc::truth::RendezvousTruth model(
-          lincov_mc::truth::make_rendezvous_truth_options(*scenario));
+          lincov_mc::systems::rendezvous_truth_options(*scenario));
       append(lincov_mc::truth::check_rendezvous_truth_jacobians(model, points, seed));
     }
     const std::vector<std::string> runnable = lincov_mc::app::buildable_systems();

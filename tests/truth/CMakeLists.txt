@@ -22,4 +22,5 @@ lincov_mc_add_test(truth_rendezvous_test
     rendezvous_truth_test.cpp
     rendezvous_physics_test.cpp
   DEPS
-    lincov_mc::truth)
+    lincov_mc::truth
+    lincov_mc::systems)

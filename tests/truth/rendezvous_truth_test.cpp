@@ -13,6 +13,7 @@
 #include <filesystem>
 #include <lincov_mc/core/jacobian_check.hpp>
 #include <lincov_mc/core/scenario.hpp>
+#include <lincov_mc/systems/rendezvous_scenario.hpp>
 #include <lincov_mc/truth/check_points.hpp>
 #include <lincov_mc/truth/rendezvous_checks.hpp>
 #include <lincov_mc/truth/rendezvous_truth.hpp>
@@ -51,7 +52,7 @@ void expect_all_pass(const std::vector<JacobianCheckResult>& results, int points
 
 TEST(RendezvousTruthLayout, ExampleAHas81ErrorStatesInThePapersOrder) {
   const core::Scenario s = core::load_scenario(shipped("example_a.toml"));
-  const RendezvousTruth m(make_rendezvous_truth_options(s));
+  const RendezvousTruth m(systems::rendezvous_truth_options(s));
   // Eqs. 43–46: 13 + 13 + 57 values; the two quaternions have 3 error states each.
   EXPECT_EQ(m.layout().size(), 13 + 13 + 57);
   EXPECT_EQ(m.layout().error_size(), 81);
@@ -82,7 +83,7 @@ TEST(RendezvousTruthLayout, ExampleAHas81ErrorStatesInThePapersOrder) {
 
 TEST(RendezvousTruthLayout, ExampleBAddsThreeKnowledgeStatesPerFeature) {
   const core::Scenario s = core::load_scenario(shipped("example_b.toml"));
-  const RendezvousTruth m(make_rendezvous_truth_options(s));
+  const RendezvousTruth m(systems::rendezvous_truth_options(s));
   const int n_features = static_cast<int>(s.sensors.optical_camera->features.size());
   ASSERT_EQ(n_features, 3);
   EXPECT_EQ(m.layout().error_size(), 81 + 3 * n_features);
@@ -94,7 +95,7 @@ TEST(RendezvousTruthLayout, ExampleBAddsThreeKnowledgeStatesPerFeature) {
 
 TEST(RendezvousTruthLayout, RejectsTheTranslationalScenario) {
   const core::Scenario s = core::load_scenario(shipped("translational.toml"));
-  EXPECT_THROW(make_rendezvous_truth_options(s), std::invalid_argument);
+  EXPECT_THROW(systems::rendezvous_truth_options(s), std::invalid_argument);
 }
 
 TEST(RendezvousTruthJacobians, EveryJacobianPassesOnRandomModels) {
@@ -106,7 +107,7 @@ TEST(RendezvousTruthJacobians, EveryJacobianPassesOnRandomModels) {
 
 TEST(RendezvousTruthJacobians, EveryJacobianPassesOnExampleAAndB) {
   for (const char* file : {"example_a.toml", "example_b.toml"}) {
-    const RendezvousTruth m(make_rendezvous_truth_options(core::load_scenario(shipped(file))));
+    const RendezvousTruth m(systems::rendezvous_truth_options(core::load_scenario(shipped(file))));
     const auto results = check_rendezvous_truth_jacobians(m, kCheckPoints, kSeed + 1);
     EXPECT_EQ(results.size(), 8u + static_cast<std::size_t>(m.camera_targets())) << file;
     expect_all_pass(results, kCheckPoints);
@@ -245,7 +246,7 @@ TEST(RendezvousTruthModel, ValueRateIsQuaternionKinematicsOfTheTangentRate) {
 
 TEST(RendezvousTruthModel, ProcessNoisePsdIsTheMappedWhiteNoise) {
   const core::Scenario s = core::load_scenario(shipped("example_a.toml"));
-  const RendezvousTruth m(make_rendezvous_truth_options(s));
+  const RendezvousTruth m(systems::rendezvous_truth_options(s));
   checks::Rng rng(6);
   const RendezvousCheckPoint p = random_rendezvous_point(m, rng, 0);
   const RendezvousContinuousJacobians J = m.continuous_jacobians(p.x, p.torque_com_c);

@@ -1,5 +1,5 @@
-// The assembled 6-DOF truth model (rendezvous_truth.hpp): layout, scenario mapping and the
-// hand-written Jacobians. Derivations: docs/models/truth.md, "Assembled model".
+// The assembled 6-DOF truth model (rendezvous_truth.hpp): layout and the hand-written
+// Jacobians. Derivations: docs/models/truth.md, "Assembled model".
 
 #include "lincov_mc/truth/rendezvous_truth.hpp"
 
@@ -7,8 +7,6 @@
 #include <stdexcept>
 #include <string>
 #include <utility>
-
-#include "lincov_mc/core/scenario.hpp"
 
 namespace lincov_mc::truth {
 
@@ -22,101 +20,7 @@ using Eigen::VectorXd;
 /// 3×3 block (row, col) of m.
 Eigen::Block<MatrixXd, 3, 3> b3(MatrixXd& m, int row, int col) { return m.block<3, 3>(row, col); }
 
-MarkovStats stats(double sigma, double tau_s) { return MarkovStats{sigma, tau_s}; }
-
-void set_aero_errors(RendezvousVehicle& v, const core::Vehicle& s) {
-  v.mass_kg = s.mass_kg;
-  v.inertia_kg_m2 = s.inertia_kg_m2;
-  v.aero.cd = s.drag_coefficient;
-  v.aero.area = s.drag_area_m2;
-  v.aero.r_cp_b = s.center_of_pressure_body_m;
-  const double tau = s.aero.time_constant_s;
-  v.b_cd = stats(s.aero.drag_coefficient_sigma, tau);
-  v.b_area = stats(s.aero.drag_area_sigma, tau);
-  v.f_cp = stats(s.aero.cp_scale_factor_sigma, tau);
-  v.eps_cp = stats(s.aero.cp_direction_sigma_rad, tau);
-  v.b_cp = stats(s.aero.cp_bias_sigma_m, tau);
-}
-
 }  // namespace
-
-RendezvousTruthOptions make_rendezvous_truth_options(const core::Scenario& s) {
-  const std::string file = s.source_path.string();
-  if (s.info.system != core::SystemKind::kRendezvous6Dof) {
-    throw std::invalid_argument("make_rendezvous_truth_options: scenario '" + file +
-                                "' is for system '" + s.info.system_name +
-                                "', expected 'rendezvous_6dof'");
-  }
-  auto need = [&](bool present, const char* section) {
-    if (!present) {
-      throw std::invalid_argument("make_rendezvous_truth_options: scenario '" + file +
-                                  "' has no [" + section + "] section");
-    }
-  };
-  need(s.sensors.gyro.has_value(), "sensors.gyro");
-  need(s.sensors.star_camera.has_value(), "sensors.star_camera");
-  need(s.sensors.optical_camera.has_value(), "sensors.optical_camera");
-  need(s.actuators.thrusters.has_value(), "actuators.thrusters");
-  need(s.actuators.wheels.has_value(), "actuators.wheels");
-
-  RendezvousTruthOptions o;
-  o.gravity.mu = s.environment.mu_m3_per_s2;
-  o.gravity.radius = s.environment.earth_radius_m;
-  o.gravity.j2 = s.environment.j2;
-  const core::Atmosphere& atm = s.environment.atmosphere;
-  o.atmosphere.rho0 = atm.reference_density_kg_per_m3;
-  o.atmosphere.h0 = atm.reference_altitude_m;
-  o.atmosphere.scale_height = atm.scale_height_m;
-  o.atmosphere.earth_radius = s.environment.earth_radius_m;
-  o.atm_b_hs = stats(atm.scale_height_sigma, atm.time_constant_s);
-  o.atm_b_rho0 = stats(atm.density_sigma, atm.time_constant_s);
-
-  set_aero_errors(o.object, s.object);
-  set_aero_errors(o.chaser, s.chaser);
-  const core::Disturbances& d = s.errors.disturbances;
-  o.object.accel_psd_m2_per_s3 =
-      d.vehicle_accel_psd_m2_per_s3 + s.object.aero.unmodeled_accel_psd_m2_per_s3;
-  o.chaser.accel_psd_m2_per_s3 =
-      d.vehicle_accel_psd_m2_per_s3 + s.chaser.aero.unmodeled_accel_psd_m2_per_s3;
-  o.object.torque_psd_n2_m2_s = d.object_torque_psd_n2_m2_s;
-  o.chaser.torque_psd_n2_m2_s = d.chaser_torque_psd_n2_m2_s;
-
-  const core::Gyro& g = *s.sensors.gyro;
-  o.gyro_f = stats(g.scale_factor_sigma, g.parameter_time_constant_s);
-  o.gyro_eps = stats(g.misalignment_sigma_rad, g.parameter_time_constant_s);
-  o.gyro_b = stats(g.bias_sigma_rad_per_s, g.parameter_time_constant_s);
-  o.gyro_arw_psd_rad2_per_s = g.random_walk_psd_rad2_per_s;
-
-  const core::StarCamera& sc = *s.sensors.star_camera;
-  o.starcam_eps = stats(sc.misalignment_sigma_rad, sc.parameter_time_constant_s);
-  o.q_starcam_c = core::rotvec_to_quat(sc.mounting_rotvec_rad);
-  o.starcam_noise_sigma_rad = sc.noise_sigma_rad;
-
-  const core::OpticalCamera& cam = *s.sensors.optical_camera;
-  o.optrk_eps = stats(cam.misalignment_sigma_rad, cam.parameter_time_constant_s);
-  o.camera.T_optrk_c = core::rotvec_to_dcm(cam.mounting_rotvec_rad);
-  o.camera.r_optrk_c = cam.position_body_m;
-  o.camera_noise_sigma_rad = cam.noise_sigma_rad;
-  if (cam.tracking == core::TrackingMode::kFeatures) {
-    for (const core::Feature& f : cam.features) {
-      o.features.push_back(RendezvousFeature{f.name, f.position_object_m});
-    }
-    o.feature_knowledge_sigma_m = cam.feature_knowledge_sigma_m;
-  }
-
-  const core::Wheels& wh = *s.actuators.wheels;
-  o.torque_f = stats(wh.scale_factor_sigma, wh.parameter_time_constant_s);
-  o.torque_eps = stats(wh.direction_sigma_rad, wh.parameter_time_constant_s);
-  o.torque_b = stats(wh.bias_sigma_n_m, wh.parameter_time_constant_s);
-  o.wheel_noise_psd_n2_m2_s = wh.noise_psd_n2_m2_s;
-
-  const core::Thrusters& th = *s.actuators.thrusters;
-  o.dv_f = stats(th.scale_factor_sigma, th.parameter_time_constant_s);
-  o.dv_eps = stats(th.direction_sigma_rad, th.parameter_time_constant_s);
-  o.dv_b = stats(th.bias_sigma_m_per_s, th.parameter_time_constant_s);
-  o.dv_noise_sigma_m_per_s = th.noise_sigma_m_per_s;
-  return o;
-}
 
 RendezvousTruth::RendezvousTruth(RendezvousTruthOptions options) : options_(std::move(options)) {
   const RendezvousTruthOptions& m = options_;

@@ -4,7 +4,7 @@
 /// The 6-DOF rendezvous system built from a scenario file (`system = "rendezvous_6dof"`,
 /// docs/scenarios.md; scenarios/example_a.toml, example_b.toml). Mapping
 /// (docs/models/rendezvous_system.md, "From the scenario"):
-/// - the truth model: truth::make_rendezvous_truth_options() (every truth constant);
+/// - the truth model: rendezvous_truth_options() (every truth constant);
 /// - the flight computer's constants: matched_nav_params() — the paper's filter is tuned to the
 ///   truth's statistics, so its gravity, object inertia, parameter σ and τ, noise PSDs, camera
 ///   mounts and noise are the truth's (Table 1);
@@ -23,6 +23,12 @@
 #include "lincov_mc/systems/rendezvous_system.hpp"
 
 namespace lincov_mc::systems {
+
+/// Every constant of the truth model from a rendezvous_6dof scenario (docs/models/truth.md,
+/// "From the scenario").
+/// @throws std::invalid_argument if the scenario is not a rendezvous_6dof one or lacks a sensor
+///         or actuator section the truth model needs.
+truth::RendezvousTruthOptions rendezvous_truth_options(const core::Scenario& s);
 
 /// The flight computer's constants equal to the truth model's (file comment).
 flight::RendezvousNavParams matched_nav_params(const truth::RendezvousTruth& truth);

@@ -36,10 +36,6 @@
 #include "lincov_mc/truth/rigid_body.hpp"
 #include "lincov_mc/truth/sensors.hpp"
 
-namespace lincov_mc::core {
-struct Scenario;
-}
-
 namespace lincov_mc::truth {
 
 /// Steady-state 1σ and time constant of a group of first-order Markov parameters (Eq. 56).
@@ -64,8 +60,8 @@ struct RendezvousFeature {
   Eigen::Vector3d position_object_m = Eigen::Vector3d::Zero();
 };
 
-/// Every constant of the assembled truth model (SI, 1σ). make_rendezvous_truth_options() fills it
-/// from a scenario.
+/// Every constant of the assembled truth model (SI, 1σ). The system fills it from its scenario
+/// (systems::rendezvous_truth_options()); the truth model never sees a scenario.
 struct RendezvousTruthOptions {
   GravityModel gravity;
   AtmosphereModel atmosphere;
@@ -91,11 +87,6 @@ struct RendezvousTruthOptions {
   bool aerodynamics = true;
   bool gravity_gradient_torque = true;
 };
-
-/// The options of the rendezvous_6dof scenario `s` (docs/models/truth.md, "From the scenario").
-/// @throws std::invalid_argument if the scenario is not a rendezvous_6dof one or lacks a sensor
-/// or actuator section the truth model needs.
-RendezvousTruthOptions make_rendezvous_truth_options(const core::Scenario& s);
 
 /// Error-state offsets of the blocks (value offsets = error offsets + 1 per attitude before).
 struct RendezvousOffsets {
