@@ -6,8 +6,7 @@
 #include <vector>
 
 #include "lincov_mc/core/input_error.hpp"
-#include "lincov_mc/systems/rendezvous_scenario.hpp"
-#include "lincov_mc/systems/translational_scenario.hpp"
+#include "lincov_mc/systems/registry.hpp"
 
 namespace lincov_mc::app {
 
@@ -32,15 +31,16 @@ std::string joined(const std::vector<std::string>& names) {
 
 }  // namespace
 
-std::vector<std::string> buildable_systems() { return {"rendezvous_6dof", "translational_3dof"}; }
+std::vector<std::string> buildable_systems() {
+  std::vector<std::string> names;
+  for (const systems::SystemEntry& e : systems::system_registry()) names.emplace_back(e.name);
+  return names;
+}
 
 std::unique_ptr<core::ClosedLoopSystem> make_system(const core::Scenario& scenario,
                                                     const SystemRequest& request) {
-  if (scenario.info.system == core::SystemKind::kTranslational3Dof) {
-    return systems::make_translational_system(scenario, request.filter, request.error_scale);
-  }
-  if (scenario.info.system == core::SystemKind::kRendezvous6Dof) {
-    return systems::make_rendezvous_system(scenario, request.filter, request.error_scale);
+  if (const systems::SystemEntry* entry = systems::find_system(scenario.info.system_name)) {
+    return entry->make(scenario, request.filter, request.error_scale);
   }
   const std::string file = scenario.source_path.string();
   throw core::InputError(

@@ -1,8 +1,8 @@
 #pragma once
 
 /// @file
-/// Builds the closed-loop system a scenario names (`scenario.system`) — the one place the app
-/// knows which systems exist.
+/// Builds the closed-loop system a scenario names (`scenario.system`) from the systems' registry
+/// (systems/registry.hpp), with the command line's choices; an unknown system is bad input.
 
 #include <memory>
 #include <optional>

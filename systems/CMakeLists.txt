@@ -8,6 +8,7 @@ lincov_mc_add_layer(systems
     src/rendezvous_second_order.cpp
     src/rendezvous_scenario.cpp
     src/event_timeline.cpp
+    src/registry.cpp
   DEPS
     lincov_mc::truth
     lincov_mc::flight)
