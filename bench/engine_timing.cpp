@@ -128,7 +128,7 @@ int rendezvous(const std::string& file, long mc_samples, int repeats) {
   const sys::RendezvousOptions base = sys::rendezvous_options_from_scenario(scenario);
   const sys::RendezvousSystem system(base);
   std::cout << scenario.info.name << " (" << file << ", filter "
-            << (base.filter == sys::RendezvousFilter::kReference ? "reference" : "ekf")
+            << (base.filter == lincov_mc::core::FilterMode::kReference ? "reference" : "ekf")
             << "), medians of " << repeats << " runs\n";
 
   lincov_mc::lincov::LinCovResults last;
@@ -137,8 +137,8 @@ int rendezvous(const std::string& file, long mc_samples, int repeats) {
             << " s CPU (" << last.steps << " steps, " << last.exponentials << " exponentials)\n";
   // The same run with the second-order validity index at every update and burn (issue #22:
   // within 2x of one run), each filter, the ratio of medians taken in this invocation.
-  for (const sys::RendezvousFilter f :
-       {sys::RendezvousFilter::kEkf, sys::RendezvousFilter::kReference}) {
+  for (const lincov_mc::core::FilterMode f :
+       {lincov_mc::core::FilterMode::kEkf, lincov_mc::core::FilterMode::kReference}) {
     sys::RendezvousOptions fo = base;
     fo.filter = f;
     const sys::RendezvousSystem fs(fo);
@@ -149,7 +149,7 @@ int rendezvous(const std::string& file, long mc_samples, int repeats) {
     const Timing valid = time_median(
         repeats, [&] { events = lincov_mc::lincov::run_lincov(fs, with).validity.size(); });
     std::cout << "  LinCov with --validity ("
-              << (f == sys::RendezvousFilter::kEkf ? "ekf" : "reference") << "): " << valid.cpu_s
+              << (f == lincov_mc::core::FilterMode::kEkf ? "ekf" : "reference") << "): " << valid.cpu_s
               << " s CPU against " << plain.cpu_s << " s without, ratio "
               << valid.cpu_s / plain.cpu_s << " (" << events << " events)\n";
   }

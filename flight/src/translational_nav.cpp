@@ -109,7 +109,7 @@ MatrixXd guidance_dv_jacobian(const VectorXd& xh, double t_s, const Translationa
                               const TranslationalNavParams& p) {
   Eigen::Matrix<double, 3, 6> J_rel = Eigen::Matrix<double, 3, 6>::Zero();
   J_rel.rightCols<3>() = -Matrix3d::Identity();
-  if (g.kind != TranslationalManeuverKind::kNullVelocity) {
+  if (g.kind != core::ManeuverKind::kNullVelocity) {
     const core::CwBlocks<double> b = core::cw_blocks(p.mean_motion, g.t_arrival_s - t_s);
     J_rel.leftCols<3>() = -Eigen::PartialPivLU<Matrix3d>(b.rv).solve(b.rr);
   }

@@ -11,10 +11,6 @@ namespace lincov_mc::systems {
 
 namespace {
 
-RendezvousFilter filter_of(core::FilterMode mode) {
-  return mode == core::FilterMode::kEkf ? RendezvousFilter::kEkf : RendezvousFilter::kReference;
-}
-
 RendezvousInitialSigma sigma_of(const core::InitialKnowledge& k, double chaser_rate_sigma) {
   RendezvousInitialSigma s;
   s.object_r_m = k.object_position_sigma_m;
@@ -174,7 +170,7 @@ RendezvousOptions rendezvous_options_from_scenario(const core::Scenario& s) {
   o.control.switch_range_m = ac.pointing_range_m;
   o.control.boresight_c = o.truth.camera.T_optrk_c.transpose() * Eigen::Vector3d::UnitZ();
   o.control.q_des_o = core::rotvec_to_quat(ac.desired_offset_object_rotvec_rad);
-  o.filter = filter_of(s.info.filter);
+  o.filter = s.info.filter;
 
   o.altitude_m = s.orbit.altitude_m;
   o.inclination_rad = s.orbit.inclination_rad;
@@ -236,7 +232,7 @@ std::unique_ptr<core::ClosedLoopSystem> make_rendezvous_system(
     const core::Scenario& scenario, std::optional<core::FilterMode> filter_override,
     double error_scale) {
   RendezvousOptions options = rendezvous_options_from_scenario(scenario);
-  if (filter_override) options.filter = filter_of(*filter_override);
+  if (filter_override) options.filter = *filter_override;
   if (error_scale != 1.0) options = scale_errors(options, error_scale);
   return std::make_unique<RendezvousSystem>(options);
 }

@@ -48,7 +48,7 @@ core::SecondOrderTerms terms(core::SecondOrderArgument argument, core::ErrorHess
 
 std::optional<core::SecondOrderTerms> RendezvousSystem::measurement_second_order(
     const core::ClosedLoopState& ref, int sensor, const core::ArgumentSigmas& sigma) const {
-  const bool lkf = options_.filter == RendezvousFilter::kReference;
+  const bool lkf = options_.filter == core::FilterMode::kReference;
   const core::StateLayout& layout = truth_.layout();
   const core::StateLayout& nav = flight::rendezvous_nav_layout();
   const flight::RendezvousNavParams& p = options_.nav;

@@ -240,7 +240,7 @@ RendezvousSystem::RendezvousSystem(const RendezvousOptions& options)
       "RendezvousSystem", o.duration_s, o.covariance_step_s, o.output_interval_s,
       {{"star_camera", o.star_camera_interval_s}, {"optical_camera", o.optical_camera_interval_s}},
       burns, key_times);
-  if (o.filter == RendezvousFilter::kReference) {
+  if (o.filter == core::FilterMode::kReference) {
     // The reference flight (EKF and LKF coincide on it: x̂ = x̂̄) gives the linearization points.
     ReferenceRecorder rec;
     core::ClosedLoopState s = reference_initial_state();
@@ -488,7 +488,7 @@ void RendezvousSystem::propagate(core::ClosedLoopState& s, double t_end_s,
 void RendezvousSystem::measure_and_update(core::ClosedLoopState& s, int sensor,
                                           core::RandomDraws* draws) const {
   const VectorXd xl = linearization_point(s, false);
-  const bool lkf = options_.filter == RendezvousFilter::kReference;
+  const bool lkf = options_.filter == core::FilterMode::kReference;
   const core::StateLayout& nav = flight::rendezvous_nav_layout();
   VectorXd r;
   MatrixXd H;

@@ -7,27 +7,6 @@
 
 namespace lincov_mc::systems {
 
-namespace {
-
-TranslationalFilter filter_of(core::FilterMode mode) {
-  return mode == core::FilterMode::kEkf ? TranslationalFilter::kEkf
-                                        : TranslationalFilter::kReference;
-}
-
-flight::TranslationalManeuverKind guidance_kind(core::ManeuverKind kind) {
-  switch (kind) {
-    case core::ManeuverKind::kCwTarget:
-      return flight::TranslationalManeuverKind::kCwTarget;
-    case core::ManeuverKind::kCwMidcourse:
-      return flight::TranslationalManeuverKind::kCwMidcourse;
-    case core::ManeuverKind::kNullVelocity:
-      return flight::TranslationalManeuverKind::kNullVelocity;
-  }
-  throw std::logic_error("translational_options_from_scenario: unknown maneuver kind");
-}
-
-}  // namespace
-
 TranslationalOptions translational_options_from_scenario(const core::Scenario& s) {
   if (s.info.system != core::SystemKind::kTranslational3Dof || !s.truth ||
       !s.sensors.range_camera || !s.actuators.thrusters) {
@@ -39,7 +18,7 @@ TranslationalOptions translational_options_from_scenario(const core::Scenario& s
   o.dynamics = s.truth->dynamics == core::TruthDynamics::kTwoBodyJ2
                    ? truth::TranslationalDynamics::kTwoBodyJ2
                    : truth::TranslationalDynamics::kCw;
-  o.filter = filter_of(s.info.filter);
+  o.filter = s.info.filter;
 
   o.mu_m3_per_s2 = s.environment.mu_m3_per_s2;
   o.earth_radius_m = s.environment.earth_radius_m;
@@ -64,7 +43,7 @@ TranslationalOptions translational_options_from_scenario(const core::Scenario& s
     TranslationalManeuverOptions man;
     man.name = m.name;
     man.t_s = m.t_s;
-    man.guidance.kind = guidance_kind(m.kind);
+    man.guidance.kind = m.kind;
     man.guidance.aim_lvlh_m = m.aim_lvlh_m;
     man.guidance.t_arrival_s = m.arrival_t_s;
     o.maneuvers.push_back(std::move(man));
@@ -105,7 +84,7 @@ std::unique_ptr<core::ClosedLoopSystem> make_translational_system(
     const core::Scenario& scenario, std::optional<core::FilterMode> filter_override,
     double error_scale) {
   TranslationalOptions options = translational_options_from_scenario(scenario);
-  if (filter_override) options.filter = filter_of(*filter_override);
+  if (filter_override) options.filter = *filter_override;
   if (error_scale != 1.0) options = scale_errors(options, error_scale);
   return std::make_unique<TranslationalSystem>(options);
 }

@@ -24,7 +24,7 @@ std::optional<core::SecondOrderTerms> TranslationalSystem::measurement_second_or
     const core::ClosedLoopState& ref, int /*sensor*/, const core::ArgumentSigmas& sigma) const {
   const Eigen::Matrix3d T_cam = camera_frame(ref.t_s);
   // Steps of 1 % of σ, at most 1e-3 (rendezvous_second_order.cpp says why).
-  if (options_.filter == TranslationalFilter::kReference) {
+  if (options_.filter == core::FilterMode::kReference) {
     // ĥ(x̂̄) + Ĥ(x̂ − x̂̄) against h(x): second order in the dispersion δx.
     const truth::TranslationalTruthParams& p = truth_params_;
     auto h = [&p, &T_cam](const auto& x) { return truth::translational_measurement(x, T_cam, p); };

@@ -81,13 +81,13 @@ class ReferenceRecorder final : public core::FlightObserver {
 TranslationalOptions translational_example_a_options() {
   TranslationalOptions o;
   flight::TranslationalGuidance target;
-  target.kind = flight::TranslationalManeuverKind::kCwTarget;
+  target.kind = core::ManeuverKind::kCwTarget;
   target.aim_lvlh_m = Vector3d(-10.0, 0.0, 0.0);
   target.t_arrival_s = 1800.0;
   flight::TranslationalGuidance midcourse = target;
-  midcourse.kind = flight::TranslationalManeuverKind::kCwMidcourse;
+  midcourse.kind = core::ManeuverKind::kCwMidcourse;
   flight::TranslationalGuidance arrival = target;
-  arrival.kind = flight::TranslationalManeuverKind::kNullVelocity;
+  arrival.kind = core::ManeuverKind::kNullVelocity;
   o.maneuvers = {
       {"transfer", 600.0, target}, {"midcourse", 1500.0, midcourse}, {"arrival", 1800.0, arrival}};
   return o;
@@ -138,7 +138,7 @@ TranslationalSystem::TranslationalSystem(const TranslationalOptions& options) : 
 
   std::vector<TimedManeuver> burns;
   for (const TranslationalManeuverOptions& mo : options_.maneuvers) {
-    if (mo.guidance.kind != flight::TranslationalManeuverKind::kNullVelocity &&
+    if (mo.guidance.kind != core::ManeuverKind::kNullVelocity &&
         !(mo.guidance.t_arrival_s > mo.t_s)) {
       throw std::invalid_argument("TranslationalSystem: maneuver '" + mo.name +
                                   "' has t_arrival_s not after its burn time");
@@ -408,7 +408,7 @@ void TranslationalSystem::measure_and_update(core::ClosedLoopState& s, int /*sen
   MatrixXd H;
   VectorXd z_hat;
   const bool have_ref = k >= 0 && static_cast<std::size_t>(k) < reference_nav_.size();
-  if (options_.filter == TranslationalFilter::kReference && have_ref) {
+  if (options_.filter == core::FilterMode::kReference && have_ref) {
     const VectorXd& xr = reference_nav_[static_cast<std::size_t>(k)];
     H = flight::nav_measurement_jacobian(xr, T_cam);
     z_hat = flight::nav_measurement<double>(xr, T_cam) + H * (s.x_hat - xr);

@@ -125,8 +125,8 @@ TEST(TranslationalNav, RelativeLvlhAndMeasurementJacobiansMatchAutodiff) {
 
 TEST(TranslationalNav, GuidanceAndBurnJacobiansMatchAutodiff) {
   const TranslationalNavParams p = params();
-  for (TranslationalManeuverKind kind :
-       {TranslationalManeuverKind::kCwTarget, TranslationalManeuverKind::kNullVelocity}) {
+  for (core::ManeuverKind kind :
+       {core::ManeuverKind::kCwTarget, core::ManeuverKind::kNullVelocity}) {
     TranslationalGuidance g;
     g.kind = kind;
     g.aim_lvlh_m = Vector3d(-10.0, 0.0, 0.0);

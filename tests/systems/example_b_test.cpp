@@ -86,7 +86,7 @@ TEST(ExampleB, HandWrittenAndAutodiffJacobianStructsAgreeAlongTheApproach) {
 // same samples.
 TEST(ExampleB, ShortProximityCompareAgreesAndCatchesAWrongGain) {
   RendezvousOptions o = scale_errors(scenario_options("example_b_short.toml"), 0.01);
-  o.filter = RendezvousFilter::kReference;
+  o.filter = core::FilterMode::kReference;
   const RendezvousSystem sys(o);
   EXPECT_EQ(sys.maneuvers().size(), 21u);
   const lincov::LinCovResults lc = lincov::run_lincov(sys);

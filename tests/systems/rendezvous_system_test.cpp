@@ -114,13 +114,13 @@ validation::Comparison compare_runs(const core::ClosedLoopSystem& sys,
 // measurement models visibly nonlinear; docs/models/rendezvous_system.md gives the figures at
 // K = 1, 0.1, 0.01); at ×0.01 the nonlinearity is gone and what remains is the linear algebra of
 // the two engines, which must agree. Bound: each row's s/σ inside the family-wise chi-square
-// interval of a sample σ, Bonferroni at α = 1 % over all rows (validation/, docs/numerics.md): a correct
-// LinCov passes with probability ≥ 0.99; for this fixed seed it does. Then LinCov of the same
-// system with the optical camera's noise σ ×0.5 (truth and filter) must disagree with the same
+// interval of a sample σ, Bonferroni at α = 1 % over all rows (validation/, docs/numerics.md): a
+// correct LinCov passes with probability ≥ 0.99; for this fixed seed it does. Then LinCov of the
+// same system with the optical camera's noise σ ×0.5 (truth and filter) must disagree with the same
 // samples.
 TEST(RendezvousSystem, ShortCompareAgreesAtSmallErrorsAndCatchesAWrongCameraNoise) {
   RendezvousOptions o = scale_errors(short_example_a(160.0, 80.0), 0.01);
-  o.filter = RendezvousFilter::kReference;
+  o.filter = core::FilterMode::kReference;
   const RendezvousSystem sys(o);
   const lincov::LinCovResults lc = lincov::run_lincov(sys);
   const montecarlo::MonteCarloRun mc = test::run_mc(sys, 200, 11);
@@ -171,7 +171,7 @@ class RejectionCounter final : public core::FlightObserver {
 // per update, 0.05 expected).
 TEST(RendezvousSystem, LinearizedFilterStarCameraUpdatesAreNotGatedAtTableOneErrors) {
   RendezvousOptions o = short_example_a(250.0, 240.0);
-  o.filter = RendezvousFilter::kReference;
+  o.filter = core::FilterMode::kReference;
   const RendezvousSystem sys(o);
   const core::StateLayout& truth = sys.truth_layout();
   const core::StateLayout& nav = sys.nav_layout();

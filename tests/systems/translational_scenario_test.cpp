@@ -100,14 +100,14 @@ TEST(TranslationalScenario, FactoryBuildsTheSystemWithFilterOverride) {
   EXPECT_EQ(from_file->name(), "translational_3dof");
   const auto* sys = dynamic_cast<const TranslationalSystem*>(from_file.get());
   ASSERT_NE(sys, nullptr);
-  EXPECT_EQ(sys->options().filter, TranslationalFilter::kEkf);
+  EXPECT_EQ(sys->options().filter, core::FilterMode::kEkf);
   EXPECT_EQ(sys->timeline().max_step_s, 1.0);
 
   const std::unique_ptr<core::ClosedLoopSystem> overridden =
       make_translational_system(s, core::FilterMode::kReference);
   const auto* ref = dynamic_cast<const TranslationalSystem*>(overridden.get());
   ASSERT_NE(ref, nullptr);
-  EXPECT_EQ(ref->options().filter, TranslationalFilter::kReference);
+  EXPECT_EQ(ref->options().filter, core::FilterMode::kReference);
 }
 
 TEST(TranslationalScenario, RejectsOtherSystems) {

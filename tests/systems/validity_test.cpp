@@ -32,7 +32,7 @@ core::Scenario scenario(const char* file) {
   return core::load_scenario(std::filesystem::path(LINCOV_MC_SOURCE_DIR) / "scenarios" / file);
 }
 
-RendezvousOptions example_a(RendezvousFilter filter) {
+RendezvousOptions example_a(core::FilterMode filter) {
   RendezvousOptions o = rendezvous_options_from_scenario(scenario("example_a.toml"));
   o.filter = filter;
   return o;
@@ -110,12 +110,12 @@ constexpr double kHessianRel = 1e-4;
 constexpr double kFdFactor = 0.03;
 
 TEST(Validity, RendezvousMeasurementHessiansMatchDifferencesOfTheHandWrittenJacobians) {
-  for (RendezvousFilter filter : {RendezvousFilter::kEkf, RendezvousFilter::kReference}) {
+  for (core::FilterMode filter : {core::FilterMode::kEkf, core::FilterMode::kReference}) {
     const RendezvousSystem sys(example_a(filter));
     const core::ClosedLoopState s = sys.reference_initial_state();
     const core::ArgumentSigmas sig = initial_sigmas(sys);
     const flight::RendezvousNavParams& p = sys.options().nav;
-    const bool lkf = filter == RendezvousFilter::kReference;
+    const bool lkf = filter == core::FilterMode::kReference;
     for (int sensor :
          {RendezvousSystem::kSensorStarCamera, RendezvousSystem::kSensorOpticalCamera}) {
       const auto terms = sys.measurement_second_order(s, sensor, sig);
@@ -150,7 +150,7 @@ TEST(Validity, RendezvousMeasurementHessiansMatchDifferencesOfTheHandWrittenJaco
 }
 
 TEST(Validity, TranslationalHessiansMatchDifferencesOfTheHandWrittenJacobians) {
-  for (TranslationalFilter filter : {TranslationalFilter::kEkf, TranslationalFilter::kReference}) {
+  for (core::FilterMode filter : {core::FilterMode::kEkf, core::FilterMode::kReference}) {
     TranslationalOptions o =
         translational_options_from_scenario(scenario("translational_coast.toml"));
     o.filter = filter;
@@ -161,7 +161,7 @@ TEST(Validity, TranslationalHessiansMatchDifferencesOfTheHandWrittenJacobians) {
     const auto terms = sys.measurement_second_order(s, 0, sig);
     ASSERT_TRUE(terms.has_value());
     std::vector<MatrixXd> fd;
-    if (filter == TranslationalFilter::kReference) {
+    if (filter == core::FilterMode::kReference) {
       const auto jac = [&](const VectorXd& x) {
         return truth::translational_measurement_jacobian(x, T_cam, sys.truth_params());
       };
@@ -175,7 +175,7 @@ TEST(Validity, TranslationalHessiansMatchDifferencesOfTheHandWrittenJacobians) {
     }
     expect_hessians_close(
         terms->hessians, fd,
-        filter == TranslationalFilter::kReference ? sig.dx : VectorXd(sig.de.cwiseMax(sig.dx_hat)),
+        filter == core::FilterMode::kReference ? sig.dx : VectorXd(sig.de.cwiseMax(sig.dx_hat)),
         terms->active, kHessianRel, "translational measurement");
   }
 }
@@ -262,7 +262,7 @@ TEST(Validity, IndexScalesWithTheErrorScaleOnTheCoast) {
 }
 
 TEST(Validity, IndexScalesWithTheErrorScaleOnShortExampleA) {
-  for (RendezvousFilter filter : {RendezvousFilter::kEkf, RendezvousFilter::kReference}) {
+  for (core::FilterMode filter : {core::FilterMode::kEkf, core::FilterMode::kReference}) {
     RendezvousOptions o = example_a(filter);
     o.duration_s = 250.0;
     RendezvousManeuverOptions transfer = o.maneuvers.front();
@@ -271,7 +271,7 @@ TEST(Validity, IndexScalesWithTheErrorScaleOnShortExampleA) {
     o.maneuvers = {transfer};
     const std::vector<lincov::ValidityEvent> k1 = validity_run(RendezvousSystem(o));
     expect_index_scales(k1, validity_run(RendezvousSystem(scale_errors(o, 0.1))),
-                        filter == RendezvousFilter::kEkf ? "example A, ekf" : "example A, lkf");
+                        filter == core::FilterMode::kEkf ? "example A, ekf" : "example A, lkf");
     bool maneuver = false;
     for (const auto& e : k1) maneuver |= e.kind == lincov::ValidityEvent::Kind::kManeuver;
     EXPECT_TRUE(maneuver);

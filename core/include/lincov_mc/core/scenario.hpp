@@ -49,10 +49,14 @@ enum class TruthDynamics {
   kCw,         ///< "cw": the chaser's relative LVLH state by Clohessy-Wiltshire (exact tests)
 };
 
-/// How the flight software's navigation filter is linearized (`scenario.filter`).
+/// How the flight software's navigation filter is linearized (`scenario.filter`, `--filter`); the
+/// one enum every system's filter takes (docs/numerics.md, "What a small independent
+/// computation showed", for why both exist).
 enum class FilterMode {
-  kEkf,        ///< "ekf": extended Kalman filter, partials at the current estimate
-  kReference,  ///< "reference": partials along the nominal (reference) trajectory
+  kEkf,  ///< "ekf": extended Kalman filter, partials and predicted measurement at x̂
+  /// "reference": linearized Kalman filter along the stored reference x̂̄: ĥ(x̂̄) + Ĥ(x̂̄)(x̂ ⊖ x̂̄),
+  /// every partial at x̂̄, the update applied to the deviation, x̂⁺ = x̂̄ ⊕ ((x̂ ⊖ x̂̄) + K r).
+  kReference,
 };
 
 /// Which side of an event a key time sits on (docs/architecture.md, "Events").
@@ -62,11 +66,14 @@ enum class EventSide {
   kAfter,   ///< just after the maneuver (`maneuver+`)
 };
 
-/// The kind of an impulsive maneuver (`maneuvers[i].kind`).
+/// The kind of an impulsive maneuver (`maneuvers[i].kind`); the flight software's CW guidance
+/// takes it as well (flight/translational_nav.hpp).
 enum class ManeuverKind {
-  kCwTarget,      ///< "cw_target": CW targeting to an aim point at an arrival time (Eq. 111)
+  /// "cw_target": CW targeting to an aim point at an arrival time (Eq. 111):
+  /// Δv = Φrv⁻¹(t_f)[r_aim − Φrr(t_f) r̂] − v̂, t_f = t_arrival − t.
+  kCwTarget,
   kCwMidcourse,   ///< "cw_midcourse": re-targets its cw_target's aim point and arrival time
-  kNullVelocity,  ///< "null_velocity": nulls the LVLH relative velocity at its cw_target's arrival
+  kNullVelocity,  ///< "null_velocity": Δv = −v̂, nulls the LVLH relative velocity at arrival
 };
 
 /// How the optical tracking camera tracks the object (`sensors.optical_camera.tracking`).

@@ -25,6 +25,7 @@
 #include "lincov_mc/core/frames.hpp"
 #include "lincov_mc/core/gravity.hpp"
 #include "lincov_mc/core/rotation.hpp"
+#include "lincov_mc/core/scenario.hpp"
 
 namespace lincov_mc::flight {
 
@@ -132,16 +133,9 @@ Eigen::MatrixXd nav_measurement_jacobian(const Eigen::VectorXd& xh,
 /// near crosstrack.
 Eigen::Matrix3d camera_frame_from_boresight(const Eigen::Vector3d& boresight_lvlh);
 
-/// The kinds of impulsive maneuver the guidance computes.
-enum class TranslationalManeuverKind {
-  kCwTarget,  ///< Eq. 111: Δv = Φrv⁻¹(t_f)[r_aim − Φrr(t_f) r̂] − v̂, t_f = t_arrival − t
-  kCwMidcourse,   ///< the same, re-targeting the same aim and arrival time
-  kNullVelocity,  ///< Δv = −v̂ (arrival: null the relative velocity)
-};
-
 /// One guidance law instance.
 struct TranslationalGuidance {
-  TranslationalManeuverKind kind = TranslationalManeuverKind::kCwTarget;
+  core::ManeuverKind kind = core::ManeuverKind::kCwTarget;
   Eigen::Vector3d aim_lvlh_m = Eigen::Vector3d::Zero();  ///< r_aim [m]
   double t_arrival_s = 0.0;                              ///< arrival time [s]
 };
@@ -153,7 +147,7 @@ Vec3<T> guidance_dv(const VecX<T>& xh, double t_s, const TranslationalGuidance& 
   const Eigen::Matrix<T, 6, 1> rel = nav_relative_lvlh(xh);
   const Vec3<T> r = rel.template head<3>();
   const Vec3<T> v = rel.template tail<3>();
-  if (g.kind == TranslationalManeuverKind::kNullVelocity) return Vec3<T>(-v);
+  if (g.kind == core::ManeuverKind::kNullVelocity) return Vec3<T>(-v);
   return core::cw_targeting_dv<T>(T(p.mean_motion), T(g.t_arrival_s - t_s), r, v,
                                   Vec3<T>(g.aim_lvlh_m.cast<T>()));
 }

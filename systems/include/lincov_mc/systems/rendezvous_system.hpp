@@ -8,7 +8,8 @@
 /// rates, the impulsive maneuvers (CW transfer, midcourse, arrival velocity nulling) and, inside
 /// every propagation step, the continuous attitude control and gyro (Eqs. 2–5, 20–24).
 ///
-/// How continuous control and the gyro enter (docs/architecture.md "Keeping the two engines one system"):
+/// How continuous control and the gyro enter (docs/architecture.md "Keeping the two engines one
+/// system"):
 /// - Monte Carlo and the reference: each propagation step (≤ EventTimeline::max_step_s, the
 ///   covariance step) is split into control periods h (the scenario's integration_step_s). Over
 ///   each, the wheel torque T̂_com = ĝ(x̂, ω̃) (Eq. 117) is held (zero-order hold), ω̃ the gyro's
@@ -39,6 +40,7 @@
 #include <vector>
 
 #include "lincov_mc/core/closed_loop_system.hpp"
+#include "lincov_mc/core/scenario.hpp"
 #include "lincov_mc/flight/nav_map.hpp"
 #include "lincov_mc/flight/rendezvous_control.hpp"
 #include "lincov_mc/flight/rendezvous_guidance.hpp"
@@ -47,11 +49,6 @@
 #include "lincov_mc/truth/rendezvous_truth.hpp"
 
 namespace lincov_mc::systems {
-
-/// How the filter linearizes (docs/numerics.md "What a small independent computation showed"): at x̂ (extended Kalman filter)
-/// or along the stored reference x̂̄ (linearized Kalman filter: ĥ(x̂̄) + Ĥ(x̂̄)(x̂ ⊖ x̂̄), every
-/// partial at x̂̄, and the update applied to the deviation, x̂⁺ = x̂̄ ⊕ ((x̂ ⊖ x̂̄) + K r)).
-enum class RendezvousFilter { kEkf, kReference };
 
 /// The guidance law of one impulsive maneuver.
 enum class RendezvousManeuverKind {
@@ -106,7 +103,7 @@ struct RendezvousOptions {
   truth::RendezvousTruthOptions truth;
   flight::RendezvousNavParams nav;
   flight::AttitudeControlParams control;
-  RendezvousFilter filter = RendezvousFilter::kEkf;
+  core::FilterMode filter = core::FilterMode::kEkf;
   /// Keep the truth's drag force and aerodynamic torque (see the file comment). Default off.
   bool truth_aerodynamics = false;
 

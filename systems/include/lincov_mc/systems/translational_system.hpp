@@ -14,16 +14,11 @@
 #include <vector>
 
 #include "lincov_mc/core/closed_loop_system.hpp"
+#include "lincov_mc/core/scenario.hpp"
 #include "lincov_mc/flight/translational_nav.hpp"
 #include "lincov_mc/truth/translational.hpp"
 
 namespace lincov_mc::systems {
-
-/// How the filter linearizes its measurement model (docs/numerics.md "What a small independent computation showed").
-enum class TranslationalFilter {
-  kEkf,        ///< partials and predicted measurement at the estimate x̂
-  kReference,  ///< linearized Kalman filter: ĥ(x̂_ref) + Ĥ(x̂_ref)(x̂ − x̂_ref), x̂_ref stored
-};
 
 /// One maneuver of the plan.
 struct TranslationalManeuverOptions {
@@ -36,7 +31,7 @@ struct TranslationalManeuverOptions {
 /// divided by 3, with the scalings documented in docs/models/translational.md).
 struct TranslationalOptions {
   truth::TranslationalDynamics dynamics = truth::TranslationalDynamics::kTwoBodyJ2;
-  TranslationalFilter filter = TranslationalFilter::kEkf;
+  core::FilterMode filter = core::FilterMode::kEkf;
 
   // Orbit of the object at t = 0 (circular).
   double mu_m3_per_s2 = truth::kEarthMu;
