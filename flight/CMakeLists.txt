@@ -8,6 +8,7 @@ lincov_mc_add_layer(flight
     src/rendezvous_proximity.cpp
     src/rendezvous_control.cpp
     src/nav_map.cpp
+    src/measurement_update.cpp
     src/jacobian_checks.cpp
   DEPS
     lincov_mc::core)

@@ -4,7 +4,6 @@
 #include "lincov_mc/flight/rendezvous_nav.hpp"
 
 #include <Eigen/Cholesky>
-#include <boost/math/distributions/chi_squared.hpp>
 #include <vector>
 
 #include "lincov_mc/core/discretization.hpp"
@@ -208,29 +207,6 @@ MatrixXd optical_jacobian(const VectorXd& xh, const Vector3d& r_featr_o,
   Eigen::Matrix<double, 2, 3> dz_dl;                                           // A12
   dz_dl << 1.0 / l(2), 0.0, -l(0) / (l(2) * l(2)), 0.0, 1.0 / l(2), -l(1) / (l(2) * l(2));
   return dz_dl * Jl;
-}
-
-double residual_gate(int m, double probability) {
-  if (probability >= 1.0) return std::numeric_limits<double>::infinity();
-  const boost::math::chi_squared dist(static_cast<double>(m));
-  return boost::math::quantile(dist, probability);
-}
-
-UpdateOutcome apply_update(VectorXd& xh, MatrixXd& P, const VectorXd& r, const MatrixXd& H,
-                           const MatrixXd& R, double gate_probability) {
-  UpdateOutcome out;
-  out.gate = residual_gate(static_cast<int>(r.size()), gate_probability);
-  const MatrixXd S = H * P * H.transpose() + R;
-  const Eigen::LDLT<MatrixXd> ldlt(S);
-  if (ldlt.info() != Eigen::Success || !ldlt.isPositive()) return out;
-  out.nis = r.dot(ldlt.solve(r));
-  if (!(out.nis <= out.gate)) return out;
-  MatrixXd K;
-  if (!core::kalman_gain(P, H, R, K)) return out;
-  xh = rendezvous_nav_layout().plus(xh, VectorXd(K * r));
-  P = core::joseph_update(P, K, H, R);
-  out.accepted = true;
-  return out;
 }
 
 MatrixXd dv_correction_jacobian(const VectorXd& xh, const Vector3d& dv_com_c) {

@@ -15,6 +15,7 @@
 #include "lincov_mc/core/hessian.hpp"
 #include "lincov_mc/core/jacobian_check.hpp"
 #include "lincov_mc/core/kalman.hpp"
+#include "lincov_mc/flight/measurement_update.hpp"
 #include "lincov_mc/systems/event_timeline.hpp"
 #include "lincov_mc/truth/rendezvous_checks.hpp"
 
@@ -536,7 +537,7 @@ void RendezvousSystem::measure_and_update(core::ClosedLoopState& s, int sensor,
   // composition, second order in the reference deviation.
   VectorXd x_upd = s.x_hat;
   const flight::UpdateOutcome out =
-      flight::apply_update(x_upd, s.P_hat, r, H, R, options_.nav.gate_probability);
+      flight::gated_update(nav, x_upd, s.P_hat, r, H, R, options_.nav.gate_probability);
   if (lkf && out.accepted) {
     s.x_hat = nav.plus(xl, VectorXd(nav.minus(s.x_hat, xl) + nav.minus(x_upd, s.x_hat)));
   } else {

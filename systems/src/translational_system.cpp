@@ -10,6 +10,7 @@
 #include "lincov_mc/core/frames.hpp"
 #include "lincov_mc/core/jacobian_check.hpp"
 #include "lincov_mc/core/kalman.hpp"
+#include "lincov_mc/flight/measurement_update.hpp"
 #include "lincov_mc/systems/event_timeline.hpp"
 
 namespace lincov_mc::systems {
@@ -420,18 +421,10 @@ void TranslationalSystem::measure_and_update(core::ClosedLoopState& s, int /*sen
                                options_.sigma_angle_noise * options_.sigma_angle_noise,
                                options_.sigma_angle_noise * options_.sigma_angle_noise);
   const MatrixXd R = r_diag.asDiagonal();
-  const VectorXd residual = z - z_hat;
-  const MatrixXd S = (H * s.P_hat) * H.transpose() + R;
-  for (int i = 0; i < 3; ++i) {
-    if (std::abs(residual(i)) > options_.residual_gate_sigma * std::sqrt(S(i, i))) {
-      if (s.discrete.size() > 0) s.discrete(0) += 1.0;
-      return;  // edited: the whole measurement is rejected
-    }
-  }
-  MatrixXd K;
-  if (!core::kalman_gain(s.P_hat, H, R, K)) return;
-  s.x_hat += K * residual;
-  s.P_hat = core::joseph_update(s.P_hat, K, H, R);
+  const flight::UpdateOutcome out =
+      flight::gated_update(nav_layout(), s.x_hat, s.P_hat, VectorXd(z - z_hat), H, R,
+                           flight::gate_probability_of_sigma(options_.residual_gate_sigma));
+  if (!out.accepted && s.discrete.size() > 0) s.discrete(0) += 1.0;
 }
 
 core::ManeuverResult TranslationalSystem::maneuver(core::ClosedLoopState& s, int maneuver,

@@ -1,12 +1,16 @@
 // Every hand-written partial of the 6-DOF flight software against Ceres autodiff
-// (flight/jacobian_checks.hpp), and the checker failing on a deliberately broken partial.
+// (flight/jacobian_checks.hpp), the checker failing on a deliberately broken partial, and the
+// gated update every filter uses (flight/measurement_update.hpp).
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <iostream>
+#include <limits>
 
 #include "lincov_mc/core/jacobian_check.hpp"
 #include "lincov_mc/flight/jacobian_checks.hpp"
+#include "lincov_mc/flight/measurement_update.hpp"
 #include "lincov_mc/flight/rendezvous_guidance.hpp"
 #include "lincov_mc/flight/rendezvous_nav.hpp"
 #include "lincov_mc/flight/rendezvous_proximity.hpp"
@@ -117,17 +121,44 @@ TEST(FlightRendezvousFilter, ResidualGateRejectsOutliersAndLeavesStateAlone) {
   EXPECT_NEAR(residual_gate(3, 0.9999), 21.108, 1e-3);
   Eigen::VectorXd x1 = x;
   Eigen::MatrixXd P1 = P;
-  const UpdateOutcome rejected =
-      apply_update(x1, P1, Eigen::Vector3d::Constant(3e-4), H, R, p.gate_probability);
+  const UpdateOutcome rejected = gated_update(
+      rendezvous_nav_layout(), x1, P1, Eigen::Vector3d::Constant(3e-4), H, R, p.gate_probability);
   EXPECT_FALSE(rejected.accepted);
   EXPECT_GT(rejected.nis, rejected.gate);
   EXPECT_EQ(x1, x);
   EXPECT_EQ(P1, P);
-  const UpdateOutcome accepted =
-      apply_update(x1, P1, Eigen::Vector3d::Constant(1e-4), H, R, p.gate_probability);
+  const UpdateOutcome accepted = gated_update(
+      rendezvous_nav_layout(), x1, P1, Eigen::Vector3d::Constant(1e-4), H, R, p.gate_probability);
   EXPECT_TRUE(accepted.accepted);
   EXPECT_LT(P1.trace(), P.trace());
   EXPECT_NEAR(x1.segment<4>(NavIndex::kCq).norm(), 1.0, 1e-15);  // multiplicative update
+}
+
+TEST(FlightUpdate, ASigmaGateIsTheNisGateAtItsNormalProbability) {
+  // The translational system's "k σ" gate: χ²₁ at erf(k/√2) is exactly k² (a scalar residual is
+  // rejected beyond k √S), and +∞ gates nothing.
+  for (const double k : {1.0, 3.0, 5.0}) {
+    EXPECT_NEAR(residual_gate(1, gate_probability_of_sigma(k)), k * k, 1e-9 * k * k) << k;
+  }
+  EXPECT_EQ(gate_probability_of_sigma(std::numeric_limits<double>::infinity()), 1.0);
+  EXPECT_TRUE(std::isinf(residual_gate(3, 1.0)));
+  // On an all-vector layout the update is additive. A scalar state with P = R = H = 1 has S = 2,
+  // so the 5σ gate rejects |r| > 5√2 and accepts just inside it, with K = 1/2.
+  core::StateLayout scalar;
+  scalar.add_vector("x", 1);
+  Eigen::VectorXd x = Eigen::VectorXd::Zero(1);
+  Eigen::MatrixXd P = Eigen::MatrixXd::Identity(1, 1);
+  const Eigen::MatrixXd H = Eigen::MatrixXd::Identity(1, 1);
+  const Eigen::MatrixXd R = Eigen::MatrixXd::Identity(1, 1);
+  const double p5 = gate_probability_of_sigma(5.0);
+  const double edge = 5.0 * std::sqrt(2.0);
+  EXPECT_FALSE(
+      gated_update(scalar, x, P, Eigen::VectorXd::Constant(1, edge * 1.001), H, R, p5).accepted);
+  EXPECT_EQ(x(0), 0.0);
+  EXPECT_TRUE(
+      gated_update(scalar, x, P, Eigen::VectorXd::Constant(1, edge * 0.999), H, R, p5).accepted);
+  EXPECT_DOUBLE_EQ(x(0), 0.5 * edge * 0.999);  // K = P/(P + R) = 1/2
+  EXPECT_DOUBLE_EQ(P(0, 0), 0.5);
 }
 
 }  // namespace

@@ -16,6 +16,7 @@
 
 #include "lincov_mc/core/cw.hpp"
 #include "lincov_mc/core/frames.hpp"
+#include "lincov_mc/flight/measurement_update.hpp"
 #include "lincov_mc/flight/rendezvous_control.hpp"
 #include "lincov_mc/flight/rendezvous_guidance.hpp"
 #include "lincov_mc/flight/rendezvous_nav.hpp"
@@ -164,13 +165,14 @@ std::vector<double> average_nees(int runs, const std::vector<double>& check_time
                                 star_camera_prediction<double>(x_true, p));
         const VectorXd r_sc = star_camera_residual(xh, q_meas, p);
         const MatrixXd R_sc = p.sigma_starcam_rad * p.sigma_starcam_rad * MatrixXd::Identity(3, 3);
-        apply_update(xh, P, r_sc, star_camera_jacobian(xh, p), R_sc, p.gate_probability);
+        gated_update(rendezvous_nav_layout(), xh, P, r_sc, star_camera_jacobian(xh, p), R_sc,
+                     p.gate_probability);
         const Eigen::Vector2d z = optical_prediction<double>(x_true, Vector3d::Zero(), p) +
                                   p.sigma_optrk * Eigen::Vector2d(rnd(), rnd());
         const VectorXd r_op = z - optical_prediction<double>(xh, Vector3d::Zero(), p);
         const MatrixXd R_op = p.sigma_optrk * p.sigma_optrk * MatrixXd::Identity(2, 2);
-        apply_update(xh, P, r_op, optical_jacobian(xh, Vector3d::Zero(), p), R_op,
-                     p.gate_probability);
+        gated_update(rendezvous_nav_layout(), xh, P, r_op,
+                     optical_jacobian(xh, Vector3d::Zero(), p), R_op, p.gate_probability);
       }
       if (next < check_times.size() && std::abs(k * dt - check_times[next]) < 1e-9) {
         const VectorXd e = nav.minus(xh, x_true);

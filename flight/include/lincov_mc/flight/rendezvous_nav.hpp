@@ -365,23 +365,6 @@ Eigen::Matrix<T, 2, 1> optical_prediction(const VecX<T>& xh, const Eigen::Vector
 Eigen::MatrixXd optical_jacobian(const Eigen::VectorXd& xh, const Eigen::Vector3d& r_featr_o,
                                  const RendezvousNavParams& p);
 
-/// Outcome of one measurement update.
-struct UpdateOutcome {
-  bool accepted = false;  ///< false: residual gated out (or innovation not positive definite)
-  double nis = 0.0;       ///< rᵀ(ĤP̂Ĥᵀ + R̂)⁻¹r
-  double gate = 0.0;      ///< the χ² threshold it was compared with
-};
-
-/// χ²(m) quantile of the gate probability (boost::math); +∞ when the probability is ≥ 1.
-double residual_gate(int m, double probability);
-
-/// Kalman update with residual r, sensitivity H and noise R (Eqs. 95–98, 102): gain by
-/// core::kalman_gain, Joseph form, δx̂ = K r applied with ⊕ (multiplicative attitude updates).
-/// Nothing changes when the gate rejects the residual.
-UpdateOutcome apply_update(Eigen::VectorXd& xh, Eigen::MatrixXd& P, const Eigen::VectorXd& r,
-                           const Eigen::MatrixXd& H, const Eigen::MatrixXd& R,
-                           double gate_probability);
-
 // --- Δv correction (Eqs. 103–106, A15–A17) ------------------------------------------------
 
 /// The flight computer's Δv actually applied (Eq. 104), inertial [m/s]:

@@ -80,8 +80,9 @@ struct TranslationalOptions {
   double sigma_angle_bias = 1e-3 / 3.0;   ///< [rad]
   double tau_angle_bias_s = truth::kRandomConstant;
 
-  /// Residual editing: a measurement is rejected when any normalized innovation exceeds this
-  /// (|r_i| > gate √S_ii); rejections are counted in ClosedLoopState::discrete(0).
+  /// Residual editing, "k σ": a measurement is rejected when its NIS exceeds the χ²(3) quantile at
+  /// the probability of a k-σ normal deviate (flight::gated_update(),
+  /// flight::gate_probability_of_sigma()); rejections are counted in ClosedLoopState::discrete(0).
   double residual_gate_sigma = 5.0;
 };
 

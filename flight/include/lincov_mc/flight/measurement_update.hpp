@@ -1,0 +1,38 @@
+#pragma once
+
+/// @file
+/// The flight software's measurement update, one design for every system's filter: the residual
+/// gate on the normalised innovation squared (NIS), the Kalman gain and the Joseph update
+/// (Eqs. 15–17, 95–98; docs/models/flight.md, "Updates"). Systems form the residual r, the
+/// sensitivity Ĥ and the noise R̂ of their sensors and call gated_update().
+
+#include <Eigen/Core>
+
+#include "lincov_mc/core/state_layout.hpp"
+
+namespace lincov_mc::flight {
+
+/// Outcome of one measurement update.
+struct UpdateOutcome {
+  bool accepted = false;  ///< false: residual gated out (or innovation not positive definite)
+  double nis = 0.0;       ///< rᵀ(ĤP̂Ĥᵀ + R̂)⁻¹r
+  double gate = 0.0;      ///< the χ² threshold it was compared with
+};
+
+/// χ²(m) quantile of the gate probability (boost::math); +∞ when the probability is ≥ 1.
+double residual_gate(int m, double probability);
+
+/// The gate probability of a "k σ" gate: P(|N(0, 1)| ≤ k) = erf(k/√2) (1 for k = +∞). With m = 1
+/// the NIS gate at this probability is exactly |r| ≤ k √S.
+double gate_probability_of_sigma(double k_sigma);
+
+/// The update of x̂ (in `nav`'s coordinates) and P̂ with residual r, sensitivity H and noise R:
+/// the NIS is compared with residual_gate(dim r, gate_probability); if it passes, the gain by
+/// core::kalman_gain (LDLT, never an inverse), P̂ by core::joseph_update, and δx̂ = K r applied
+/// with `nav`'s ⊕ (additive for vectors, multiplicative for attitudes, Eqs. 96–98). Nothing
+/// changes when the gate rejects the residual or the innovation is not positive definite.
+UpdateOutcome gated_update(const core::StateLayout& nav, Eigen::VectorXd& xh, Eigen::MatrixXd& P,
+                           const Eigen::VectorXd& r, const Eigen::MatrixXd& H,
+                           const Eigen::MatrixXd& R, double gate_probability);
+
+}  // namespace lincov_mc::flight
