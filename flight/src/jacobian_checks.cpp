@@ -4,11 +4,11 @@
 #include "lincov_mc/flight/jacobian_checks.hpp"
 
 #include <cmath>
-#include <random>
 #include <stdexcept>
 #include <string>
 #include <type_traits>
 
+#include "lincov_mc/core/check_points.hpp"
 #include "lincov_mc/core/frames.hpp"
 #include "lincov_mc/flight/nav_map.hpp"
 #include "lincov_mc/flight/rendezvous_control.hpp"
@@ -24,37 +24,9 @@ using Eigen::MatrixXd;
 using Eigen::Vector3d;
 using Eigen::VectorXd;
 using I = NavIndex;
-constexpr double kPi = 3.14159265358979323846;
-constexpr double kDeg = kPi / 180.0;
+using core::check_points::kDeg;
 
-/// Seeded source with our own mapping to uniforms (top 53 bits) and Box–Muller normals.
-class Rng {
- public:
-  explicit Rng(std::uint64_t seed) : engine_(seed) {}
-  double uniform() { return static_cast<double>(engine_() >> 11) * 0x1.0p-53; }
-  double uniform(double a, double b) { return a + (b - a) * uniform(); }
-  double normal() {
-    const double u1 = 1.0 - uniform();
-    return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * kPi * uniform());
-  }
-  Vector3d unit() { return Vector3d(normal(), normal(), normal()).normalized(); }
-  Vector3d box(double a) { return Vector3d(uniform(-a, a), uniform(-a, a), uniform(-a, a)); }
-  Eigen::Vector4d quaternion() {  // Shoemake: uniform on S³
-    const double u1 = uniform(), u2 = uniform(), u3 = uniform();
-    const double a = std::sqrt(1.0 - u1), b = std::sqrt(u1);
-    return Eigen::Vector4d(a * std::sin(2 * kPi * u2), a * std::cos(2 * kPi * u2),
-                           b * std::sin(2 * kPi * u3), b * std::cos(2 * kPi * u3));
-  }
-  /// zero (reference) at k % 4 == 0, small, or large (0.3) at k % 4 == 3
-  Vector3d parameter(int k, double small) {
-    if (k % 4 == 0) return Vector3d::Zero();
-    if (k % 4 == 3) return box(0.3);
-    return box(small);
-  }
-
- private:
-  std::mt19937_64 engine_;
-};
+using Rng = core::CheckPointRng;
 
 RendezvousNavParams random_params(Rng& rng) {
   RendezvousNavParams p;
@@ -80,17 +52,17 @@ RendezvousNavParams random_params(Rng& rng) {
 VectorXd random_nav_state(Rng& rng, int k, const RendezvousNavParams& p, double range_lo,
                           double range_hi = 20e3) {
   VectorXd x(I::kSize);
-  const Vector3d r_o = (6378137.0 + rng.uniform(300e3, 800e3)) * rng.unit();
-  const Vector3d along = r_o.cross(rng.unit()).normalized();
+  const Vector3d r_o = (core::kEarthRadius + rng.uniform(300e3, 800e3)) * rng.unit_vector();
+  const Vector3d along = r_o.cross(rng.unit_vector()).normalized();
   const Vector3d v_o = std::sqrt(p.mu / r_o.norm()) * rng.uniform(0.99, 1.01) * along + rng.box(5);
   const double range = std::exp(rng.uniform(std::log(range_lo), std::log(range_hi)));
-  const Vector3d rho = range * rng.unit();  // object relative to chaser
+  const Vector3d rho = range * rng.unit_vector();  // object relative to chaser
   const Vector3d r_c = r_o - rho;
   const Vector3d v_c = v_o + rng.box(2.0);
   // camera axes: z within 10° of ρ, random roll; T_c_i = T_optrk_cᵀ T_cam_i
   const Vector3d z =
-      (rho.normalized() + std::tan(10 * kDeg) * rng.uniform() * rng.unit()).normalized();
-  const Vector3d xax = z.cross(rng.unit()).normalized();
+      (rho.normalized() + std::tan(10 * kDeg) * rng.uniform() * rng.unit_vector()).normalized();
+  const Vector3d xax = z.cross(rng.unit_vector()).normalized();
   Matrix3d T_cam_i;
   T_cam_i.row(0) = xax.transpose();
   T_cam_i.row(1) = z.cross(xax).transpose();
@@ -99,7 +71,7 @@ VectorXd random_nav_state(Rng& rng, int k, const RendezvousNavParams& p, double 
   x.segment<3>(I::kOr) = r_o;
   x.segment<3>(I::kOv) = v_o;
   x.segment<4>(I::kOq) = rng.quaternion();
-  x.segment<3>(I::kOw) = rng.uniform(0.0, 2.0) * kDeg * rng.unit();
+  x.segment<3>(I::kOw) = rng.uniform(0.0, 2.0) * kDeg * rng.unit_vector();
   x.segment<3>(I::kCr) = r_c;
   x.segment<3>(I::kCv) = v_c;
   x.segment<4>(I::kCq) = core::dcm_to_quat(T_c_i);
@@ -145,7 +117,7 @@ void check_propagation(Collector& c, int n, std::uint64_t seed) {
   for (int k = 0; k < n; ++k) {
     const RendezvousNavParams p = random_params(rng);
     const VectorXd x = random_nav_state(rng, k, p, 1.0);
-    const Vector3d w_meas = rng.uniform(0.0, 10.0) * kDeg * rng.unit();
+    const Vector3d w_meas = rng.uniform(0.0, 10.0) * kDeg * rng.unit_vector();
     const Vector3d w_hat = compensated_rate<double>(x, w_meas);
     const VectorXd rate_bar = nav_tangent_rate<double>(x, w_meas, p);
     auto f_held = [&](const auto& xx) {
@@ -210,7 +182,7 @@ void check_correction_and_guidance(Collector& c, int n, std::uint64_t seed) {
   for (int k = 0; k < n; ++k) {
     const RendezvousNavParams p = random_params(rng);
     const VectorXd x = random_nav_state(rng, k, p, 100.0);
-    const Vector3d dv = rng.uniform(0.01, 2.0) * rng.unit();
+    const Vector3d dv = rng.uniform(0.01, 2.0) * rng.unit_vector();
     auto f_d = [&](const auto& xx) {
       using T = typename std::decay_t<decltype(xx)>::Scalar;
       return nav_dv_correction<T>(xx, dv);
@@ -241,7 +213,7 @@ void check_control(Collector& c, int n, std::uint64_t seed) {
     ctl.k_omega = -(Matrix3d(rng.box(5.0).cwiseAbs().asDiagonal()) + Matrix3d::Identity());
     ctl.boresight_c = p.T_optrk_c.transpose() * Vector3d::UnitZ();
     ctl.q_des_o = rng.quaternion();
-    const Vector3d w_meas = rng.uniform(0.0, 10.0) * kDeg * rng.unit();
+    const Vector3d w_meas = rng.uniform(0.0, 10.0) * kDeg * rng.unit_vector();
     for (const bool pointing : {true, false}) {
       ctl.switch_range_m = pointing ? 0.5 : 1e9;
       const VectorXd x = random_nav_state(rng, k, p, 1.0);
@@ -283,7 +255,7 @@ void check_proximity(Collector& c, int n, std::uint64_t seed) {
     ctl.r_attach_c = rng.box(2.0);
     ctl.q_des_o = rng.quaternion();
     ctl.q_com_i = rng.quaternion();
-    ctl.w_com_c = rng.uniform(0.0, 2.0) * kDeg * rng.unit();
+    ctl.w_com_c = rng.uniform(0.0, 2.0) * kDeg * rng.unit_vector();
     ProximityTrajectoryPoint d;
     d.r_des_d = rng.box(100.0);
     d.v_des_d = rng.box(0.5);

@@ -47,8 +47,8 @@ MatrixXd attitude_torque_jacobian(const VectorXd& xh, const Vector3d& omega_meas
     // φ = Log(q_com ⊗ q_c*), q_com = q_des ⊗ q_o: ∂φ/∂θ_c = −J(φ)⁻¹, ∂φ/∂θ_o = J(−φ)⁻¹ T_des
     const Vector3d phi = cmd.dtheta;
     const Matrix3d T_des = core::quat_to_dcm(c.q_des_o);
-    dth.block<3, 3>(0, I::eCth) = -delta_dcm_jacobian(phi).inverse();
-    dth.block<3, 3>(0, I::eOth) = delta_dcm_jacobian(Vector3d(-phi)).inverse() * T_des;
+    dth.block<3, 3>(0, I::eCth) = -core::delta_dcm_right_jacobian(phi).inverse();
+    dth.block<3, 3>(0, I::eOth) = core::delta_dcm_right_jacobian(Vector3d(-phi)).inverse() * T_des;
     dw.block<3, 3>(0, I::eOw) = T_des;
   }
   return c.k_theta * dth + c.k_omega * (gyro_rate_jacobian(xh, omega_meas) - dw);

@@ -96,7 +96,7 @@ MatrixXd dv_command_jacobian_fixed_request(const VectorXd& xh, const Vector3d& d
   J.block<3, 3>(0, I::eCth) = dT * (Matrix3d::Identity() - Matrix3d(f.asDiagonal())) * cross(s);
   J.block<3, 3>(0, I::eDvF) = -dT * Matrix3d(s.asDiagonal());
   // ∂[δT(−ε) m]/∂ε = −δT(−ε)[m×]J(−ε)
-  J.block<3, 3>(0, I::eDvEps) = -dT * cross(m) * delta_dcm_jacobian(Vector3d(-eps));
+  J.block<3, 3>(0, I::eDvEps) = -dT * cross(m) * core::delta_dcm_right_jacobian(Vector3d(-eps));
   J.block<3, 3>(0, I::eDvB) = -Matrix3d::Identity();
   return J;
 }

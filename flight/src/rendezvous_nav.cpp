@@ -39,23 +39,6 @@ const core::StateLayout& rendezvous_nav_layout() {
   return layout;
 }
 
-Matrix3d delta_dcm_jacobian(const Vector3d& eps) {
-  const double t2 = eps.squaredNorm();
-  double a;
-  double b;
-  if (t2 < core::internal::kSmallAngleSquared) {
-    a = 0.5 - t2 / 24.0 + t2 * t2 / 720.0;
-    b = 1.0 / 6.0 - t2 / 120.0 + t2 * t2 / 5040.0;
-  } else {
-    const double t = std::sqrt(t2);
-    const double s = std::sin(0.5 * t);
-    a = 2.0 * s * s / t2;
-    b = (t - std::sin(t)) / (t2 * t);
-  }
-  const Matrix3d ex = cross(eps);
-  return Matrix3d::Identity() + a * ex + b * ex * ex;
-}
-
 Matrix3d nav_gravity_jacobian(const Vector3d& r, const RendezvousNavParams& p) {
   return core::gravity_accel_jacobian_r(r, nav_gravity_model(p));
 }
@@ -177,7 +160,7 @@ MatrixXd star_camera_jacobian(const VectorXd& xh, const RendezvousNavParams& p) 
   const Vector3d eps = xh.segment<3>(I::kScEps);
   MatrixXd H = MatrixXd::Zero(3, I::kErrorSize);
   H.block<3, 3>(0, I::eCth) = core::delta_dcm(eps) * core::quat_to_dcm(p.q_sc_c);
-  H.block<3, 3>(0, I::eScEps) = delta_dcm_jacobian(Vector3d(-eps));
+  H.block<3, 3>(0, I::eScEps) = core::delta_dcm_right_jacobian(Vector3d(-eps));
   return H;
 }
 
@@ -199,12 +182,12 @@ MatrixXd optical_jacobian(const VectorXd& xh, const Vector3d& r_featr_o,
   const Vector3d s = p.T_optrk_c * (w - p.r_optrk_c);
   const Vector3d l = dT * s;
   Eigen::Matrix<double, 3, I::kErrorSize> Jl = Eigen::Matrix<double, 3, I::kErrorSize>::Zero();
-  Jl.block<3, 3>(0, I::eOr) = M * T_c;                                         // A13 col 1
-  Jl.block<3, 3>(0, I::eOth) = -M * T_c * T_o.transpose() * cross(r_featr_o);  // A13 col 3
-  Jl.block<3, 3>(0, I::eCr) = -M * T_c;                                        // A13 col 5
-  Jl.block<3, 3>(0, I::eCth) = M * cross(w);                                   // A13 col 7
-  Jl.block<3, 3>(0, I::eOptEps) = dT * cross(s) * delta_dcm_jacobian(eps);     // A13 [l×]
-  Eigen::Matrix<double, 2, 3> dz_dl;                                           // A12
+  Jl.block<3, 3>(0, I::eOr) = M * T_c;                                                  // A13 col 1
+  Jl.block<3, 3>(0, I::eOth) = -M * T_c * T_o.transpose() * cross(r_featr_o);           // A13 col 3
+  Jl.block<3, 3>(0, I::eCr) = -M * T_c;                                                 // A13 col 5
+  Jl.block<3, 3>(0, I::eCth) = M * cross(w);                                            // A13 col 7
+  Jl.block<3, 3>(0, I::eOptEps) = dT * cross(s) * core::delta_dcm_right_jacobian(eps);  // A13 [l×]
+  Eigen::Matrix<double, 2, 3> dz_dl;                                                    // A12
   dz_dl << 1.0 / l(2), 0.0, -l(0) / (l(2) * l(2)), 0.0, 1.0 / l(2), -l(1) / (l(2) * l(2));
   return dz_dl * Jl;
 }
@@ -219,7 +202,7 @@ MatrixXd dv_correction_jacobian(const VectorXd& xh, const Vector3d& dv_com_c) {
   MatrixXd D = MatrixXd::Zero(I::kErrorSize, I::kErrorSize);
   D.block<3, 3>(I::eCv, I::eCth) = -T_ci * cross(dv_c);                          // A16
   D.block<3, 3>(I::eCv, I::eDvF) = T_ci * dT * Matrix3d(dv_com_c.asDiagonal());  // A17
-  D.block<3, 3>(I::eCv, I::eDvEps) = T_ci * dT * cross(u) * delta_dcm_jacobian(eps);
+  D.block<3, 3>(I::eCv, I::eDvEps) = T_ci * dT * cross(u) * core::delta_dcm_right_jacobian(eps);
   D.block<3, 3>(I::eCv, I::eDvB) = T_ci * dT;
   return D;
 }

@@ -9,6 +9,8 @@
 #include <stdexcept>
 #include <system_error>
 
+#include "lincov_mc/core/time_tolerance.hpp"
+
 namespace lincov_mc::lincov {
 
 namespace {
@@ -223,7 +225,8 @@ std::string lincov_history_csv(const LinCovResults& r) {
       double worst = 0.0;
       for (const ValidityEvent& e : r.validity) {
         const std::string es = e.kind == ValidityEvent::Kind::kManeuver ? "maneuver" : e.name;
-        if (es == src && e.t_s > t_prev + 1e-9 && e.t_s <= g.t_s + 1e-9) {
+        if (es == src && e.t_s > t_prev + core::kTimeTolerance_s &&
+            e.t_s <= g.t_s + core::kTimeTolerance_s) {
           worst = std::max(worst, e.max_index);
         }
       }

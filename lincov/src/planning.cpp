@@ -14,6 +14,7 @@
 
 #include "lincov_mc/core/closed_loop_driver.hpp"
 #include "lincov_mc/core/input_error.hpp"
+#include "lincov_mc/core/time_tolerance.hpp"
 
 namespace lincov_mc::lincov {
 
@@ -44,7 +45,7 @@ const core::Planning& planning_of(const core::Scenario& scenario) {
 /// The first key time at `t_s`, in event order (before any maneuver at that time); null if none.
 const core::KeyTimeResult* first_key_time_at(const LinCovResults& lincov, double t_s) {
   for (const core::KeyTimeResult& k : lincov.key_times) {
-    if (std::abs(k.t_s - t_s) <= 1e-9 * std::max(1.0, std::abs(t_s))) return &k;
+    if (std::abs(k.t_s - t_s) <= core::kTimeTolerance_s * std::max(1.0, std::abs(t_s))) return &k;
   }
   return nullptr;
 }

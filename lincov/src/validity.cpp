@@ -7,6 +7,8 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "lincov_mc/core/time_tolerance.hpp"
+
 namespace lincov_mc::lincov {
 
 namespace {
@@ -192,7 +194,7 @@ std::optional<ValidityEvent> maneuver_validity(const core::ClosedLoopSystem& sys
 const ValidityEvent* largest_before(const std::vector<ValidityEvent>& events, double t_s) {
   const ValidityEvent* best = nullptr;
   for (const ValidityEvent& e : events) {
-    if (e.t_s > t_s + 1e-9) continue;
+    if (e.t_s > t_s + core::kTimeTolerance_s) continue;
     if (best == nullptr || e.max_index > best->max_index) best = &e;
   }
   return best;

@@ -5,6 +5,8 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "lincov_mc/core/time_tolerance.hpp"
+
 namespace lincov_mc::systems {
 
 std::string maneuver_family(const std::string& name) {
@@ -30,7 +32,7 @@ core::EventTimeline make_event_timeline(const std::string& who, double duration_
     tl.sensor_names.push_back(sensors[i].name);
     const double dt = sensors[i].interval_s;
     if (!(dt > 0.0)) continue;
-    for (long k = 1; static_cast<double>(k) * dt <= duration_s + 1e-9; ++k) {
+    for (long k = 1; static_cast<double>(k) * dt <= duration_s + core::kTimeTolerance_s; ++k) {
       tl.events.push_back({static_cast<double>(k) * dt, core::EventKind::kMeasurement,
                            static_cast<int>(i), core::kOrderMeasurement});
     }
@@ -69,7 +71,8 @@ core::EventTimeline make_event_timeline(const std::string& who, double duration_
   tl.key_time_names.push_back("end");
   core::sort_events(tl.events);
   if (output_interval_s > 0.0) {
-    for (long k = 1; static_cast<double>(k) * output_interval_s <= duration_s + 1e-9; ++k) {
+    for (long k = 1;
+         static_cast<double>(k) * output_interval_s <= duration_s + core::kTimeTolerance_s; ++k) {
       tl.output_grid_s.push_back(static_cast<double>(k) * output_interval_s);
     }
   }

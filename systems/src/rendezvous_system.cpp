@@ -15,6 +15,7 @@
 #include "lincov_mc/core/hessian.hpp"
 #include "lincov_mc/core/jacobian_check.hpp"
 #include "lincov_mc/core/kalman.hpp"
+#include "lincov_mc/core/time_tolerance.hpp"
 #include "lincov_mc/flight/measurement_update.hpp"
 #include "lincov_mc/systems/event_timeline.hpp"
 #include "lincov_mc/truth/rendezvous_checks.hpp"
@@ -218,7 +219,9 @@ RendezvousSystem::RendezvousSystem(const RendezvousOptions& options)
     // A Δv every interval from the start while the path still moves (RendezvousProximityOptions).
     for (long k = 0;; ++k) {
       const double t = prox.start_t_s + static_cast<double>(k) * prox.interval_s;
-      if (!(t < prox.end_t_s - 1e-9 && t <= o.duration_s + 1e-9)) break;
+      if (!(t < prox.end_t_s - core::kTimeTolerance_s &&
+            t <= o.duration_s + core::kTimeTolerance_s))
+        break;
       if (!(t > 0.0)) continue;  // a run that starts on the path: its first burn is at interval
       RendezvousManeuverOptions mo;
       mo.name = "proximity_" + std::to_string(k);
@@ -262,8 +265,9 @@ std::vector<std::string> RendezvousSystem::dv_labels() const {
 const VectorXd& RendezvousSystem::linearization_point(const core::ClosedLoopState& s,
                                                       bool step) const {
   const RendezvousReference& r = step ? reference_steps_ : reference_events_;
-  const auto it = std::lower_bound(r.t.begin(), r.t.end(), s.t_s - 1e-9);
-  if (it == r.t.end() || std::abs(*it - s.t_s) > 1e-9) return s.x_hat;  // EKF (or no reference)
+  const auto it = std::lower_bound(r.t.begin(), r.t.end(), s.t_s - core::kTimeTolerance_s);
+  if (it == r.t.end() || std::abs(*it - s.t_s) > core::kTimeTolerance_s)
+    return s.x_hat;  // EKF (or no reference)
   return r.x_hat[static_cast<std::size_t>(it - r.t.begin())];
 }
 

@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "../core/scenario_mutation.hpp"
+#include "cli_support.hpp"
 
 namespace lincov_mc::app {
 namespace {
@@ -26,43 +27,13 @@ using ::lincov_mc::testing::MutatedFile;
 using ::lincov_mc::testing::Mutation;
 using ::lincov_mc::testing::scratch_dir;
 
-struct RunResult {
-  int status = -1;
-  std::string out;
-  std::string err;
-};
+using testing::CountLines;
+using testing::Quoted;
+using testing::RunResult;
 
-std::string ReadAll(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream os;
-  os << in.rdbuf();
-  return os.str();
-}
-
-std::string Quoted(const std::string& s) {
-  std::string q = "'";
-  for (const char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return q + "'";
-}
-
-// Runs `lincov-mc ARGS` (ARGS shell-quoted by the caller).
+// Runs `lincov-mc ARGS` (ARGS shell-quoted by the caller), its output in the scratch folder.
 RunResult RunCli(const std::string& args, const std::string& tag) {
-  const fs::path out = scratch_dir() / (tag + ".stdout");
-  const fs::path err = scratch_dir() / (tag + ".stderr");
-  const std::string command = Quoted(LINCOV_MC_EXE) + " " + args + " >" + Quoted(out.string()) +
-                              " 2>" + Quoted(err.string()) + " </dev/null";
-  const int raw = std::system(command.c_str());
-  RunResult r;
-  if (raw != -1 && WIFEXITED(raw)) r.status = WEXITSTATUS(raw);
-  r.out = ReadAll(out);
-  r.err = ReadAll(err);
-  return r;
-}
-
-std::size_t CountLines(const std::string& text) {
-  std::size_t n = 0;
-  for (const char c : text) n += c == '\n' ? 1 : 0;
-  return n;
+  return testing::RunCli(args, scratch_dir(), tag);
 }
 
 std::vector<Mutation> AllCases() {

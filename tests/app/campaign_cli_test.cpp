@@ -47,7 +47,7 @@ Json Statistics(const fs::path& dir) {
   return j;
 }
 
-std::string Q(const fs::path& p) { return "'" + p.string() + "'"; }
+std::string Q(const fs::path& p) { return testing::Quoted(p.string()); }
 
 /// Every stored record and failure of two stores, bit for bit.
 void ExpectSameStore(const fs::path& a, const fs::path& b) {

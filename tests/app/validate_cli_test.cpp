@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "../core/scenario_mutation.hpp"
+#include "cli_support.hpp"
 
 namespace lincov_mc::app {
 namespace {
@@ -24,43 +25,13 @@ using ::lincov_mc::testing::Mutation;
 using ::lincov_mc::testing::scratch_dir;
 using ::lincov_mc::testing::shipped;
 
-struct RunResult {
-  int status = -1;  // the exit status
-  std::string out;  // stdout
-  std::string err;  // stderr
-};
+using testing::CountLines;
+using testing::Quoted;
+using testing::RunResult;
 
-std::string ReadAll(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream os;
-  os << in.rdbuf();
-  return os.str();
-}
-
-std::string Quoted(const std::string& s) {
-  std::string q = "'";
-  for (const char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return q + "'";
-}
-
-// Runs `lincov-mc validate FILE` with stdout and stderr redirected to files.
+// Runs `lincov-mc validate FILE`, its output in the scratch folder.
 RunResult Validate(const std::filesystem::path& file, const std::string& tag) {
-  const std::filesystem::path out = scratch_dir() / (tag + ".stdout");
-  const std::filesystem::path err = scratch_dir() / (tag + ".stderr");
-  const std::string command = Quoted(LINCOV_MC_EXE) + " validate " + Quoted(file.string()) + " >" +
-                              Quoted(out.string()) + " 2>" + Quoted(err.string()) + " </dev/null";
-  const int raw = std::system(command.c_str());
-  RunResult r;
-  if (raw != -1 && WIFEXITED(raw)) r.status = WEXITSTATUS(raw);
-  r.out = ReadAll(out);
-  r.err = ReadAll(err);
-  return r;
-}
-
-std::size_t CountLines(const std::string& text) {
-  std::size_t n = 0;
-  for (const char c : text) n += c == '\n' ? 1 : 0;
-  return n;
+  return testing::RunCli("validate " + Quoted(file.string()), scratch_dir(), tag);
 }
 
 TEST(ValidateCli, ShippedScenariosAreValid) {

@@ -2,7 +2,6 @@
 
 namespace lincov_mc::truth {
 
-template Mat3<double> delta_dcm_right_jacobian<double>(const Vec3<double>&);
 template Vec3<double> scale_misalign<double>(const Vec3<double>&, const Vec3<double>&,
                                              const Vec3<double>&, const Vec3<double>&);
 template ScaleMisalignJacobians<double> scale_misalign_jacobians<double>(const Vec3<double>&,

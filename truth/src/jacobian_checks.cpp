@@ -179,8 +179,8 @@ void check_gravity(Collector& c, int n, Rng rng) {
   out.add_vector("a", 3);
   for (int k = 0; k < n; ++k) {
     Eigen::Vector3d r = rng.leo_position();
-    if (k == 0) r = Eigen::Vector3d(0.0, 0.0, 6378137.0 + 400e3);  // over the pole
-    if (k == 1) r = Eigen::Vector3d(6378137.0 + 400e3, 0.0, 0.0);  // in the equator
+    if (k == 0) r = Eigen::Vector3d(0.0, 0.0, core::kEarthRadius + 400e3);  // over the pole
+    if (k == 1) r = Eigen::Vector3d(core::kEarthRadius + 400e3, 0.0, 0.0);  // in the equator
     auto f = [&](const auto& x) {
       using T = typename std::decay_t<decltype(x)>::Scalar;
       return VecX<T>(gravity_accel_i(Vec3<T>(x.template head<3>()), g));

@@ -302,6 +302,36 @@ Mat3<typename Derived::Scalar> delta_dcm(const Eigen::MatrixBase<Derived>& eps) 
   return rotvec_to_dcm(eps);
 }
 
+/// Right Jacobian of δT in the δT convention: the matrix J(ε) with
+///
+///   δT(ε + dε) = δT(ε) δT(J(ε) dε) + O(dε²),   J(ε) = I + a [ε×] + b [ε×]²,
+///   a = (1 − cos θ)/θ²,  b = (θ − sin θ)/θ³,  θ = |ε|.
+///
+/// (δT(ε) = exp(−[ε×]) is SO(3)'s exp at −ε, and J(ε) is SO(3)'s right Jacobian at −ε.) The left
+/// form follows: δT(ε + dε) = δT(J(−ε) dε) δT(ε). Hence, for a fixed vector u,
+/// ∂[δT(ε) u]/∂ε = δT(ε) [u×] J(ε), which is [u×] at ε = 0. Below θ² = 1e-8 the coefficients use
+/// their Taylor series (a = ½ − θ²/24 + θ⁴/720, b = 1/6 − θ²/120 + θ⁴/5040).
+template <typename T>
+Mat3<T> delta_dcm_right_jacobian(const Vec3<T>& eps) {
+  using std::cos;
+  using std::sin;
+  using std::sqrt;
+  const T theta_sq = eps.squaredNorm();
+  T a;
+  T b;
+  if (theta_sq < internal::kSmallAngleSquared) {
+    a = T(0.5) - theta_sq / 24.0 + theta_sq * theta_sq / 720.0;
+    b = T(1.0 / 6.0) - theta_sq / 120.0 + theta_sq * theta_sq / 5040.0;
+  } else {
+    const T theta = sqrt(theta_sq);
+    const T s_half = sin(T(0.5) * theta);
+    a = T(2) * s_half * s_half / theta_sq;
+    b = (theta - sin(theta)) / (theta_sq * theta);
+  }
+  const Mat3<T> e_x = cross_matrix(eps);
+  return Mat3<T>::Identity() + a * e_x + b * (e_x * e_x);
+}
+
 /// Quaternion kinematics (Eq. 49): `q̇_b_a = ½ [ω_b; 0] ⊗ q_b_a`, with ω_b the angular velocity
 /// of frame b with respect to frame a, in b components [rad/s].
 template <typename DerivedQ, typename DerivedW>

@@ -75,9 +75,9 @@ const core::StateLayout& rendezvous_nav_layout();
 /// The flight computer's constants: its gravity and mass properties, its sensor and actuator
 /// models, and its noise values (hats in the paper). All 1σ unless named otherwise.
 struct RendezvousNavParams {
-  double mu = 3.986004418e14;  ///< [m³/s²]
-  double r_earth = 6378137.0;  ///< equatorial radius of the J2 model [m]
-  double j2 = 1.08262668e-3;   ///< [-]
+  double mu = core::kEarthMu;           ///< [m³/s²]
+  double r_earth = core::kEarthRadius;  ///< equatorial radius of the J2 model [m]
+  double j2 = core::kEarthJ2;           ///< [-]
   Eigen::Matrix3d inertia_o = Eigen::Matrix3d::Identity() * 1000.0;  ///< Î_o, object axes [kg m²]
 
   /// τ̂ of each of the 24 parameters (Eq. 92), in the layout's order; +∞ = random constant [s].
@@ -394,11 +394,5 @@ Eigen::MatrixXd dv_correction_jacobian(const Eigen::VectorXd& xh, const Eigen::V
 /// chaser's axes to inertial). D̂_x̂ is evaluated at xh_lin (x̂ for the EKF, x̄ for the LKF).
 void apply_dv_correction(Eigen::VectorXd& xh, Eigen::MatrixXd& P, const Eigen::Vector3d& dv_com_c,
                          const Eigen::VectorXd& xh_lin, const RendezvousNavParams& p);
-
-// --- helpers ----------------------------------------------------------------------------------
-
-/// Right Jacobian of δT (docs/models/flight.md): δT(ε + dε) = δT(ε) δT(J(ε) dε) + O(dε²),
-/// J(ε) = I + a[ε×] + b[ε×]², a = (1 − cos θ)/θ², b = (θ − sin θ)/θ³ (Taylor below θ² = 1e-8).
-Eigen::Matrix3d delta_dcm_jacobian(const Eigen::Vector3d& eps);
 
 }  // namespace lincov_mc::flight

@@ -10,6 +10,7 @@
 /// 21 km; the bias b_ρ0 covers such a modelling error far better than it would be resolved here).
 
 #include <cmath>
+#include <lincov_mc/core/gravity.hpp>
 #include <lincov_mc/truth/error_models.hpp>
 
 namespace lincov_mc::truth {
@@ -17,10 +18,10 @@ namespace lincov_mc::truth {
 /// Nominal exponential atmosphere. Defaults: a 400 km reference (ρ ≈ 3e-12 kg/m³, H ≈ 60 km;
 /// moderate solar activity), for altitudes 300–800 km.
 struct AtmosphereModel {
-  double rho0 = 3.0e-12;            ///< reference density ρ̄0 at h0 [kg/m³]
-  double h0 = 400.0e3;              ///< reference altitude [m]
-  double scale_height = 60.0e3;     ///< nominal scale height h̄s [m]
-  double earth_radius = 6378137.0;  ///< spherical-Earth radius R_e [m]
+  double rho0 = 3.0e-12;                     ///< reference density ρ̄0 at h0 [kg/m³]
+  double h0 = 400.0e3;                       ///< reference altitude [m]
+  double scale_height = 60.0e3;              ///< nominal scale height h̄s [m]
+  double earth_radius = core::kEarthRadius;  ///< spherical-Earth radius R_e [m]
   /// Earth's rotation rate about inertial z; the atmosphere co-rotates with the Earth [rad/s].
   double earth_rate = 7.2921150e-5;
 };

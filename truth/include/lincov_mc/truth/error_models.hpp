@@ -25,36 +25,6 @@ using core::VecX;
 template <typename T, int N>
 using Mat3N = Eigen::Matrix<T, 3, N>;
 
-/// Right Jacobian of δT in the δT convention: the matrix J(ε) with
-///
-///   δT(ε + dε) = δT(ε) δT(J(ε) dε) + O(dε²),   J(ε) = I + a [ε×] + b [ε×]²,
-///   a = (1 − cos θ)/θ²,  b = (θ − sin θ)/θ³,  θ = |ε|.
-///
-/// (δT(ε) = exp(−[ε×]) is SO(3)'s exp at −ε, and J(ε) is SO(3)'s right Jacobian at −ε.) The left
-/// form follows: δT(ε + dε) = δT(J(−ε) dε) δT(ε). Hence, for a fixed vector u,
-/// ∂[δT(ε) u]/∂ε = δT(ε) [u×] J(ε), which is [u×] at ε = 0. Below θ² = 1e-8 the coefficients use
-/// their Taylor series (a = ½ − θ²/24 + θ⁴/720, b = 1/6 − θ²/120 + θ⁴/5040).
-template <typename T>
-Mat3<T> delta_dcm_right_jacobian(const Vec3<T>& eps) {
-  using std::cos;
-  using std::sin;
-  using std::sqrt;
-  const T theta_sq = eps.squaredNorm();
-  T a;
-  T b;
-  if (theta_sq < core::internal::kSmallAngleSquared) {
-    a = T(0.5) - theta_sq / 24.0 + theta_sq * theta_sq / 720.0;
-    b = T(1.0 / 6.0) - theta_sq / 120.0 + theta_sq * theta_sq / 5040.0;
-  } else {
-    const T theta = sqrt(theta_sq);
-    const T s_half = sin(T(0.5) * theta);
-    a = T(2) * s_half * s_half / theta_sq;
-    b = (theta - sin(theta)) / (theta_sq * theta);
-  }
-  const Mat3<T> e_x = core::cross_matrix(eps);
-  return Mat3<T>::Identity() + a * e_x + b * (e_x * e_x);
-}
-
 /// Scale factor, misalignment and bias of one 3-axis device (p_gyro, p_torque, p_Δv, Eqs. 68–69):
 /// the 9-parameter group ordered (f, ε, b) as in the paper.
 template <typename T>
@@ -101,12 +71,11 @@ ScaleMisalignJacobians<T> scale_misalign_jacobians(const Vec3<T>& x, const Vec3<
   ScaleMisalignJacobians<T> J;
   J.J_y_x = dT * (Vec3<T>::Ones() + f).asDiagonal();
   J.J_y_f = dT * x.asDiagonal();
-  J.J_y_eps = dT * core::cross_matrix(u) * delta_dcm_right_jacobian(eps);
+  J.J_y_eps = dT * core::cross_matrix(u) * core::delta_dcm_right_jacobian(eps);
   J.J_y_b = dT;
   return J;
 }
 
-extern template Mat3<double> delta_dcm_right_jacobian<double>(const Vec3<double>&);
 extern template Vec3<double> scale_misalign<double>(const Vec3<double>&, const Vec3<double>&,
                                                     const Vec3<double>&, const Vec3<double>&);
 extern template ScaleMisalignJacobians<double> scale_misalign_jacobians<double>(

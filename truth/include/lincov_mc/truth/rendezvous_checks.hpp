@@ -47,8 +47,8 @@ VecX<T> error_rate(const core::StateLayout& layout, const VecX<T>& x, const VecX
       const Quat<T> q = x.template segment<4>(b.offset);
       const Quat<T> q_bar = x_bar.segment<4>(b.offset).template cast<T>();
       const Vec3<T> phi = core::quat_to_rotvec(core::quat_multiply(q, core::quat_conjugate(q_bar)));
-      const Mat3<T> left = delta_dcm_right_jacobian(Vec3<T>(-phi)).inverse();
-      const Mat3<T> right = delta_dcm_right_jacobian(phi).inverse();
+      const Mat3<T> left = core::delta_dcm_right_jacobian(Vec3<T>(-phi)).inverse();
+      const Mat3<T> right = core::delta_dcm_right_jacobian(phi).inverse();
       e.template segment<3>(b.error_offset) =
           left * Vec3<T>(tangent.template segment<3>(b.error_offset)) -
           right * Vec3<T>(tangent_bar.segment<3>(b.error_offset).template cast<T>());

@@ -80,7 +80,7 @@ template <typename T>
 AttitudeStepJacobians<T> attitude_step_jacobians(const Vec3<T>& omega_b, double dt) {
   const Vec3<T> phi = omega_b * dt;
   return AttitudeStepJacobians<T>{core::delta_dcm(phi),
-                                  Mat3<T>(delta_dcm_right_jacobian(Vec3<T>(-phi)) * dt)};
+                                  Mat3<T>(core::delta_dcm_right_jacobian(Vec3<T>(-phi)) * dt)};
 }
 
 extern template Vec3<double> euler_rate_b<double>(const Vec3<double>&, const Eigen::Matrix3d&,

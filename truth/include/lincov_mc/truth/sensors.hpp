@@ -80,8 +80,8 @@ StarCameraJacobians<T> star_camera_jacobians(const Quat<T>& /*q_c_i*/,
   const Mat3<T> T_sc_c = core::quat_to_dcm(Quat<T>(q_sc_c_nominal.cast<T>()));
   StarCameraJacobians<T> J;
   J.J_meas_theta = dT_nu * core::delta_dcm(eps_sc) * T_sc_c;
-  J.J_meas_eps = dT_nu * delta_dcm_right_jacobian(Vec3<T>(-eps_sc));
-  J.J_meas_nu = delta_dcm_right_jacobian(Vec3<T>(-nu));
+  J.J_meas_eps = dT_nu * core::delta_dcm_right_jacobian(Vec3<T>(-eps_sc));
+  J.J_meas_nu = core::delta_dcm_right_jacobian(Vec3<T>(-nu));
   return J;
 }
 
@@ -174,7 +174,7 @@ OpticalCameraJacobians<T, 3> optical_line_of_sight_jacobians(
   J.J_meas_rc = -M_T_c_i;
   J.J_meas_theta_o = -M_T_c_o * core::cross_matrix(r_featr_o);
   J.J_meas_theta_c = M * core::cross_matrix(w);
-  J.J_meas_eps = dT * core::cross_matrix(s) * delta_dcm_right_jacobian(eps_optrk);
+  J.J_meas_eps = dT * core::cross_matrix(s) * core::delta_dcm_right_jacobian(eps_optrk);
   J.J_meas_featr = M_T_c_o;
   return J;
 }
