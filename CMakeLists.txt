@@ -28,6 +28,7 @@ endif()
 list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
 include(LincovMcDependencies)
 include(LincovMcWarnings)
+include(LincovMcMpi)
 
 add_subdirectory(core)
 add_subdirectory(truth)

@@ -18,6 +18,7 @@
 #include <string>
 #include <vector>
 
+#include "campaign.hpp"
 #include "check_jacobians.hpp"
 #include "cli_values.hpp"
 #include "lincov_mc/core/allocator.hpp"
@@ -44,6 +45,7 @@
 #include "lincov_mc/validation/comparison.hpp"
 #include "lincov_mc/validation/comparison_json.hpp"
 #include "lincov_mc/validation/report.hpp"
+#include "mpi_run.hpp"
 #include "outputs.hpp"
 #include "plan_command.hpp"
 #include "report_inputs.hpp"
@@ -281,8 +283,8 @@ lincov_mc::montecarlo::MonteCarloRun fly_in_folder(const core::ClosedLoopSystem&
   folder.resume = !o.resume.empty();
   folder.stop = stop.flag();
   try {
-    return lincov_mc::montecarlo::run_monte_carlo_in_folder(system, montecarlo_options(o, v, range),
-                                                            folder, provenance);
+    return lincov_mc::app::mpi::run_in_folder(system, montecarlo_options(o, v, range), folder,
+                                              provenance);
   } catch (const std::invalid_argument& e) {
     if (!o.resume.empty()) throw bad_option("--resume", "a folder of the same run", e.what());
     throw;
@@ -292,9 +294,11 @@ lincov_mc::montecarlo::MonteCarloRun fly_in_folder(const core::ClosedLoopSystem&
 /// Why an incomplete run stopped, and the exit status it ends with.
 int incomplete_run(const char* command, const lincov_mc::montecarlo::MonteCarloRun& run,
                    const std::filesystem::path& dir) {
-  std::cerr << command << ": " << run.stop_reason << "; samples [" << run.first_sample << ", "
-            << run.next_sample << ") are checkpointed in " << dir.string()
-            << " (continue with --resume " << dir.string() << ")\n";
+  if (lincov_mc::app::mpi::root()) {
+    std::cerr << command << ": " << run.stop_reason << "; samples [" << run.first_sample << ", "
+              << run.next_sample << ") are checkpointed in " << dir.string()
+              << " (continue with --resume " << dir.string() << ")\n";
+  }
   const int sig = lincov_mc::app::StopOnSignal::signal_received();
   return sig != 0 ? kExitInterrupted + sig : kExitVerdictFailed;
 }
@@ -331,6 +335,7 @@ int run_montecarlo_command(const RunOptions& o) {
     if (*o.replay < 0) {
       throw bad_option("--replay", "a sample index >= 0", std::to_string(*o.replay));
     }
+    if (!lincov_mc::app::mpi::root()) return kExitOk;  // a replay runs on rank 0
     return run_replay_command(o, v, scenario);
   }
   const SampleRange range = lincov_mc::app::parse_samples(o.samples);
@@ -339,10 +344,11 @@ int run_montecarlo_command(const RunOptions& o) {
   const auto system = lincov_mc::app::make_system(scenario, system_request(o, v));
   core::Provenance provenance = run_provenance("montecarlo", o, v, scenario);
   add_montecarlo_settings(provenance, o, v, range.first, range.end);
-  if (o.resume.empty()) core::prepare_output_folder(dir, o.force);
+  lincov_mc::app::mpi::prepare_run_folder(dir, o.force, !o.resume.empty(), provenance);
   const lincov_mc::app::StopOnSignal stop;
   const auto run = fly_in_folder(*system, o, v, range, dir, provenance, stop);
   if (!run.complete) return incomplete_run("montecarlo", run, dir);
+  if (!lincov_mc::app::mpi::root()) return kExitOk;  // rank 0 writes the outputs
   lincov_mc::app::finish_outputs(dir, run.provenance);
   lincov_mc::montecarlo::finish_folder(dir);
   std::cout << "montecarlo: " << scenario.info.name << ", samples [" << range.first << ", "
@@ -448,11 +454,11 @@ int run_compare_command(const RunOptions& o) {
     provenance.settings["sample_range"] = {mc.first_sample, mc.end_sample};
     core::check_output_folder(o.out_dir, o.force);
     out = o.out_dir;
-    core::prepare_output_folder(out, o.force);
+    lincov_mc::app::mpi::prepare_output(out, o.force);
   } else {
     out = run_folder(o);
     add_montecarlo_settings(provenance, o, v, 0, range.end);
-    if (o.resume.empty()) core::prepare_output_folder(out, o.force);
+    lincov_mc::app::mpi::prepare_run_folder(out, o.force, !o.resume.empty(), provenance);
   }
 
   lincov_mc::lincov::LinCovOptions lincov_options;
@@ -466,6 +472,7 @@ int run_compare_command(const RunOptions& o) {
     mc = fly_in_folder(*system, o, v, range, out, provenance, stop);
     if (!mc.complete) return incomplete_run("compare", mc, out);
   }
+  if (!lincov_mc::app::mpi::root()) return kExitOk;  // rank 0 compares and writes
   if (mc.completed_samples() < 4) {
     throw bad_option("--samples", "enough samples for a comparison (at least 4 completed)",
                      std::to_string(mc.completed_samples()) + " completed");
@@ -503,6 +510,28 @@ int run_compare_command(const RunOptions& o) {
   }
   return comparison.verdict() == "agree" ? kExitOk : kExitVerdictFailed;
 }
+
+}  // namespace
+
+int lincov_mc::app::run_campaign_compare(const CompareRequest& r) {
+  RunOptions o;
+  o.scenario = r.scenario;
+  o.out_dir = r.out_dir;
+  o.filter = r.filter;
+  o.error_scale = r.error_scale;
+  o.samples = r.samples;
+  o.seed = r.seed;
+  o.threads = r.threads;
+  o.store = r.store;
+  o.quiet = r.quiet;
+  o.force = r.force;
+  if (r.resume) o.resume = r.out_dir;
+  o.checkpoint_every_s = r.checkpoint_every_s;
+  o.argv = r.argv;
+  return run_compare_command(o);
+}
+
+namespace {
 
 /// `lincov-mc check-jacobians [SCENARIO] [--points K] [--json FILE]`: every hand-written
 /// Jacobian against Ceres autodiff, one line per function (points, max abs error, max rel error,
@@ -664,6 +693,7 @@ int run_merge(const std::vector<std::string>& dirs, const std::string& out_dir, 
 
 int main(int argc, char** argv) {
   lincov_mc::core::keep_freed_memory();
+  const lincov_mc::app::mpi::Session mpi_session(argc, argv);
   CLI::App app{
       "lincov-mc: linear covariance (LinCov) and Monte Carlo analysis of a closed-loop "
       "spacecraft GN&C system (Geller 2006), and their comparison.",
@@ -781,6 +811,23 @@ int main(int argc, char** argv) {
   merge->add_option("--out", merge_out, "Output folder")->required();
   add_force(merge);
 
+  lincov_mc::app::CampaignOptions campaign_options;
+  campaign_options.argv = o.argv;
+  CLI::App* campaign = app.add_subcommand(
+      "campaign",
+      "Run every case of a campaign file (a compare each), skipping complete cases and resuming "
+      "an interrupted one; campaign.json and report.html (docs/campaigns.md)");
+  campaign->add_option("CAMPAIGN", campaign_options.file, "Campaign file (TOML)")->required();
+  campaign->add_option("--out", campaign_options.out_dir,
+                       "Output folder (a new one, or this campaign's to continue it)");
+  campaign
+      ->add_option("--threads", campaign_options.threads,
+                   "Worker threads, 0 to 1024 (0: all cores)")
+      ->type_name("T");
+  campaign->add_flag("--quiet", campaign_options.quiet, "No progress lines on stderr");
+  campaign->add_option("--checkpoint-every", campaign_options.checkpoint_every_s,
+                       "Seconds between checkpoints (default 30; also on SIGINT/SIGTERM)");
+
   try {
     // An unknown first word is named (CLI11 would only say "not expected").
     if (argc > 1 && argv[1][0] != '-') {
@@ -789,17 +836,21 @@ int main(int argc, char** argv) {
       lincov_mc::app::check_subcommand(argv[1], names);
     }
   } catch (const core::InputError& e) {
-    std::cerr << e.what() << "\n";
-    return kExitBadInput;
+    return lincov_mc::app::mpi::bad_input(e.what());
   }
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     // --help and --version exit 0; usage errors are bad input.
-    const int status = app.exit(e);
+    const int status = lincov_mc::app::mpi::root() ? app.exit(e) : e.get_exit_code();
     return status == 0 ? kExitOk : kExitBadInput;
   }
 
+  // Under MPI the Monte Carlo commands use every rank; the others run on rank 0 alone.
+  if (!lincov_mc::app::mpi::root() && !montecarlo->parsed() && !compare->parsed() &&
+      !campaign->parsed()) {
+    return kExitOk;
+  }
   try {
     if (validate->parsed()) return run_validate(o);
     if (lincov->parsed()) return run_lincov_command(o);
@@ -812,15 +863,15 @@ int main(int argc, char** argv) {
                                                o.filter, o.autodiff, o.force,
                                                run_provenance("plan", o, v, scenario)});
     }
+    if (campaign->parsed()) return lincov_mc::app::run_campaign(campaign_options);
     if (merge->parsed()) return run_merge(merge_dirs, merge_out, o.force, o.argv);
     if (check->parsed())
       return run_check_jacobians(check_scenario, check_points, o.seed, check_json);
   } catch (const core::InputError& e) {
-    std::cerr << e.what() << "\n";
-    return kExitBadInput;
+    return lincov_mc::app::mpi::bad_input(e.what());
   } catch (const std::exception& e) {
-    std::cerr << "lincov-mc: internal error: " << core::escape_terminal(e.what()) << "\n";
-    return kExitInternal;
+    return lincov_mc::app::mpi::internal_error(std::string("lincov-mc: internal error: ") +
+                                               core::escape_terminal(e.what()));
   }
   return kExitBadInput;
 }

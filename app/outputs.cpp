@@ -101,7 +101,9 @@ void finish_outputs(const fs::path& dir, core::Provenance provenance) {
   for (auto it = fs::recursive_directory_iterator(dir); it != fs::recursive_directory_iterator();
        ++it) {
     const std::string name = it->path().filename().string();
-    if (it->is_directory() && name == core::kPartialFolder) {
+    // .partial, and a folder with its own manifest (a campaign's case: another run).
+    if (it->is_directory() &&
+        (name == core::kPartialFolder || fs::exists(it->path() / core::kManifestFile))) {
       it.disable_recursion_pending();
       continue;
     }

@@ -20,3 +20,11 @@ lincov_mc_add_test(app_study_test
   DEPS lincov_mc::systems lincov_mc::lincov lincov_mc::validation fmt::fmt
        nlohmann_json::nlohmann_json)
 target_include_directories(app_study_test PRIVATE ${PROJECT_SOURCE_DIR}/app)
+
+# Monte Carlo and compare under mpirun on localhost with 1, 2 and 3 ranks (docs/campaigns.md).
+if(LINCOV_MC_HAVE_MPI)
+  lincov_mc_add_test(app_mpi_test SOURCES mpi_cli_test.cpp
+                     DEPS nlohmann_json::nlohmann_json lincov_mc::montecarlo LABELS mpi)
+  target_compile_definitions(app_mpi_test PRIVATE LINCOV_MC_MPIEXEC="${MPIEXEC_EXECUTABLE}")
+  add_dependencies(app_mpi_test lincov-mc)
+endif()

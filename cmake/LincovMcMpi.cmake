@@ -1,0 +1,17 @@
+# MPI for montecarlo, compare and campaign across ranks (docs/campaigns.md). AUTO: on when
+# find_package(MPI) finds an MPI C library (Debian: libopenmpi-dev); OFF: no MPI at all.
+set(LINCOV_MC_MPI AUTO CACHE STRING "Build with MPI: AUTO, ON or OFF")
+set_property(CACHE LINCOV_MC_MPI PROPERTY STRINGS AUTO ON OFF)
+set(LINCOV_MC_HAVE_MPI OFF)
+if(LINCOV_MC_MPI STREQUAL "ON")
+  find_package(MPI REQUIRED COMPONENTS C)
+  set(LINCOV_MC_HAVE_MPI ON)
+elseif(LINCOV_MC_MPI STREQUAL "AUTO")
+  find_package(MPI QUIET COMPONENTS C)
+  if(MPI_C_FOUND)
+    set(LINCOV_MC_HAVE_MPI ON)
+  endif()
+elseif(NOT LINCOV_MC_MPI STREQUAL "OFF")
+  message(FATAL_ERROR "LINCOV_MC_MPI must be AUTO, ON or OFF, not '${LINCOV_MC_MPI}'")
+endif()
+message(STATUS "lincov-mc: MPI ${LINCOV_MC_HAVE_MPI} (LINCOV_MC_MPI=${LINCOV_MC_MPI})")
