@@ -59,9 +59,14 @@ std::vector<CheckedCase> check_cases(const core::Campaign& campaign) {
     const core::Scenario s = core::load_scenario(c.scenario);
     try {
       (void)check_error_scale(number_text(c.error_scale), s);
-      check_samples_memory({0, c.samples}, s);
     } catch (const core::InputError& e) {
       throw core::InputError(c.where, "error_scales", e.expected(), e.found(),
+                             "case " + c.id + ": " + e.message());
+    }
+    try {
+      check_samples_memory(parse_compare_samples(std::to_string(c.samples)), s);
+    } catch (const core::InputError& e) {
+      throw core::InputError(c.where, "samples", e.expected(), e.found(),
                              "case " + c.id + ": " + e.message());
     }
     out.push_back({c.filter.empty() ? std::string(core::to_string(s.info.filter)) : c.filter,

@@ -1,4 +1,5 @@
 lincov_mc_add_test(app_cli_test SOURCES validate_cli_test.cpp commands_cli_test.cpp campaign_cli_test.cpp
+                   campaign_command_test.cpp
                    DEPS nlohmann_json::nlohmann_json lincov_mc::montecarlo)
 add_dependencies(app_cli_test lincov-mc)
 

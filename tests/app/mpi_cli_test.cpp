@@ -74,7 +74,8 @@ TEST(MpiCli, MonteCarloIsBitIdenticalForAnyRanksAndThreads) {
   const RunResult whole = RunCli(kRun + " --threads 2 --out " + Q(dir / "whole"), dir);
   ASSERT_EQ(whole.status, 0) << whole.err;
   for (const auto& [ranks, threads] : {std::pair{1, 1}, {2, 1}, {3, 1}, {2, 2}}) {
-    const fs::path out = dir / ("r" + std::to_string(ranks) + "t" + std::to_string(threads));
+    const fs::path out =
+        dir / (std::string("r") + std::to_string(ranks) + "t" + std::to_string(threads));
     const RunResult r = Shell(
         Mpirun(ranks) + kRun + " --threads " + std::to_string(threads) + " --out " + Q(out), dir);
     ASSERT_EQ(r.status, 0) << r.err;
@@ -141,8 +142,9 @@ TEST(MpiCli, AnInterruptedRunResumesUnderMpi) {
   ASSERT_EQ(whole.status, 0) << whole.err;
   const fs::path out = dir / "cut";
   const RunResult cut =
-      Shell("(" + Mpirun(2) + run + " --out " + Q(out) + " & pid=$!; for i in $(seq 200); do " +
-                "[ -f " + Q(out / ".partial/mpi/rank-1/.partial/checkpoint.bin") + " ] && [ -f " +
+      Shell(std::string("(") + Mpirun(2) + run + " --out " + Q(out) +
+                " & pid=$!; for i in $(seq 200); do " + "[ -f " +
+                Q(out / ".partial/mpi/rank-1/.partial/checkpoint.bin") + " ] && [ -f " +
                 Q(out / ".partial/mpi/rank-0/.partial/segment-000000001.h5") +
                 " ] && break; sleep 0.02; done; kill -TERM $pid; wait $pid)",
             dir);
@@ -159,6 +161,23 @@ TEST(MpiCli, AnInterruptedRunResumesUnderMpi) {
   EXPECT_EQ(ReadAll(out / "sums.bin"), ReadAll(dir / "whole" / "sums.bin"));
   ExpectSameStore(out / "store.h5", dir / "whole" / "store.h5");
   EXPECT_FALSE(fs::exists(out / ".partial"));
+}
+
+TEST(MpiCli, CampaignUnderMpiEqualsOneProcess) {
+  const fs::path dir = Scratch("mpi_campaign");
+  const std::string run = "campaign campaigns/ci_translational.toml --quiet --threads 1";
+  const RunResult one = RunCli(run + " --out " + Q(dir / "one"), dir);
+  ASSERT_EQ(one.status, 0) << one.err;
+  const RunResult two = Shell(Mpirun(2) + run + " --out " + Q(dir / "two"), dir);
+  ASSERT_EQ(two.status, 0) << two.err;
+  for (const char* c : {"translational-K1-seed3-N60", "translational-K0.1-seed3-N60"}) {
+    EXPECT_EQ(ReadAll(dir / "two" / "cases" / c / "sums.bin"),
+              ReadAll(dir / "one" / "cases" / c / "sums.bin"))
+        << c;
+  }
+  Json a = Json::parse(ReadAll(dir / "one" / "campaign.json"));
+  Json b = Json::parse(ReadAll(dir / "two" / "campaign.json"));
+  EXPECT_EQ(a.at("families").dump(), b.at("families").dump());
 }
 
 }  // namespace
