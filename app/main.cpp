@@ -157,6 +157,7 @@ void add_montecarlo_settings(core::Provenance& p, const RunOptions& o, const Run
   p.settings["max_failures"] = o.max_failures;
   p.settings["checkpoint_every_s"] = o.checkpoint_every_s;
   if (!o.resume.empty()) p.settings["resumed"] = true;
+  if (lincov_mc::app::mpi::active()) p.settings["mpi_ranks"] = lincov_mc::app::mpi::size();
 }
 
 /// The output folder of a command that flies the Monte Carlo: --out (checked empty unless

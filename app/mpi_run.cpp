@@ -34,7 +34,7 @@ constexpr int kExitInternal = 3;
 
 int g_rank = 0;
 int g_size = 1;
-bool g_initialized = false;
+[[maybe_unused]] bool g_initialized = false;  ///< MPI_Init was called (MPI builds)
 bool g_agreed = false;  ///< inputs_checked() has passed: errors now abort the job
 
 fs::path mpi_dir(const fs::path& dir) { return dir / core::kPartialFolder / "mpi"; }

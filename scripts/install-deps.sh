@@ -9,6 +9,8 @@ packages=(
   libfmt-dev libtomlplusplus-dev libcli11-dev librandom123-dev nlohmann-json3-dev
   libhdf5-dev libssl-dev python3 python3-numpy python3-h5py
   gnuplot-nox chromium time bc
+  libopenmpi-dev openmpi-bin   # MPI (docs/campaigns.md): optional at build time, tested in CI
+  slurm-wlm munge              # the Slurm batch scripts' test on a localhost Slurm
   clang-14 libclang-rt-14-dev   # the opt-in fuzzer (docs/hardening.md): clang 14 and libFuzzer
 )
 missing=()

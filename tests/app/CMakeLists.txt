@@ -29,3 +29,12 @@ if(LINCOV_MC_HAVE_MPI)
   target_compile_definitions(app_mpi_test PRIVATE LINCOV_MC_MPIEXEC="${MPIEXEC_EXECUTABLE}")
   add_dependencies(app_mpi_test lincov-mc)
 endif()
+
+# docs/campaigns.md's Slurm batch scripts on a single-node Slurm started on localhost
+# (skipped, status 77, without slurm-wlm, munge or root).
+if(LINCOV_MC_HAVE_MPI)
+  add_test(NAME slurm_batch_scripts
+           COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/slurm_test.sh $<TARGET_FILE:lincov-mc>
+           WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+  set_tests_properties(slurm_batch_scripts PROPERTIES LABELS slurm SKIP_RETURN_CODE 77)
+endif()
