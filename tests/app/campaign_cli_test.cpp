@@ -23,6 +23,7 @@
 #include "cli_support.hpp"
 #include "lincov_mc/core/provenance.hpp"
 #include "lincov_mc/montecarlo/sample_store.hpp"
+#include "run_outputs.hpp"
 
 extern char** environ;
 
@@ -31,35 +32,17 @@ namespace {
 
 namespace fs = std::filesystem;
 using Json = nlohmann::ordered_json;
+using testing::ExpectSameStore;
+using testing::Q;
 using testing::ReadAll;
 using testing::RunCli;
 using testing::RunResult;
 using testing::Scratch;
+using testing::Statistics;
 
 const char* kScenario = "scenarios/translational.toml";
 
 Json ReadJson(const fs::path& file) { return Json::parse(ReadAll(file)); }
-
-/// montecarlo.json without what may differ between two runs of the same samples.
-Json Statistics(const fs::path& dir) {
-  Json j = ReadJson(dir / "montecarlo.json");
-  for (const char* key : {"threads", "timing_s", "provenance"}) j.erase(key);
-  return j;
-}
-
-std::string Q(const fs::path& p) { return "'" + p.string() + "'"; }
-
-/// Every stored record and failure of two stores, bit for bit.
-void ExpectSameStore(const fs::path& a, const fs::path& b) {
-  const montecarlo::StoreReader x(a);
-  const montecarlo::StoreReader y(b);
-  ASSERT_EQ(x.rows(), y.rows());
-  EXPECT_TRUE(x.layout().compatible(y.layout()));
-  const auto rx = x.read(0, x.rows());
-  const auto ry = y.read(0, y.rows());
-  for (std::size_t k = 0; k < rx.size(); ++k) EXPECT_TRUE(rx[k] == ry[k]) << "row " << k;
-  EXPECT_EQ(x.failures(), y.failures());
-}
 
 TEST(CampaignCli, EveryOutputSaysHowItWasMade) {
   const fs::path dir = Scratch("provenance");

@@ -18,23 +18,18 @@
 #include "cli_support.hpp"
 #include "lincov_mc/core/input_error.hpp"
 #include "lincov_mc/core/output_folder.hpp"
+#include "run_outputs.hpp"
 
 namespace lincov_mc::app {
 namespace {
 
 namespace fs = std::filesystem;
 using Json = nlohmann::ordered_json;
+using testing::Q;
 using testing::ReadAll;
 using testing::RunCli;
 using testing::RunResult;
 using testing::Scratch;
-
-std::string Q(const fs::path& p) {
-  std::string q = "'";
-  q += p.string();
-  q += "'";
-  return q;
-}
 
 /// A campaign file in `dir` over the translational scenario.
 fs::path WriteCampaign(const fs::path& dir, const std::string& cases,

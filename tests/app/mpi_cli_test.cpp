@@ -11,17 +11,20 @@
 #include <string>
 
 #include "cli_support.hpp"
-#include "lincov_mc/montecarlo/sample_store.hpp"
+#include "run_outputs.hpp"
 
 namespace lincov_mc::app {
 namespace {
 
 namespace fs = std::filesystem;
 using Json = nlohmann::ordered_json;
+using testing::ExpectSameStore;
+using testing::Q;
 using testing::ReadAll;
 using testing::RunCli;
 using testing::RunResult;
 using testing::Scratch;
+using testing::Statistics;
 
 const char* kScenario = "scenarios/translational.toml";
 
@@ -41,30 +44,6 @@ RunResult Shell(const std::string& command, const fs::path& dir) {
   r.out = ReadAll(dir / "stdout");
   r.err = ReadAll(dir / "stderr");
   return r;
-}
-
-Json Statistics(const fs::path& dir) {
-  Json j = Json::parse(ReadAll(dir / "montecarlo.json"));
-  for (const char* key : {"threads", "timing_s", "provenance"}) j.erase(key);
-  return j;
-}
-
-void ExpectSameStore(const fs::path& a, const fs::path& b) {
-  const montecarlo::StoreReader x(a);
-  const montecarlo::StoreReader y(b);
-  ASSERT_EQ(x.rows(), y.rows());
-  EXPECT_TRUE(x.layout().compatible(y.layout()));
-  const auto rx = x.read(0, x.rows());
-  const auto ry = y.read(0, y.rows());
-  for (std::size_t k = 0; k < rx.size(); ++k) EXPECT_TRUE(rx[k] == ry[k]) << "row " << k;
-  EXPECT_EQ(x.failures(), y.failures());
-}
-
-std::string Q(const fs::path& p) {
-  std::string q = "'";  // (built in steps: GCC 12's -Wrestrict misfires on "'" + string)
-  q += p.string();
-  q += "'";
-  return q;
 }
 
 const std::string kRun = std::string("montecarlo ") + kScenario + " --samples 41 --seed 5 --quiet";
