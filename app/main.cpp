@@ -466,7 +466,8 @@ int run_compare_command(const RunOptions& o) {
   lincov_options.jacobian_source =
       o.autodiff ? core::JacobianSource::kAutodiff : core::JacobianSource::kHandWritten;
   lincov_options.validity = o.validity;
-  const auto lincov = lincov_mc::lincov::run_lincov(*system, lincov_options);
+  lincov_mc::lincov::LinCovResults lincov;  // on rank 0 alone under MPI: it compares
+  if (lincov_mc::app::mpi::root()) lincov = lincov_mc::lincov::run_lincov(*system, lincov_options);
 
   if (o.montecarlo_dir.empty()) {
     const lincov_mc::app::StopOnSignal stop;
