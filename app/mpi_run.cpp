@@ -8,6 +8,7 @@
 #include <iostream>
 #include <sstream>
 #include <stdexcept>
+#include <thread>
 #include <vector>
 
 #include "cli_values.hpp"
@@ -80,6 +81,20 @@ int first_failed_rank(bool failed) {
   return first;
 }
 
+/// Waits for every rank without spinning: a rank that finished its samples early would
+/// otherwise poll at full speed inside the next collective and take a core from the ranks still
+/// flying (Open MPI busy-waits), which a shared or oversubscribed node feels.
+void idle_barrier() {
+  MPI_Request request = MPI_REQUEST_NULL;
+  MPI_Ibarrier(MPI_COMM_WORLD, &request);
+  int done = 0;
+  while (true) {
+    MPI_Test(&request, &done, MPI_STATUS_IGNORE);
+    if (done != 0) return;
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+}
+
 long sum_long(long v) {
   long out = 0;
   MPI_Allreduce(&v, &out, 1, MPI_LONG, MPI_SUM, MPI_COMM_WORLD);
@@ -114,6 +129,7 @@ std::vector<std::string> gather_bytes(const std::string& bytes) {
 }
 #else
 int first_failed_rank(bool failed) { return failed ? 0 : 1; }
+void idle_barrier() {}
 long sum_long(long v) { return v; }
 std::vector<std::string> gather_bytes(const std::string& bytes) { return {bytes}; }
 #endif
@@ -304,6 +320,7 @@ mc::MonteCarloRun run_in_folder(const core::ClosedLoopSystem& system, mc::MonteC
   mc::MonteCarloRun local =
       mc::run_monte_carlo_in_folder(system, options, mine, rank_provenance(provenance, g_rank));
 
+  idle_barrier();
   const long incomplete = sum_long(local.complete ? 0 : 1);
   const long done = sum_long(local.next_sample - a);
   if (incomplete > 0) {

@@ -15,6 +15,7 @@ and prints each median wall time [range], then
   1 -> 2 threads: t(threads_1) / (2 t(threads_2))
   MPI vs threads: t(mpi_2) / t(threads_2)     (> 1: MPI slower)
   MPI vs shards:  t(mpi_2) / t(shards_2)      (MPI's own cost against two plain processes)
+  CPU:            CPU(mpi_2) / CPU(threads_1)  (user + system of all processes: MPI's extra work)
   mpirun launch:  t(mpi_1) - t(threads_1)     [s]
 The wall time is the whole command (reference flight, sample store, outputs, mpirun's start).
 
@@ -25,6 +26,7 @@ Usage:
 import argparse
 import json
 import os
+import resource
 import statistics
 import subprocess
 import sys
@@ -49,9 +51,16 @@ def configs(binary, mpirun, scenario, samples):
     ]
 
 
+def children_cpu():
+    r = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return r.ru_utime + r.ru_stime
+
+
 def run_once(command, out_dir):
-    """Wall time of one command, or of several started together (a list of commands)."""
+    """(wall, CPU) seconds of one command, or of several started together (a list of commands);
+    CPU is user + system of every process (the ranks included), less sensitive to the load."""
     commands = command if isinstance(command[0], list) else [command]
+    cpu0 = children_cpu()
     start = time.perf_counter()
     procs = [subprocess.Popen(c + ["--out", f"{out_dir}_{k}"], cwd=REPO,
                               stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
@@ -61,7 +70,7 @@ def run_once(command, out_dir):
     for c, p, e in zip(commands, procs, errors):
         if p.returncode != 0:
             sys.exit(f"{' '.join(c)}: exit status {p.returncode}\n{e}")
-    return wall
+    return wall, children_cpu() - cpu0
 
 
 def main():
@@ -78,6 +87,7 @@ def main():
     binary = os.path.abspath(a.bin)
     chosen = configs(binary, a.mpirun, a.scenario, a.samples)
     walls = {name: [] for name, _ in chosen}
+    cpus = {name: [] for name, _ in chosen}
     load = []
     with tempfile.TemporaryDirectory(prefix="lincov_mc_mpi_bench_") as tmp:
         for rep in range(a.repeats):
@@ -85,13 +95,16 @@ def main():
             k = rep % len(chosen)
             for name, command in chosen[k:] + chosen[:k]:
                 out = os.path.join(tmp, f"{name}_{rep}")
-                walls[name].append(run_once(command, out))
+                wall, cpu = run_once(command, out)
+                walls[name].append(wall)
+                cpus[name].append(cpu)
     med = {n: statistics.median(w) for n, w in walls.items()}
     print(f"{a.scenario}, N = {a.samples}, {a.repeats} repeats, load average (1 min) at the "
           f"repeats' starts: {min(load):.2f}-{max(load):.2f}")
     for name, command in chosen:
         w = walls[name]
-        print(f"  {name:10s} median {med[name]:.3f} s [{min(w):.3f}-{max(w):.3f}]")
+        print(f"  {name:10s} median {med[name]:.3f} s [{min(w):.3f}-{max(w):.3f}], CPU "
+              f"{statistics.median(cpus[name]):.3f} s")
     per_rep = lambda f: statistics.median(  # noqa: E731 (the median of per-repeat ratios)
         [f({n: walls[n][i] for n in walls}) for i in range(a.repeats)])
     results = {
@@ -100,6 +113,8 @@ def main():
         "mpi_2_over_threads_2": med["mpi_2"] / med["threads_2"],
         "mpi_2_over_shards_2": med["mpi_2"] / med["shards_2"],
         "mpirun_launch_s": med["mpi_1"] - med["threads_1"],
+        "cpu_mpi_2_over_threads_1": statistics.median(cpus["mpi_2"]) /
+        statistics.median(cpus["threads_1"]),
         "per_repeat_ranks_fraction_of_ideal": per_rep(lambda t: t["mpi_1"] / (2 * t["mpi_2"])),
         "per_repeat_mpi_over_threads": per_rep(lambda t: t["mpi_2"] / t["threads_2"]),
     }
@@ -110,11 +125,14 @@ def main():
           f"threads (median of per-repeat ratios {results['per_repeat_mpi_over_threads']:.3f})")
     print(f"MPI vs shards:  2 ranks take {results['mpi_2_over_shards_2']:.3f}x the time of two "
           f"plain processes")
+    print(f"CPU:            2 ranks use {results['cpu_mpi_2_over_threads_1']:.3f}x the CPU time of "
+          f"one thread (the work MPI adds, mpirun included)")
     print(f"mpirun launch:  {results['mpirun_launch_s']:+.3f} s (mpi_1 - threads_1)")
     if a.json:
         with open(a.json, "w") as f:
             json.dump({"scenario": a.scenario, "samples": a.samples, "repeats": a.repeats,
-                       "load": load, "walls": walls, "results": results}, f, indent=1)
+                       "load": load, "walls": walls, "cpus": cpus, "results": results}, f,
+                      indent=1)
 
 
 if __name__ == "__main__":
