@@ -98,7 +98,7 @@ std::string case_table(const CampaignReportData& d) {
 std::string convergence_figure(const CampaignReportData& d) {
   std::ostringstream body;
   body << "set logscale xy\nset xlabel 'error scale K'\nset ylabel 'max |MC σ / LinCov σ − 1| "
-          "over the rows'\nset key outside right top\nset grid\nset format x '%g'\n"
+          "over the rows'\nset key below\nset grid\nset format x '%g'\n"
           "set format y '%g'\n";
   std::ostringstream data;
   std::vector<std::string> plots;
