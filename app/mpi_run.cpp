@@ -147,6 +147,19 @@ Session::Session(int& argc, char**& argv) {
 #else
   (void)argc;
   (void)argv;
+  // Started by mpirun with several ranks, a build without MPI would run the whole command once
+  // per rank into the same folder: refuse, as bad input, before anything is written.
+  const char* n = std::getenv("OMPI_COMM_WORLD_SIZE");
+  if (n == nullptr) n = std::getenv("PMI_SIZE");
+  if (n != nullptr && std::atoi(n) > 1) {
+    const char* r = std::getenv("OMPI_COMM_WORLD_RANK");
+    if (r == nullptr) r = std::getenv("PMI_RANK");
+    if (r == nullptr || std::atoi(r) == 0) {
+      std::cerr << "lincov-mc: this build has no MPI (LINCOV_MC_MPI=OFF): run it without mpirun, "
+                   "or build it with MPI (docs/campaigns.md)\n";
+    }
+    std::exit(kExitBadInput);
+  }
 #endif
 }
 
