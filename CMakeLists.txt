@@ -29,6 +29,7 @@ list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
 include(LincovMcDependencies)
 include(LincovMcLayers)
 include(LincovMcWarnings)
+include(LincovMcMpi)
 
 add_subdirectory(core)
 add_subdirectory(truth)

@@ -1,6 +1,7 @@
 lincov_mc_add_test(app_cli_test SOURCES validate_cli_test.cpp commands_cli_test.cpp campaign_cli_test.cpp
+                   campaign_command_test.cpp
                    DEPS nlohmann_json::nlohmann_json lincov_mc::montecarlo
-                   SLOW "CampaignCli.*:CommandsCli.Compare*:CommandsCli.ShardsMerge*:CommandsCli.LincovRunsTheStudy*:CommandsCli.Plan*")
+                   SLOW "CampaignCli.*:CampaignCommand.AnInterrupted*:CommandsCli.Compare*:CommandsCli.ShardsMerge*:CommandsCli.LincovRunsTheStudy*:CommandsCli.Plan*")
 add_dependencies(app_cli_test lincov-mc)
 
 # Every documented class of bad input and bad option through every command (exit 2, nothing
@@ -22,3 +23,21 @@ lincov_mc_add_test(app_study_test
        nlohmann_json::nlohmann_json
   SLOW "Study.*")
 target_include_directories(app_study_test PRIVATE ${PROJECT_SOURCE_DIR}/app)
+
+# Monte Carlo and compare under mpirun on localhost with 1, 2 and 3 ranks (docs/campaigns.md).
+if(LINCOV_MC_HAVE_MPI)
+  lincov_mc_add_test(app_mpi_test SOURCES mpi_cli_test.cpp
+                     DEPS nlohmann_json::nlohmann_json lincov_mc::montecarlo LABELS mpi
+                     SLOW "MpiCli.AnInterrupted*:MpiCli.Compare*:MpiCli.Campaign*")
+  target_compile_definitions(app_mpi_test PRIVATE LINCOV_MC_MPIEXEC="${MPIEXEC_EXECUTABLE}")
+  add_dependencies(app_mpi_test lincov-mc)
+endif()
+
+# docs/campaigns.md's Slurm batch scripts on a single-node Slurm started on localhost
+# (skipped, status 77, without slurm-wlm, munge or root).
+if(LINCOV_MC_HAVE_MPI)
+  add_test(NAME slurm_batch_scripts
+           COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/slurm_test.sh $<TARGET_FILE:lincov-mc>
+           WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+  set_tests_properties(slurm_batch_scripts PROPERTIES LABELS "slurm;slow" SKIP_RETURN_CODE 77)
+endif()
