@@ -21,6 +21,10 @@ option(LINCOV_MC_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSaniti
 # The libFuzzer target over the scenario reader (tests/fuzz; needs CXX=clang++-14 and
 # libclang-rt-14-dev), in a build directory of its own: docs/hardening.md.
 option(LINCOV_MC_FUZZ "Build the scenario fuzzer (clang)" OFF)
+# The Python module `import lincov_mc` (python/, docs/python.md): AUTO builds it when Debian's
+# pybind11-dev and python3-dev are found, ON requires them, OFF skips it.
+set(LINCOV_MC_PYTHON AUTO CACHE STRING "Build the Python module: AUTO, ON or OFF")
+set_property(CACHE LINCOV_MC_PYTHON PROPERTY STRINGS AUTO ON OFF)
 if(LINCOV_MC_SANITIZE AND LINCOV_MC_TSAN)
   message(FATAL_ERROR "LINCOV_MC_SANITIZE and LINCOV_MC_TSAN cannot be combined")
 endif()
@@ -28,6 +32,25 @@ endif()
 list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
 include(LincovMcDependencies)
 include(LincovMcWarnings)
+set(LINCOV_MC_PIC OFF)  # the libraries are linked into the Python module: position-independent
+if(NOT LINCOV_MC_PYTHON STREQUAL "OFF" AND NOT LINCOV_MC_FUZZ)
+  # Debian's interpreter (it has numpy and h5py), not another python3 first on PATH.
+  if(NOT DEFINED Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
+    set(Python3_EXECUTABLE /usr/bin/python3)
+  endif()
+  find_package(Python3 3.9 COMPONENTS Interpreter Development.Module)
+  if(Python3_FOUND)
+    find_package(pybind11 2.10 CONFIG QUIET)
+  endif()
+  if(Python3_FOUND AND pybind11_FOUND)
+    set(LINCOV_MC_PIC ON)
+  elseif(LINCOV_MC_PYTHON STREQUAL "ON")
+    message(FATAL_ERROR "LINCOV_MC_PYTHON=ON needs pybind11-dev and python3-dev "
+                        "(scripts/install-deps.sh)")
+  else()
+    message(STATUS "Python module: off (pybind11-dev or python3-dev not found)")
+  endif()
+endif()
 
 add_subdirectory(core)
 add_subdirectory(truth)
@@ -40,6 +63,11 @@ add_subdirectory(app)
 
 if(LINCOV_MC_BUILD_TESTS)
   enable_testing()
+endif()
+if(LINCOV_MC_PIC)
+  add_subdirectory(python)  # before tests/: the consumer test imports the installed package
+endif()
+if(LINCOV_MC_BUILD_TESTS)
   add_subdirectory(tests)
 endif()
 if(LINCOV_MC_BUILD_BENCH)

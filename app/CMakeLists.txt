@@ -1,5 +1,13 @@
-add_executable(lincov-mc main.cpp cli_values.cpp system_factory.cpp check_jacobians.cpp plan_command.cpp
-                         report_inputs.cpp study.cpp outputs.cpp)
-target_link_libraries(lincov-mc PRIVATE lincov_mc::core lincov_mc::systems lincov_mc::validation
-                      CLI11::CLI11 fmt::fmt nlohmann_json::nlohmann_json)
+# The pieces of the command flows (system factory, strict values, study, plan, outputs,
+# provenance): one library the command line and the Python module (python/) share.
+add_library(lincov_mc_app STATIC cli_values.cpp system_factory.cpp check_jacobians.cpp
+                                 plan_command.cpp report_inputs.cpp study.cpp outputs.cpp
+                                 run_settings.cpp)
+target_include_directories(lincov_mc_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(lincov_mc_app PUBLIC lincov_mc::core lincov_mc::systems
+                      lincov_mc::validation fmt::fmt nlohmann_json::nlohmann_json)
+set_target_properties(lincov_mc_app PROPERTIES POSITION_INDEPENDENT_CODE ${LINCOV_MC_PIC})
+
+add_executable(lincov-mc main.cpp)
+target_link_libraries(lincov-mc PRIVATE lincov_mc_app CLI11::CLI11)
 install(TARGETS lincov-mc EXPORT lincov_mc_targets RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

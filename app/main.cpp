@@ -47,6 +47,7 @@
 #include "outputs.hpp"
 #include "plan_command.hpp"
 #include "report_inputs.hpp"
+#include "run_settings.hpp"
 #include "study.hpp"
 #include "system_factory.hpp"
 
@@ -113,10 +114,6 @@ RunValues check_run_values(const RunOptions& o, const core::Scenario& file_scena
 
 constexpr int kExitInterrupted = 128;  ///< + the signal number (SIGINT 130, SIGTERM 143)
 
-std::string filter_name(const RunOptions& o, const core::Scenario& scenario) {
-  return o.filter.empty() ? std::string(core::to_string(scenario.info.filter)) : o.filter;
-}
-
 lincov_mc::montecarlo::StoreLevel store_level(const RunOptions& o) {
   const auto level = lincov_mc::montecarlo::parse_store_level(o.store);
   if (!level) throw bad_option("--store", "none, keytimes or full", "\"" + o.store + "\"");
@@ -134,27 +131,16 @@ lincov_mc::montecarlo::StoreLevel store_level(const RunOptions& o) {
 /// The provenance of a run of `command`: program, scenario digest, every effective setting.
 core::Provenance run_provenance(const std::string& command, const RunOptions& o, const RunValues& v,
                                 const core::Scenario& scenario) {
-  core::Provenance p = core::make_provenance(command, o.argv, o.scenario);
-  p.settings["format"] = lincov_mc::montecarlo::kMonteCarloFormat;
-  p.settings["system"] = scenario.info.system_name;
-  p.settings["scenario_name"] = scenario.info.name;
-  p.settings["filter"] = filter_name(o, scenario);
-  p.settings["error_scale"] = v.error_scale;
-  p.settings["study_index"] = v.study_index;
-  p.settings["jacobians"] = o.autodiff ? "autodiff" : "hand-written";
-  p.settings["validity"] = o.validity;
-  return p;
+  return lincov_mc::app::run_provenance(
+      command, o.argv, o.scenario, {o.filter, v.error_scale, v.study_index, o.autodiff, o.validity},
+      scenario);
 }
 
 void add_montecarlo_settings(core::Provenance& p, const RunOptions& o, const RunValues& v,
                              long first, long end) {
-  p.settings["seed"] = v.seed;
-  p.settings["sample_range"] = {first, end};
-  p.settings["threads"] = v.threads;
-  p.settings["store"] = o.store;
-  p.settings["max_failures"] = o.max_failures;
-  p.settings["checkpoint_every_s"] = o.checkpoint_every_s;
-  if (!o.resume.empty()) p.settings["resumed"] = true;
+  lincov_mc::app::add_montecarlo_settings(
+      p, {v.seed, first, end, v.threads, o.store, o.max_failures, o.checkpoint_every_s,
+          !o.resume.empty()});
 }
 
 /// The output folder of a command that flies the Monte Carlo: --out (checked empty unless

@@ -42,7 +42,8 @@ function(lincov_mc_add_layer name)
     set(scope INTERFACE)
   endif()
   add_library(lincov_mc::${name} ALIAS lincov_mc_${name})
-  set_target_properties(lincov_mc_${name} PROPERTIES EXPORT_NAME ${name})
+  set_target_properties(lincov_mc_${name} PROPERTIES EXPORT_NAME ${name}
+                                                 POSITION_INDEPENDENT_CODE ${LINCOV_MC_PIC})
   target_include_directories(lincov_mc_${name} ${scope}
     $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
     $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)

@@ -1,6 +1,9 @@
 #!/usr/bin/env bash
-# Installs the Debian 12 packages lincov-mc builds with, when any is missing. Run as root.
-# Nothing is fetched at configure or build time: these packages are everything the build needs.
+# Installs the Debian 12 packages lincov-mc builds and runs with, when any is missing. Run as
+# root. Nothing is fetched at configure or build time: these packages are everything the build
+# needs. `--tests` adds what only the tests and developer tools use (headless Chromium for the
+# report check, pytest and Jupyter's nbconvert for the Python module's tests and notebook, clang
+# for the opt-in fuzzer): scripts/test.sh passes it, scripts/main.sh does not.
 set -euo pipefail
 packages=(
   build-essential cmake git clang-format
@@ -8,9 +11,21 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   libfmt-dev libtomlplusplus-dev libcli11-dev librandom123-dev nlohmann-json3-dev
   libhdf5-dev libssl-dev python3 python3-numpy python3-h5py
-  gnuplot-nox chromium time bc
-  clang-14 libclang-rt-14-dev   # the opt-in fuzzer (docs/hardening.md): clang 14 and libFuzzer
+  pybind11-dev python3-dev       # the Python module (docs/python.md)
+  gnuplot-nox time bc
 )
+test_packages=(
+  chromium                       # report.html checked in headless Chromium (docs/report.md)
+  python3-pytest                 # the Python module's tests
+  python3-nbconvert python3-ipykernel python3-matplotlib   # examples/example_a.ipynb
+  clang-14 libclang-rt-14-dev    # the opt-in fuzzer (docs/hardening.md): clang 14 and libFuzzer
+)
+for arg in "$@"; do
+  case "$arg" in
+    --tests) packages+=("${test_packages[@]}") ;;
+    *) echo "install-deps: unknown option '$arg' (expected --tests)" >&2; exit 2 ;;
+  esac
+done
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

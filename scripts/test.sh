@@ -4,10 +4,10 @@
 # labelled `sanitize`, in build-asan/): docs/hardening.md.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-bash scripts/install-deps.sh
+bash scripts/install-deps.sh --tests
 bash scripts/build.sh
 ctest --test-dir build --output-on-failure -j2
 cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DLINCOV_MC_SANITIZE=ON \
-  -DLINCOV_MC_BUILD_BENCH=OFF >/dev/null
+  -DLINCOV_MC_BUILD_BENCH=OFF -DLINCOV_MC_PYTHON=OFF >/dev/null
 cmake --build build-asan -j2 --target core_scenario_test fuzz_corpus_test
 ctest --test-dir build-asan -L sanitize --output-on-failure -j2

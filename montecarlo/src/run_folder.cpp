@@ -216,6 +216,7 @@ MonteCarloRun run_monte_carlo_in_folder(const core::ClosedLoopSystem& system,
   fs::create_directories(partial_dir(folder.dir), ec);
   if (ec) throw std::runtime_error("cannot create " + partial_dir(folder.dir).string());
 
+  RunObserver* const caller = options.observer;  // told of the start and every block too
   FolderObserver observer(folder, have_resumed ? resumed.provenance : provenance_text,
                           have_resumed ? resumed.segments : 0,
                           have_resumed ? static_cast<long>(resumed.state.sums.failures.size()) : 0);
@@ -226,22 +227,26 @@ MonteCarloRun run_monte_carlo_in_folder(const core::ClosedLoopSystem& system,
     FolderObserver& inner;
     StoreLevel level;
     const core::Provenance& provenance;
-    explicit LayoutHook(FolderObserver& o, StoreLevel l, const core::Provenance& p)
-        : inner(o), level(l), provenance(p) {}
+    RunObserver* outer;
+    explicit LayoutHook(FolderObserver& o, StoreLevel l, const core::Provenance& p, RunObserver* c)
+        : inner(o), level(l), provenance(p), outer(c) {}
     void on_start(const MonteCarloRun& run) override {
       MonteCarloRun with_provenance = run;
       with_provenance.provenance = provenance;
       inner.set_layout(store_layout(with_provenance, level));
+      if (outer != nullptr) outer->on_start(run);
     }
     void after_block(const std::vector<SampleRecord>& block,
                      const MonteCarloCheckpoint& state) override {
+      // The caller's first: a stop it requests through folder.stop checkpoints this block.
+      if (outer != nullptr) outer->after_block(block, state);
       inner.after_block(block, state);
     }
     bool stop_requested() override { return inner.stop_requested(); }
     void at_start_state(const MonteCarloCheckpoint& state) override {
       inner.checkpoint(state);  // the folder's identity, from the first moment
     }
-  } hook(observer, folder.store, provenance);
+  } hook(observer, folder.store, provenance, caller);
   options.observer = &hook;
 
   MonteCarloRun run = run_monte_carlo(system, options);

@@ -44,6 +44,8 @@ struct FolderRunOptions {
 nlohmann::ordered_json run_identity(const core::Provenance& provenance);
 
 /// Runs (or resumes) `options`'s samples of `system` in `folder.dir` (see the file comment).
+/// `options.observer`, if set, is told of the start and of every block (progress); it stops the
+/// run through `folder.stop`, so that the block it stops after is checkpointed.
 /// `provenance` is the run's (written into every output). Returns the run; if it stopped early
 /// (a stop request, max_failures) `complete` is false and the checkpoint holds its state.
 /// @throws std::invalid_argument if `folder.resume` and the folder's checkpoint belongs to
