@@ -312,13 +312,16 @@ class Results {
     return P.diagonal().cwiseMax(0.0).cwiseSqrt();
   }
 
-  /// Element `index` (a Python int) of `v`; IndexError naming `what` when out of range.
+  /// Element `index` (a Python int, negative from the end) of `v`; IndexError naming `what`.
   template <class T>
   static const T& at_index(const std::vector<T>& v, const py::object& index, const char* what) {
-    const long i = index.cast<long>();
-    if (i < 0 || i >= static_cast<long>(v.size())) {
-      throw py::index_error(std::string(what) + " " + std::to_string(i) +
-                            ": expected an index in [0, " + std::to_string(v.size()) + ")");
+    const long n = static_cast<long>(v.size());
+    const long given = index.cast<long>();
+    const long i = given < 0 ? given + n : given;  // -1: the last, as Python's sequences
+    if (i < 0 || i >= n) {
+      throw py::index_error(std::string(what) + " " + std::to_string(given) +
+                            ": expected an index in [-" + std::to_string(n) + ", " +
+                            std::to_string(n) + ")");
     }
     return v[static_cast<std::size_t>(i)];
   }

@@ -20,8 +20,7 @@ message(STATUS "${last_output}")
 # The Python package, installed beside the libraries (docs/python.md): importable from there.
 if(PYTHON_EXECUTABLE)
   set(ENV{PYTHONPATH} ${prefix}/${PYTHON_INSTALL_DIR})
-  run(${PYTHON_EXECUTABLE} -c
-      "import lincov_mc; r = lincov_mc.lincov(lincov_mc.load('${SCENARIO}')); print('python ok', r.key_times[-1], lincov_mc.__file__)")
+  run(${PYTHON_EXECUTABLE} ${CMAKE_CURRENT_LIST_DIR}/import_installed.py ${SCENARIO})
   if(NOT last_output MATCHES "python ok .*${prefix}")
     message(FATAL_ERROR "the installed Python package printed: ${last_output}")
   endif()
