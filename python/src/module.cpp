@@ -12,6 +12,7 @@
 #include <pybind11/stl/filesystem.h>
 
 #include <atomic>
+#include <cmath>
 #include <filesystem>
 #include <memory>
 #include <optional>
@@ -577,6 +578,14 @@ app::SampleRange checked_montecarlo(const Scenario& s, const MonteCarloRequest& 
                            "a count (0: all cores)");
   if (!mc::parse_store_level(q.store)) {
     throw app::bad_option("store", "none, keytimes or full", "\"" + q.store + "\"");
+  }
+  if (!(std::isfinite(q.checkpoint_every_s) && q.checkpoint_every_s > 0.0)) {
+    throw app::bad_option("checkpoint_every_s", "a finite number of seconds > 0",
+                          fmt::format("{}", q.checkpoint_every_s));
+  }
+  if (q.max_failures < -1) {
+    throw app::bad_option("max_failures", "a count >= 0, or -1 (no limit)",
+                          std::to_string(q.max_failures));
   }
   if (q.out) core::check_output_folder(*q.out, q.force);
   return range;

@@ -123,6 +123,12 @@ def test_bad_arguments_name_the_argument(translational):
         lincov_mc.montecarlo(translational, 0)
     with pytest.raises(lincov_mc.InputError):
         lincov_mc.plan(translational)  # no [planning]
+    with pytest.raises(lincov_mc.InputError) as e:
+        lincov_mc.montecarlo(translational, 8, max_failures=-2)
+    assert e.value.key == "max_failures"
+    with pytest.raises(lincov_mc.InputError) as e:
+        lincov_mc.montecarlo(translational, 8, store="all")
+    assert e.value.key == "store"
     with pytest.raises(KeyError):
         lincov_mc.lincov(translational).covariance("D_true", "no-such-time")
 
