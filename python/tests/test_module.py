@@ -288,3 +288,24 @@ def test_plan_equals_the_cli_plan(tmp):
     for o in file["options"]:
         cov = p.lincov(o["name"]).covariance("report_D_true", file["arrival_key_time"], "rel.r")
         assert same_bits(cov, o["arrival_cov_lvlh_m2"])
+
+
+def test_an_interrupted_folder_run_is_resumed_by_the_cli(mc_cli, tmp, translational):
+    # Ctrl-C in a notebook is a KeyboardInterrupt: here raised by the callback after the first
+    # block (16 of 24 samples), deterministically. The folder keeps its checkpoint, and the
+    # command line's --resume finishes the run with the uninterrupted run's bits.
+    out = tmp / "mc_interrupted"
+
+    def interrupt(done, total):
+        raise KeyboardInterrupt
+
+    with pytest.raises(KeyboardInterrupt):
+        lincov_mc.montecarlo(translational, MC_SAMPLES, seed=MC_SEED, threads=2, out=str(out),
+                             progress=interrupt)
+    assert os.path.exists(out / ".partial" / "checkpoint.bin")
+    assert not os.path.exists(out / "manifest.json")
+    cli("montecarlo", TRANSLATIONAL, "--samples", str(MC_SAMPLES), "--seed", str(MC_SEED),
+        "--threads", "2", "--quiet", "--resume", str(out))
+    assert without(read_json(out / "montecarlo.json")) == without(read_json(mc_cli / "montecarlo.json"))
+    with h5py.File(out / "store.h5", "r") as a, h5py.File(mc_cli / "store.h5", "r") as b:
+        assert np.array_equal(a["key/dx"][()], b["key/dx"][()])
