@@ -12,7 +12,7 @@ endif()
 
 option(LINCOV_MC_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(LINCOV_MC_BUILD_BENCH "Build the benchmarks under bench/" ON)
-# -march=native is a 3x lever on dense covariance algebra (NUMERICS.md) but brings FMA
+# -march=native is a 3x lever on dense covariance algebra (docs/numerics.md) but brings FMA
 # contraction, which changes the last bits between machines. Off by default: results are then
 # bit-identical across machines with the same libm.
 option(LINCOV_MC_NATIVE "Compile with -march=native (faster, not bit-portable)" OFF)
@@ -31,6 +31,7 @@ endif()
 
 list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
 include(LincovMcDependencies)
+include(LincovMcLayers)
 include(LincovMcWarnings)
 set(LINCOV_MC_PIC OFF)  # the libraries are linked into the Python module: position-independent
 if(NOT LINCOV_MC_PYTHON STREQUAL "OFF" AND NOT LINCOV_MC_FUZZ)

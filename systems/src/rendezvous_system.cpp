@@ -15,6 +15,7 @@
 #include "lincov_mc/core/hessian.hpp"
 #include "lincov_mc/core/jacobian_check.hpp"
 #include "lincov_mc/core/kalman.hpp"
+#include "lincov_mc/flight/measurement_update.hpp"
 #include "lincov_mc/systems/event_timeline.hpp"
 #include "lincov_mc/truth/rendezvous_checks.hpp"
 
@@ -240,7 +241,7 @@ RendezvousSystem::RendezvousSystem(const RendezvousOptions& options)
       "RendezvousSystem", o.duration_s, o.covariance_step_s, o.output_interval_s,
       {{"star_camera", o.star_camera_interval_s}, {"optical_camera", o.optical_camera_interval_s}},
       burns, key_times);
-  if (o.filter == RendezvousFilter::kReference) {
+  if (o.filter == core::FilterMode::kReference) {
     // The reference flight (EKF and LKF coincide on it: x̂ = x̂̄) gives the linearization points.
     ReferenceRecorder rec;
     core::ClosedLoopState s = reference_initial_state();
@@ -488,7 +489,7 @@ void RendezvousSystem::propagate(core::ClosedLoopState& s, double t_end_s,
 void RendezvousSystem::measure_and_update(core::ClosedLoopState& s, int sensor,
                                           core::RandomDraws* draws) const {
   const VectorXd xl = linearization_point(s, false);
-  const bool lkf = options_.filter == RendezvousFilter::kReference;
+  const bool lkf = options_.filter == core::FilterMode::kReference;
   const core::StateLayout& nav = flight::rendezvous_nav_layout();
   VectorXd r;
   MatrixXd H;
@@ -536,7 +537,7 @@ void RendezvousSystem::measure_and_update(core::ClosedLoopState& s, int sensor,
   // composition, second order in the reference deviation.
   VectorXd x_upd = s.x_hat;
   const flight::UpdateOutcome out =
-      flight::apply_update(x_upd, s.P_hat, r, H, R, options_.nav.gate_probability);
+      flight::gated_update(nav, x_upd, s.P_hat, r, H, R, options_.nav.gate_probability);
   if (lkf && out.accepted) {
     s.x_hat = nav.plus(xl, VectorXd(nav.minus(s.x_hat, xl) + nav.minus(x_upd, s.x_hat)));
   } else {

@@ -10,4 +10,4 @@ add_test(NAME consumer_find_package
     "-DPYTHON_EXECUTABLE=$<$<TARGET_EXISTS:lincov_mc_python>:${Python3_EXECUTABLE}>"
     -DPYTHON_INSTALL_DIR=${LINCOV_MC_PYTHON_INSTALL_DIR}
     -P ${CMAKE_CURRENT_SOURCE_DIR}/run_consumer.cmake)
-set_tests_properties(consumer_find_package PROPERTIES TIMEOUT 600)
+set_tests_properties(consumer_find_package PROPERTIES TIMEOUT 600 LABELS slow)

@@ -312,7 +312,7 @@ Eigen::MatrixXd nav_dynamics_matrix(const Eigen::VectorXd& xh, const Eigen::Vect
 Eigen::MatrixXd nav_process_noise_psd(const Eigen::VectorXd& xh, const RendezvousNavParams& p);
 
 /// Discrete covariance step of Eq. 94 over dt, exact for A and the PSD held over the step
-/// (Van Loan, NUMERICS.md; by core::discretize_structured()): P̂⁺ = Φ P̂ Φᵀ + Q_d with A and the
+/// (Van Loan, docs/numerics.md; by core::discretize_structured()): P̂⁺ = Φ P̂ Φᵀ + Q_d with A and the
 /// PSD evaluated at xh_lin (x̂ for the EKF, x̄ for the LKF).
 Eigen::MatrixXd propagate_nav_covariance(const Eigen::MatrixXd& P, const Eigen::VectorXd& xh_lin,
                                          const Eigen::Vector3d& omega_meas, double dt,
@@ -364,23 +364,6 @@ Eigen::Matrix<T, 2, 1> optical_prediction(const VecX<T>& xh, const Eigen::Vector
 /// Ĥ_x̂^optrk (A12–A13), 2×45.
 Eigen::MatrixXd optical_jacobian(const Eigen::VectorXd& xh, const Eigen::Vector3d& r_featr_o,
                                  const RendezvousNavParams& p);
-
-/// Outcome of one measurement update.
-struct UpdateOutcome {
-  bool accepted = false;  ///< false: residual gated out (or innovation not positive definite)
-  double nis = 0.0;       ///< rᵀ(ĤP̂Ĥᵀ + R̂)⁻¹r
-  double gate = 0.0;      ///< the χ² threshold it was compared with
-};
-
-/// χ²(m) quantile of the gate probability (boost::math); +∞ when the probability is ≥ 1.
-double residual_gate(int m, double probability);
-
-/// Kalman update with residual r, sensitivity H and noise R (Eqs. 95–98, 102): gain by
-/// core::kalman_gain, Joseph form, δx̂ = K r applied with ⊕ (multiplicative attitude updates).
-/// Nothing changes when the gate rejects the residual.
-UpdateOutcome apply_update(Eigen::VectorXd& xh, Eigen::MatrixXd& P, const Eigen::VectorXd& r,
-                           const Eigen::MatrixXd& H, const Eigen::MatrixXd& R,
-                           double gate_probability);
 
 // --- Δv correction (Eqs. 103–106, A15–A17) ------------------------------------------------
 

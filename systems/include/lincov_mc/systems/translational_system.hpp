@@ -14,16 +14,11 @@
 #include <vector>
 
 #include "lincov_mc/core/closed_loop_system.hpp"
+#include "lincov_mc/core/scenario.hpp"
 #include "lincov_mc/flight/translational_nav.hpp"
 #include "lincov_mc/truth/translational.hpp"
 
 namespace lincov_mc::systems {
-
-/// How the filter linearizes its measurement model (DESIGN.md, NUMERICS.md "Lessons").
-enum class TranslationalFilter {
-  kEkf,        ///< partials and predicted measurement at the estimate x̂
-  kReference,  ///< linearized Kalman filter: ĥ(x̂_ref) + Ĥ(x̂_ref)(x̂ − x̂_ref), x̂_ref stored
-};
 
 /// One maneuver of the plan.
 struct TranslationalManeuverOptions {
@@ -36,7 +31,7 @@ struct TranslationalManeuverOptions {
 /// divided by 3, with the scalings documented in docs/models/translational.md).
 struct TranslationalOptions {
   truth::TranslationalDynamics dynamics = truth::TranslationalDynamics::kTwoBodyJ2;
-  TranslationalFilter filter = TranslationalFilter::kEkf;
+  core::FilterMode filter = core::FilterMode::kEkf;
 
   // Orbit of the object at t = 0 (circular).
   double mu_m3_per_s2 = truth::kEarthMu;
@@ -85,8 +80,9 @@ struct TranslationalOptions {
   double sigma_angle_bias = 1e-3 / 3.0;   ///< [rad]
   double tau_angle_bias_s = truth::kRandomConstant;
 
-  /// Residual editing: a measurement is rejected when any normalized innovation exceeds this
-  /// (|r_i| > gate √S_ii); rejections are counted in ClosedLoopState::discrete(0).
+  /// Residual editing, "k σ": a measurement is rejected when its NIS exceeds the χ²(3) quantile at
+  /// the probability of a k-σ normal deviate (flight::gated_update(),
+  /// flight::gate_probability_of_sigma()); rejections are counted in ClosedLoopState::discrete(0).
   double residual_gate_sigma = 5.0;
 };
 
@@ -97,7 +93,7 @@ TranslationalOptions translational_example_a_options();
 
 /// Every error source of `options` scaled by `factor` (σ of initial dispersions and knowledge,
 /// Δv execution, sensor noise and biases; process-noise PSDs by factor²), the reference
-/// unchanged. A nonlinearity shrinks under such scaling while a bug stays (NUMERICS.md).
+/// unchanged. A nonlinearity shrinks under such scaling while a bug stays (docs/numerics.md).
 TranslationalOptions scale_errors(TranslationalOptions options, double factor);
 
 class TranslationalSystem final : public core::ClosedLoopSystem {
