@@ -149,8 +149,8 @@ int rendezvous(const std::string& file, long mc_samples, int repeats) {
     const Timing valid = time_median(
         repeats, [&] { events = lincov_mc::lincov::run_lincov(fs, with).validity.size(); });
     std::cout << "  LinCov with --validity ("
-              << (f == lincov_mc::core::FilterMode::kEkf ? "ekf" : "reference") << "): " << valid.cpu_s
-              << " s CPU against " << plain.cpu_s << " s without, ratio "
+              << (f == lincov_mc::core::FilterMode::kEkf ? "ekf" : "reference")
+              << "): " << valid.cpu_s << " s CPU against " << plain.cpu_s << " s without, ratio "
               << valid.cpu_s / plain.cpu_s << " (" << events << " events)\n";
   }
   // The part of it that is the system's own reference flight (truth, flight software, P̂).

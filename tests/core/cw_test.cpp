@@ -284,8 +284,8 @@ TEST(CwTest, ProcessNoiseRejectsBadInput) {
 }
 
 TEST(CwTest, TargetingLandsAtAimPoint) {
-  // Example A's transfer (docs/architecture.md): from 1300 m behind and 1000 m below, drifting on the
-  // coelliptic, to the aim point x = −10 m on the v-bar, arriving 20 min later.
+  // Example A's transfer (docs/architecture.md): from 1300 m behind and 1000 m below, drifting on
+  // the coelliptic, to the aim point x = −10 m on the v-bar, arriving 20 min later.
   const Eigen::Vector3d r0(-1300.0, 0.0, -1000.0);
   const Eigen::Vector3d v0(1.5 * kN * 1000.0, 0.0, 0.0);
   const Eigen::Vector3d r_des(-10.0, 0.0, 0.0);

@@ -212,7 +212,7 @@ class ClosedLoopSystem {
   /// altitude).
   virtual std::vector<std::string> dv_labels() const = 0;
 
-  // --- Initial conditions (docs/architecture.md "Keeping the two engines one system") --------------------------------------
+  // --- Initial conditions (docs/architecture.md, "Keeping the two engines one system") ------
   /// The reference initial state: x̄(0), x̂ = m(x̄(0)), P̂(0) as the flight computer has it.
   virtual ClosedLoopState reference_initial_state() const = 0;
   /// D₀: covariance of the initial true dispersions δx₀ (truth error coordinates).

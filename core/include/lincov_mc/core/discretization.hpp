@@ -3,8 +3,8 @@
 /// @file
 /// Discretisation of one covariance propagation step — LinCov's augmented system and the flight
 /// filter's P̂ (flight/rendezvous_nav.hpp) alike — Ẏ = F Y + w with w white of PSD Q_c, into
-/// Y(t+Δt) = Φ Y(t) + w_d, Q_d = E[w_d w_dᵀ] = ∫₀^Δt Φ(s) Q_c Φ(s)ᵀ ds (docs/numerics.md "Covariance
-/// propagation"), and the covariance step C ← Φ C Φᵀ + Q_d.
+/// Y(t+Δt) = Φ Y(t) + w_d, Q_d = E[w_d w_dᵀ] = ∫₀^Δt Φ(s) Q_c Φ(s)ᵀ ds (docs/numerics.md
+/// "Covariance propagation"), and the covariance step C ← Φ C Φᵀ + Q_d.
 ///
 /// Dense forms (van_loan(), van_loan_taylor()) take the exponential of the whole 2N×2N Van Loan
 /// matrix. The structured form (discretize_structured(), propagate_structured()) uses what the

@@ -1,10 +1,10 @@
 #pragma once
 
 /// @file
-/// What both engines report, in one shape, so validation/ compares like with like (docs/architecture.md,
-/// "Keeping the two engines one system"). Covariances are in the error coordinates of the
-/// system's layouts: D_true in truth coordinates (n×n), D_nav, P_true and P̂ in navigation
-/// coordinates (n̂×n̂), and the same four mapped to the report quantities (n_r×n_r).
+/// What both engines report, in one shape, so validation/ compares like with like
+/// (docs/architecture.md, "Keeping the two engines one system"). Covariances are in the error
+/// coordinates of the system's layouts: D_true in truth coordinates (n×n), D_nav, P_true and P̂ in
+/// navigation coordinates (n̂×n̂), and the same four mapped to the report quantities (n_r×n_r).
 ///
 /// Monte Carlo: sample covariances about the sample mean (N − 1), and the sample means
 /// themselves (dispersions are measured from the reference, so a nonzero mean is a nonlinear

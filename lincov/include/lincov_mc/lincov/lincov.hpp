@@ -7,7 +7,8 @@
 /// noise zero, the same event loop the Monte Carlo uses) and carries the augmented covariance
 /// alongside it on the FlightObserver hooks:
 ///
-/// - C_A(0) = [[D₀, D₀M_xᵀ], [M_x D₀, M_x D₀ M_xᵀ + P₀]] (docs/architecture.md "Keeping the two engines one system");
+/// - C_A(0) = [[D₀, D₀M_xᵀ], [M_x D₀, M_x D₀ M_xᵀ + P₀]] (docs/architecture.md, "Keeping
+///   the two engines one system");
 /// - each propagation step: Eq. 36 discretised exactly for the step (Φ = e^{𝓕Δt} and
 ///   Q_d = ∫Φ Q_c Φᵀ; core/discretization.hpp: by groups of coupled states and sparse Taylor
 ///   series, or one Van Loan exponential), 𝓕 and the noise PSD evaluated at the step start (or the

@@ -13,7 +13,8 @@
 ///   δx₀ = L_D z,  z = normal(kStreamInitialDispersion, n),   L_D L_Dᵀ = D₀,
 ///   δe₀ = L_P e,  e = normal(kStreamInitialKnowledge, n̂),    L_P L_Pᵀ = P₀,
 ///   x₀ = x̄₀ ⊕ δx₀,  x̂₀ = m(x₀) ⊕ δe₀,  P̂₀ = the reference P̂₀,
-/// then core::fly() with the draws. At each key time it records (docs/architecture.md "Keeping the two engines one system")
+/// then core::fly() with the draws. At each key time it records (the error maps of
+/// docs/architecture.md)
 ///   δx = x ⊖ x̄,  δx̂ = x̂ ⊖ m(x̄),  δe = x̂ ⊖ m(x),
 /// the report dispersions δr = r(x) ⊖ r(x̄), δr̂ = r̂(x̂) ⊖ r(x̄), δr_e = r̂(x̂) ⊖ r(x) (report layout
 /// ⊖, r = report_truth, r̂ = report_nav), and P̂ and R̂ P̂ R̂ᵀ (R̂ = report_jacobians(s).R_hat_xhat at

@@ -2,8 +2,8 @@
 
 /// @file
 /// Sampling statistics for comparing a Monte Carlo sample covariance with a LinCov covariance
-/// (docs/numerics.md, "Agreement statistics"; docs/validation.md). All functions are pure and take the
-/// number of Monte Carlo samples N; the sample covariance S is the usual unbiased one about the
+/// (docs/numerics.md, "Agreement statistics"; docs/validation.md). All functions are pure and take
+/// the number of Monte Carlo samples N; the sample covariance S is the usual unbiased one about the
 /// sample mean (divisor N − 1), so (N − 1)·S ~ Wishart(Σ, N − 1) for Gaussian samples.
 
 #include <Eigen/Core>
