@@ -22,13 +22,27 @@ function(lincov_mc_add_test name)
     LINCOV_MC_EXE="$<TARGET_FILE:lincov-mc>")
   if(T_SLOW)
     gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
-                         TEST_FILTER "${T_SLOW}" PROPERTIES LABELS "slow;${T_LABELS}")
+                         TEST_FILTER "${T_SLOW}" TEST_LIST ${name}_slow_tests)
     gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
-                         TEST_FILTER "-${T_SLOW}" PROPERTIES LABELS "fast;${T_LABELS}")
+                         TEST_FILTER "-${T_SLOW}" TEST_LIST ${name}_fast_tests)
   else()
     gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
-                         PROPERTIES LABELS "fast;${T_LABELS}")
+                         TEST_LIST ${name}_fast_tests)
   endif()
+  # The labels, set once the tests are discovered (at ctest time): gtest_discover_tests'
+  # PROPERTIES cannot carry a list, so a label list is set by a script CTest includes after the
+  # discovered tests.
+  set(script "${CMAKE_CURRENT_BINARY_DIR}/${name}_labels.cmake")
+  file(WRITE "${script}" "")
+  foreach(speed fast slow)
+    set(labels "${speed}")
+    list(APPEND labels ${T_LABELS})
+    file(APPEND "${script}"
+         "if(${name}_${speed}_tests)\n"
+         "  set_tests_properties(\${${name}_${speed}_tests} PROPERTIES LABELS \"${labels}\")\n"
+         "endif()\n")
+  endforeach()
+  set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES "${script}")
 endfunction()
 
 add_subdirectory(core)
