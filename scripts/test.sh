@@ -13,4 +13,4 @@ cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DLINCOV_MC_SANITIZE=
   -DLINCOV_MC_BUILD_BENCH=OFF -DLINCOV_MC_MPI=OFF -DLINCOV_MC_PYTHON=OFF >/dev/null
 cmake --build build-asan -j2 --target core_scenario_test fuzz_corpus_test
 make -C build-asan/app --no-print-directory mpi_run.cpp.o
-ctest --test-dir build-asan -L sanitize --output-on-failure -j2
+ctest --test-dir build-asan -L sanitize --output-on-failure --no-tests=error -j2
