@@ -2,7 +2,7 @@
 # provenance): one library the command line and the Python module (python/) share.
 add_library(lincov_mc_app STATIC cli_values.cpp system_factory.cpp check_jacobians.cpp
                                  plan_command.cpp report_inputs.cpp study.cpp outputs.cpp
-                                 run_settings.cpp)
+                                 run_settings.cpp budget.cpp)
 target_include_directories(lincov_mc_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(lincov_mc_app PUBLIC lincov_mc::core lincov_mc::systems
                       lincov_mc::validation fmt::fmt nlohmann_json::nlohmann_json)

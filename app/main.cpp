@@ -18,6 +18,7 @@
 #include <string>
 #include <vector>
 
+#include "budget.hpp"
 #include "campaign.hpp"
 #include "check_jacobians.hpp"
 #include "cli_values.hpp"
@@ -94,7 +95,8 @@ struct RunOptions {
   long max_failures = -1;            ///< `--max-failures F` (-1: no limit)
   double checkpoint_every_s = 30.0;  ///< `--checkpoint-every S`
   std::vector<std::string> argv;     ///< the command line, for the provenance
-  bool validity = false;  ///< `--validity`: LinCov's second-order index (docs/validity.md)
+  bool validity = false;    ///< `--validity`: LinCov's second-order index (docs/validity.md)
+  std::string only_source;  ///< compare `--only-source NAME` (docs/budget.md)
 };
 
 /// The checked numbers of a run (cli_values.hpp): every one in range before any work.
@@ -134,9 +136,11 @@ lincov_mc::montecarlo::StoreLevel store_level(const RunOptions& o) {
 /// The provenance of a run of `command`: program, scenario digest, every effective setting.
 core::Provenance run_provenance(const std::string& command, const RunOptions& o, const RunValues& v,
                                 const core::Scenario& scenario) {
-  return lincov_mc::app::run_provenance(
+  core::Provenance p = lincov_mc::app::run_provenance(
       command, o.argv, o.scenario, {o.filter, v.error_scale, v.study_index, o.autodiff, o.validity},
       scenario);
+  if (!o.only_source.empty()) p.settings["only_source"] = o.only_source;  // docs/budget.md
+  return p;
 }
 
 void add_montecarlo_settings(core::Provenance& p, const RunOptions& o, const RunValues& v,
@@ -189,7 +193,7 @@ core::Scenario load_run_scenario(const RunOptions& o, RunValues& values) {
 }
 
 lincov_mc::app::SystemRequest system_request(const RunOptions& o, const RunValues& values) {
-  return {parse_filter(o.filter), values.error_scale};
+  return {parse_filter(o.filter), values.error_scale, o.only_source};
 }
 
 /// `lincov-mc validate SCENARIO`: checks the file fully and prints what it describes.
@@ -228,6 +232,33 @@ int run_lincov_command(const RunOptions& o) {
   lincov_mc::app::finish_outputs(o.out_dir, provenance);
   std::cout << "lincov: " << scenario.info.name << ", " << results.steps << " steps in "
             << results.timing_s << " s; wrote " << o.out_dir << "/lincov.json\n";
+  return kExitOk;
+}
+
+/// `lincov-mc budget SCENARIO [--out DIR]`: LinCov with the error budget (budget.hpp).
+int run_budget_command(const RunOptions& o) {
+  RunValues v;
+  const core::Scenario scenario = load_run_scenario(o, v);
+  core::check_output_folder(o.out_dir, o.force);
+  const auto system = lincov_mc::app::make_system(scenario, system_request(o, v));
+  const core::Provenance provenance = run_provenance("budget", o, v, scenario);
+  lincov_mc::lincov::LinCovOptions options;
+  options.jacobian_source =
+      o.autodiff ? core::JacobianSource::kAutodiff : core::JacobianSource::kHandWritten;
+  options.budget = true;
+  const auto results = lincov_mc::lincov::run_lincov(*system, options);
+  core::prepare_output_folder(o.out_dir, o.force);
+  lincov_mc::lincov::write_lincov_outputs(results, o.out_dir);
+  lincov_mc::app::write_budget_outputs(results, scenario.info.name, o.out_dir);
+  lincov_mc::app::finish_outputs(o.out_dir, provenance);
+  const double closure =
+      results.budget_closure.empty()
+          ? 0.0
+          : *std::max_element(results.budget_closure.begin(), results.budget_closure.end());
+  std::cout << "budget: " << scenario.info.name << ", " << results.budget.size()
+            << " error sources in " << results.timing_s << " s, closure " << closure << "; wrote "
+            << o.out_dir << "/{budget.json,budget_history.csv,summary.md,"
+            << "report.html,lincov.json}\n";
   return kExitOk;
 }
 
@@ -770,6 +801,23 @@ int main(int argc, char** argv) {
                   "(docs/validity.md)");
   }
 
+  compare
+      ->add_option("--only-source", o.only_source,
+                   "Fly only this error source in the truth, the flight software as in the "
+                   "full run (a budget row, docs/budget.md)")
+      ->type_name("NAME");
+
+  CLI::App* budget = app.add_subcommand(
+      "budget",
+      "Error budget by LinCov: each error source's share of every reported variance "
+      "(budget.json, budget_history.csv, summary.md, report.html; docs/budget.md)");
+  add_scenario(budget);
+  add_filter(budget);
+  budget->add_option("--out", o.out_dir, "Output folder");
+  budget->add_flag("--autodiff", o.autodiff,
+                   "Use Ceres autodiff Jacobians instead of the hand-written ones");
+  add_force(budget);
+
   CLI::App* plan = app.add_subcommand(
       "plan",
       "Choose the midcourse by LinCov: each [planning] option, the least-Δv one that meets "
@@ -843,6 +891,7 @@ int main(int argc, char** argv) {
   try {
     if (validate->parsed()) return run_validate(o);
     if (lincov->parsed()) return run_lincov_command(o);
+    if (budget->parsed()) return run_budget_command(o);
     if (montecarlo->parsed()) return run_montecarlo_command(o);
     if (compare->parsed()) return run_compare_command(o);
     if (plan->parsed()) {

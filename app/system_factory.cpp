@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include "cli_values.hpp"
 #include "lincov_mc/core/input_error.hpp"
 #include "lincov_mc/systems/registry.hpp"
 
@@ -40,7 +41,15 @@ std::vector<std::string> buildable_systems() {
 std::unique_ptr<core::ClosedLoopSystem> make_system(const core::Scenario& scenario,
                                                     const SystemRequest& request) {
   if (const systems::SystemEntry* entry = systems::find_system(scenario.info.system_name)) {
-    return entry->make(scenario, request.filter, request.error_scale);
+    auto system = entry->make(scenario, request.filter, request.error_scale);
+    if (request.only_source.empty()) return system;
+    const std::vector<std::string> sources = system->error_sources();
+    for (std::size_t g = 0; g < sources.size(); ++g) {
+      if (sources[g] == request.only_source) return system->only_source(static_cast<int>(g));
+    }
+    throw bad_option("--only-source",
+                     "an error source of " + system->name() + " (" + joined(sources) + ")",
+                     "\"" + request.only_source + "\"");
   }
   const std::string file = scenario.source_path.string();
   throw core::InputError(

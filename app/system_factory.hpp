@@ -20,6 +20,9 @@ struct SystemRequest {
   /// `--error-scale K`: every input error (initial, parameter, noise) scaled by K in the system
   /// both engines fly; the reference is unchanged (the nonlinearity diagnostic).
   double error_scale = 1.0;
+  /// `--only-source NAME`: the system with only that error source in its truth, its flight
+  /// software as in the full run (core::ClosedLoopSystem::only_source()); "": every source.
+  std::string only_source;
 };
 
 /// The system for `scenario`.

@@ -239,6 +239,15 @@ class ActiveRows {
   const SparseRows& rows() const { return rows_; }
   bool empty() const { return list_.empty(); }
 
+  /// Keeps exactly the rows of `rows` (a subset of list(), as an earlier update() left it);
+  /// dropped(i) for every row that leaves.
+  template <typename Dropped>
+  void set(const std::vector<int>& rows, Dropped dropped) {
+    keep_.assign(mark_.size(), 0);
+    for (const int i : rows) keep_[static_cast<std::size_t>(i)] = 1;
+    apply(dropped);
+  }
+
   /// Keeps the rows downstream of those with term_max > tol; dropped(i) for every row that leaves.
   template <typename Dropped>
   void update(const std::vector<double>& term_max, double tol, Dropped dropped) {
@@ -263,6 +272,14 @@ class ActiveRows {
         }
       }
     }
+    apply(dropped);
+  }
+
+ private:
+  /// Leaves the rows keep_ marks; dropped(i) for the others.
+  template <typename Dropped>
+  void apply(Dropped dropped) {
+    const std::vector<char>& keep = keep_;
     std::size_t m = 0;
     for (const int i : list_) {
       if (keep[static_cast<std::size_t>(i)] != 0) {
@@ -291,7 +308,6 @@ class ActiveRows {
     }
   }
 
- private:
   const SparseRows& F_;
   const SparseRows& down_;
   std::vector<char> mark_;
@@ -375,11 +391,8 @@ double max_of(const std::vector<double>& v) {
 }
 
 /// taylor_discretize_sparse() with F by rows (n states) and Q_c dense.
-bool taylor_series(const SparseRows& F, const MatrixXd& Q_c, double dt_s, MatrixXd& Phi,
-                   MatrixXd& Q_d) {
-  constexpr int kMaxTerms = 40;
-  constexpr double kRelTol = 1e-17;
-  const Index n = Q_c.rows();
+/// The downstream adjacency of F (n×n by nonzeros): l → i wherever F_il ≠ 0, i ≠ l.
+SparseRows downstream_of(const SparseRows& F, Index n) {
   std::vector<Entry> down_entries;
   for (Index i = 0; i < n; ++i) {
     for (int k = F.start[at(i)]; k < F.start[at(i) + 1]; ++k) {
@@ -387,7 +400,17 @@ bool taylor_series(const SparseRows& F, const MatrixXd& Q_c, double dt_s, Matrix
       if (l != i) down_entries.push_back({l, static_cast<int>(i), 1.0});
     }
   }
-  const SparseRows down = rows_of(n, down_entries);
+  return rows_of(n, down_entries);
+}
+
+/// taylor_discretize_sparse() on F by nonzeros; with `active`, the rows of the Q_d series summed
+/// at each term after the first (NoisePlan::active).
+bool taylor_series(const SparseRows& F, const MatrixXd& Q_c, double dt_s, MatrixXd& Phi,
+                   MatrixXd& Q_d, std::vector<std::vector<int>>* active = nullptr) {
+  constexpr int kMaxTerms = 40;
+  constexpr double kRelTol = 1e-17;
+  const Index n = Q_c.rows();
+  const SparseRows down = downstream_of(F, n);
   // Row i of P_k lies in the columns upstream of i; their index range [lo_i, hi_i) by fixpoint.
   std::vector<int> lo(at(n)), hi(at(n));
   for (Index i = 0; i < n; ++i) {
@@ -442,7 +465,9 @@ bool taylor_series(const SparseRows& F, const MatrixXd& Q_c, double dt_s, Matrix
     T.row(i).setZero();
     W.col(i).setZero();
   };
+  if (active != nullptr) active->clear();
   for (int k = 0; k < kMaxTerms && !q_rows.empty(); ++k) {
+    if (active != nullptr) active->push_back(q_rows.list());
     times_transpose_active(T, q_rows, 1.0, nullptr, nullptr, W);
     const double cq = dt_s / static_cast<double>(k + 2);
     for (const int i : q_rows.list()) {
@@ -457,6 +482,37 @@ bool taylor_series(const SparseRows& F, const MatrixXd& Q_c, double dt_s, Matrix
   if (!q_rows.empty() || !Q_d.allFinite()) return false;
   Phi = Phi_t.transpose();
   return true;
+}
+
+/// The Q_d series of taylor_series() for another Q_c, summing at each term the rows `active`
+/// gives (a recorded run of the same F and Δt): the same operations on another input.
+MatrixXd replay_noise_series(const SparseRows& F, const MatrixXd& Q_c, double dt_s,
+                             const std::vector<std::vector<int>>& active) {
+  const Index n = Q_c.rows();
+  const SparseRows down = downstream_of(F, n);
+  MatrixXd T = Q_c * dt_s;
+  MatrixXd Q_d = T;
+  MatrixXd W = MatrixXd::Zero(n, n);
+  ActiveRows q_rows(F, down);
+  Eigen::VectorXd w_row(n);
+  auto drop = [&T, &W](int i) {
+    T.col(i).setZero();
+    T.row(i).setZero();
+    W.col(i).setZero();
+  };
+  double term_max = 0.0;
+  double sum_max = 0.0;
+  for (std::size_t k = 0; k < active.size(); ++k) {
+    if (k > 0) q_rows.set(active[k], drop);
+    times_transpose_active(T, q_rows, 1.0, nullptr, nullptr, W);
+    const double cq = dt_s / static_cast<double>(k + 2);
+    for (const int i : q_rows.list()) {
+      gather_row(W, i, w_row.data());
+      sum_terms(cq, W.col(i).data(), w_row.data(), n, T.col(i).data(), Q_d.col(i).data(), term_max,
+                sum_max);
+    }
+  }
+  return Q_d;
 }
 
 }  // namespace
@@ -510,7 +566,7 @@ Eigen::MatrixXd StructuredStep::dense_Phi() const { return expand(coupled, singl
 Eigen::MatrixXd StructuredStep::dense_Q_d() const { return expand(coupled, single, Q_d_c, q_d_s); }
 
 void discretize_structured(const Eigen::MatrixXd& F, const Eigen::MatrixXd& Q_c, double dt_s,
-                           StructuredStep& out) {
+                           StructuredStep& out, bool keep_plans) {
   const Index n = F.rows();
   const std::vector<Entry> F_entries = entries(F);
   const std::vector<Entry> Q_entries = entries(Q_c);
@@ -556,6 +612,7 @@ void discretize_structured(const Eigen::MatrixXd& F, const Eigen::MatrixXd& Q_c,
   }
   MatrixXd Phi_g, Q_d_g, Q_c_g;
   Index pos = 0;
+  out.plans.clear();
   for (std::size_t g = 0; g < groups.size(); ++g) {
     const int cg = coupled_of[g];
     if (cg < 0) continue;
@@ -565,11 +622,15 @@ void discretize_structured(const Eigen::MatrixXd& F, const Eigen::MatrixXd& Q_c,
     // One coupled group (Example A): straight into the step.
     MatrixXd& Phi_to = n_coupled == 1 ? out.Phi_c : Phi_g;
     MatrixXd& Q_d_to = n_coupled == 1 ? out.Q_d_c : Q_d_g;
-    if (!taylor_series(rows_of(m, F_g[static_cast<std::size_t>(cg)]), Q_c_g, dt_s, Phi_to,
-                       Q_d_to)) {
+    NoisePlan plan;
+    plan.F = rows_of(m, F_g[static_cast<std::size_t>(cg)]);
+    if (keep_plans) plan.states = groups[g];
+    if (!taylor_series(plan.F, Q_c_g, dt_s, Phi_to, Q_d_to, keep_plans ? &plan.active : nullptr)) {
       van_loan(F(groups[g], groups[g]), Q_c_g, dt_s, Phi_to, Q_d_to);
       ++out.pade_groups;
+      plan.pade = true;
     }
+    if (keep_plans) out.plans.push_back(std::move(plan));
     if (n_coupled != 1) {
       out.Phi_c.block(pos, pos, m, m) = Phi_g;
       out.Q_d_c.block(pos, pos, m, m) = Q_d_g;
@@ -580,14 +641,42 @@ void discretize_structured(const Eigen::MatrixXd& F, const Eigen::MatrixXd& Q_c,
   const Index ns = static_cast<Index>(out.single.size());
   out.phi_s.resize(ns);
   out.q_d_s.resize(ns);
+  out.q_factor_s.resize(ns);
   for (Index i = 0; i < ns; ++i) {
     const int s = out.single[at(i)];
     const double f = F(s, s);
     const double q = Q_c(s, s);
     out.phi_s(i) = std::exp(f * dt_s);
     // First-order Markov state (docs/numerics.md): q_d = q (e^{2fΔt} − 1)/(2f), q Δt for f = 0.
+    out.q_factor_s(i) = f == 0.0 ? dt_s : std::expm1(2.0 * f * dt_s) / (2.0 * f);
     out.q_d_s(i) = f == 0.0 ? q * dt_s : q * std::expm1(2.0 * f * dt_s) / (2.0 * f);
   }
+}
+
+Eigen::MatrixXd step_noise(const StructuredStep& step, const Eigen::MatrixXd& Q_c) {
+  const Index n = Q_c.rows();
+  MatrixXd Q_d = MatrixXd::Zero(n, n);
+  MatrixXd Phi_unused, Q_d_g;
+  for (const NoisePlan& plan : step.plans) {
+    const MatrixXd Q_c_g = Q_c(plan.states, plan.states);
+    if (plan.pade) {
+      MatrixXd F_g = MatrixXd::Zero(Q_c_g.rows(), Q_c_g.cols());
+      for (Index i = 0; i < F_g.rows(); ++i) {
+        for (int k = plan.F.start[at(i)]; k < plan.F.start[at(i) + 1]; ++k) {
+          F_g(i, plan.F.col[at(k)]) = plan.F.value[at(k)];
+        }
+      }
+      van_loan(F_g, Q_c_g, step.dt_s, Phi_unused, Q_d_g);
+    } else {
+      Q_d_g = replay_noise_series(plan.F, Q_c_g, step.dt_s, plan.active);
+    }
+    Q_d(plan.states, plan.states) = Q_d_g;
+  }
+  for (std::size_t i = 0; i < step.single.size(); ++i) {
+    const int s = step.single[i];
+    Q_d(s, s) = Q_c(s, s) * step.q_factor_s(static_cast<Index>(i));
+  }
+  return Q_d;
 }
 
 void propagate_structured(const StructuredStep& step, Eigen::MatrixXd& C) {

@@ -49,7 +49,7 @@ bool is_lincov_output_name(const std::string& name) {
       "montecarlo.json", "sums.bin",     "store.h5",    "comparison.json",
       "report.html",     "summary.md",   "plan.json",   "study.json",
       "study.md",        "study",        "replay.json", "replay.csv",
-      "failures.csv",    "lincov"};
+      "failures.csv",    "lincov",       "budget.json", "budget_history.csv"};
   if (std::find(kNames.begin(), kNames.end(), name) != kNames.end()) return true;
   return name.find(".tmp.") != std::string::npos;
 }

@@ -73,6 +73,36 @@ struct ObserverState {
   core::ManeuverResultStats pending;
 };
 
+/// The step cache of one covariance (the run's, or an error source's of a budget).
+struct StepCache {
+  StepModel model;
+  std::vector<CachedStep> steps;
+  CachedStep scratch;
+};
+
+/// One error source of a budget (LinCovOptions::budget): the system with only its truth inputs,
+/// its share of the carried covariance, its noise PSD of the current step and its step cache.
+struct SourceTrack {
+  std::unique_ptr<core::ClosedLoopSystem> system;
+  MatrixXd C;
+  MatrixXd Q_c;  ///< the step's noise PSD in the carried coordinates (start, or the average)
+  StepCache cache;
+  core::ManeuverResultStats pending;
+};
+
+/// C_A(0) in the carried coordinates from D₀, P₀ and ΔM = M_x − M_T (LinCovObserver::initialize).
+MatrixXd initial_carried(const MatrixXd& D0, const MatrixXd& P0, const MatrixXd& dM) {
+  const long n = D0.rows();
+  const long nh = P0.rows();
+  MatrixXd C(n + nh, n + nh);
+  C.topLeftCorner(n, n) = D0;
+  C.topRightCorner(n, nh) = D0 * dM.transpose();
+  C.bottomLeftCorner(nh, n) = dM * D0;
+  C.bottomRightCorner(nh, nh) = (dM * D0) * dM.transpose() + P0;
+  core::symmetrize(C);
+  return C;
+}
+
 class LinCovObserver final : public core::FlightObserver {
  public:
   LinCovObserver(const core::ClosedLoopSystem& system, const LinCovOptions& options,
@@ -99,13 +129,33 @@ class LinCovObserver final : public core::FlightObserver {
     M_T_ = error_coords_ ? M_ : MatrixXd::Zero(nh_, n_);
     M_T_sparse_ = M_T_.sparseView();
     const MatrixXd dM = M_ - M_T_;
-    C_.resize(n_ + nh_, n_ + nh_);
-    C_.topLeftCorner(n_, n_) = D0;
-    C_.topRightCorner(n_, nh_) = D0 * dM.transpose();
-    C_.bottomLeftCorner(nh_, n_) = dM * D0;
-    C_.bottomRightCorner(nh_, nh_) = (dM * D0) * dM.transpose() + P0;
-    core::symmetrize(C_);
+    C_ = initial_carried(D0, P0, dM);
     check_health(s0.t_s, "initial covariance");
+    if (options_.budget) initialize_budget(dM);
+  }
+
+  /// One track per error source, from the source system's own D₀ and P₀ (the drawn ones).
+  void initialize_budget(const MatrixXd& dM) {
+    const std::vector<std::string> names = system_.error_sources();
+    if (names.empty()) {
+      throw std::invalid_argument("LinCov: system '" + system_.name() +
+                                  "' has no error sources, so no budget");
+    }
+    for (std::size_t g = 0; g < names.size(); ++g) {
+      SourceTrack t;
+      t.system = system_.only_source(static_cast<int>(g));
+      const MatrixXd D0 = t.system->initial_dispersion_covariance();
+      const MatrixXd P0 = t.system->initial_knowledge_covariance();
+      expect_size(D0, n_, n_, "only_source().initial_dispersion_covariance()", "D0", "n x n");
+      expect_size(P0, nh_, nh_, "only_source().initial_knowledge_covariance()", "P0",
+                  "nav n x nav n");
+      t.C = initial_carried(D0, P0, dM);
+      tracks_.push_back(std::move(t));
+      SourceShare share;
+      share.engine = "lincov";
+      share.name = names[g];
+      results_.budget.push_back(std::move(share));
+    }
   }
 
   /// The carried state, for a checkpoint (run_lincov_until()).
@@ -134,10 +184,14 @@ class LinCovObserver final : public core::FlightObserver {
     // reference in between; its Jacobians are reused (the M_T-dependent algebra is redone).
     if (end_jacobians_valid_ && same_state(s, end_state_)) {
       assemble(end_jacobians_, start_model_);
+      if (!tracks_.empty()) start_F_hat_y_ = end_jacobians_.F_hat_y;
     } else {
-      assemble(jacobians(s), start_model_);
+      const core::ContinuousJacobians J = jacobians(s);
+      assemble(J, start_model_);
+      if (!tracks_.empty()) start_F_hat_y_ = J.F_hat_y;
     }
     end_jacobians_valid_ = false;
+    for (SourceTrack& t : tracks_) source_noise(t, s, start_F_hat_y_, t.Q_c);
   }
 
   void after_step(const core::ClosedLoopState& s, double t_start_s) override {
@@ -152,16 +206,42 @@ class LinCovObserver final : public core::FlightObserver {
       const StepModel& end = end_model_;
       start_model_.F = 0.5 * (start_model_.F + end.F);
       start_model_.Q_c = 0.5 * (start_model_.Q_c + end.Q_c);
+      for (SourceTrack& t : tracks_) {
+        source_noise(t, s, end_jacobians_.F_hat_y, noise_scratch_);
+        t.Q_c = 0.5 * (t.Q_c + noise_scratch_);
+      }
     }
     if (options_.step_observer != nullptr) {
       options_.step_observer->on_step(start_model_.F, start_model_.Q_c, dt, C_);
     }
     const CachedStep& d = discretize(start_model_, dt);
-    if (options_.exploit_structure) {
-      propagate_structured(d.structured, C_);
-    } else {
-      C_ = (d.Phi * C_) * d.Phi.transpose() + d.Q_d;
-      core::symmetrize(C_);
+    propagate(d, C_);
+    if (!tracks_.empty()) {
+      // Each source alone through the run's own Φ (exactly: the shares then close to the
+      // round-off of the sum, even on quantities that are small differences of large states),
+      // plus the source's own Q_d.
+      phi_only_.dt_s = d.dt_s;
+      if (options_.exploit_structure) {
+        phi_only_.structured = d.structured;
+        phi_only_.structured.Q_d_c.setZero();
+        phi_only_.structured.q_d_s.setZero();
+      } else {
+        phi_only_.Phi = d.Phi;
+        phi_only_.Q_d.setZero(d.Q_d.rows(), d.Q_d.cols());
+      }
+      for (SourceTrack& t : tracks_) {
+        propagate(phi_only_, t.C);
+        if (t.Q_c.isZero(0.0)) continue;
+        if (options_.exploit_structure) {
+          // The run's own series, replayed on the source's Q_c: the shares' Q_d sum to the
+          // run's to round-off (core::step_noise()).
+          t.C += core::step_noise(d.structured, t.Q_c);
+        } else {
+          track_model_.F = start_model_.F;
+          track_model_.Q_c = t.Q_c;
+          t.C += discretize_in(track_model_, dt, t.cache, results_.budget_exponentials).Q_d;
+        }
+      }
     }
     ++results_.steps;
     if (options_.health_check_every_steps > 0 &&
@@ -190,29 +270,37 @@ class LinCovObserver final : public core::FlightObserver {
         results_.validity.push_back(std::move(*v));
       }
     }
-    if (!options_.exploit_structure) {
-      MatrixXd A = MatrixXd::Identity(n_ + nh_, n_ + nh_);
-      A.bottomLeftCorner(nh_, n_) = J.K_hat * (J.H_x - J.H_hat_xhat * M_T_);
-      A.bottomRightCorner(nh_, nh_) -= J.K_hat * J.H_hat_xhat;
-      C_ = (A * C_) * A.transpose();
-      C_.bottomRightCorner(nh_, nh_) += (J.K_hat * J.R_nu) * J.K_hat.transpose();
-      core::symmetrize(C_);
-      check_health(s.t_s, "after measurement '" + name_of(timeline_.sensor_names, sensor) + "'");
-      return;
-    }
     MatrixXd L(nz, n_ + nh_);
     L << J.H_x - J.H_hat_xhat * M_T_sparse_, -J.H_hat_xhat;
-    const MatrixXd LC = L * C_;
-    MatrixXd B = C_.bottomRows(nh_);
-    B.noalias() += J.K_hat * LC;
-    const MatrixXd BLt = B * L.transpose();
-    C_.bottomLeftCorner(nh_, n_) = B.leftCols(n_);
-    C_.topRightCorner(n_, nh_) = B.leftCols(n_).transpose();
-    C_.bottomRightCorner(nh_, nh_) = B.rightCols(nh_);
-    C_.bottomRightCorner(nh_, nh_).noalias() += BLt * J.K_hat.transpose();
-    C_.bottomRightCorner(nh_, nh_).noalias() += (J.K_hat * J.R_nu) * J.K_hat.transpose();
-    core::symmetrize(C_);
+    update(C_, L, J.K_hat, J.R_nu);
     check_health(s.t_s, "after measurement '" + name_of(timeline_.sensor_names, sensor) + "'");
+    for (SourceTrack& t : tracks_) {
+      const MatrixXd R = t.system->measurement_noise(s, sensor);
+      expect_size(R, nz, nz, "only_source().measurement_noise()", "R_nu", "n_z x n_z");
+      update(t.C, L, J.K_hat, R);
+    }
+  }
+
+  /// C ← 𝓐 C 𝓐ᵀ + 𝓑 R 𝓑ᵀ of Eq. 37 with 𝓐 = I + [0; K̂ L], 𝓑 = [0; K̂] (before_measurement()).
+  void update(MatrixXd& C, const MatrixXd& L, const MatrixXd& K, const MatrixXd& R) const {
+    if (!options_.exploit_structure) {
+      MatrixXd A = MatrixXd::Identity(n_ + nh_, n_ + nh_);
+      A.bottomRows(nh_) += K * L;
+      C = (A * C) * A.transpose();
+      C.bottomRightCorner(nh_, nh_) += (K * R) * K.transpose();
+      core::symmetrize(C);
+      return;
+    }
+    const MatrixXd LC = L * C;
+    MatrixXd B = C.bottomRows(nh_);
+    B.noalias() += K * LC;
+    const MatrixXd BLt = B * L.transpose();
+    C.bottomLeftCorner(nh_, n_) = B.leftCols(n_);
+    C.topRightCorner(n_, nh_) = B.leftCols(n_).transpose();
+    C.bottomRightCorner(nh_, nh_) = B.rightCols(nh_);
+    C.bottomRightCorner(nh_, nh_).noalias() += BLt * K.transpose();
+    C.bottomRightCorner(nh_, nh_).noalias() += (K * R) * K.transpose();
+    core::symmetrize(C);
   }
 
   /// Δv covariances from C_A just before the maneuver, then Eq. 38 with 𝓓, 𝓜, 𝓝 of Eq. 35.
@@ -276,9 +364,30 @@ class LinCovObserver final : public core::FlightObserver {
     // 𝓝 = [I; −M_T] (T𝓝), 𝓜 = [0; D̂_Δỹ].
     MatrixXd Nm(n_ + nh_, n_);
     Nm << MatrixXd::Identity(n_, n_), -M_T_;
-    C_ = (D * C_) * D.transpose() + (Nm * J.S_dw) * Nm.transpose();
-    C_.bottomRightCorner(nh_, nh_) += (J.D_hat_dy * J.S_deta) * J.D_hat_dy.transpose();
-    core::symmetrize(C_);
+    const auto apply = [&](MatrixXd& C, const MatrixXd& S_dw, const MatrixXd& S_deta) {
+      C = (D * C) * D.transpose() + (Nm * S_dw) * Nm.transpose();
+      C.bottomRightCorner(nh_, nh_) += (J.D_hat_dy * S_deta) * J.D_hat_dy.transpose();
+      core::symmetrize(C);
+    };
+    for (SourceTrack& t : tracks_) {
+      // The source's Δv dispersions before the burn, then the burn with its noise alone.
+      const core::ManeuverJacobians Jg =
+          t.system->maneuver_jacobians(s, maneuver, core::JacobianSource::kHandWritten);
+      const char* src = "only_source().maneuver_jacobians()";
+      expect_size(Jg.S_dw, n_, n_, src, "S_dw", "n x n");
+      expect_size(Jg.S_deta, ndy, ndy, src, "S_deta", "n_dy x n_dy");
+      expect_size(Jg.dv_app_noise, ndv, ndv, src, "dv_app_noise", "n_dv x n_dv");
+      t.pending.name = pending_.name;
+      t.pending.t_s = s.t_s;
+      t.pending.dv_commanded_cov = (L_com * t.C) * L_com.transpose();
+      core::symmetrize(t.pending.dv_commanded_cov);
+      t.pending.dv_applied_cov = (L_app * t.C) * L_app.transpose() + Jg.dv_app_noise;
+      core::symmetrize(t.pending.dv_applied_cov);
+      t.pending.dv_commanded_mean = VectorXd::Zero(ndv);
+      t.pending.dv_applied_mean = VectorXd::Zero(ndv);
+      apply(t.C, Jg.S_dw, Jg.S_deta);
+    }
+    apply(C_, J.S_dw, J.S_deta);
     check_health(s.t_s, "after maneuver '" + pending_.name + "'");
   }
 
@@ -288,6 +397,13 @@ class LinCovObserver final : public core::FlightObserver {
     pending_.dv_applied_reference = result.dv_applied;
     results_.maneuvers.push_back(pending_);
     pending_ = {};
+    for (std::size_t g = 0; g < tracks_.size(); ++g) {
+      SourceTrack& t = tracks_[g];
+      t.pending.dv_commanded_reference = result.dv_commanded;
+      t.pending.dv_applied_reference = result.dv_applied;
+      results_.budget[g].maneuvers.push_back(std::move(t.pending));
+      t.pending = {};
+    }
   }
 
   void at_key_time(const core::ClosedLoopState& s, int key) override {
@@ -297,8 +413,18 @@ class LinCovObserver final : public core::FlightObserver {
     core::KeyTimeResult kt;
     kt.name = name;
     kt.t_s = s.t_s;
-    kt.stats = outputs(s);
-    results_.key_times.push_back(std::move(kt));
+    const core::ReportJacobians R = report_jacobians(s);
+    kt.stats = outputs(s, C_, R);
+    results_.key_times.push_back(kt);
+    if (!tracks_.empty()) {
+      MatrixXd sum = MatrixXd::Zero(C_.rows(), C_.cols());
+      for (std::size_t g = 0; g < tracks_.size(); ++g) {
+        sum += tracks_[g].C;
+        kt.stats = outputs(s, tracks_[g].C, R);
+        results_.budget[g].key_times.push_back(kt);
+      }
+      results_.budget_closure.push_back(closure(sum));
+    }
     if (options_.keep_augmented) {
       AugmentedSnapshot snap;
       snap.name = name;
@@ -316,14 +442,21 @@ class LinCovObserver final : public core::FlightObserver {
   void at_grid(const core::ClosedLoopState& s, int /*grid_index*/) override {
     if (!options_.keep_grid) return;
     sync_map(s);
-    const core::CovarianceSet c = outputs(s);
-    core::GridPointResult g;
-    g.t_s = s.t_s;
-    g.report_D_true = c.report_D_true;
-    g.report_D_nav = c.report_D_nav;
-    g.report_P_true = c.report_P_true;
-    g.report_P_hat = c.report_P_hat;
-    results_.grid.push_back(std::move(g));
+    const core::ReportJacobians R = report_jacobians(s);
+    const auto point = [&](const MatrixXd& C) {
+      core::CovarianceSet c = outputs(s, C, R);
+      core::GridPointResult g;
+      g.t_s = s.t_s;
+      g.report_D_true = std::move(c.report_D_true);
+      g.report_D_nav = std::move(c.report_D_nav);
+      g.report_P_true = std::move(c.report_P_true);
+      g.report_P_hat = std::move(c.report_P_hat);
+      return g;
+    };
+    results_.grid.push_back(point(C_));
+    for (std::size_t g = 0; g < tracks_.size(); ++g) {
+      results_.budget[g].grid.push_back(point(tracks_[g].C));
+    }
   }
 
  private:
@@ -346,6 +479,10 @@ class LinCovObserver final : public core::FlightObserver {
     T.bottomLeftCorner(nh_, n_) = -dM;
     C_ = (T * C_) * T.transpose();
     core::symmetrize(C_);
+    for (SourceTrack& t : tracks_) {
+      t.C = (T * t.C) * T.transpose();
+      core::symmetrize(t.C);
+    }
     M_T_ = M_;
     M_T_sparse_ = M_T_.sparseView();
   }
@@ -395,18 +532,63 @@ class LinCovObserver final : public core::FlightObserver {
     m.F.bottomLeftCorner(nh_, n_) =
         J.F_hat_y * J.C_x + (J.F_hat_xhat * Mt - Mt * J.F_x) + FhuG * Mt;
     m.F.bottomRightCorner(nh_, nh_) = J.F_hat_xhat + FhuG;
-    const MatrixXd SwMt = J.S_w * Mt.transpose();
-    m.Q_c.resize(n_ + nh_, n_ + nh_);
-    m.Q_c.topLeftCorner(n_, n_) = J.S_w;
-    m.Q_c.topRightCorner(n_, nh_) = -SwMt;
-    m.Q_c.bottomLeftCorner(nh_, n_) = -SwMt.transpose();
-    m.Q_c.bottomRightCorner(nh_, nh_) = Mt * SwMt + (J.F_hat_y * J.S_eta) * J.F_hat_y.transpose();
-    core::symmetrize(m.Q_c);
+    assemble_noise(J.F_hat_y, J.S_w, J.S_eta, m.Q_c);
+  }
+
+  /// Q_c = [[S_w, −S_w M_Tᵀ], [−M_T S_w, M_T S_w M_Tᵀ + F̂_ỹ S_η F̂_ỹᵀ]] (assemble()).
+  void assemble_noise(const MatrixXd& F_hat_y, const MatrixXd& S_w, const MatrixXd& S_eta,
+                      MatrixXd& Q_c) const {
+    const Eigen::SparseMatrix<double>& Mt = M_T_sparse_;
+    const MatrixXd SwMt = S_w * Mt.transpose();
+    Q_c.resize(n_ + nh_, n_ + nh_);
+    Q_c.topLeftCorner(n_, n_) = S_w;
+    Q_c.topRightCorner(n_, nh_) = -SwMt;
+    Q_c.bottomLeftCorner(nh_, n_) = -SwMt.transpose();
+    Q_c.bottomRightCorner(nh_, nh_) = Mt * SwMt + (F_hat_y * S_eta) * F_hat_y.transpose();
+    core::symmetrize(Q_c);
+  }
+
+  /// A source's noise PSD at s in the carried coordinates, with the run's F̂_ỹ.
+  void source_noise(const SourceTrack& t, const core::ClosedLoopState& s, const MatrixXd& F_hat_y,
+                    MatrixXd& Q_c) const {
+    const core::ContinuousNoise w = t.system->continuous_noise(s);
+    const char* where = "only_source().continuous_noise()";
+    expect_size(w.S_w, n_, n_, where, "S_w", "n x n");
+    expect_size(w.S_eta, F_hat_y.cols(), F_hat_y.cols(), where, "S_eta", "n_y x n_y");
+    if (w.S_w.isZero(0.0) && w.S_eta.isZero(0.0)) {
+      Q_c.setZero(n_ + nh_, n_ + nh_);  // most sources have no continuous noise
+      return;
+    }
+    assemble_noise(F_hat_y, w.S_w, w.S_eta, Q_c);
+  }
+
+  /// C ← Φ C Φᵀ + Q_d with the step `d`.
+  void propagate(const CachedStep& d, MatrixXd& C) const {
+    if (options_.exploit_structure) {
+      propagate_structured(d.structured, C);
+    } else {
+      C = (d.Phi * C) * d.Phi.transpose() + d.Q_d;
+      core::symmetrize(C);
+    }
+  }
+
+  /// max |S − C|_ij / √(C_ii C_jj) (LinCovResults::budget_closure).
+  double closure(const MatrixXd& S) const {
+    double worst = 0.0;
+    for (Eigen::Index j = 0; j < C_.cols(); ++j) {
+      for (Eigen::Index i = 0; i < C_.rows(); ++i) {
+        const double d = std::abs(S(i, j) - C_(i, j));
+        if (d == 0.0) continue;
+        const double scale = std::sqrt(C_(i, i) * C_(j, j));
+        worst = std::max(worst, scale > 0.0 ? d / scale : std::numeric_limits<double>::infinity());
+      }
+    }
+    return worst;
   }
 
   void exponentiate(const StepModel& m, double dt, CachedStep& out) const {
     if (options_.exploit_structure) {
-      discretize_structured(m.F, m.Q_c, dt, out.structured);
+      discretize_structured(m.F, m.Q_c, dt, out.structured, options_.budget);
     } else {
       van_loan(m.F, m.Q_c, dt, out.Phi, out.Q_d);
     }
@@ -414,51 +596,68 @@ class LinCovObserver final : public core::FlightObserver {
 
   /// Φ and Q_d of the step, from the cache when the model and step length repeat exactly.
   const CachedStep& discretize(const StepModel& m, double dt) {
+    return discretize_in(m, dt, cache_model_, cache_, scratch_, results_.exponentials);
+  }
+
+  CachedStep& discretize_in(const StepModel& m, double dt, StepCache& c, long& count) {
+    return discretize_in(m, dt, c.model, c.steps, c.scratch, count);
+  }
+
+  CachedStep& discretize_in(const StepModel& m, double dt, StepModel& cache_model,
+                            std::vector<CachedStep>& cache, CachedStep& scratch, long& count) {
     if (options_.cache_time_invariant) {
       const bool same_model =
-          cache_model_.F.rows() == m.F.rows() && cache_model_.F == m.F && cache_model_.Q_c == m.Q_c;
+          cache_model.F.rows() == m.F.rows() && cache_model.F == m.F && cache_model.Q_c == m.Q_c;
       if (same_model) {
-        for (const CachedStep& c : cache_) {
+        for (CachedStep& c : cache) {
           if (c.dt_s == dt) return c;
         }
       } else {
-        cache_.clear();
-        cache_model_ = m;
+        cache.clear();
+        cache_model = m;
       }
-      if (cache_.size() >= kMaxCachedSteps) cache_.erase(cache_.begin());
-      cache_.push_back({dt, MatrixXd(), MatrixXd(), StructuredStep()});
-      exponentiate(m, dt, cache_.back());
-      ++results_.exponentials;
-      return cache_.back();
+      if (cache.size() >= kMaxCachedSteps) cache.erase(cache.begin());
+      cache.push_back({dt, MatrixXd(), MatrixXd(), StructuredStep()});
+      exponentiate(m, dt, cache.back());
+      ++count;
+      return cache.back();
     }
-    scratch_.dt_s = dt;
-    exponentiate(m, dt, scratch_);
-    ++results_.exponentials;
-    return scratch_;
+    scratch.dt_s = dt;
+    if (options_.exploit_structure) scratch.Q_d.resize(0, 0);  // the dense Q_d is of another step
+    exponentiate(m, dt, scratch);
+    ++count;
+    return scratch;
   }
 
-  /// D_true, D_nav, P_true (Eqs. 39–42), P̂ and the report versions at the reference state s.
-  core::CovarianceSet outputs(const core::ClosedLoopState& s) const {
+  /// The report Jacobians at s, their sizes checked.
+  core::ReportJacobians report_jacobians(const core::ClosedLoopState& s) const {
+    core::ReportJacobians R = system_.report_jacobians(s, options_.jacobian_source);
+    expect_size(R.R_x, nr_, n_, "report_jacobians()", "R_x", "n_r x n");
+    expect_size(R.R_hat_xhat, nr_, nh_, "report_jacobians()", "R_hat_xhat", "n_r x nav n");
+    return R;
+  }
+
+  /// D_true, D_nav, P_true (Eqs. 39–42), P̂ and the report versions at the reference state s,
+  /// from the carried covariance C (the run's, or a source's share).
+  core::CovarianceSet outputs(const core::ClosedLoopState& s, const MatrixXd& C,
+                              const core::ReportJacobians& R) const {
     core::CovarianceSet c;
-    c.D_true = C_.topLeftCorner(n_, n_);
+    c.D_true = C.topLeftCorner(n_, n_);
     // δx̂ = Y₂ + M_T Y₁; δe = Y₂ + (M_T − M_x) Y₁.
     MatrixXd L_nav(nh_, n_ + nh_);
     L_nav << M_T_, MatrixXd::Identity(nh_, nh_);
-    c.D_nav = (L_nav * C_) * L_nav.transpose();
+    c.D_nav = (L_nav * C) * L_nav.transpose();
     core::symmetrize(c.D_nav);
     if (error_coords_) {
-      c.P_true = C_.bottomRightCorner(nh_, nh_);  // M_T == M_x after sync_map()
+      c.P_true = C.bottomRightCorner(nh_, nh_);  // M_T == M_x after sync_map()
     } else {
       MatrixXd L_err(nh_, n_ + nh_);
       L_err << M_T_ - M_, MatrixXd::Identity(nh_, nh_);  // Eq. 42: [−M_x I]
-      c.P_true = (L_err * C_) * L_err.transpose();
+      c.P_true = (L_err * C) * L_err.transpose();
       core::symmetrize(c.P_true);
     }
     expect_size(s.P_hat, nh_, nh_, "reference state", "P_hat", "nav n x nav n");
     c.P_hat = s.P_hat;
-    const core::ReportJacobians R = system_.report_jacobians(s, options_.jacobian_source);
-    expect_size(R.R_x, nr_, n_, "report_jacobians()", "R_x", "n_r x n");
-    expect_size(R.R_hat_xhat, nr_, nh_, "report_jacobians()", "R_hat_xhat", "n_r x nav n");
     auto map = [](const MatrixXd& Rm, const MatrixXd& P) {
       MatrixXd out = (Rm * P) * Rm.transpose();
       core::symmetrize(out);
@@ -557,6 +756,12 @@ class LinCovObserver final : public core::FlightObserver {
   std::vector<CachedStep> cache_;
   CachedStep scratch_;
   core::ManeuverResultStats pending_;
+  // The budget (LinCovOptions::budget; not carried by a checkpoint).
+  std::vector<SourceTrack> tracks_;
+  MatrixXd start_F_hat_y_;  ///< F̂_ỹ at the current step's start
+  MatrixXd noise_scratch_;
+  StepModel track_model_;  ///< a source's step model (the run's F, the source's Q_c)
+  CachedStep phi_only_;    ///< the run's step without its Q_d
 };
 
 }  // namespace
@@ -629,6 +834,9 @@ const LinCovResults& LinCovCheckpoint::results() const { return state_->results;
 
 LinCovCheckpoint run_lincov_until(const core::ClosedLoopSystem& system, double t_branch_s,
                                   const LinCovOptions& options) {
+  if (options.budget) {
+    throw std::invalid_argument("LinCov: the error budget runs with run_lincov() only");
+  }
   const auto t0 = std::chrono::steady_clock::now();
   auto state = std::make_shared<LinCovCheckpoint::State>();
   state->options = options;

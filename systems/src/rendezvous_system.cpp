@@ -171,15 +171,153 @@ truth::RendezvousTruthOptions with_aero(truth::RendezvousTruthOptions t, bool ae
   t.aerodynamics = aero;
   return t;
 }
+
+/// One error-source group: its name, the parameter blocks it owns (truth and navigation
+/// blocks of that name prefix) and how its truth inputs are zeroed.
+struct RendezvousSource {
+  const char* name;
+  std::vector<std::string> blocks;
+  void (*zero)(truth::RendezvousTruthOptions& t, RendezvousInitialSigma& dispersion);
+};
+
+using TruthOptions = truth::RendezvousTruthOptions;
+using Sigma = RendezvousInitialSigma;
+
+const std::vector<RendezvousSource>& sources() {
+  static const std::vector<RendezvousSource> kSources = {
+      {"initial_dispersion", {}, [](TruthOptions&, Sigma& d) { d = Sigma{}; }},
+      {"initial_knowledge", {}, [](TruthOptions&, Sigma&) {}},  // knowledge_drawn_
+      {"translational_disturbance",
+       {},
+       [](TruthOptions& t, Sigma&) {
+         t.object.accel_psd_m2_per_s3 = 0.0;
+         t.chaser.accel_psd_m2_per_s3 = 0.0;
+       }},
+      {"rotational_disturbance",
+       {},
+       [](TruthOptions& t, Sigma&) {
+         t.object.torque_psd_n2_m2_s.setZero();
+         t.chaser.torque_psd_n2_m2_s.setZero();
+       }},
+      {"gyro_noise", {}, [](TruthOptions& t, Sigma&) { t.gyro_arw_psd_rad2_per_s = 0.0; }},
+      {"gyro_bias", {"gyro.b"}, [](TruthOptions& t, Sigma&) { t.gyro_b.sigma = 0.0; }},
+      {"gyro_scale_factor", {"gyro.f"}, [](TruthOptions& t, Sigma&) { t.gyro_f.sigma = 0.0; }},
+      {"gyro_misalignment", {"gyro.eps"}, [](TruthOptions& t, Sigma&) { t.gyro_eps.sigma = 0.0; }},
+      {"star_camera_noise", {}, [](TruthOptions& t, Sigma&) { t.starcam_noise_sigma_rad = 0.0; }},
+      {"star_camera_misalignment",
+       {"starcam.eps"},
+       [](TruthOptions& t, Sigma&) { t.starcam_eps.sigma = 0.0; }},
+      {"optical_camera_noise", {}, [](TruthOptions& t, Sigma&) { t.camera_noise_sigma_rad = 0.0; }},
+      {"optical_camera_misalignment",
+       {"optrk.eps"},
+       [](TruthOptions& t, Sigma&) { t.optrk_eps.sigma = 0.0; }},
+      {"feature_knowledge",
+       {"feature."},
+       [](TruthOptions& t, Sigma&) { t.feature_knowledge_sigma_m = 0.0; }},
+      {"wheel_noise", {}, [](TruthOptions& t, Sigma&) { t.wheel_noise_psd_n2_m2_s = 0.0; }},
+      {"wheel_scale_factor", {"torque.f"}, [](TruthOptions& t, Sigma&) { t.torque_f.sigma = 0.0; }},
+      {"wheel_misalignment",
+       {"torque.eps"},
+       [](TruthOptions& t, Sigma&) { t.torque_eps.sigma = 0.0; }},
+      {"wheel_bias", {"torque.b"}, [](TruthOptions& t, Sigma&) { t.torque_b.sigma = 0.0; }},
+      {"thruster_noise", {}, [](TruthOptions& t, Sigma&) { t.dv_noise_sigma_m_per_s = 0.0; }},
+      {"thruster_scale_factor", {"dv.f"}, [](TruthOptions& t, Sigma&) { t.dv_f.sigma = 0.0; }},
+      {"thruster_misalignment", {"dv.eps"}, [](TruthOptions& t, Sigma&) { t.dv_eps.sigma = 0.0; }},
+      {"thruster_bias", {"dv.b"}, [](TruthOptions& t, Sigma&) { t.dv_b.sigma = 0.0; }},
+      {"atmosphere",
+       {"atm."},
+       [](TruthOptions& t, Sigma&) {
+         t.atm_b_hs.sigma = 0.0;
+         t.atm_b_rho0.sigma = 0.0;
+       }},
+      {"aerodynamics",
+       {"aero_o.", "aero_c."},
+       [](TruthOptions& t, Sigma&) {
+         for (truth::RendezvousVehicle* v : {&t.object, &t.chaser}) {
+           for (truth::MarkovStats* m : {&v->b_cd, &v->b_area, &v->f_cp, &v->eps_cp, &v->b_cp}) {
+             m->sigma = 0.0;
+           }
+         }
+       }},
+  };
+  return kSources;
+}
+
+/// The source owning parameter block `block` (by name prefix), or −1.
+int source_of_block(const std::string& block) {
+  const std::vector<RendezvousSource>& s = sources();
+  for (std::size_t g = 0; g < s.size(); ++g) {
+    for (const std::string& prefix : s[g].blocks) {
+      if (block.rfind(prefix, 0) == 0) return static_cast<int>(g);
+    }
+  }
+  return -1;
+}
+
+int source_index(const char* name) {
+  const std::vector<RendezvousSource>& s = sources();
+  for (std::size_t g = 0; g < s.size(); ++g) {
+    if (std::string(s[g].name) == name) return static_cast<int>(g);
+  }
+  return -1;
+}
 }  // namespace
+
+const std::vector<std::string>& rendezvous_error_sources() {
+  static const std::vector<std::string> kNames = [] {
+    std::vector<std::string> names;
+    for (const RendezvousSource& s : sources()) names.emplace_back(s.name);
+    return names;
+  }();
+  return kNames;
+}
+
+std::unique_ptr<core::ClosedLoopSystem> RendezvousSystem::only_source(int group) const {
+  if (group < 0 || group >= static_cast<int>(sources().size())) {
+    throw std::out_of_range("rendezvous_6dof has no error source " + std::to_string(group));
+  }
+  RendezvousOptions o = options_;
+  o.only_source = group;
+  return std::make_unique<RendezvousSystem>(o);
+}
 
 RendezvousSystem::RendezvousSystem(const RendezvousOptions& options)
     : options_(options),
-      truth_(with_aero(options.truth, options.truth_aerodynamics)),
+      truth_options_(options.truth),
+      dispersion_(options.dispersion),
+      truth_(with_aero(
+          [&] {
+            const int keep = options.only_source;
+            if (keep < -1 || keep >= static_cast<int>(sources().size())) {
+              throw std::invalid_argument("RendezvousSystem: no error source " +
+                                          std::to_string(keep));
+            }
+            for (std::size_t g = 0; g < sources().size(); ++g) {
+              if (keep >= 0 && static_cast<int>(g) != keep) {
+                sources()[g].zero(truth_options_, dispersion_);
+              }
+            }
+            return truth_options_;
+          }(),
+          options.truth_aerodynamics)),
       nav_map_(truth_.layout()) {
   static std::atomic<std::uint64_t> instances{0};
   instance_id_ = ++instances;
   const RendezvousOptions& o = options_;
+  {
+    // The knowledge errors drawn: the vehicle states' with initial_knowledge, each parameter
+    // block's with its source.
+    const core::StateLayout& nav = flight::rendezvous_nav_layout();
+    knowledge_drawn_ = VectorXd::Ones(nav.error_size());
+    if (o.only_source >= 0) {
+      const int knowledge = source_index("initial_knowledge");
+      for (const core::StateBlock& b : nav.blocks()) {
+        const int g =
+            b.error_offset < flight::NavIndex::eParams ? knowledge : source_of_block(b.name);
+        if (g != o.only_source) knowledge_drawn_.segment(b.error_offset, b.error_size).setZero();
+      }
+    }
+  }
   if (!(o.control_step_s > 0.0)) {
     throw std::invalid_argument("RendezvousSystem: control_step_s must be > 0");
   }
@@ -187,7 +325,13 @@ RendezvousSystem::RendezvousSystem(const RendezvousOptions& options)
   mean_motion_ = o.guidance_mean_motion > 0.0 ? o.guidance_mean_motion
                                               : core::mean_motion(o.truth.gravity.mu, a);
   report_.add_vector("rel.r", 3).add_vector("rel.v", 3).add_attitude("rel.q");
-  noise_psd_ = truth_.continuous_jacobians(truth_.layout().zero_value(), Vector3d::Zero()).S_noise;
+  {
+    truth::RendezvousContinuousJacobians tj =
+        truth_.continuous_jacobians(truth_.layout().zero_value(), Vector3d::Zero());
+    noise_psd_ = std::move(tj.S_noise);
+    continuous_noise_.S_w = std::move(tj.S_w);
+    continuous_noise_.S_eta = truth_.gyro_noise_psd();
+  }
   {
     const truth::RendezvousOffsets& e = truth_.error_offsets();
     const Matrix3d I_o_inv = o.truth.object.inertia_kg_m2.inverse();
@@ -300,7 +444,7 @@ core::ClosedLoopState RendezvousSystem::reference_initial_state() const {
   s.t_s = 0.0;
   s.x = x;
   s.x_hat = map_to_nav(x);
-  s.P_hat = initial_knowledge_covariance();
+  s.P_hat = flight_initial_covariance();
   s.discrete = VectorXd::Zero(1);  // (0): measurements rejected by the residual gate
   return s;
 }
@@ -336,8 +480,8 @@ MatrixXd RendezvousSystem::initial_dispersion_covariance() const {
       options_.v0_lvlh_m_per_s;
   const int n = truth_.layout().error_size();
   MatrixXd D = MatrixXd::Zero(n, n);
-  place_vehicles(D, vehicles_covariance(xbar, options_.dispersion), {e.r_o, e.v_o, e.r_c, e.v_c});
-  const RendezvousInitialSigma& d = options_.dispersion;
+  place_vehicles(D, vehicles_covariance(xbar, dispersion_), {e.r_o, e.v_o, e.r_c, e.v_c});
+  const RendezvousInitialSigma& d = dispersion_;
   for (int i = 0; i < 3; ++i) {
     D(e.q_o + i, e.q_o + i) = d.object_theta_rad * d.object_theta_rad;
     D(e.w_o + i, e.w_o + i) = d.object_w_rad_per_s * d.object_w_rad_per_s;
@@ -351,6 +495,14 @@ MatrixXd RendezvousSystem::initial_dispersion_covariance() const {
 }
 
 MatrixXd RendezvousSystem::initial_knowledge_covariance() const {
+  MatrixXd P = flight_initial_covariance();
+  if (options_.only_source >= 0) {
+    P = knowledge_drawn_.asDiagonal() * P * knowledge_drawn_.asDiagonal();
+  }
+  return P;
+}
+
+MatrixXd RendezvousSystem::flight_initial_covariance() const {
   const core::InertialState<double> obj = core::circular_orbit_state(
       options_.truth.gravity.mu, options_.truth.gravity.radius + options_.altitude_m,
       options_.inclination_rad, options_.raan_rad, options_.arg_latitude_rad);
@@ -478,7 +630,7 @@ void RendezvousSystem::propagate(core::ClosedLoopState& s, double t_end_s,
     if (draws != nullptr) {
       Vector3d arw;
       draws->normal_into(kStreamGyro, arw);
-      omega_meas += std::sqrt(options_.truth.gyro_arw_psd_rad2_per_s / h) * arw;
+      omega_meas += std::sqrt(truth_options_.gyro_arw_psd_rad2_per_s / h) * arw;
     }
     flight::propagate_nav_state_into(s.x_hat, omega_meas, h, options_.nav, b.nav, b.x_hat_next);
     s.x_hat.swap(b.x_hat_next);
@@ -502,7 +654,7 @@ void RendezvousSystem::measure_and_update(core::ClosedLoopState& s, int sensor,
     Quat<double> q_meas = truth_.star_camera<double>(s.x);
     if (draws != nullptr) {
       const Vector3d nu =
-          options_.truth.starcam_noise_sigma_rad * Vector3d(draws->normal(kStreamStarCamera, 3));
+          truth_options_.starcam_noise_sigma_rad * Vector3d(draws->normal(kStreamStarCamera, 3));
       q_meas = core::quat_multiply(core::delta_quat(nu), q_meas);
     }
     H = flight::star_camera_jacobian(xl, options_.nav);
@@ -521,7 +673,7 @@ void RendezvousSystem::measure_and_update(core::ClosedLoopState& s, int sensor,
               : Vector3d(options_.truth.features[static_cast<std::size_t>(k)].position_object_m);
       Eigen::Vector2d z = truth_.optical_camera<double>(s.x, k);
       if (draws != nullptr) {
-        z += options_.truth.camera_noise_sigma_rad *
+        z += truth_options_.camera_noise_sigma_rad *
              Eigen::Vector2d(draws->normal(kStreamOpticalCamera, 2));
       }
       const MatrixXd Hk = flight::optical_jacobian(xl, r_f, options_.nav);
@@ -598,7 +750,7 @@ core::ManeuverResult RendezvousSystem::maneuver(core::ClosedLoopState& s, int ma
   const Vector3d dv_com = dv_command(s.x_hat, s.t_s, maneuver);
   Vector3d dw = Vector3d::Zero();
   if (draws != nullptr) {
-    dw = options_.truth.dv_noise_sigma_m_per_s * Vector3d(draws->normal(kStreamBurn, 3));
+    dw = truth_options_.dv_noise_sigma_m_per_s * Vector3d(draws->normal(kStreamBurn, 3));
   }
   const VectorXd x_plus = truth_.apply_impulse<double>(s.x, dv_com, dw);
   const Matrix3d T_c = core::quat_to_dcm(Eigen::Vector4d(s.x.segment<4>(v.q_c)));
@@ -709,6 +861,19 @@ core::ContinuousJacobians RendezvousSystem::continuous_jacobians(
   return J;
 }
 
+core::ContinuousNoise RendezvousSystem::continuous_noise(const core::ClosedLoopState&) const {
+  return continuous_noise_;
+}
+
+MatrixXd RendezvousSystem::measurement_noise(const core::ClosedLoopState&, int sensor) const {
+  if (sensor == kSensorStarCamera) return truth_.star_camera_noise_covariance();
+  const int K = truth_.camera_targets();
+  MatrixXd R = MatrixXd::Zero(2 * K, 2 * K);
+  for (int k = 0; k < K; ++k)
+    R.block<2, 2>(2 * k, 2 * k) = truth_.optical_camera_noise_covariance();
+  return R;
+}
+
 core::MeasurementJacobians RendezvousSystem::measurement_jacobians(
     const core::ClosedLoopState& ref, int sensor, core::JacobianSource source) const {
   const core::StateLayout& layout = truth_.layout();
@@ -733,14 +898,14 @@ core::MeasurementJacobians RendezvousSystem::measurement_jacobians(
       J.H_x = truth_.star_camera_jacobian(x);
       J.H_hat_xhat = flight::star_camera_jacobian(xh, options_.nav);
     }
-    J.R_nu = truth_.star_camera_noise_covariance();
+    J.R_nu = measurement_noise(ref, sensor);
     const double sr = options_.nav.sigma_starcam_rad;
     J.R_hat_nu = sr * sr * MatrixXd::Identity(3, 3);
   } else {
     const int K = truth_.camera_targets();
     J.H_x.resize(2 * K, layout.error_size());
     J.H_hat_xhat.resize(2 * K, NI::kErrorSize);
-    J.R_nu = MatrixXd::Zero(2 * K, 2 * K);
+    J.R_nu = measurement_noise(ref, sensor);
     for (int k = 0; k < K; ++k) {
       const Vector3d r_f =
           options_.truth.features.empty()
@@ -761,7 +926,6 @@ core::MeasurementJacobians RendezvousSystem::measurement_jacobians(
         J.H_x.middleRows(2 * k, 2) = truth_.optical_camera_jacobian(x, k);
         J.H_hat_xhat.middleRows(2 * k, 2) = flight::optical_jacobian(xh, r_f, options_.nav);
       }
-      J.R_nu.block<2, 2>(2 * k, 2 * k) = truth_.optical_camera_noise_covariance();
     }
     const double so = options_.nav.sigma_optrk;
     J.R_hat_nu = so * so * MatrixXd::Identity(2 * K, 2 * K);

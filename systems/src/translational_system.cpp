@@ -114,7 +114,81 @@ TranslationalOptions scale_errors(TranslationalOptions o, double k) {
   return o;
 }
 
-TranslationalSystem::TranslationalSystem(const TranslationalOptions& options) : options_(options) {
+namespace {
+
+/// One error-source group: its name and how its truth inputs are zeroed.
+struct TranslationalSource {
+  const char* name;
+  void (*zero)(TranslationalOptions& o);
+};
+
+const std::vector<TranslationalSource>& sources() {
+  using O = TranslationalOptions;
+  static const std::vector<TranslationalSource> kSources = {
+      {"initial_dispersion",
+       [](O& o) {
+         o.sigma_rel_r_m.setZero();
+         o.sigma_rel_v_m_per_s.setZero();
+         o.sigma_object_r_m.setZero();
+         o.sigma_object_v_m_per_s.setZero();
+       }},
+      {"initial_knowledge", [](O&) {}},  // TranslationalSystem::initial_knowledge_covariance()
+      {"translational_disturbance", [](O& o) { o.accel_psd_per_vehicle = 0.0; }},
+      {"thruster_scale_factor", [](O& o) { o.sigma_dv_scale = 0.0; }},
+      {"thruster_misalignment", [](O& o) { o.sigma_dv_misalign_rad = 0.0; }},
+      {"thruster_bias", [](O& o) { o.sigma_dv_bias_m_per_s = 0.0; }},
+      {"thruster_noise", [](O& o) { o.sigma_dv_noise_m_per_s = 0.0; }},
+      {"range_noise", [](O& o) { o.sigma_range_noise_m = 0.0; }},
+      {"range_bias", [](O& o) { o.sigma_range_bias_m = 0.0; }},
+      {"angle_noise", [](O& o) { o.sigma_angle_noise = 0.0; }},
+      {"angle_bias", [](O& o) { o.sigma_angle_bias = 0.0; }},
+  };
+  return kSources;
+}
+
+int source_index(const char* name) {
+  for (std::size_t g = 0; g < sources().size(); ++g) {
+    if (std::string(sources()[g].name) == name) return static_cast<int>(g);
+  }
+  return -1;
+}
+
+/// `o` with every source but o.only_source zeroed (all kept when it is −1).
+TranslationalOptions truth_errors(const TranslationalOptions& o) {
+  if (o.only_source < -1 || o.only_source >= static_cast<int>(sources().size())) {
+    throw std::invalid_argument("TranslationalSystem: no error source " +
+                                std::to_string(o.only_source));
+  }
+  TranslationalOptions t = o;
+  if (o.only_source < 0) return t;
+  for (std::size_t g = 0; g < sources().size(); ++g) {
+    if (static_cast<int>(g) != o.only_source) sources()[g].zero(t);
+  }
+  return t;
+}
+
+}  // namespace
+
+const std::vector<std::string>& translational_error_sources() {
+  static const std::vector<std::string> kNames = [] {
+    std::vector<std::string> names;
+    for (const TranslationalSource& s : sources()) names.emplace_back(s.name);
+    return names;
+  }();
+  return kNames;
+}
+
+std::unique_ptr<core::ClosedLoopSystem> TranslationalSystem::only_source(int group) const {
+  if (group < 0 || group >= static_cast<int>(sources().size())) {
+    throw std::out_of_range("translational_3dof has no error source " + std::to_string(group));
+  }
+  TranslationalOptions o = options_;
+  o.only_source = group;
+  return std::make_unique<TranslationalSystem>(o);
+}
+
+TranslationalSystem::TranslationalSystem(const TranslationalOptions& options)
+    : options_(options), truth_sigma_(truth_errors(options)) {
   const double a = options_.earth_radius_m + options_.altitude_m;
   const double n = core::mean_motion(options_.mu_m3_per_s2, a);
   truth_params_.dynamics = options_.dynamics;
@@ -220,12 +294,13 @@ core::ClosedLoopState TranslationalSystem::reference_initial_state() const {
     s.x.segment<3>(TI::kChaserV) = c.v_i;
   }
   s.x_hat = map_to_nav(s.x);
-  s.P_hat = initial_knowledge_covariance();
+  s.P_hat = flight_initial_covariance();
   s.discrete = VectorXd::Zero(1);  // (0): measurements rejected by the residual gate
   return s;
 }
 
-MatrixXd TranslationalSystem::vehicle_covariance(const Vector3d& sigma_rel_r_m,
+MatrixXd TranslationalSystem::vehicle_covariance(const TranslationalOptions& e,
+                                                 const Vector3d& sigma_rel_r_m,
                                                  const Vector3d& sigma_rel_v_m_per_s,
                                                  bool relative_lvlh) const {
   const core::InertialState<double> o = core::circular_orbit_state(
@@ -233,7 +308,7 @@ MatrixXd TranslationalSystem::vehicle_covariance(const Vector3d& sigma_rel_r_m,
       options_.inclination_rad, options_.raan_rad, options_.arg_latitude_rad);
   // Independent errors of (object r, object v, relative r, relative v): object σ in LVLH axes.
   const Eigen::Matrix<double, 12, 12> D_orel = core::object_and_relative_lvlh_covariance(
-      o.r_i, o.v_i, options_.sigma_object_r_m, options_.sigma_object_v_m_per_s, sigma_rel_r_m,
+      o.r_i, o.v_i, e.sigma_object_r_m, e.sigma_object_v_m_per_s, sigma_rel_r_m,
       sigma_rel_v_m_per_s);
   if (relative_lvlh) return D_orel;
   // Chaser inertial state from (object, relative LVLH): first-order map of the errors.
@@ -243,32 +318,32 @@ MatrixXd TranslationalSystem::vehicle_covariance(const Vector3d& sigma_rel_r_m,
 
 MatrixXd TranslationalSystem::initial_dispersion_covariance() const {
   // kCw: the chaser blocks are the relative LVLH state itself.
-  const MatrixXd V = vehicle_covariance(options_.sigma_rel_r_m, options_.sigma_rel_v_m_per_s,
-                                        options_.dynamics == truth::TranslationalDynamics::kCw);
+  const MatrixXd V = vehicle_covariance(truth_sigma_, truth_sigma_.sigma_rel_r_m, truth_sigma_.sigma_rel_v_m_per_s,
+                                        truth_sigma_.dynamics == truth::TranslationalDynamics::kCw);
   MatrixXd D = MatrixXd::Zero(TI::kSize, TI::kSize);
   D.topLeftCorner<12, 12>() = V;
   for (int i = 0; i < 3; ++i) {
-    D(TI::kDvScale + i, TI::kDvScale + i) = options_.sigma_dv_scale * options_.sigma_dv_scale;
+    D(TI::kDvScale + i, TI::kDvScale + i) = truth_sigma_.sigma_dv_scale * truth_sigma_.sigma_dv_scale;
     D(TI::kDvMisalign + i, TI::kDvMisalign + i) =
-        options_.sigma_dv_misalign_rad * options_.sigma_dv_misalign_rad;
+        truth_sigma_.sigma_dv_misalign_rad * truth_sigma_.sigma_dv_misalign_rad;
     D(TI::kDvBias + i, TI::kDvBias + i) =
-        options_.sigma_dv_bias_m_per_s * options_.sigma_dv_bias_m_per_s;
+        truth_sigma_.sigma_dv_bias_m_per_s * truth_sigma_.sigma_dv_bias_m_per_s;
   }
-  D(TI::kRangeBias, TI::kRangeBias) = options_.sigma_range_bias_m * options_.sigma_range_bias_m;
+  D(TI::kRangeBias, TI::kRangeBias) = truth_sigma_.sigma_range_bias_m * truth_sigma_.sigma_range_bias_m;
   for (int i = 0; i < 2; ++i) {
     D(TI::kAngleBias + i, TI::kAngleBias + i) =
-        options_.sigma_angle_bias * options_.sigma_angle_bias;
+        truth_sigma_.sigma_angle_bias * truth_sigma_.sigma_angle_bias;
   }
   core::symmetrize(D);
   return D;
 }
 
-MatrixXd TranslationalSystem::initial_knowledge_covariance() const {
+MatrixXd TranslationalSystem::flight_initial_covariance() const {
   // The filter's prior: the object's state known as dispersed (the paper's Eq. 82 object block),
   // the relative state to the knowledge σ in LVLH; as (object, chaser) inertial, then mapped to
   // (object, chaser − object).
   const MatrixXd V =
-      vehicle_covariance(options_.sigma_knowledge_r_m, options_.sigma_knowledge_v_m_per_s, false);
+      vehicle_covariance(options_, options_.sigma_knowledge_r_m, options_.sigma_knowledge_v_m_per_s, false);
   MatrixXd A = MatrixXd::Identity(12, 12);
   A.block<6, 6>(6, 0) = -MatrixXd::Identity(6, 6);
   MatrixXd P = MatrixXd::Zero(NI::kSize, NI::kSize);
@@ -280,6 +355,18 @@ MatrixXd TranslationalSystem::initial_knowledge_covariance() const {
   }
   core::symmetrize(P);
   return P;
+}
+
+MatrixXd TranslationalSystem::initial_knowledge_covariance() const {
+  MatrixXd P = flight_initial_covariance();
+  const int keep = options_.only_source;
+  if (keep < 0) return P;
+  // Drawn: the vehicle states' knowledge errors with initial_knowledge, each bias's with its own.
+  VectorXd drawn = VectorXd::Zero(NI::kSize);
+  if (keep == source_index("initial_knowledge")) drawn.head<12>().setOnes();
+  if (keep == source_index("range_bias")) drawn(NI::kRangeBias) = 1.0;
+  if (keep == source_index("angle_bias")) drawn.segment<2>(NI::kAngleBias).setOnes();
+  return drawn.asDiagonal() * P * drawn.asDiagonal();
 }
 
 MatrixXd TranslationalSystem::process_psd_nav() const {
@@ -302,24 +389,24 @@ MatrixXd TranslationalSystem::process_psd_nav() const {
 
 MatrixXd TranslationalSystem::process_psd_truth() const {
   MatrixXd S = MatrixXd::Zero(TI::kSize, TI::kSize);
-  const double q = options_.accel_psd_per_vehicle;
+  const double q = truth_sigma_.accel_psd_per_vehicle;
   S.block<3, 3>(TI::kObjectV, TI::kObjectV) = q * Matrix3d::Identity();
   // kCw: the chaser block is the relative state, driven by both vehicles' noise (2q).
   const double qc = options_.dynamics == truth::TranslationalDynamics::kCw ? 2.0 * q : q;
   S.block<3, 3>(TI::kChaserV, TI::kChaserV) = qc * Matrix3d::Identity();
   for (int i = 0; i < 3; ++i) {
     S(TI::kDvScale + i, TI::kDvScale + i) =
-        truth::markov_psd(options_.tau_dv_s, options_.sigma_dv_scale);
+        truth::markov_psd(options_.tau_dv_s, truth_sigma_.sigma_dv_scale);
     S(TI::kDvMisalign + i, TI::kDvMisalign + i) =
-        truth::markov_psd(options_.tau_dv_s, options_.sigma_dv_misalign_rad);
+        truth::markov_psd(options_.tau_dv_s, truth_sigma_.sigma_dv_misalign_rad);
     S(TI::kDvBias + i, TI::kDvBias + i) =
-        truth::markov_psd(options_.tau_dv_s, options_.sigma_dv_bias_m_per_s);
+        truth::markov_psd(options_.tau_dv_s, truth_sigma_.sigma_dv_bias_m_per_s);
   }
   S(TI::kRangeBias, TI::kRangeBias) =
-      truth::markov_psd(options_.tau_range_bias_s, options_.sigma_range_bias_m);
+      truth::markov_psd(options_.tau_range_bias_s, truth_sigma_.sigma_range_bias_m);
   for (int i = 0; i < 2; ++i) {
     S(TI::kAngleBias + i, TI::kAngleBias + i) =
-        truth::markov_psd(options_.tau_angle_bias_s, options_.sigma_angle_bias);
+        truth::markov_psd(options_.tau_angle_bias_s, truth_sigma_.sigma_angle_bias);
   }
   return S;
 }
@@ -352,7 +439,7 @@ void TranslationalSystem::propagate(core::ClosedLoopState& s, double t_end_s,
   if (draws != nullptr) {
     // Noise as its exact discrete equivalent over the step.
     const VectorXd w = draws->normal(kStreamProcess, kProcessDraws);
-    const double q = options_.accel_psd_per_vehicle;
+    const double q = truth_sigma_.accel_psd_per_vehicle;
     const Eigen::Matrix2d L = double_integrator_chol(q, dt);
     for (int ax = 0; ax < 3; ++ax) {
       const Eigen::Vector2d e = L * Eigen::Vector2d(w(2 * ax), w(2 * ax + 1));
@@ -371,18 +458,18 @@ void TranslationalSystem::propagate(core::ClosedLoopState& s, double t_end_s,
         x(TI::kChaserV + ax) += e(1);
       }
     }
-    const double sd_f = std::sqrt(markov_qd(options_.tau_dv_s, dt, options_.sigma_dv_scale));
-    const double sd_e = std::sqrt(markov_qd(options_.tau_dv_s, dt, options_.sigma_dv_misalign_rad));
-    const double sd_b = std::sqrt(markov_qd(options_.tau_dv_s, dt, options_.sigma_dv_bias_m_per_s));
+    const double sd_f = std::sqrt(markov_qd(options_.tau_dv_s, dt, truth_sigma_.sigma_dv_scale));
+    const double sd_e = std::sqrt(markov_qd(options_.tau_dv_s, dt, truth_sigma_.sigma_dv_misalign_rad));
+    const double sd_b = std::sqrt(markov_qd(options_.tau_dv_s, dt, truth_sigma_.sigma_dv_bias_m_per_s));
     for (int i = 0; i < 3; ++i) {
       x(TI::kDvScale + i) += sd_f * w(12 + i);
       x(TI::kDvMisalign + i) += sd_e * w(15 + i);
       x(TI::kDvBias + i) += sd_b * w(18 + i);
     }
     x(TI::kRangeBias) +=
-        std::sqrt(markov_qd(options_.tau_range_bias_s, dt, options_.sigma_range_bias_m)) * w(21);
+        std::sqrt(markov_qd(options_.tau_range_bias_s, dt, truth_sigma_.sigma_range_bias_m)) * w(21);
     const double sd_a =
-        std::sqrt(markov_qd(options_.tau_angle_bias_s, dt, options_.sigma_angle_bias));
+        std::sqrt(markov_qd(options_.tau_angle_bias_s, dt, truth_sigma_.sigma_angle_bias));
     x(TI::kAngleBias) += sd_a * w(22);
     x(TI::kAngleBias + 1) += sd_a * w(23);
   }
@@ -402,9 +489,9 @@ void TranslationalSystem::measure_and_update(core::ClosedLoopState& s, int /*sen
   VectorXd z = truth::translational_measurement<double>(s.x, T_cam, truth_params_);
   if (draws != nullptr) {
     const VectorXd e = draws->normal(kStreamSensor, 3);
-    z(0) += options_.sigma_range_noise_m * e(0);
-    z(1) += options_.sigma_angle_noise * e(1);
-    z(2) += options_.sigma_angle_noise * e(2);
+    z(0) += truth_sigma_.sigma_range_noise_m * e(0);
+    z(1) += truth_sigma_.sigma_angle_noise * e(1);
+    z(2) += truth_sigma_.sigma_angle_noise * e(2);
   }
   MatrixXd H;
   VectorXd z_hat;
@@ -433,7 +520,7 @@ core::ManeuverResult TranslationalSystem::maneuver(core::ClosedLoopState& s, int
       options_.maneuvers.at(static_cast<std::size_t>(maneuver));
   const Vector3d dv_com = flight::guidance_dv<double>(s.x_hat, s.t_s, mo.guidance, nav_params_);
   Vector3d w = Vector3d::Zero();
-  if (draws != nullptr) w = options_.sigma_dv_noise_m_per_s * draws->normal(kStreamBurn, 3);
+  if (draws != nullptr) w = truth_sigma_.sigma_dv_noise_m_per_s * draws->normal(kStreamBurn, 3);
   const Vector3d dv_app = truth::translational_applied_dv<double>(s.x, dv_com, w);
   s.x += truth::translational_burn<double>(s.x, dv_com, w, truth_params_);
   const Matrix3d T_i_lvlh = core::dcm_lvlh_from_inertial(s.x_hat.segment<3>(NI::kObjectR),
@@ -505,11 +592,14 @@ core::MeasurementJacobians TranslationalSystem::measurement_jacobians(
     J.H_x = truth::translational_measurement_jacobian(ref.x, T_cam, truth_params_);
     J.H_hat_xhat = flight::nav_measurement_jacobian(ref.x_hat, T_cam);
   }
-  const Eigen::Vector3d r_diag(options_.sigma_range_noise_m * options_.sigma_range_noise_m,
-                               options_.sigma_angle_noise * options_.sigma_angle_noise,
-                               options_.sigma_angle_noise * options_.sigma_angle_noise);
-  J.R_nu = r_diag.asDiagonal();
-  J.R_hat_nu = J.R_nu;
+  const auto noise = [](const TranslationalOptions& o) -> MatrixXd {
+    return Eigen::Vector3d(o.sigma_range_noise_m * o.sigma_range_noise_m,
+                           o.sigma_angle_noise * o.sigma_angle_noise,
+                           o.sigma_angle_noise * o.sigma_angle_noise)
+        .asDiagonal();
+  };
+  J.R_nu = noise(truth_sigma_);
+  J.R_hat_nu = noise(options_);
   if (!core::kalman_gain(ref.P_hat, J.H_hat_xhat, J.R_hat_nu, J.K_hat)) {
     J.K_hat = MatrixXd::Zero(NI::kSize, 3);
   }
@@ -583,7 +673,8 @@ core::ManeuverJacobians TranslationalSystem::maneuver_jacobians(const core::Clos
     dv_app_du = B.dv_app_du;
     dv_app_w = B.dv_app_w;
   }
-  const double sw2 = options_.sigma_dv_noise_m_per_s * options_.sigma_dv_noise_m_per_s;
+  const double sw2 =
+      truth_sigma_.sigma_dv_noise_m_per_s * truth_sigma_.sigma_dv_noise_m_per_s;
   if (source == core::JacobianSource::kAutodiff) {
     const VectorXd& xh = ref.x_hat;
     auto dh_x = [&dv_com](const auto& v) {

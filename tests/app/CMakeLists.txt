@@ -1,4 +1,5 @@
 lincov_mc_add_test(app_cli_test SOURCES validate_cli_test.cpp commands_cli_test.cpp campaign_cli_test.cpp
+                   budget_cli_test.cpp
                    campaign_command_test.cpp
                    DEPS nlohmann_json::nlohmann_json lincov_mc::montecarlo
                    SLOW "CampaignCli.*:CampaignCommand.AnInterrupted*:CommandsCli.Compare*:CommandsCli.ShardsMerge*:CommandsCli.LincovRunsTheStudy*:CommandsCli.Plan*")
@@ -18,7 +19,7 @@ target_include_directories(app_check_jacobians_test PRIVATE ${PROJECT_SOURCE_DIR
 # The [study] sweep of `lincov` (compiled from the app's sources) on example_b_short.toml.
 lincov_mc_add_test(app_study_test
   SOURCES study_test.cpp ${PROJECT_SOURCE_DIR}/app/study.cpp
-          ${PROJECT_SOURCE_DIR}/app/system_factory.cpp
+          ${PROJECT_SOURCE_DIR}/app/system_factory.cpp ${PROJECT_SOURCE_DIR}/app/cli_values.cpp
   DEPS lincov_mc::systems lincov_mc::lincov lincov_mc::validation fmt::fmt
        nlohmann_json::nlohmann_json
   SLOW "Study.*")

@@ -58,3 +58,13 @@ lincov_mc_add_test(systems_validity_test
   DEPS
     lincov_mc::systems
     lincov_mc::lincov)
+
+# LinCov's error budget: closure on the translational system, Example A and Example B, each share
+# against the LinCov of its source alone, and a budget that loses a source.
+lincov_mc_add_test(systems_budget_test
+  SOURCES
+    budget_test.cpp
+  DEPS
+    lincov_mc::systems
+    lincov_mc::lincov
+  SLOW "Budget.*Example*")

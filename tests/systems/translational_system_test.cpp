@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "../support/forwarding_system.hpp"
 #include "compare_runs.hpp"
 #include "lincov_mc/core/closed_loop_driver.hpp"
 #include "lincov_mc/core/jacobian_check.hpp"
@@ -307,63 +308,18 @@ TEST(TranslationalSystem, MonteCarloEkfAgreesWithLinCov) {
 
 /// A system that is `base` in everything but one thing LinCov is told: the truth's sensor noise
 /// covariance R_ν scaled by `r_scale` (the "noise scaling" bug the comparison must catch).
-class MisreportedNoiseSystem final : public core::ClosedLoopSystem {
+class MisreportedNoiseSystem final : public ::lincov_mc::test::ForwardingSystem {
  public:
   MisreportedNoiseSystem(const core::ClosedLoopSystem& base, double r_scale)
-      : b_(base), r_scale_(r_scale) {}
-  std::string name() const override { return b_.name(); }
-  const core::StateLayout& truth_layout() const override { return b_.truth_layout(); }
-  const core::StateLayout& nav_layout() const override { return b_.nav_layout(); }
-  const core::StateLayout& report_layout() const override { return b_.report_layout(); }
-  const core::EventTimeline& timeline() const override { return b_.timeline(); }
-  std::vector<std::string> noise_streams() const override { return b_.noise_streams(); }
-  std::vector<std::string> dv_labels() const override { return b_.dv_labels(); }
-  core::ClosedLoopState reference_initial_state() const override {
-    return b_.reference_initial_state();
-  }
-  MatrixXd initial_dispersion_covariance() const override {
-    return b_.initial_dispersion_covariance();
-  }
-  MatrixXd initial_knowledge_covariance() const override {
-    return b_.initial_knowledge_covariance();
-  }
-  void propagate(core::ClosedLoopState& s, double t, core::RandomDraws* d) const override {
-    b_.propagate(s, t, d);
-  }
-  void measure_and_update(core::ClosedLoopState& s, int k, core::RandomDraws* d) const override {
-    b_.measure_and_update(s, k, d);
-  }
-  core::ManeuverResult maneuver(core::ClosedLoopState& s, int m,
-                                core::RandomDraws* d) const override {
-    return b_.maneuver(s, m, d);
-  }
-  VectorXd map_to_nav(const VectorXd& x) const override { return b_.map_to_nav(x); }
-  VectorXd report_truth(const VectorXd& x) const override { return b_.report_truth(x); }
-  VectorXd report_nav(const VectorXd& x) const override { return b_.report_nav(x); }
-  core::ContinuousJacobians continuous_jacobians(const core::ClosedLoopState& r,
-                                                 core::JacobianSource j) const override {
-    return b_.continuous_jacobians(r, j);
-  }
+      : ForwardingSystem(base), r_scale_(r_scale) {}
   core::MeasurementJacobians measurement_jacobians(const core::ClosedLoopState& r, int k,
                                                    core::JacobianSource j) const override {
-    core::MeasurementJacobians J = b_.measurement_jacobians(r, k, j);
+    core::MeasurementJacobians J = base().measurement_jacobians(r, k, j);
     J.R_nu *= r_scale_;
     return J;
   }
-  core::ManeuverJacobians maneuver_jacobians(const core::ClosedLoopState& r, int m,
-                                             core::JacobianSource j) const override {
-    return b_.maneuver_jacobians(r, m, j);
-  }
-  MatrixXd nav_map_jacobian(const core::ClosedLoopState& r, core::JacobianSource j) const override {
-    return b_.nav_map_jacobian(r, j);
-  }
-  core::ReportJacobians report_jacobians(const core::ClosedLoopState& r,
-                                         core::JacobianSource j) const override {
-    return b_.report_jacobians(r, j);
-  }
 
  private:
-  const core::ClosedLoopSystem& b_;
   double r_scale_;
 };
 

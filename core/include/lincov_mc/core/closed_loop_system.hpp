@@ -24,6 +24,7 @@
 #include <Eigen/Core>
 #include <memory>
 #include <optional>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -118,6 +119,12 @@ struct ContinuousJacobians {
   Eigen::MatrixXd C_hat_xhat;  ///< flight model ∂ĉ/∂x̂, n_y×n̂ (Eq. 13)
   Eigen::MatrixXd S_hat_w;     ///< flight computer's process-noise PSD, n̂×n̂ (Eq. 13)
   Eigen::MatrixXd S_hat_eta;   ///< flight computer's inertial noise PSD, n_y×n_y (Eq. 13)
+};
+
+/// The truth's continuous noise along the reference: ContinuousJacobians::S_w and S_eta.
+struct ContinuousNoise {
+  Eigen::MatrixXd S_w;    ///< n×n
+  Eigen::MatrixXd S_eta;  ///< n_y×n_y
 };
 
 /// Partials of one discrete measurement along the reference (Eqs. 6, 16–17, 25, 34).
@@ -252,6 +259,32 @@ class ClosedLoopSystem {
                                            JacobianSource source) const = 0;
   virtual ReportJacobians report_jacobians(const ClosedLoopState& ref,
                                            JacobianSource source) const = 0;
+
+  // --- Error sources (LinCov's error budget, docs/budget.md) -----------------------------------
+  /// The groups the system's input errors fall into, in a fixed order: every truth error and
+  /// noise (initial dispersion and knowledge, each sensor's and actuator's errors, disturbances,
+  /// environment) belongs to exactly one. Default: none (no budget for this system).
+  virtual std::vector<std::string> error_sources() const { return {}; }
+  /// This system with every truth error and noise outside source `group` zero and its flight
+  /// software unchanged: the same models, parameters and P̂₀, so on the reference the same gains,
+  /// gates and decisions. Its truth inputs (initial_dispersion_covariance(),
+  /// initial_knowledge_covariance(), S_w, S_η, R_ν, S_Δw, S_Δη, dv_app_noise) are that group's
+  /// share of this system's; summed over the groups they are this system's.
+  /// @throws std::out_of_range if `group` is not an index of error_sources().
+  virtual std::unique_ptr<ClosedLoopSystem> only_source(int group) const {
+    throw std::out_of_range("system '" + name() + "' has no error source " +
+                            std::to_string(group));
+  }
+  /// S_w and S_η of continuous_jacobians() at `ref` (what the budget asks of every source
+  /// system at every step). Default: from continuous_jacobians(); override when cheaper.
+  virtual ContinuousNoise continuous_noise(const ClosedLoopState& ref) const {
+    ContinuousJacobians J = continuous_jacobians(ref, JacobianSource::kHandWritten);
+    return {std::move(J.S_w), std::move(J.S_eta)};
+  }
+  /// R_ν of measurement_jacobians() at `ref`. Default: from measurement_jacobians().
+  virtual Eigen::MatrixXd measurement_noise(const ClosedLoopState& ref, int sensor) const {
+    return measurement_jacobians(ref, sensor, JacobianSource::kHandWritten).R_nu;
+  }
 
   // --- Where the linearization is not to be trusted (docs/validity.md) ------------------------
   /// The second-order term of sensor `sensor`'s measurement as its filter sees it: in the

@@ -67,6 +67,15 @@ struct SparseRows {
   static SparseRows of(const Eigen::MatrixXd& A);
 };
 
+/// How one coupled group's Q_d series was summed (StructuredStep::plans): the group's states,
+/// its F by nonzeros, and the rows still summed at each term — what step_noise() replays.
+struct NoisePlan {
+  std::vector<int> states;               ///< the group's states (indices of the N×N system)
+  SparseRows F;                          ///< F over `states`
+  std::vector<std::vector<int>> active;  ///< per term k ≥ 1: the group rows summed (local)
+  bool pade = false;                     ///< the series did not converge: van_loan() was used
+};
+
 /// One step's Φ and Q_d, block-diagonal over coupled_groups(F, Q_c).
 struct StructuredStep {
   double dt_s = 0.0;
@@ -79,6 +88,10 @@ struct StructuredStep {
   Eigen::VectorXd q_d_s;     ///< Q_d,ii over `single`: Q_c,ii (e^{2F_ii Δt} − 1)/(2F_ii)
   int groups = 0;            ///< number of groups, singletons included
   int pade_groups = 0;       ///< coupled groups whose series did not converge (van_loan() used)
+  /// One per coupled group, in the order of `coupled` (discretize_structured()'s keep_plans).
+  std::vector<NoisePlan> plans;
+  /// Q_d,ii / Q_c,ii over `single`: (e^{2F_ii Δt} − 1)/(2F_ii), or Δt for F_ii = 0.
+  Eigen::VectorXd q_factor_s;
 
   /// The full N×N Φ and Q_d (for tests and diagnostics).
   Eigen::MatrixXd dense_Phi() const;
@@ -88,8 +101,17 @@ struct StructuredStep {
 /// Φ and Q_d of the step, structured: each coupled group by taylor_discretize_sparse() (van_loan()
 /// if that does not converge), each singleton by the scalar closed form φ = e^{fΔt},
 /// q_d = q·expm1(2fΔt)/(2f) (q·Δt for f = 0).
+/// With `keep_plans`, also each coupled group's NoisePlan (StructuredStep::plans; step_noise()).
 void discretize_structured(const Eigen::MatrixXd& F, const Eigen::MatrixXd& Q_c, double dt_s,
-                           StructuredStep& out);
+                           StructuredStep& out, bool keep_plans = false);
+
+/// Q_d of another noise PSD Q_c over the same step: the step's groups, the rows of each group's
+/// series summed at each term as they were for the step's own Q_c (NoisePlan), the singles'
+/// factors. Linear in Q_c term by term, so Σ_g step_noise(step, Q_c,g) equals the step's own
+/// Q_d to round-off whenever Σ_g Q_c,g is its Q_c (LinCov's error budget; a group that fell back
+/// to van_loan() is recomputed by it, equal to round-off only). Q_c's nonzeros must lie inside
+/// the step's groups, and `step` must have its plans. @return the N×N Q_d.
+Eigen::MatrixXd step_noise(const StructuredStep& step, const Eigen::MatrixXd& Q_c);
 
 /// C ← Φ C Φᵀ + Q_d with Φ, Q_d of `step`, block by block, with Φ_c by its nonzeros
 /// (Phi_c_rows): W = C(:, c) Φ_cᵀ (one sparse product over all rows of C), then the coupled block

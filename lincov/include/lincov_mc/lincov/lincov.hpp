@@ -105,6 +105,18 @@ struct LinCovOptions {
   /// The second-order validity index at every measurement update and maneuver the system gives
   /// second-order terms for (validity.hpp, docs/validity.md): LinCovResults::validity.
   bool validity = false;
+  /// The error budget (docs/budget.md): each of the system's error sources
+  /// (ClosedLoopSystem::error_sources()) carried alone through this run's linear closed loop —
+  /// the same Φ, gains, maneuver and measurement matrices, with only that source's inputs
+  /// (from ClosedLoopSystem::only_source()) — in LinCovResults::budget. The shares sum to the
+  /// run's covariance (LinCovResults::budget_closure). run_lincov() only (not the checkpoints).
+  bool budget = false;
+};
+
+/// One error source's share of a run (LinCovOptions::budget): the statistics its inputs alone
+/// give through the run's closed loop, in the layout of the run's own (P̂ is the run's).
+struct SourceShare : core::EngineResults {
+  std::string name;  ///< ClosedLoopSystem::error_sources() entry
 };
 
 /// Full augmented covariance at one key time.
@@ -141,6 +153,12 @@ struct LinCovResults : core::EngineResults {
   /// With LinCovOptions::validity: the index at each event, in flight order, from C just
   /// before the event.
   std::vector<ValidityEvent> validity;
+  /// With LinCovOptions::budget: one share per error source, in error_sources() order.
+  std::vector<SourceShare> budget;
+  /// With LinCovOptions::budget, per key time: max over i, j of |Σ_g C_g − C|_ij / √(C_ii C_jj)
+  /// of the carried covariance (0 where C_ii C_jj = 0 and both are 0) — how well the shares close.
+  std::vector<double> budget_closure;
+  long budget_exponentials = 0;  ///< exponentials the shares took beyond the run's
 };
 
 /// Runs LinCov on `system` (see the file comment).

@@ -35,6 +35,7 @@
 #include <Eigen/Core>
 #include <array>
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <utility>
 #include <vector>
@@ -132,8 +133,16 @@ struct RendezvousOptions {
   double guidance_mean_motion = 0.0;  ///< n of the CW guidance (0: the orbit's) [rad/s]
 
   RendezvousInitialSigma dispersion;
-  RendezvousInitialSigma knowledge;
+  RendezvousInitialSigma knowledge;  ///< P̂₀ and the initial knowledge errors drawn
+
+  /// The one error-source group (rendezvous_error_sources() index) the truth keeps; −1: all.
+  /// Every other truth error and noise is zero; the flight software (`nav`, P̂₀ from
+  /// `knowledge`) is unchanged (core::ClosedLoopSystem::only_source()).
+  int only_source = -1;
 };
+
+/// The 6-DOF system's error-source groups (docs/budget.md lists what each holds).
+const std::vector<std::string>& rendezvous_error_sources();
 
 /// Every input error scaled by `factor`: initial dispersion and knowledge σ, parameter σ (truth
 /// and the filter's), sensor and actuator noise, process-noise PSDs by factor²; the reference
@@ -190,6 +199,13 @@ class RendezvousSystem final : public core::ClosedLoopSystem {
   std::optional<core::SecondOrderTerms> measurement_second_order(
       const core::ClosedLoopState& ref, int sensor,
       const core::ArgumentSigmas& sigma) const override;
+  std::vector<std::string> error_sources() const override { return rendezvous_error_sources(); }
+  std::unique_ptr<core::ClosedLoopSystem> only_source(int group) const override;
+  /// S_w and S_η are constant (white accelerations and torques enter through I and I⁻¹, the
+  /// Markov parameters through I; the gyro's ARW): computed once, equal to
+  /// continuous_jacobians()'s.
+  core::ContinuousNoise continuous_noise(const core::ClosedLoopState& ref) const override;
+  Eigen::MatrixXd measurement_noise(const core::ClosedLoopState& ref, int sensor) const override;
   /// Δĝ(x̂) of Eqs. 111–116 over x̂ (argument δx̂).
   std::optional<core::SecondOrderTerms> maneuver_second_order(
       const core::ClosedLoopState& ref, int maneuver,
@@ -219,7 +235,16 @@ class RendezvousSystem final : public core::ClosedLoopSystem {
   /// step start (`step`) or before the events at that time.
   const Eigen::VectorXd& linearization_point(const core::ClosedLoopState& s, bool step) const;
 
+  /// P̂₀ as the flight software has it (initial_knowledge_covariance() is its drawn part).
+  Eigen::MatrixXd flight_initial_covariance() const;
+
   RendezvousOptions options_;
+  /// The truth's inputs: options_.truth and options_.dispersion with every source but
+  /// options_.only_source zeroed (all of them when it is −1).
+  truth::RendezvousTruthOptions truth_options_;
+  RendezvousInitialSigma dispersion_;
+  /// 1 where the initial knowledge error of a navigation error state is drawn, 0 elsewhere.
+  Eigen::VectorXd knowledge_drawn_;
   std::vector<RendezvousManeuverOptions> maneuvers_;
   truth::RendezvousTruth truth_;
   flight::NavMap nav_map_;
@@ -227,6 +252,7 @@ class RendezvousSystem final : public core::ClosedLoopSystem {
   core::EventTimeline timeline_;
   double mean_motion_ = 0.0;
   Eigen::MatrixXd noise_psd_;  ///< S of the truth's white-noise input w (noise_layout())
+  core::ContinuousNoise continuous_noise_;  ///< S_w, S_η (continuous_noise())
   /// The four white-noise pairs of propagate() (object and chaser acceleration and torque): the
   /// truth error offsets of the integrated (position-like) and driven (rate-like) blocks and
   /// L with L Lᵀ = J⁻¹ S J⁻ᵀ (J = I for the accelerations), fixed for the run.

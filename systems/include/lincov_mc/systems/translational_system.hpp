@@ -10,6 +10,7 @@
 /// translational_example_a_options()); translational_scenario.hpp builds it from a scenario file.
 
 #include <Eigen/Core>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -84,7 +85,14 @@ struct TranslationalOptions {
   /// the probability of a k-σ normal deviate (flight::gated_update(),
   /// flight::gate_probability_of_sigma()); rejections are counted in ClosedLoopState::discrete(0).
   double residual_gate_sigma = 5.0;
+  /// The one error-source group (translational_error_sources() index) the truth keeps; −1: all.
+  /// Every other truth error and noise is zero; the flight software (its σ, PSD and P̂₀) is
+  /// unchanged (core::ClosedLoopSystem::only_source()).
+  int only_source = -1;
 };
+
+/// The 3-DOF system's error-source groups (docs/budget.md lists what each holds).
+const std::vector<std::string>& translational_error_sources();
 
 /// The Example-A-like plan: transfer at 600 s from x = −1300 m to (−10, 0, 0) m at 1800 s, a
 /// midcourse at 1500 s (T−5 min), the arrival velocity-nulling burn at 1800 s, where the run ends
@@ -141,6 +149,10 @@ class TranslationalSystem final : public core::ClosedLoopSystem {
   std::optional<core::SecondOrderTerms> measurement_second_order(
       const core::ClosedLoopState& ref, int sensor,
       const core::ArgumentSigmas& sigma) const override;
+  std::vector<std::string> error_sources() const override {
+    return translational_error_sources();
+  }
+  std::unique_ptr<core::ClosedLoopSystem> only_source(int group) const override;
   /// The guidance Δv command over x̂ (argument δx̂).
   std::optional<core::SecondOrderTerms> maneuver_second_order(
       const core::ClosedLoopState& ref, int maneuver,
@@ -165,11 +177,17 @@ class TranslationalSystem final : public core::ClosedLoopSystem {
   Eigen::MatrixXd process_psd_nav() const;
   /// Covariance of (object r, object v, chaser r, chaser v) inertial from the object σ and the
   /// given relative LVLH σ (independent); with relative_lvlh, of (object r, v, relative LVLH r, v).
-  Eigen::MatrixXd vehicle_covariance(const Eigen::Vector3d& sigma_rel_r_m,
+  Eigen::MatrixXd vehicle_covariance(const TranslationalOptions& o,
+                                     const Eigen::Vector3d& sigma_rel_r_m,
                                      const Eigen::Vector3d& sigma_rel_v_m_per_s,
                                      bool relative_lvlh) const;
 
-  TranslationalOptions options_;
+  /// P̂₀ as the flight software has it (initial_knowledge_covariance() is its drawn part).
+  Eigen::MatrixXd flight_initial_covariance() const;
+
+  TranslationalOptions options_;  ///< as given: the flight software's σ and PSD
+  /// The truth's errors: options_ with every source but options_.only_source zeroed.
+  TranslationalOptions truth_sigma_;
   truth::TranslationalTruthParams truth_params_;
   flight::TranslationalNavParams nav_params_;
   core::StateLayout truth_;
