@@ -61,6 +61,7 @@ add_subdirectory(systems)
 add_subdirectory(montecarlo)
 add_subdirectory(lincov)
 add_subdirectory(validation)
+add_subdirectory(studies)
 add_subdirectory(app)
 
 if(LINCOV_MC_BUILD_TESTS)

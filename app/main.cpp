@@ -52,6 +52,7 @@
 #include "report_inputs.hpp"
 #include "run_settings.hpp"
 #include "study.hpp"
+#include "sweep_command.hpp"
 #include "system_factory.hpp"
 
 namespace {
@@ -781,6 +782,39 @@ int main(int argc, char** argv) {
                  "Use Ceres autodiff Jacobians instead of the hand-written ones");
   add_force(plan);
 
+  std::vector<std::string> sweep_sets;
+  std::vector<std::string> sweep_outputs;
+  bool sweep_plan = false;
+  CLI::App* sweep = app.add_subcommand(
+      "sweep",
+      "Trade study: LinCov (or the plan, --plan) at every point of a 1-D or 2-D grid of scenario "
+      "values (sweep.json, sweep.csv, report.html, summary.md; docs/sweeps.md)");
+  add_scenario(sweep);
+  sweep
+      ->add_option("--set", sweep_sets,
+                   "A swept key and its values: KEY=V1,V2,... or KEY=lo:hi:n[:lin|:log]; once for "
+                   "a 1-D grid, twice for 2-D (KEY: a dotted key, maneuvers.midcourse.t_s or "
+                   "maneuvers[1].t_s)")
+      ->type_name("KEY=VALUES")
+      ->required();
+  sweep->add_flag("--plan", sweep_plan,
+                  "Run the plan of the scenario's [planning] at each point instead of LinCov");
+  sweep
+      ->add_option("--output", sweep_outputs,
+                   "LinCov outputs: arrival, dv or KEYTIME:MATRIX:BLOCK (MATRIX D_true, D_nav, "
+                   "P_true, P_hat); repeatable (default: arrival and dv)")
+      ->type_name("O");
+  sweep->add_option("--threads", o.threads, "Worker threads, 0 to 1024 (0: all cores)")
+      ->type_name("T");
+  sweep->add_option("--filter", o.filter,
+                    "Navigation filter linearization, overriding the scenario: ekf | reference");
+  sweep->add_option("--error-scale", o.error_scale, "Scale every input error by K, as for lincov")
+      ->type_name("K");
+  sweep->add_option("--out", o.out_dir, "Output folder");
+  sweep->add_flag("--autodiff", o.autodiff,
+                  "Use Ceres autodiff Jacobians instead of the hand-written ones");
+  add_force(sweep);
+
   std::string check_scenario;
   std::string check_points = "20";
   std::string check_json;
@@ -851,6 +885,13 @@ int main(int argc, char** argv) {
       return lincov_mc::app::run_plan_command({o.scenario, o.out_dir, system_request(o, v),
                                                o.filter, o.autodiff, o.force,
                                                run_provenance("plan", o, v, scenario)});
+    }
+    if (sweep->parsed()) {
+      RunValues v;
+      const core::Scenario scenario = load_run_scenario(o, v);  // checked before any work
+      return lincov_mc::app::run_sweep_command(
+          {o.scenario, o.out_dir, sweep_sets, sweep_outputs, sweep_plan, v.threads,
+           system_request(o, v), o.autodiff, o.force, run_provenance("sweep", o, v, scenario)});
     }
     if (campaign->parsed()) return lincov_mc::app::run_campaign(campaign_options);
     if (merge->parsed()) return run_merge(merge_dirs, merge_out, o.force, o.argv);

@@ -45,11 +45,13 @@ bool is_empty_folder(const fs::path& dir) {
 
 bool is_lincov_output_name(const std::string& name) {
   static const std::vector<std::string> kNames = {
-      kManifestFile,     kPartialFolder, "lincov.json", "lincov_history.csv",
-      "montecarlo.json", "sums.bin",     "store.h5",    "comparison.json",
-      "report.html",     "summary.md",   "plan.json",   "study.json",
-      "study.md",        "study",        "replay.json", "replay.csv",
-      "failures.csv",    "lincov"};
+      kManifestFile,        kPartialFolder,    "lincov.json",
+      "lincov_history.csv", "montecarlo.json", "sums.bin",
+      "store.h5",           "comparison.json", "report.html",
+      "summary.md",         "plan.json",       "study.json",
+      "study.md",           "study",           "replay.json",
+      "replay.csv",         "failures.csv",    "lincov",
+      "sweep.json",         "sweep.csv",       "sweep"};
   if (std::find(kNames.begin(), kNames.end(), name) != kNames.end()) return true;
   return name.find(".tmp.") != std::string::npos;
 }

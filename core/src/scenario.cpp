@@ -13,6 +13,7 @@
 #include <fstream>
 #include <iterator>
 #include <limits>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <utility>
@@ -78,26 +79,144 @@ std::vector<std::string> split_path(std::string_view path) {
   return parts;
 }
 
-// Replaces the number at a dotted path; the key itself (and so its recorded location) is kept.
+// One step of an override path: a key, then an optional `[index]`.
+struct PathStep {
+  std::string name;
+  std::optional<std::size_t> index;
+};
+
+// Parses an override path (ScenarioOverride): `a.b.c`, `maneuvers[1].t_s`,
+// `maneuvers.midcourse.t_s`. Returns nullopt on a malformed path (an empty step, a bad or unclosed
+// index).
+std::optional<std::vector<PathStep>> parse_override_path(std::string_view path) {
+  std::vector<PathStep> steps;
+  for (const std::string& part : split_path(path)) {
+    PathStep step;
+    const std::size_t open = part.find('[');
+    step.name = part.substr(0, open);
+    if (step.name.empty()) return std::nullopt;
+    if (open != std::string::npos) {
+      const std::string digits = part.substr(open + 1, part.size() - open - 2);
+      if (part.back() != ']' || digits.empty() ||
+          digits.find_first_not_of("0123456789") != std::string::npos || digits.size() > 6) {
+        return std::nullopt;
+      }
+      step.index = static_cast<std::size_t>(std::stoul(digits));
+    }
+    steps.push_back(std::move(step));
+  }
+  return steps;
+}
+
+// The `name` values of an array of tables, for messages ("transfer, midcourse, arrival").
+std::string entry_names(const toml::array& array) {
+  std::string names;
+  for (const toml::node& e : array) {
+    const toml::table* t = e.as_table();
+    const std::optional<std::string> n = t == nullptr     ? std::nullopt
+                                         : t->get("name") ? t->get("name")->value<std::string>()
+                                                          : "";
+    names += (names.empty() ? "" : ", ") + n.value_or("?");
+  }
+  return names;
+}
+
+// Replaces the number at an override path; the key itself (and so its recorded location) is
+// kept. A step names a key of a table, or (in an array of tables) the entry whose `name` it is;
+// `[i]` picks element i of an array. The error names the key and where the path stopped.
+[[noreturn]] void override_error(const ScenarioOverride& o, const std::string& shown,
+                                 const std::string& expected, const std::string& found,
+                                 const std::string& why) {
+  throw InputError(SourceLocation{shown, 0, 0}, o.key, expected, found,
+                   fmt::format("override of key '{}': {}", o.key, why));
+}
+
 void apply_override(toml::table& root, const ScenarioOverride& o, const std::string& shown) {
-  const std::vector<std::string> parts = split_path(o.key);
-  toml::table* table = &root;
-  for (std::size_t i = 0; i + 1 < parts.size(); ++i) {
-    toml::node* next = table->get(parts[i]);
-    table = next == nullptr ? nullptr : next->as_table();
-    if (table == nullptr) break;
+  const std::optional<std::vector<PathStep>> steps = parse_override_path(o.key);
+  if (!steps) {
+    override_error(
+        o, shown,
+        "a dotted key such as 'sensors.gyro.bias_sigma3_deg_per_hr' or 'maneuvers[1].t_s'",
+        "a malformed key",
+        "expected a dotted key (a step may end in [index]), e.g. 'maneuvers.midcourse.t_s' or "
+        "'maneuvers[1].t_s'");
   }
-  toml::node* n = table == nullptr ? nullptr : table->get(parts.back());
-  if (n == nullptr || !(n->is_floating_point() || n->is_integer())) {
-    throw InputError(SourceLocation{shown, 0, 0}, o.key, "a number in the file",
-                     n == nullptr ? "nothing" : schema::describe_node(*n),
-                     fmt::format("override of key '{}': expected a number in the file, found {}",
-                                 o.key, n == nullptr ? "no such key" : schema::describe_node(*n)));
+  toml::node* node = &root;
+  std::string at;                   // the path walked so far, for messages
+  toml::table* in_table = nullptr;  // where `node` sits: a table's key ...
+  toml::array* in_array = nullptr;  // ... or an array's element
+  std::string key;
+  std::size_t element = 0;
+  for (const PathStep& step : *steps) {
+    in_table = nullptr;
+    in_array = nullptr;
+    if (toml::table* t = node->as_table()) {
+      node = t->get(step.name);
+      in_table = t;
+      key = step.name;
+    } else if (toml::array* a = node->as_array(); a != nullptr && a->is_array_of_tables()) {
+      toml::node* found = nullptr;
+      for (toml::node& e : *a) {
+        const toml::node* n = e.as_table()->get("name");
+        if (n != nullptr && n->value<std::string>() == step.name) found = &e;
+      }
+      if (found == nullptr) {
+        override_error(
+            o, shown, "a number in the file", "no such entry",
+            fmt::format("expected a number in the file, found no entry named '{}' in '{}' "
+                        "(entries: {})",
+                        step.name, at, entry_names(*a)));
+      }
+      node = found;
+      at += "." + step.name;
+      if (step.index) {
+        override_error(o, shown, "a number in the file", "a table",
+                       fmt::format("'{}' is an entry (a table), not an array: [{}] picks nothing",
+                                   at, *step.index));
+      }
+      continue;
+    } else {
+      node = nullptr;
+    }
+    if (node == nullptr) {
+      override_error(
+          o, shown, "a number in the file", "nothing",
+          fmt::format("expected a number in the file, found no such key ('{}' has no '{}')",
+                      at.empty() ? "the file" : at, step.name));
+    }
+    at += (at.empty() ? "" : ".") + step.name;
+    if (step.index) {
+      toml::array* a = node->as_array();
+      if (a == nullptr) {
+        override_error(o, shown, "a number in the file", schema::describe_node(*node),
+                       fmt::format("'{}' is {}, not an array: [{}] picks nothing", at,
+                                   schema::describe_node(*node), *step.index));
+      }
+      if (*step.index >= a->size()) {
+        override_error(
+            o, shown, "a number in the file", "nothing",
+            fmt::format("expected a number in the file, found no element [{}]: '{}' has {} "
+                        "element(s)",
+                        *step.index, at, a->size()));
+      }
+      node = a->get(*step.index);
+      in_table = nullptr;
+      in_array = a;
+      element = *step.index;
+      at += fmt::format("[{}]", *step.index);
+    }
   }
-  if (toml::value<double>* f = n->as_floating_point()) {
+  if (!(node->is_floating_point() || node->is_integer())) {
+    override_error(
+        o, shown, "a number in the file", schema::describe_node(*node),
+        fmt::format("expected a number in the file, found {}", schema::describe_node(*node)));
+  }
+  if (toml::value<double>* f = node->as_floating_point()) {
     f->get() = o.value;
+  } else if (in_table != nullptr) {  // an integer becomes a float
+    in_table->insert_or_assign(key, o.value);
   } else {
-    table->insert_or_assign(parts.back(), o.value);
+    in_array->replace(in_array->cbegin() + static_cast<std::ptrdiff_t>(element), o.value);
   }
 }
 

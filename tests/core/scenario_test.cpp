@@ -306,6 +306,43 @@ TEST(ShippedScenarios, OverrideReplacesANumberBeforeValidation) {
   }
 }
 
+TEST(ShippedScenarios, OverridePathsReachArrayEntriesByNameAndIndex) {
+  const std::filesystem::path file = shipped("translational.toml");
+  // By the entry's name, by its index, and an element of a numeric array; an integer in the
+  // file (none here) would become a float.
+  const std::vector<ScenarioOverride> by_name = {{"maneuvers.midcourse.t_s", 1400.0}};
+  EXPECT_EQ(load_scenario(file, by_name).maneuvers.at(1).t_s, 1400.0);
+  const std::vector<ScenarioOverride> by_index = {{"maneuvers[1].t_s", 1450.0}};
+  EXPECT_EQ(load_scenario(file, by_index).maneuvers.at(1).t_s, 1450.0);
+  const std::vector<ScenarioOverride> element = {{"maneuvers.transfer.aim_lvlh_m[0]", -12.0}};
+  EXPECT_EQ(load_scenario(file, element).maneuvers.at(0).aim_lvlh_m.x(), -12.0);
+  const std::vector<ScenarioOverride> key_time = {{"timeline.key_times.start.t_s", 5.0}};
+  EXPECT_EQ(load_scenario(file, key_time).timeline.key_times.at(0).t_s, 5.0);
+  // Each wrong path is refused naming the key and where the path stopped.
+  const std::vector<std::pair<std::string, std::string>> wrong = {
+      {"maneuvers.no_such.t_s",
+       "no entry named 'no_such' in 'maneuvers' (entries: transfer, "
+       "midcourse, arrival)"},
+      {"maneuvers[7].t_s", "no element [7]: 'maneuvers' has 3 element(s)"},
+      {"maneuvers.midcourse.targeting", "expected a number in the file, found \"transfer\""},
+      {"maneuvers.midcourse.nothing", "('maneuvers.midcourse' has no 'nothing')"},
+      {"timeline.duration_s[0]", "not an array"},
+      {"maneuvers[x].t_s", "expected a dotted key"},
+      {"maneuvers..t_s", "expected a dotted key"},
+  };
+  for (const auto& [key, why] : wrong) {
+    const std::vector<ScenarioOverride> o = {{key, 1.0}};
+    try {
+      (void)load_scenario(file, o);
+      ADD_FAILURE() << key << " was accepted";
+    } catch (const InputError& e) {
+      EXPECT_EQ(e.key(), key);
+      EXPECT_NE(e.message().find("override of key '" + key + "'"), std::string::npos) << e.what();
+      EXPECT_NE(e.message().find(why), std::string::npos) << e.what();
+    }
+  }
+}
+
 TEST(ShippedScenarios, DescribeNamesWhatAnAnalystChecks) {
   const std::string text = describe(LoadA());
   for (const char* part : {"example_a",

@@ -435,9 +435,11 @@ struct Scenario {
   double estimated_history_bytes = 0.0;
 };
 
-/// Replaces one numeric value of the file before validation (used for [study] sweeps and by
-/// tools): `key` is a full dotted path to a number present in the file, `value` in the key's
-/// file unit.
+/// Replaces one numeric value of the file before validation (used for [study] sweeps, `sweep` and
+/// by tools): `key` is a full dotted path to a number present in the file, `value` in the key's
+/// file unit. A step of the path is a key of a table or, in an array of tables, the `name` of
+/// an entry (`maneuvers.midcourse.t_s`, `timeline.key_times.end.t_s`); `[i]` after a step picks
+/// element i of an array (`maneuvers[1].t_s`, `planning.midcourse_options_min_before_arrival[0]`).
 struct ScenarioOverride {
   std::string key;
   double value = 0.0;
