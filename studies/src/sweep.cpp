@@ -96,6 +96,13 @@ void add_dv_column(std::vector<SweepColumn>& cols) {
                   "total 3σ Δv", false});
 }
 
+/// `--output` as given, or (none given) `arrival` and `dv`.
+std::vector<OutputSpec> outputs_or_defaults(const std::vector<OutputSpec>& specs) {
+  if (!specs.empty()) return specs;
+  return {{OutputSpec::Kind::kArrival, "", "", "", "arrival"},
+          {OutputSpec::Kind::kDv, "", "", "", "dv"}};
+}
+
 /// The columns of a LinCov sweep, checked against the first point's scenario and system.
 std::vector<SweepColumn> lincov_columns(const std::vector<OutputSpec>& specs,
                                         const core::Scenario& s,
@@ -103,28 +110,21 @@ std::vector<SweepColumn> lincov_columns(const std::vector<OutputSpec>& specs,
   const core::StateLayout& report = system.report_layout();
   std::vector<SweepColumn> cols;
   const bool defaults = specs.empty();
-  const std::vector<OutputSpec> used =
-      defaults ? std::vector<OutputSpec>{{OutputSpec::Kind::kArrival, "", "", "", "arrival"},
-                                         {OutputSpec::Kind::kDv, "", "", "", "dv"}}
-               : specs;
+  const std::vector<OutputSpec> used = outputs_or_defaults(specs);
   for (const OutputSpec& o : used) {
-    if (o.kind == OutputSpec::Kind::kArrival) {
+    if (o.kind != OutputSpec::Kind::kBlock) {
+      // arrival, and the Δv sum that comes with the arrival figures (lincov::option_figures()).
       if (!has_position_block(report)) {
-        if (defaults) continue;  // a system without a relative position: Δv alone
+        if (defaults) continue;  // a system without a relative position: neither
         throw bad_output(o.text, "a system with the report block rel.r (3 components)",
                          fmt::format("the system \"{}\" has no report block {} of 3 components",
                                      s.info.system_name, kPositionBlock));
       }
-      add_arrival_columns(cols);
-    } else if (o.kind == OutputSpec::Kind::kDv) {
-      // The Δv sum comes with the arrival figures (lincov::option_figures()).
-      if (!has_position_block(report)) {
-        if (defaults) continue;
-        throw bad_output(o.text, "a system with the report block rel.r (3 components)",
-                         fmt::format("the system \"{}\" has no report block {} of 3 components",
-                                     s.info.system_name, kPositionBlock));
+      if (o.kind == OutputSpec::Kind::kArrival) {
+        add_arrival_columns(cols);
+      } else {
+        add_dv_column(cols);
       }
-      add_dv_column(cols);
     } else {
       const bool known_time =
           std::any_of(s.timeline.key_times.begin(), s.timeline.key_times.end(),
@@ -196,7 +196,6 @@ void lincov_outputs(const std::vector<OutputSpec>& specs, const core::Scenario& 
   const lincov::LinCovResults& r = *p.lincov;
   const core::KeyTimeResult* at = arrival_key_time(s, r);
   const bool position = has_position_block(r.report_layout);
-  const bool defaults = specs.empty();
   std::optional<lincov::PlanOptionResult> fig;
   if (at != nullptr && position) {
     p.arrival_key_time = at->name;
@@ -206,10 +205,7 @@ void lincov_outputs(const std::vector<OutputSpec>& specs, const core::Scenario& 
                                      : std::numeric_limits<double>::infinity(),
                                  s.source_path);
   }
-  const std::vector<OutputSpec> used =
-      defaults ? std::vector<OutputSpec>{{OutputSpec::Kind::kArrival, "", "", "", "arrival"},
-                                         {OutputSpec::Kind::kDv, "", "", "", "dv"}}
-               : specs;
+  const std::vector<OutputSpec> used = outputs_or_defaults(specs);
   for (const OutputSpec& o : used) {
     if (o.kind == OutputSpec::Kind::kArrival) {
       if (!position) continue;

@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <set>
 #include <sstream>
@@ -166,11 +167,21 @@ std::string heat_map_script(const SweepResult& s, std::size_t col, bool& has_con
          << "," << p.index[1] << " center front font ',9'\n";
     }
   }
-  gp << "plot $d using 1:2:3 with image notitle";
+  // One filled box per cell (vector, crisp at any zoom; an undefined cell stays blank).
+  gp << "plot $d using 1:2:(0.5):(0.5):3 with boxxyerror fs solid 1.0 noborder fc palette notitle";
   if (has_contour)
     gp << ", $c using 1:2 with lines lw 3 lc 'black' title 'requirement (3σ per axis)'";
   gp << "\n";
   return gp.str();
+}
+
+/// An HTML id from a column name: white space (which an id may not hold) becomes '_'.
+std::string html_id(const std::string& name) {
+  std::string id = name;
+  for (char& c : id) {
+    if (std::isspace(static_cast<unsigned char>(c))) c = '_';
+  }
+  return id;
 }
 
 std::string point_table(const SweepResult& s) {
@@ -210,7 +221,7 @@ std::string sweep_html(const SweepResult& s, const std::string& gnuplot) {
       bool contour = false;
       const std::string body = heat_map_script(s, c, contour);
       figures.push_back({body, kWidth, kHeight + 80, fmt::format("heat{}-", c), std::nullopt, ""});
-      ids.push_back("heat-" + s.columns[c].name);
+      ids.push_back("heat-" + html_id(s.columns[c].name));
       captions.push_back(
           s.columns[c].name + (contour ? "; black: where it equals the requirement" : "") +
           (s.request.engine == SweepEngine::kPlan ? "; each cell names the selected option" : ""));
