@@ -43,6 +43,12 @@ bool any_finite_requirement(const SweepResult& s) {
   });
 }
 
+/// Whether column `c` has a value at some point (a plot of none is not drawn).
+bool defined(const SweepResult& s, std::size_t c) {
+  return std::any_of(s.points.begin(), s.points.end(),
+                     [&](const SweepPointResult& p) { return std::isfinite(p.outputs[c]); });
+}
+
 /// The groups of the columns, in first-appearance order.
 std::vector<std::string> groups(const SweepResult& s) {
   std::vector<std::string> out;
@@ -56,10 +62,11 @@ std::vector<std::string> groups(const SweepResult& s) {
 /// for plan sweeps the selected option at each point of the "selected" plot.
 std::string line_plot_script(const SweepResult& s, const std::string& group) {
   const SweepAxis& axis = s.request.axes.front();
-  std::vector<std::size_t> cols;
+  std::vector<std::size_t> cols;  // the group's columns with a value at some point
   for (std::size_t c = 0; c < s.columns.size(); ++c) {
-    if (s.columns[c].group == group) cols.push_back(c);
+    if (s.columns[c].group == group && defined(s, c)) cols.push_back(c);
   }
+  if (cols.empty()) return "";
   const SweepColumn& first = s.columns[cols.front()];
   const bool requirement = std::any_of(cols.begin(), cols.end(),
                                        [&](std::size_t c) { return s.columns[c].requirement; }) &&
@@ -79,8 +86,9 @@ std::string line_plot_script(const SweepResult& s, const std::string& group) {
   if (s.request.engine == SweepEngine::kPlan && group == "selected") {
     for (const SweepPointResult& p : s.points) {
       const double y = p.outputs[cols.front()];
-      gp << "set label " << gp_string(p.selected.value_or("none meets")) << " at "
-         << gp_number(p.values[0]) << "," << (std::isfinite(y) ? gp_number(y) : "graph 0.05")
+      gp << "set label " << gp_string(p.selected.value_or("none meets")) << " at first "
+         << gp_number(p.values[0]) << ","
+         << (std::isfinite(y) ? "first " + gp_number(y) : std::string("graph 0.05"))
          << " offset 0,1 center font ',9'\n";
     }
   }
@@ -219,7 +227,7 @@ std::string sweep_html(const SweepResult& s, const std::string& gnuplot) {
   if (two_d) {
     for (std::size_t c = 0; c < s.columns.size(); ++c) {
       bool contour = false;
-      const std::string body = heat_map_script(s, c, contour);
+      const std::string body = defined(s, c) ? heat_map_script(s, c, contour) : "";
       figures.push_back({body, kWidth, kHeight + 80, fmt::format("heat{}-", c), std::nullopt, ""});
       ids.push_back("heat-" + html_id(s.columns[c].name));
       captions.push_back(
@@ -229,12 +237,24 @@ std::string sweep_html(const SweepResult& s, const std::string& gnuplot) {
   } else {
     for (const std::string& g : groups(s)) {
       figures.push_back(
-          {line_plot_script(s, g), kWidth, kHeight, "line-" + g + "-", std::nullopt, ""});
-      ids.push_back("line-" + g);
+          {line_plot_script(s, g), kWidth, kHeight, "line-" + html_id(g) + "-", std::nullopt, ""});
+      ids.push_back("line-" + html_id(g));
       captions.push_back("against " + s.request.axes.front().key);
     }
   }
-  validation::internal::run_gnuplot_batch(gnuplot, figures, 2);
+  // Only the figures with something to draw go to gnuplot.
+  std::vector<validation::internal::GnuplotFigure> drawn;
+  for (const auto& f : figures) {
+    if (!f.body.empty()) drawn.push_back(f);
+  }
+  validation::internal::run_gnuplot_batch(gnuplot, drawn, 2);
+  for (std::size_t f = 0, d = 0; f < figures.size(); ++f) {
+    if (figures[f].body.empty()) {
+      figures[f].error = "no point has a value (e.g. no option meets the requirement anywhere)";
+    } else {
+      figures[f] = drawn[d++];
+    }
+  }
 
   const std::string title = "Sweep — " + s.scenario;
   std::ostringstream h;

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -126,6 +127,30 @@ TEST(Sweep, ABadPointIsRefusedBeforeAnythingRunsNamingTheKeyAndValue) {
   r.outputs.clear();
   r.engine = SweepEngine::kPlan;
   EXPECT_THROW((void)prepare_sweep(kTranslational, r, build), core::InputError);
+}
+
+TEST(SweepReport, AnOutputWithNoValueAnywhereIsSaidNotDrawn) {
+  // A plan sweep where no option meets the requirement at any point: the selected option's Δv
+  // is undefined everywhere; its plot says so and the others are drawn.
+  SweepResult r;
+  r.request.axes = parse_sweep_axes({"k=1,2"});
+  r.request.engine = SweepEngine::kPlan;
+  r.scenario = "synthetic";
+  r.columns = {{"selected_total_dv_sigma3_m_s", "m/s", "selected", "selected", "selected", false},
+               {"best_arrival_max_axis_sigma3_m", "m", "best_arrival", "best", "best", true}};
+  for (std::size_t i = 0; i < 2; ++i) {
+    SweepPointResult p;
+    p.index = {i};
+    p.values = {double(i + 1)};
+    p.outputs = {std::numeric_limits<double>::quiet_NaN(), 5.0 + double(i)};
+    p.requirement_sigma3_m = 4.0;
+    r.points.push_back(p);
+  }
+  const std::string html = sweep_html(r);
+  EXPECT_NE(html.find("No plot: no point has a value"), std::string::npos);
+  EXPECT_EQ(html.find("gnuplot failed"), std::string::npos) << html.substr(0, 3000);
+  EXPECT_NE(html.find("<figure class=\"plot\" id=\"line-best_arrival\"><svg"), std::string::npos);
+  EXPECT_NE(sweep_csv(r).find("0,1,,5,4,\n"), std::string::npos) << sweep_csv(r);
 }
 
 }  // namespace
