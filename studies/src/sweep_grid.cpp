@@ -137,6 +137,16 @@ std::vector<SweepAxis> parse_sweep_axes(const std::vector<std::string>& texts) {
       throw bad_set(t, fmt::format("the key '{}' is set twice", axes[1].key));
     }
   }
+  std::size_t points = 1;
+  for (const SweepAxis& a : axes) points *= a.values.size();
+  if (points > kMaxSweepPoints) {
+    throw core::InputError({"command line", 0, 0}, "--set",
+                           fmt::format("at most {} points", kMaxSweepPoints),
+                           std::to_string(points),
+                           fmt::format("option '--set': expected a grid of at most {} points, "
+                                       "found {} (every point's results are kept until written)",
+                                       kMaxSweepPoints, points));
+  }
   return axes;
 }
 

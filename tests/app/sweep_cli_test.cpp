@@ -91,6 +91,13 @@ TEST(SweepCli, EachPointEqualsALincovRunOfTheSameValueBitForBit) {
     EXPECT_TRUE(fs::exists(out / file)) << file;
   }
   EXPECT_TRUE(read_json(out / "sweep.json").contains("provenance"));
+  // The folder holds a sweep: refused without --force, replaced with it (sweep/ included).
+  const std::string again =
+      std::string("sweep ") + kScenario + " --set " + kNoise + "=1 --out " + Quoted(out.string());
+  EXPECT_EQ(RunCli(again, dir, "again").status, 2);
+  ASSERT_EQ(RunCli(again + " --force", dir, "forced").status, 0);
+  EXPECT_FALSE(fs::exists(out / "sweep" / "1"));
+  EXPECT_EQ(read_json(out / "sweep.json").at("points").size(), 1u);
 }
 
 TEST(SweepCli, TheThreadCountChangesNoResult) {

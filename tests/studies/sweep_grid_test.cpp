@@ -75,6 +75,14 @@ TEST(SweepGrid, OneOrTwoAxesWithDifferentKeys) {
   EXPECT_THROW((void)parse_sweep_axes({"a=1", "b=1", "c=1"}), core::InputError);
   EXPECT_THROW((void)parse_sweep_axes({"a=1,2", "a=3"}), core::InputError);
   EXPECT_EQ(parse_sweep_axes({"a=1,2", "b=3"}).size(), 2u);
+  EXPECT_EQ(parse_sweep_axes({"a=1:2:1000"}).front().values.size(), 1000u);
+  EXPECT_EQ(parse_sweep_axes({"a=1:2:40", "b=1:2:25"}).size(), 2u);  // 1000 points
+  try {
+    (void)parse_sweep_axes({"a=1:2:40", "b=1:2:26"});
+    ADD_FAILURE() << "1040 points were accepted";
+  } catch (const core::InputError& e) {
+    EXPECT_NE(e.message().find("at most 1000 points, found 1040"), std::string::npos) << e.what();
+  }
 }
 
 TEST(SweepGrid, TwoAxesRunRowMajorWithTheFirstSlowest) {

@@ -21,9 +21,12 @@ enum class Spacing {
   kLog,     ///< `lo:hi:n:log`
 };
 
-/// The most axes of a sweep (a 2-D grid), and the most points of one axis.
+/// The most axes of a sweep (a 2-D grid), the most values of one axis, and the most points of
+/// the grid (every point's results stay in memory until the outputs are written: about 1.5 MB a
+/// point of Example A).
 inline constexpr std::size_t kMaxSweepAxes = 2;
 inline constexpr std::size_t kMaxAxisValues = 1000;
+inline constexpr std::size_t kMaxSweepPoints = 1000;
 
 /// One axis of the grid.
 struct SweepAxis {
@@ -39,7 +42,8 @@ struct SweepAxis {
 ///   key is checked when each point's scenario is loaded)
 SweepAxis parse_sweep_axis(std::string_view text);
 
-/// The axes of a sweep: one or two `--set` arguments, with different keys.
+/// The axes of a sweep: one or two `--set` arguments, with different keys, at most
+/// kMaxSweepPoints points in all.
 /// @throws core::InputError naming `--set`
 std::vector<SweepAxis> parse_sweep_axes(const std::vector<std::string>& texts);
 
