@@ -796,6 +796,8 @@ int main(int argc, char** argv) {
                    "a 1-D grid, twice for 2-D (KEY: a dotted key, maneuvers.midcourse.t_s or "
                    "maneuvers[1].t_s)")
       ->type_name("KEY=VALUES")
+      ->allow_extra_args(false)  // one value per --set: a following SCENARIO stays SCENARIO
+      ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll)
       ->required();
   sweep->add_flag("--plan", sweep_plan,
                   "Run the plan of the scenario's [planning] at each point instead of LinCov");
@@ -803,7 +805,9 @@ int main(int argc, char** argv) {
       ->add_option("--output", sweep_outputs,
                    "LinCov outputs: arrival, dv or KEYTIME:MATRIX:BLOCK (MATRIX D_true, D_nav, "
                    "P_true, P_hat); repeatable (default: arrival and dv)")
-      ->type_name("O");
+      ->type_name("O")
+      ->allow_extra_args(false)
+      ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
   sweep->add_option("--threads", o.threads, "Worker threads, 0 to 1024 (0: all cores)")
       ->type_name("T");
   sweep->add_option("--filter", o.filter,

@@ -48,10 +48,11 @@ int run_sweep_command(const SweepCommand& command) {
   finish_outputs(out, provenance);
   std::cout << studies::sweep_markdown(sweep);
   std::cout << fmt::format(
-      "sweep: {} points ({}), {} threads, {:.2f} s; wrote {}/{{sweep.json,sweep.csv,report.html,"
+      "sweep: {} point{} ({}), {} threads, {:.2f} s; wrote {}/{{sweep.json,sweep.csv,report.html,"
       "summary.md}} and {}/sweep/<i>/\n",
-      sweep.points.size(), studies::engine_name(request.engine), sweep.threads, sweep.timing_s,
-      command.out_dir, command.out_dir);
+      sweep.points.size(), sweep.points.size() == 1 ? "" : "s",
+      studies::engine_name(request.engine), sweep.threads, sweep.timing_s, command.out_dir,
+      command.out_dir);
   return 0;
 }
 

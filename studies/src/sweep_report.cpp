@@ -231,7 +231,10 @@ std::string sweep_html(const SweepResult& s, const std::string& gnuplot) {
       figures.push_back({body, kWidth, kHeight + 80, fmt::format("heat{}-", c), std::nullopt, ""});
       ids.push_back("heat-" + html_id(s.columns[c].name));
       captions.push_back(
-          s.columns[c].name + (contour ? "; black: where it equals the requirement" : "") +
+          s.columns[c].name +
+          (contour
+               ? "; black: where it equals the requirement (interpolated between the cell centres)"
+               : "") +
           (s.request.engine == SweepEngine::kPlan ? "; each cell names the selected option" : ""));
     }
   } else {

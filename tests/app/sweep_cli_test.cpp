@@ -128,11 +128,12 @@ TEST(SweepCli, TheThreadCountChangesNoResult) {
 TEST(SweepCli, ATwoDimensionalSweepDrawsHeatMaps) {
   const fs::path dir = Scratch("sweep_2d");
   const fs::path out = dir / "out";
-  const RunResult r =
-      RunCli(std::string("sweep ") + kScenario + " --set " + kNoise +
-                 "=0.5:4:2:log --set maneuvers[1].t_s=1400,1500 --output " +
-                 "arrival --output midcourse+:P_true:rel.v --out " + Quoted(out.string()),
-             dir);
+  // SCENARIO after the repeated options: each --set and --output takes one value.
+  const RunResult r = RunCli(std::string("sweep --set ") + kNoise +
+                                 "=0.5:4:2:log --set maneuvers[1].t_s=1400,1500 --output " +
+                                 "arrival --output midcourse+:P_true:rel.v --out " +
+                                 Quoted(out.string()) + " " + kScenario,
+                             dir);
   ASSERT_EQ(r.status, 0) << r.err;
   const nlohmann::json j = read_json(out / "sweep.json");
   ASSERT_EQ(j.at("points").size(), 4u);
