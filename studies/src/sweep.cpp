@@ -159,8 +159,28 @@ std::vector<SweepColumn> lincov_columns(const std::vector<OutputSpec>& specs,
   return cols;
 }
 
-/// The columns of a plan sweep: option names from the first point's candidates.
-std::vector<SweepColumn> plan_columns(const core::Scenario& s) {
+/// The option names of a plan sweep's columns: the candidates' names when every point has the
+/// same ("none", "T-5 min", ...), else (a swept planning option renames its candidate) "option0",
+/// "option1", ... in candidate order.
+std::vector<std::string> plan_option_names(const std::vector<core::Scenario>& scenarios) {
+  std::vector<std::string> names;
+  for (const lincov::PlanCandidate& c : lincov::plan_candidates(scenarios.front())) {
+    names.push_back(c.name);
+  }
+  for (const core::Scenario& s : scenarios) {
+    const std::vector<lincov::PlanCandidate> cs = lincov::plan_candidates(s);
+    bool same = cs.size() == names.size();
+    for (std::size_t k = 0; same && k < cs.size(); ++k) same = cs[k].name == names[k];
+    if (!same) {
+      for (std::size_t k = 0; k < names.size(); ++k) names[k] = fmt::format("option{}", k);
+      break;
+    }
+  }
+  return names;
+}
+
+/// The columns of a plan sweep.
+std::vector<SweepColumn> plan_columns(const std::vector<std::string>& names) {
   std::vector<SweepColumn> cols;
   cols.push_back({"selected_total_dv_sigma3_m_s", "m/s", "selected",
                   "total 3σ Δv of the selected option (none: no option meets the requirement)",
@@ -168,13 +188,13 @@ std::vector<SweepColumn> plan_columns(const core::Scenario& s) {
   cols.push_back({"best_arrival_max_axis_sigma3_m", "m", "best_arrival",
                   "least largest-axis arrival 3σ of the options (D_true, LVLH)", "best option",
                   true});
-  for (const lincov::PlanCandidate& c : lincov::plan_candidates(s)) {
-    cols.push_back({c.name + ".total_dv_sigma3_m_s", "m/s", "options_dv",
-                    "total 3σ Δv of each option", c.name, false});
+  for (const std::string& name : names) {
+    cols.push_back({name + ".total_dv_sigma3_m_s", "m/s", "options_dv",
+                    "total 3σ Δv of each option", name, false});
   }
-  for (const lincov::PlanCandidate& c : lincov::plan_candidates(s)) {
-    cols.push_back({c.name + ".arrival_max_axis_sigma3_m", "m", "options_arrival",
-                    "largest-axis arrival 3σ of each option (D_true, LVLH)", c.name, true});
+  for (const std::string& name : names) {
+    cols.push_back({name + ".arrival_max_axis_sigma3_m", "m", "options_arrival",
+                    "largest-axis arrival 3σ of each option (D_true, LVLH)", name, true});
   }
   return cols;
 }
@@ -318,17 +338,8 @@ PreparedSweep prepare_sweep(const std::filesystem::path& scenario_file, const Sw
     }
   }
   if (request.engine == SweepEngine::kPlan) {
-    p.columns = plan_columns(p.scenarios.front());
-    const std::size_t options = lincov::plan_candidates(p.scenarios.front()).size();
-    for (std::size_t i = 0; i < p.scenarios.size(); ++i) {
-      if (lincov::plan_candidates(p.scenarios[i]).size() != options) {
-        throw refused_point(
-            request.axes, p.indices[i],
-            core::InputError({"command line", 0, 0}, "--set",
-                             "the same number of plan options at every point", "another number",
-                             "every point must have the same plan options"));
-      }
-    }
+    // Every point has as many options: the option list's length is the file's.
+    p.columns = plan_columns(plan_option_names(p.scenarios));
   } else {
     p.columns = lincov_columns(request.outputs, p.scenarios.front(), *p.systems.front());
   }

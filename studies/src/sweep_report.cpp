@@ -18,16 +18,6 @@ namespace {
 using validation::internal::gp_string;
 using validation::internal::html_escape;
 
-const char* kSweepCss = R"(
-body{font-family:sans-serif;margin:2em;max-width:1500px;color:#222;line-height:1.35}
-h1{font-size:1.5em} h2{font-size:1.25em;margin-top:1.8em;border-bottom:1px solid #ccc}
-table{border-collapse:collapse;font-size:0.85em;margin:0.5em 0}
-td,th{border:1px solid #ccc;padding:2px 6px;text-align:right;white-space:nowrap}
-th{background:#f0f0f0} td.l,th.l{text-align:left}
-figure.plot svg{max-width:100%;height:auto;display:block} figcaption{font-size:0.85em;color:#444}
-.noplot{color:#a00;font-style:italic}
-)";
-
 constexpr int kWidth = 900;
 constexpr int kHeight = 480;
 
@@ -262,7 +252,8 @@ std::string sweep_html(const SweepResult& s, const std::string& gnuplot) {
   const std::string title = "Sweep — " + s.scenario;
   std::ostringstream h;
   h << "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>"
-    << html_escape(title) << "</title><style>" << kSweepCss << "</style></head><body>\n";
+    << html_escape(title) << "</title><style>" << validation::internal::kFigurePageCss
+    << "</style></head><body>\n";
   h << "<h1>" << html_escape(title) << "</h1>\n<p>" << html_escape(engine_name(s.request.engine))
     << " at " << s.points.size() << " points; " << s.threads << " threads, "
     << fmt::format("{:.2f}", s.timing_s) << " s. Definitions: sweep.json, docs/sweeps.md.</p>\n";

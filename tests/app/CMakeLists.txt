@@ -10,7 +10,7 @@ lincov_mc_add_test(app_bad_input_test SOURCES bad_input_cli_test.cpp)
 add_dependencies(app_bad_input_test lincov-mc)
 
 # `lincov-mc sweep` (docs/sweeps.md): points against lincov runs, threads, 2-D, bad input, plan.
-# The plan sweep on example_a takes about 1.5 s on 2 cores: every case is fast.
+# The plan sweeps on example_a (4 plans) take about 4 s on 2 busy cores: every case is fast.
 lincov_mc_add_test(app_sweep_cli_test SOURCES sweep_cli_test.cpp DEPS nlohmann_json::nlohmann_json)
 add_dependencies(app_sweep_cli_test lincov-mc)
 

@@ -211,6 +211,23 @@ TEST(SweepCli, APlanSweepOnExampleANamesTheSelectedOptionPerPoint) {
   const std::string html = ReadAll(out / "report.html");
   EXPECT_NE(html.find("id=\"line-selected\""), std::string::npos);
   EXPECT_NE(html.find("id=\"line-options_arrival\""), std::string::npos);
+  EXPECT_TRUE(j["points"][0]["outputs"].contains("T-5 min.total_dv_sigma3_m_s"));
+
+  // A swept planning option renames its candidate: the columns name the options by position.
+  const fs::path renamed = dir / "renamed";
+  const RunResult n = RunCli(
+      "sweep scenarios/example_a.toml --plan --set "
+      "planning.midcourse_options_min_before_arrival[2]=8,10 --out " +
+          Quoted(renamed.string()),
+      dir, "renamed");
+  ASSERT_EQ(n.status, 0) << n.err;
+  const nlohmann::json k = read_json(renamed / "sweep.json");
+  EXPECT_TRUE(k["points"][1]["outputs"].contains("option3.total_dv_sigma3_m_s"));
+  EXPECT_FALSE(k["points"][1]["outputs"].contains("T-8 min.total_dv_sigma3_m_s"));
+  const nlohmann::json plan = read_json(renamed / "sweep/1/plan.json");
+  EXPECT_EQ(plan["options"][3]["name"], "T-10 min");
+  EXPECT_EQ(k["points"][1]["outputs"]["option3.total_dv_sigma3_m_s"],
+            plan["options"][3]["total_dv_sigma3_m_s"]);
 }
 
 }  // namespace

@@ -17,16 +17,10 @@ namespace {
 using internal::gp_string;
 using internal::html_escape;
 
-const char* kCampaignCss = R"(
-body{font-family:sans-serif;margin:2em;max-width:1500px;color:#222;line-height:1.35}
-h1{font-size:1.5em} h2{font-size:1.25em;margin-top:1.8em;border-bottom:1px solid #ccc}
-table{border-collapse:collapse;font-size:0.85em;margin:0.5em 0}
-td,th{border:1px solid #ccc;padding:2px 6px;text-align:right;white-space:nowrap}
-th{background:#f0f0f0} td.l,th.l{text-align:left}
-td.agree{background:#e3f4e1} td.disagree{background:#f4a9a1;font-weight:bold}
-figure.plot svg{max-width:100%;height:auto;display:block} figcaption{font-size:0.85em;color:#444}
-.noplot{color:#a00;font-style:italic}
-)";
+/// The verdict cells' colours on the shared page style.
+const std::string kCampaignCss =
+    std::string(internal::kFigurePageCss) +
+    "td.agree{background:#e3f4e1} td.disagree{background:#f4a9a1;font-weight:bold}\n";
 
 std::string number(double v) { return fmt::format("{:.4g}", v); }
 

@@ -11,6 +11,17 @@
 
 namespace lincov_mc::validation::internal {
 
+/// The style of a page of such figures and tables (the campaign's and the sweep's reports).
+inline constexpr const char* kFigurePageCss = R"(
+body{font-family:sans-serif;margin:2em;max-width:1500px;color:#222;line-height:1.35}
+h1{font-size:1.5em} h2{font-size:1.25em;margin-top:1.8em;border-bottom:1px solid #ccc}
+table{border-collapse:collapse;font-size:0.85em;margin:0.5em 0}
+td,th{border:1px solid #ccc;padding:2px 6px;text-align:right;white-space:nowrap}
+th{background:#f0f0f0} td.l,th.l{text-align:left}
+figure.plot svg{max-width:100%;height:auto;display:block} figcaption{font-size:0.85em;color:#444}
+.noplot{color:#a00;font-style:italic}
+)";
+
 /// Single-quotes a word for /bin/sh.
 std::string shell_quote(const std::string& s);
 
