@@ -12,6 +12,7 @@ Commands (run from the repository root, outputs into a temporary folder):
   plan_a     plan scenarios/example_a.toml
   lincov_a   lincov scenarios/example_a.toml
   lincov_b   lincov scenarios/example_b.toml          (the study of feature knowledge levels)
+  budget_a   budget scenarios/example_a.toml          (the error budget; docs/budget.md)
   mc_a_1     montecarlo scenarios/example_a.toml --samples S --threads 1
   mc_a_2     montecarlo scenarios/example_a.toml --samples 2S --threads 2
 For the Monte Carlo commands it also prints samples per second per core, taken from the
@@ -41,6 +42,7 @@ def commands(samples):
         ("plan_a", ["plan", "scenarios/example_a.toml"], None),
         ("lincov_a", ["lincov", "scenarios/example_a.toml"], None),
         ("lincov_b", ["lincov", "scenarios/example_b.toml"], None),
+        ("budget_a", ["budget", "scenarios/example_a.toml"], None),
         ("mc_a_1", ["montecarlo", "scenarios/example_a.toml", "--samples", str(samples),
                     "--threads", "1"], (samples, 1)),
         ("mc_a_2", ["montecarlo", "scenarios/example_a.toml", "--samples", str(2 * samples),
