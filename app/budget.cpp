@@ -240,10 +240,10 @@ std::string budget_html(const lincov::LinCovResults& r, const std::string& scena
        ".bar{display:flex;height:14px;width:480px;border:1px solid #999}"
        ".bar span{display:block;height:100%}</style></head><body>\n";
   h << "<h1>Error budget: " << core::escape_html(scenario) << "</h1>\n";
-  // One colour per source, fixed by its index (HSL around the wheel).
-  const auto colour = [&](std::size_t g) {
-    return fmt::format("hsl({},65%,55%)",
-                       (g * 360 / std::max<std::size_t>(r.budget.size(), 1) + (g % 2) * 17) % 360);
+  // One colour per source, fixed by its index: hues a golden angle apart, so neighbours differ.
+  const auto colour = [](std::size_t g) {
+    return fmt::format("hsl({:.0f},65%,{}%)", std::fmod(137.508 * static_cast<double>(g), 360.0),
+                       g % 2 == 0 ? 50 : 62);
   };
   h << "<p>Sources: ";
   for (std::size_t g = 0; g < r.budget.size(); ++g) {

@@ -36,14 +36,6 @@ core::StateLayout additive_output(int n) {
   return l;
 }
 
-core::SecondOrderTerms terms(core::SecondOrderArgument argument, core::ErrorHessian h) {
-  core::SecondOrderTerms t;
-  t.argument = argument;
-  t.active = std::move(h.active);
-  t.hessians = std::move(h.hessians);
-  return t;
-}
-
 }  // namespace
 
 std::optional<core::SecondOrderTerms> RendezvousSystem::measurement_second_order(
@@ -65,15 +57,17 @@ std::optional<core::SecondOrderTerms> RendezvousSystem::measurement_second_order
         using T = typename std::decay_t<decltype(xx)>::Scalar;
         return VecX<T>(truth_.star_camera<T>(xx));
       };
-      return terms(argument, core::error_hessian(h, layout, attitude_output(), ref.x,
-                                                 difference_steps(sigma.dx)));
+      return core::second_order_terms(
+          argument,
+          core::error_hessian(h, layout, attitude_output(), ref.x, difference_steps(sigma.dx)));
     }
     auto hh = [&](const auto& xx) {
       using T = typename std::decay_t<decltype(xx)>::Scalar;
       return VecX<T>(flight::star_camera_prediction<T>(xx, p));
     };
-    return terms(argument, core::error_hessian(hh, nav, attitude_output(), ref.x_hat,
-                                               difference_steps(ekf_sigma)));
+    return core::second_order_terms(
+        argument,
+        core::error_hessian(hh, nav, attitude_output(), ref.x_hat, difference_steps(ekf_sigma)));
   }
   const int K = truth_.camera_targets();
   std::vector<Eigen::Vector3d> r_f(static_cast<std::size_t>(K), Eigen::Vector3d::Zero());
@@ -88,8 +82,9 @@ std::optional<core::SecondOrderTerms> RendezvousSystem::measurement_second_order
       for (int k = 0; k < K; ++k) z.template segment<2>(2 * k) = truth_.optical_camera<T>(xx, k);
       return z;
     };
-    return terms(argument, core::error_hessian(h, layout, additive_output(2 * K), ref.x,
-                                               difference_steps(sigma.dx)));
+    return core::second_order_terms(
+        argument,
+        core::error_hessian(h, layout, additive_output(2 * K), ref.x, difference_steps(sigma.dx)));
   }
   auto hh = [&](const auto& xx) {
     using T = typename std::decay_t<decltype(xx)>::Scalar;
@@ -100,8 +95,9 @@ std::optional<core::SecondOrderTerms> RendezvousSystem::measurement_second_order
     }
     return z;
   };
-  return terms(argument, core::error_hessian(hh, nav, additive_output(2 * K), ref.x_hat,
-                                             difference_steps(ekf_sigma)));
+  return core::second_order_terms(
+      argument,
+      core::error_hessian(hh, nav, additive_output(2 * K), ref.x_hat, difference_steps(ekf_sigma)));
 }
 
 }  // namespace lincov_mc::systems

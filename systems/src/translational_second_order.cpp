@@ -8,18 +8,6 @@
 
 namespace lincov_mc::systems {
 
-namespace {
-
-core::SecondOrderTerms terms(core::SecondOrderArgument argument, core::ErrorHessian h) {
-  core::SecondOrderTerms t;
-  t.argument = argument;
-  t.active = std::move(h.active);
-  t.hessians = std::move(h.hessians);
-  return t;
-}
-
-}  // namespace
-
 std::optional<core::SecondOrderTerms> TranslationalSystem::measurement_second_order(
     const core::ClosedLoopState& ref, int /*sensor*/, const core::ArgumentSigmas& sigma) const {
   const Eigen::Matrix3d T_cam = camera_frame(ref.t_s);
@@ -28,12 +16,13 @@ std::optional<core::SecondOrderTerms> TranslationalSystem::measurement_second_or
     // ĥ(x̂̄) + Ĥ(x̂ − x̂̄) against h(x): second order in the dispersion δx.
     const truth::TranslationalTruthParams& p = truth_params_;
     auto h = [&p, &T_cam](const auto& x) { return truth::translational_measurement(x, T_cam, p); };
-    return terms(core::SecondOrderArgument::kTruthDispersion,
-                 core::error_hessian(h, 3, ref.x, (0.01 * sigma.dx.cwiseMax(0.0)).cwiseMin(1e-3)));
+    return core::second_order_terms(
+        core::SecondOrderArgument::kTruthDispersion,
+        core::error_hessian(h, 3, ref.x, (0.01 * sigma.dx.cwiseMax(0.0)).cwiseMin(1e-3)));
   }
   // The EKF's ĥ and Ĥ at x̂ (kEkfUpdate: δx̂ᵀ∇²ĥ δe + ½ δeᵀ∇²ĥ δe).
   auto hh = [&T_cam](const auto& xh) { return flight::nav_measurement(xh, T_cam); };
-  return terms(
+  return core::second_order_terms(
       core::SecondOrderArgument::kEkfUpdate,
       core::error_hessian(hh, 3, ref.x_hat,
                           (0.01 * sigma.de.cwiseMax(sigma.dx_hat).cwiseMax(0.0)).cwiseMin(1e-3)));
@@ -50,7 +39,7 @@ std::optional<core::SecondOrderTerms> TranslationalSystem::maneuver_second_order
     using T = typename std::decay_t<decltype(xh)>::Scalar;
     return core::VecX<T>(flight::guidance_dv(xh, t, g, np));
   };
-  return terms(
+  return core::second_order_terms(
       core::SecondOrderArgument::kNavigationDispersion,
       core::error_hessian(guid, 3, ref.x_hat, (0.01 * sigma.dx_hat.cwiseMax(0.0)).cwiseMin(1e-3)));
 }

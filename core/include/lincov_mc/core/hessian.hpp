@@ -30,8 +30,10 @@
 #include <Eigen/Core>
 #include <algorithm>
 #include <cmath>
+#include <utility>
 #include <vector>
 
+#include "lincov_mc/core/closed_loop_system.hpp"
 #include "lincov_mc/core/jacobian_check.hpp"
 #include "lincov_mc/core/state_layout.hpp"
 
@@ -43,6 +45,16 @@ struct ErrorHessian {
   std::vector<int> active;
   std::vector<Eigen::MatrixXd> hessians;
 };
+
+/// The SecondOrderTerms of `h` for `argument` (what a system's measurement_second_order() and
+/// maneuver_second_order() return).
+inline SecondOrderTerms second_order_terms(SecondOrderArgument argument, ErrorHessian h) {
+  SecondOrderTerms t;
+  t.argument = argument;
+  t.active = std::move(h.active);
+  t.hessians = std::move(h.hessians);
+  return t;
+}
 
 /// Jacobian ∂g/∂δ at δ0 of g(δ) = f(x̄ ⊕ δ) ⊖ ȳ (file comment), columns `cols` only
 /// (out.error_size() × cols.size()).

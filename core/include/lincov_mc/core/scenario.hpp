@@ -25,12 +25,14 @@
 #include <cstddef>
 #include <filesystem>
 #include <limits>
-#include <lincov_mc/core/input_error.hpp>
 #include <optional>
 #include <span>
 #include <string>
 #include <string_view>
 #include <vector>
+
+#include "lincov_mc/core/flight_modes.hpp"
+#include "lincov_mc/core/input_error.hpp"
 
 namespace lincov_mc::core {
 
@@ -49,31 +51,11 @@ enum class TruthDynamics {
   kCw,         ///< "cw": the chaser's relative LVLH state by Clohessy-Wiltshire (exact tests)
 };
 
-/// How the flight software's navigation filter is linearized (`scenario.filter`, `--filter`); the
-/// one enum every system's filter takes (docs/numerics.md, "What a small independent
-/// computation showed", for why both exist).
-enum class FilterMode {
-  kEkf,  ///< "ekf": extended Kalman filter, partials and predicted measurement at x̂
-  /// "reference": linearized Kalman filter along the stored reference x̂̄: ĥ(x̂̄) + Ĥ(x̂̄)(x̂ ⊖ x̂̄),
-  /// every partial at x̂̄, the update applied to the deviation, x̂⁺ = x̂̄ ⊕ ((x̂ ⊖ x̂̄) + K r).
-  kReference,
-};
-
 /// Which side of an event a key time sits on (docs/architecture.md, "Events").
 enum class EventSide {
   kNone,    ///< a key time given by `t_s`: after every event at that time
   kBefore,  ///< just before the maneuver (`maneuver−`)
   kAfter,   ///< just after the maneuver (`maneuver+`)
-};
-
-/// The kind of an impulsive maneuver (`maneuvers[i].kind`); the flight software's CW guidance
-/// takes it as well (flight/translational_nav.hpp).
-enum class ManeuverKind {
-  /// "cw_target": CW targeting to an aim point at an arrival time (Eq. 111):
-  /// Δv = Φrv⁻¹(t_f)[r_aim − Φrr(t_f) r̂] − v̂, t_f = t_arrival − t.
-  kCwTarget,
-  kCwMidcourse,   ///< "cw_midcourse": re-targets its cw_target's aim point and arrival time
-  kNullVelocity,  ///< "null_velocity": Δv = −v̂, nulls the LVLH relative velocity at arrival
 };
 
 /// How the optical tracking camera tracks the object (`sensors.optical_camera.tracking`).

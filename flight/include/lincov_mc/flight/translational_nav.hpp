@@ -22,10 +22,10 @@
 #include <limits>
 
 #include "lincov_mc/core/cw.hpp"
+#include "lincov_mc/core/flight_modes.hpp"
 #include "lincov_mc/core/frames.hpp"
 #include "lincov_mc/core/gravity.hpp"
 #include "lincov_mc/core/rotation.hpp"
-#include "lincov_mc/core/scenario.hpp"
 
 namespace lincov_mc::flight {
 
