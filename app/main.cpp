@@ -97,7 +97,7 @@ struct RunOptions {
   double checkpoint_every_s = 30.0;  ///< `--checkpoint-every S`
   std::vector<std::string> argv;     ///< the command line, for the provenance
   bool validity = false;    ///< `--validity`: LinCov's second-order index (docs/validity.md)
-  std::string only_source;  ///< compare `--only-source NAME` (docs/budget.md)
+  std::string only_source;  ///< montecarlo, compare `--only-source NAME` (docs/budget.md)
 };
 
 /// The checked numbers of a run (cli_values.hpp): every one in range before any work.
@@ -802,11 +802,12 @@ int main(int argc, char** argv) {
                   "(docs/validity.md)");
   }
 
-  compare
-      ->add_option("--only-source", o.only_source,
-                   "Fly only this error source in the truth, the flight software as in the "
-                   "full run (a budget row, docs/budget.md)")
-      ->type_name("NAME");
+  for (CLI::App* cmd : {montecarlo, compare}) {
+    cmd->add_option("--only-source", o.only_source,
+                    "Fly only this error source in the truth, the flight software as in the "
+                    "full run (a budget row, docs/budget.md)")
+        ->type_name("NAME");
+  }
 
   CLI::App* budget = app.add_subcommand(
       "budget",

@@ -88,6 +88,32 @@ TEST(BudgetCli, AnOnlySourceCompareFliesTheBudgetRow) {
   }
 }
 
+TEST(BudgetCli, AFullRunIsNotComparedAsAnOnlySourceOne) {
+  // only_source is a statistics setting: compare --only-source refuses a Monte Carlo run of
+  // every source, and accepts one flown with the same --only-source.
+  const fs::path dir = Scratch("budget_only_source_mc");
+  const std::string mc = Quoted((dir / "mc").string());
+  ASSERT_EQ(
+      RunCli("montecarlo " + kTranslational + " --samples 20 --quiet --out " + mc, dir, "m").status,
+      0);
+  const RunResult r = RunCli("compare " + kTranslational + " --only-source angle_noise " +
+                                 "--montecarlo " + mc + " --out " + Quoted((dir / "c").string()),
+                             dir, "c");
+  EXPECT_EQ(r.status, 2) << r.err;
+  EXPECT_NE(r.err.find("only_source"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(dir / "c"));
+  const std::string mc2 = Quoted((dir / "mc2").string());
+  ASSERT_EQ(RunCli("montecarlo " + kTranslational +
+                       " --only-source angle_noise --samples 20 --quiet --out " + mc2,
+                   dir, "m2")
+                .status,
+            0);
+  const RunResult ok = RunCli("compare " + kTranslational + " --only-source angle_noise " +
+                                  "--montecarlo " + mc2 + " --out " + Quoted((dir / "c2").string()),
+                              dir, "c2");
+  EXPECT_TRUE(ok.status == 0 || ok.status == 1) << ok.err;
+}
+
 TEST(BudgetCli, AnUnknownSourceIsRefusedBeforeAnyWork) {
   const fs::path dir = Scratch("budget_bad_source");
   const RunResult r = RunCli("compare " + kTranslational + " --only-source gyro_bias --out " +

@@ -272,8 +272,7 @@ class ClosedLoopSystem {
   /// share of this system's; summed over the groups they are this system's.
   /// @throws std::out_of_range if `group` is not an index of error_sources().
   virtual std::unique_ptr<ClosedLoopSystem> only_source(int group) const {
-    throw std::out_of_range("system '" + name() + "' has no error source " +
-                            std::to_string(group));
+    throw std::out_of_range("system '" + name() + "' has no error source " + std::to_string(group));
   }
   /// S_w and S_η of continuous_jacobians() at `ref` (what the budget asks of every source
   /// system at every step). Default: from continuous_jacobians(); override when cheaper.

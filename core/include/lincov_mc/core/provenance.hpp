@@ -46,11 +46,12 @@ Provenance provenance_from_json(const nlohmann::ordered_json& j);
 
 /// The settings that change the statistics of a Monte Carlo run: a result flown with different
 /// values of any of them must never be merged with or compared as this one. `overrides` is
-/// present only in runs of a scenario with values replaced from Python (docs/python.md).
+/// present only in runs of a scenario with values replaced from Python (docs/python.md),
+/// `only_source` only in runs of `compare --only-source` (docs/budget.md).
 inline const std::vector<std::string>& statistics_settings() {
   static const std::vector<std::string> keys = {"format",    "system",      "scenario_sha256",
                                                 "filter",    "error_scale", "study_index",
-                                                "overrides", "seed"};
+                                                "overrides", "only_source", "seed"};
   return keys;
 }
 

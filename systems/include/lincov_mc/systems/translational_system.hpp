@@ -149,9 +149,7 @@ class TranslationalSystem final : public core::ClosedLoopSystem {
   std::optional<core::SecondOrderTerms> measurement_second_order(
       const core::ClosedLoopState& ref, int sensor,
       const core::ArgumentSigmas& sigma) const override;
-  std::vector<std::string> error_sources() const override {
-    return translational_error_sources();
-  }
+  std::vector<std::string> error_sources() const override { return translational_error_sources(); }
   std::unique_ptr<core::ClosedLoopSystem> only_source(int group) const override;
   /// The guidance Δv command over x̂ (argument δx̂).
   std::optional<core::SecondOrderTerms> maneuver_second_order(
