@@ -278,10 +278,14 @@ std::unique_ptr<core::ClosedLoopSystem> RendezvousSystem::only_source(int group)
   }
   RendezvousOptions o = options_;
   o.only_source = group;
-  return std::make_unique<RendezvousSystem>(o);
+  return std::unique_ptr<core::ClosedLoopSystem>(new RendezvousSystem(o, this));
 }
 
 RendezvousSystem::RendezvousSystem(const RendezvousOptions& options)
+    : RendezvousSystem(options, nullptr) {}
+
+RendezvousSystem::RendezvousSystem(const RendezvousOptions& options,
+                                   const RendezvousSystem* reference)
     : options_(options),
       truth_options_(options.truth),
       dispersion_(options.dispersion),
@@ -388,7 +392,10 @@ RendezvousSystem::RendezvousSystem(const RendezvousOptions& options)
       "RendezvousSystem", o.duration_s, o.covariance_step_s, o.output_interval_s,
       {{"star_camera", o.star_camera_interval_s}, {"optical_camera", o.optical_camera_interval_s}},
       burns, key_times);
-  if (o.filter == core::FilterMode::kReference) {
+  if (o.filter == core::FilterMode::kReference && reference != nullptr) {
+    reference_steps_ = reference->reference_steps_;
+    reference_events_ = reference->reference_events_;
+  } else if (o.filter == core::FilterMode::kReference) {
     // The reference flight (EKF and LKF coincide on it: x̂ = x̂̄) gives the linearization points.
     ReferenceRecorder rec;
     core::ClosedLoopState s = reference_initial_state();

@@ -17,16 +17,18 @@
 #include "lincov_mc/core/scenario.hpp"
 #include "lincov_mc/lincov/lincov.hpp"
 #include "lincov_mc/systems/registry.hpp"
+#include "lincov_mc/systems/rendezvous_system.hpp"
 
 namespace lincov_mc::systems {
 namespace {
 
 using Eigen::MatrixXd;
 
-std::unique_ptr<core::ClosedLoopSystem> make(const char* file) {
+std::unique_ptr<core::ClosedLoopSystem> make(const char* file,
+                                             std::optional<core::FilterMode> filter = {}) {
   const core::Scenario s =
       core::load_scenario(std::filesystem::path(LINCOV_MC_SOURCE_DIR) / "scenarios" / file);
-  return find_system(s.info.system_name)->make(s, std::nullopt, 1.0);
+  return find_system(s.info.system_name)->make(s, filter, 1.0);
 }
 
 /// max |A − B|_ij / √(b_i b_j), b_i = max(B_ii, 1e-12 · max_k B_kk): relative to each entry's
@@ -213,9 +215,7 @@ TEST(Budget, ClosesOnExampleB) {
   EXPECT_LE(worst_closure(r), kClosure6Dof);
 }
 
-TEST(Budget, ExampleAShareIsItsSourceAlone) {
-  // Two sources of the 6-DOF system against the LinCov of the system with that source alone.
-  const auto system = make("example_a.toml");
+void share_is_source_alone(const std::unique_ptr<core::ClosedLoopSystem>& system) {
   const lincov::LinCovResults r = budget_of(*system);
   const auto sources = system->error_sources();
   for (const char* name : {"optical_camera_noise", "gyro_bias"}) {
@@ -223,11 +223,25 @@ TEST(Budget, ExampleAShareIsItsSourceAlone) {
         static_cast<std::size_t>(std::find(sources.begin(), sources.end(), name) - sources.begin());
     ASSERT_LT(g, sources.size()) << name;
     const lincov::LinCovResults a = lincov::run_lincov(*system->only_source(static_cast<int>(g)));
+    // only_source() takes the parent's reference; a system built with that source alone flies
+    // its own: the same LinCov, to the bit.
+    RendezvousOptions alone = dynamic_cast<const RendezvousSystem&>(*system).options();
+    alone.only_source = static_cast<int>(g);
+    EXPECT_TRUE(core::results_identical(lincov::run_lincov(RendezvousSystem(alone)), a)) << name;
     for (std::size_t k = 0; k < a.key_times.size(); ++k) {
       const core::CovarianceSet& t = r.key_times[k].stats;
       const MatrixXd d = r.budget[g].key_times[k].stats.P_true - a.key_times[k].stats.P_true;
       EXPECT_LE(relative_gap(MatrixXd(d + t.P_true), t.P_true), kClosure6Dof) << name << " " << k;
     }
+  }
+}
+
+TEST(Budget, ExampleAShareIsItsSourceAlone) {
+  // Two sources of the 6-DOF system against the LinCov of the system with that source alone,
+  // for each filter (the linearized filter's source systems take the parent's reference).
+  for (const core::FilterMode filter : {core::FilterMode::kEkf, core::FilterMode::kReference}) {
+    SCOPED_TRACE(filter == core::FilterMode::kEkf ? "ekf" : "reference");
+    share_is_source_alone(make("example_a.toml", filter));
   }
 }
 

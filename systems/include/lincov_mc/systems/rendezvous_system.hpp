@@ -228,6 +228,10 @@ class RendezvousSystem final : public core::ClosedLoopSystem {
   static constexpr int kStreamBurn = 4;
 
  private:
+  /// As the public constructor; with `reference`, the linearized filter's reference x̂ is taken
+  /// from it instead of flown (only_source(): the same reference, errors do not enter it).
+  RendezvousSystem(const RendezvousOptions& options, const RendezvousSystem* reference);
+
   /// The command Δĝ(x̂, t) of maneuver j (chaser axes) and its partial ΔĜ_x̂.
   Eigen::Vector3d dv_command(const Eigen::VectorXd& x_hat, double t_s, int maneuver) const;
   Eigen::MatrixXd dv_command_jacobian(const Eigen::VectorXd& x_hat, double t_s, int maneuver) const;
