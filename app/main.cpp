@@ -268,10 +268,39 @@ int run_budget_command(const RunOptions& o) {
 std::string counters_text(const lincov_mc::montecarlo::MonteCarloRun& run) {
   std::string text;
   for (const auto& c : run.counters) {
+    if (c.name.starts_with(core::kNisSumCounterPrefix) ||
+        c.name.starts_with(core::kNisDofCounterPrefix)) {
+      continue;  // the NIS sums: consistency_text()
+    }
     if (!text.empty()) text += "; ";
     text += fmt::format("{}: {:g} in {} of {} samples, at most {:g} in one", c.name, c.total,
                         c.samples_with_any, run.sample_count(), c.max);
   }
+  return text;
+}
+
+/// The filter-consistency check in one line (montecarlo/consistency.hpp): key times whose
+/// average NEES is inside its 99 % χ² band, the NIS per sensor, the diverged samples.
+std::string consistency_text(const lincov_mc::montecarlo::MonteCarloRun& run) {
+  const auto& c = run.consistency;
+  long inside = 0;
+  std::string outside;
+  for (const auto& k : c.nees) {
+    if (k.all.verdict == "consistent") {
+      ++inside;
+    } else {
+      outside += fmt::format("{}{} {:.3g} ({}, band {:.3g}–{:.3g})", outside.empty() ? "" : ", ",
+                             k.name, k.all.mean, k.all.verdict, k.all.band.low, k.all.band.high);
+    }
+  }
+  std::string text =
+      fmt::format("NEES inside its 99 % band at {} of {} key times", inside, c.nees.size());
+  if (!outside.empty()) text += " (outside: " + outside + ")";
+  for (const auto& r : c.nis) {
+    text += fmt::format("; NIS/dof {} {:.3g} ({}, band {:.3g}–{:.3g})", r.sensor, r.mean_per_dof,
+                        r.verdict, r.band.low, r.band.high);
+  }
+  text += fmt::format("; {} diverged samples (kept in the statistics)", c.diverged_samples.size());
   return text;
 }
 
@@ -377,6 +406,7 @@ int run_montecarlo_command(const RunOptions& o) {
             << ",manifest.json}\n";
   if (run.failed_samples() > 0) std::cout << "montecarlo: " << failures_text(run) << "\n";
   if (!run.counters.empty()) std::cout << "montecarlo: counters: " << counters_text(run) << "\n";
+  std::cout << "montecarlo: filter consistency: " << consistency_text(run) << "\n";
   if (!run.draws_consistent()) {
     std::cerr << "montecarlo: WARNING: the drawn initial dispersions or errors do not match the "
                  "scenario's covariances (see draw_check in montecarlo.json)\n";
@@ -397,6 +427,7 @@ lincov_mc::validation::ReportData report_data(const core::Scenario& scenario, co
                                               const lincov_mc::montecarlo::MonteCarloRun& mc) {
   lincov_mc::validation::ReportData data;
   data.samples = &mc.samples;
+  data.consistency = &mc.consistency;
   data.scenario = lincov_mc::app::scenario_summary(scenario, o.filter, o.autodiff);
   data.scenario.inputs.insert(
       data.scenario.inputs.end(),
@@ -525,6 +556,7 @@ int run_compare_command(const RunOptions& o) {
   }
   if (!mc.counters.empty())
     std::cout << "compare: Monte Carlo counters: " << counters_text(mc) << "\n";
+  std::cout << "compare: filter consistency: " << consistency_text(mc) << "\n";
   if (!mc.draws_consistent()) {
     std::cerr << "compare: WARNING: the drawn initial dispersions or errors do not match the "
                  "scenario's covariances (see draw_check in montecarlo.json)\n";

@@ -6,7 +6,9 @@
 #include <boost/math/distributions/chi_squared.hpp>
 #include <cmath>
 #include <limits>
+#include <stdexcept>
 
+#include "lincov_mc/core/closed_loop_system.hpp"
 #include "lincov_mc/core/kalman.hpp"
 
 namespace lincov_mc::flight {
@@ -31,6 +33,7 @@ UpdateOutcome gated_update(const core::StateLayout& nav, Eigen::VectorXd& xh, Ei
   const Eigen::LDLT<Eigen::MatrixXd> ldlt(S);
   if (ldlt.info() != Eigen::Success || !ldlt.isPositive()) return out;
   out.nis = r.dot(ldlt.solve(r));
+  out.dof = static_cast<int>(r.size());
   if (!(out.nis <= out.gate)) return out;
   Eigen::MatrixXd K;
   if (!core::kalman_gain(P, H, R, K)) return out;
@@ -38,6 +41,32 @@ UpdateOutcome gated_update(const core::StateLayout& nav, Eigen::VectorXd& xh, Ei
   P = core::joseph_update(P, K, H, R);
   out.accepted = true;
   return out;
+}
+
+std::vector<std::string> update_counter_names(const std::vector<std::string>& sensor_names) {
+  std::vector<std::string> names{"measurements_gated"};
+  for (const std::string& s : sensor_names) {
+    names.push_back(core::kNisSumCounterPrefix + s);
+    names.push_back(core::kNisDofCounterPrefix + s);
+  }
+  return names;
+}
+
+Eigen::VectorXd zero_update_counters(std::size_t sensors) {
+  return Eigen::VectorXd::Zero(static_cast<Eigen::Index>(1 + 2 * sensors));
+}
+
+void count_update(Eigen::VectorXd& discrete, int sensor, const UpdateOutcome& out) {
+  const Eigen::Index nis = 1 + 2 * static_cast<Eigen::Index>(sensor);
+  if (sensor < 0 || nis + 1 >= discrete.size()) {
+    throw std::out_of_range("count_update: no counters for sensor " + std::to_string(sensor) +
+                            " in " + std::to_string(discrete.size()) + " entries");
+  }
+  if (!out.accepted) discrete(0) += 1.0;
+  if (out.dof > 0) {
+    discrete(nis) += out.nis;
+    discrete(nis + 1) += out.dof;
+  }
 }
 
 }  // namespace lincov_mc::flight

@@ -319,6 +319,59 @@ struct Slot {
   SampleFailure failure;
 };
 
+NeesRow nees_row(const std::string& block, const NeesSums& s, long n) {
+  NeesRow row;
+  row.block = block;
+  const double N = static_cast<double>(n);
+  row.mean = n > 0 ? s.nees.value() / N : 0.0;
+  row.dof_total = s.dof;
+  row.mean_dof = n > 0 ? static_cast<double>(s.dof) / N : 0.0;
+  row.band = mean_chi2_band(static_cast<double>(s.dof), N);
+  row.verdict = consistency_verdict(row.mean, row.band);
+  row.beyond_threshold = s.beyond_threshold;
+  return row;
+}
+
+/// NEES rows from the key-time sums; NIS rows from the counters named core::kNisSumCounterPrefix +
+/// sensor with a matching core::kNisDofCounterPrefix + sensor.
+ConsistencySummary reduce_consistency(const MonteCarloRun& run) {
+  const RunSums& S = run.sums;
+  ConsistencySummary c;
+  for (std::size_t k = 0; k < S.key_times.size() && k < run.reference.key_names.size(); ++k) {
+    NeesKeyTime row;
+    row.name = run.reference.key_names[k];
+    row.t_s = run.reference.key_t_s[k];
+    row.all = nees_row("", S.key_times[k].nees, S.samples);
+    for (std::size_t b = 0; b < S.key_times[k].nees_blocks.size() && b < run.nav_blocks.size();
+         ++b) {
+      row.blocks.push_back(
+          nees_row(run.nav_blocks[b].name, S.key_times[k].nees_blocks[b], S.samples));
+    }
+    c.nees.push_back(std::move(row));
+  }
+  const std::string sum_prefix = core::kNisSumCounterPrefix;
+  for (std::size_t i = 0; i < run.counter_names.size() && i < S.counters.size(); ++i) {
+    const std::string& name = run.counter_names[i];
+    if (name.rfind(sum_prefix, 0) != 0) continue;
+    const std::string sensor = name.substr(sum_prefix.size());
+    const auto dof = std::find(run.counter_names.begin(), run.counter_names.end(),
+                               std::string(core::kNisDofCounterPrefix) + sensor);
+    if (dof == run.counter_names.end()) continue;
+    const auto j = static_cast<std::size_t>(dof - run.counter_names.begin());
+    if (j >= S.counters.size()) continue;
+    NisRow r;
+    r.sensor = sensor;
+    r.nis_sum = S.counters[i].total.value();
+    r.dof_sum = S.counters[j].total.value();
+    r.mean_per_dof = r.dof_sum > 0.0 ? r.nis_sum / r.dof_sum : 0.0;
+    r.band = mean_chi2_band(r.dof_sum, r.dof_sum);
+    r.verdict = consistency_verdict(r.mean_per_dof, r.band);
+    c.nis.push_back(std::move(r));
+  }
+  c.diverged_samples = S.diverged;
+  return c;
+}
+
 }  // namespace
 
 bool MonteCarloRun::draws_consistent() const {
@@ -370,10 +423,12 @@ std::vector<DrawCheckRow> check_draws(const std::string& quantity,
 RunSums zero_sums(const MonteCarloRun& run) {
   std::vector<Eigen::Index> dv_sizes;
   for (const Eigen::VectorXd& dv : run.reference.dv_commanded) dv_sizes.push_back(dv.size());
+  std::vector<std::pair<Eigen::Index, Eigen::Index>> nav_blocks;
+  for (const BlockInfo& b : run.nav_blocks) nav_blocks.emplace_back(b.error_offset, b.error_size);
   return RunSums::zero(run.initial_dispersion_covariance.rows(),
                        run.initial_knowledge_covariance.rows(), report_size(run),
                        run.reference.key_names.size(), dv_sizes, run.reference.grid_t_s.size(),
-                       run.counter_names.size());
+                       run.counter_names.size(), std::move(nav_blocks));
 }
 
 void reduce_statistics(MonteCarloRun& run) {
@@ -381,9 +436,10 @@ void reduce_statistics(MonteCarloRun& run) {
   const long N = S.samples;
   run.counters.clear();
   for (std::size_t c = 0; c < run.counter_names.size() && c < S.counters.size(); ++c) {
-    run.counters.push_back({run.counter_names[c], S.counters[c].total,
+    run.counters.push_back({run.counter_names[c], S.counters[c].total.value(),
                             S.counters[c].samples_with_any, S.counters[c].max});
   }
+  run.consistency = reduce_consistency(run);
   const double inv_n = N > 0 ? 1.0 / static_cast<double>(N) : 0.0;
   core::EngineResults& R = run.results;
   R = core::EngineResults{};

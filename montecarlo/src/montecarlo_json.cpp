@@ -112,6 +112,49 @@ std::vector<BlockInfo> read_blocks(const Json& j) {
   return out;
 }
 
+Json nees_json(const NeesRow& r) {
+  Json j;
+  if (!r.block.empty()) j["block"] = r.block;
+  j["mean"] = r.mean;
+  j["dof_total"] = r.dof_total;
+  j["mean_dof"] = r.mean_dof;
+  j["band"] = {r.band.low, r.band.high};
+  j["verdict"] = r.verdict;
+  j["beyond_threshold"] = r.beyond_threshold;
+  return j;
+}
+
+/// consistency.hpp's summary: NEES per key time (whole state, per block), NIS per sensor and the
+/// diverged samples (docs/montecarlo.md, "Filter consistency").
+Json consistency_json(const ConsistencySummary& c) {
+  Json nees = Json::array();
+  for (const NeesKeyTime& k : c.nees) {
+    Json row = nees_json(k.all);
+    Json blocks = Json::array();
+    for (const NeesRow& b : k.blocks) blocks.push_back(nees_json(b));
+    nees.push_back({{"name", k.name}, {"t_s", k.t_s}});
+    for (auto& [key, value] : row.items()) nees.back()[key] = value;
+    nees.back()["blocks"] = std::move(blocks);
+  }
+  Json nis = Json::array();
+  for (const NisRow& r : c.nis) {
+    nis.push_back({{"sensor", r.sensor},
+                   {"nis_sum", r.nis_sum},
+                   {"dof_sum", r.dof_sum},
+                   {"mean_per_dof", r.mean_per_dof},
+                   {"band", {r.band.low, r.band.high}},
+                   {"verdict", r.verdict}});
+  }
+  return {{"confidence", kConsistencyConfidence},
+          {"consistent", c.consistent()},
+          {"nees", std::move(nees)},
+          {"nis", std::move(nis)},
+          {"divergence",
+           {{"tail_probability", kDivergenceTailProbability},
+            {"diverged_samples", c.diverged_samples.size()},
+            {"indices", c.diverged_samples}}}};
+}
+
 }  // namespace
 
 nlohmann::ordered_json monte_carlo_to_json(const MonteCarloRun& run) {
@@ -218,6 +261,7 @@ nlohmann::ordered_json monte_carlo_to_json(const MonteCarloRun& run) {
                         {"max", c.max}});
   }
   j["counters"] = std::move(counters);
+  j["consistency"] = consistency_json(run.consistency);
 
   const ReferenceEvents& ev = run.reference;
   Json ref;
@@ -353,6 +397,40 @@ MonteCarloRun monte_carlo_from_json(const nlohmann::ordered_json& j) {
     run.counter_names.push_back(summary.name);
     run.counters.push_back(std::move(summary));
   }
+  const Json& consistency = at(j, "consistency");
+  const auto read_band = [&](const Json& b) { return ConsistencyBand{num(b.at(0)), num(b.at(1))}; };
+  const auto read_nees = [&](const Json& r) {
+    NeesRow row;
+    row.block = r.contains("block") ? r.at("block").get<std::string>() : "";
+    row.mean = num(at(r, "mean"));
+    row.dof_total = at(r, "dof_total").get<long>();
+    row.mean_dof = num(at(r, "mean_dof"));
+    row.band = read_band(at(r, "band"));
+    row.verdict = at(r, "verdict").get<std::string>();
+    row.beyond_threshold = at(r, "beyond_threshold").get<long>();
+    return row;
+  };
+  for (const Json& k : at(consistency, "nees")) {
+    NeesKeyTime row;
+    row.name = at(k, "name").get<std::string>();
+    row.t_s = num(at(k, "t_s"));
+    row.all = read_nees(k);
+    for (const Json& b : at(k, "blocks")) row.blocks.push_back(read_nees(b));
+    run.consistency.nees.push_back(std::move(row));
+  }
+  for (const Json& r : at(consistency, "nis")) {
+    NisRow row;
+    row.sensor = at(r, "sensor").get<std::string>();
+    row.nis_sum = num(at(r, "nis_sum"));
+    row.dof_sum = num(at(r, "dof_sum"));
+    row.mean_per_dof = num(at(r, "mean_per_dof"));
+    row.band = read_band(at(r, "band"));
+    row.verdict = at(r, "verdict").get<std::string>();
+    run.consistency.nis.push_back(std::move(row));
+  }
+  run.consistency.diverged_samples =
+      at(at(consistency, "divergence"), "indices").get<std::vector<long>>();
+  run.sums.diverged = run.consistency.diverged_samples;
   for (const Json& f : at(j, "failures")) {
     run.sums.failures.push_back(
         {at(f, "index").get<long>(), num(at(f, "t_s")), at(f, "reason").get<std::string>()});
@@ -399,15 +477,17 @@ MonteCarloRun read_monte_carlo_outputs(const std::filesystem::path& dir) {
   if (!r.at_end()) throw std::invalid_argument(sums_file.string() + ": trailing bytes");
   const core::EngineResults from_json = run.results;
   const std::vector<SampleFailure> failures = run.sums.failures;
+  const ConsistencySummary consistency_from_json = run.consistency;
   if (!sums.same_shape(zero_sums(run)) || sums.samples != run.sums.samples ||
-      !(sums.failures == failures)) {
+      !(sums.failures == failures) || sums.diverged != run.sums.diverged) {
     throw std::invalid_argument(sums_file.string() + " does not belong to " +
                                 (dir / kMonteCarloFile).string() +
                                 " (another shape, sample count or failures)");
   }
   run.sums = std::move(sums);
   reduce_statistics(run);
-  if (!core::results_identical(run.results, from_json)) {
+  if (!core::results_identical(run.results, from_json) ||
+      !(run.consistency == consistency_from_json)) {
     throw std::invalid_argument(sums_file.string() + " and " + (dir / kMonteCarloFile).string() +
                                 " give different statistics (one of them was changed)");
   }

@@ -5,12 +5,15 @@
 #include <stdexcept>
 #include <string>
 
+#include "lincov_mc/montecarlo/consistency.hpp"
+
 namespace lincov_mc::montecarlo {
 
 namespace {
 
 constexpr std::uint64_t kSumsMagic = 0x314d55534d434c4cULL;  // "LLCMSUM1", little-endian
-constexpr std::uint64_t kSumsVersion = 1;
+/// 2: NEES sums per key time and block, the diverged samples, exact counter totals.
+constexpr std::uint64_t kSumsVersion = 2;
 
 void size_check(bool ok, const char* what) {
   if (!ok) throw std::invalid_argument(std::string("RunSums: ") + what + " of another shape");
@@ -58,6 +61,37 @@ Eigen::VectorXd read_vector(BinaryReader& r) {
     return r.f64s();
   }();
   return Eigen::Map<const Eigen::VectorXd>(v.data(), static_cast<Eigen::Index>(v.size()));
+}
+
+void add_nees(NeesSums& sums, const Eigen::VectorXd& de, const Eigen::MatrixXd& P_hat,
+              bool& beyond) {
+  const NormalizedError e = normalized_error_squared(de, P_hat);
+  sums.nees.add(e.value);
+  sums.dof += e.dof;
+  if (e.value > divergence_threshold(e.dof)) {
+    ++sums.beyond_threshold;
+    beyond = true;
+  }
+}
+
+void add_nees(NeesSums& s, const NeesSums& o) {
+  s.nees.add(o.nees);
+  s.dof += o.dof;
+  s.beyond_threshold += o.beyond_threshold;
+}
+
+void write_nees(BinaryWriter& w, const NeesSums& s) {
+  write_sum(w, s.nees);
+  w.i64(s.dof);
+  w.i64(s.beyond_threshold);
+}
+
+NeesSums read_nees(BinaryReader& r) {
+  NeesSums s;
+  s.nees = read_sum(r);
+  s.dof = r.i64();
+  s.beyond_threshold = r.i64();
+  return s;
 }
 
 }  // namespace
@@ -137,8 +171,15 @@ MomentSums MomentSums::read(BinaryReader& r) {
 
 RunSums RunSums::zero(Eigen::Index n, Eigen::Index n_nav, Eigen::Index n_report,
                       std::size_t key_times, const std::vector<Eigen::Index>& dv_sizes,
-                      std::size_t grid_points, std::size_t counters) {
+                      std::size_t grid_points, std::size_t counters,
+                      std::vector<std::pair<Eigen::Index, Eigen::Index>> nav_blocks) {
+  for (const auto& [offset, size] : nav_blocks) {
+    if (offset < 0 || size < 0 || offset + size > n_nav) {
+      throw std::invalid_argument("RunSums::zero: a navigation block outside the state");
+    }
+  }
   RunSums s;
+  s.nav_blocks = std::move(nav_blocks);
   s.dx0 = MomentSums(n);
   s.de0 = MomentSums(n_nav);
   KeyTimeSums k{MomentSums(n),
@@ -148,7 +189,9 @@ RunSums RunSums::zero(Eigen::Index n, Eigen::Index n_nav, Eigen::Index n_report,
                 MomentSums(n_report),
                 MomentSums(n_report),
                 ExactSumMatrix(n_nav, n_nav),
-                ExactSumMatrix(n_report, n_report)};
+                ExactSumMatrix(n_report, n_report),
+                NeesSums{},
+                std::vector<NeesSums>(s.nav_blocks.size())};
   s.key_times.assign(key_times, k);
   for (const Eigen::Index d : dv_sizes) s.maneuvers.push_back({MomentSums(d), MomentSums(d)});
   GridSums g{MomentSums(n_report), MomentSums(n_report), MomentSums(n_report),
@@ -170,6 +213,7 @@ void RunSums::add(const SampleRecord& r) {
              "a sample's counters");
   dx0.add(r.dx0);
   de0.add(r.de0);
+  bool diverged_here = false;
   for (std::size_t k = 0; k < key_times.size(); ++k) {
     const KeyTimeSample& v = r.key_times[k];
     KeyTimeSums& s = key_times[k];
@@ -181,7 +225,16 @@ void RunSums::add(const SampleRecord& r) {
     s.report_de.add(v.report_de);
     s.P_hat.add(r.covariances.key_P_hat[k]);
     s.report_P_hat.add(r.covariances.key_report_P_hat[k]);
+    const Eigen::MatrixXd& P = r.covariances.key_P_hat[k];
+    add_nees(s.nees, v.de, P, diverged_here);
+    for (std::size_t b = 0; b < nav_blocks.size(); ++b) {
+      const auto [offset, size] = nav_blocks[b];
+      bool unused = false;  // divergence is judged on the whole state
+      add_nees(s.nees_blocks[b], v.de.segment(offset, size), P.block(offset, offset, size, size),
+               unused);
+    }
   }
+  if (diverged_here) diverged.push_back(r.index);
   for (std::size_t k = 0; k < maneuvers.size(); ++k) {
     maneuvers[k].commanded.add(r.maneuvers[k].dv_commanded);
     maneuvers[k].applied.add(r.maneuvers[k].dv_applied);
@@ -194,7 +247,7 @@ void RunSums::add(const SampleRecord& r) {
   }
   for (std::size_t c = 0; c < counters.size(); ++c) {
     const double v = r.counters(static_cast<Eigen::Index>(c));
-    counters[c].total += v;
+    counters[c].total.add(v);
     if (v > 0.0) ++counters[c].samples_with_any;
     counters[c].max = std::max(counters[c].max, v);
   }
@@ -206,6 +259,7 @@ void RunSums::add(const RunSums& o) {
   size_check(o.maneuvers.size() == maneuvers.size(), "maneuvers");
   size_check(o.grid.size() == grid.size(), "grid");
   size_check(o.counters.size() == counters.size(), "counters");
+  size_check(o.nav_blocks == nav_blocks, "navigation blocks");
   dx0.add(o.dx0);
   de0.add(o.de0);
   for (std::size_t k = 0; k < key_times.size(); ++k) {
@@ -219,6 +273,9 @@ void RunSums::add(const RunSums& o) {
     s.report_de.add(t.report_de);
     s.P_hat.add(t.P_hat);
     s.report_P_hat.add(t.report_P_hat);
+    add_nees(s.nees, t.nees);
+    for (std::size_t b = 0; b < nav_blocks.size(); ++b)
+      add_nees(s.nees_blocks[b], t.nees_blocks[b]);
   }
   for (std::size_t k = 0; k < maneuvers.size(); ++k) {
     maneuvers[k].commanded.add(o.maneuvers[k].commanded);
@@ -231,18 +288,20 @@ void RunSums::add(const RunSums& o) {
     grid[k].report_P_hat.add(o.grid[k].report_P_hat);
   }
   for (std::size_t c = 0; c < counters.size(); ++c) {
-    counters[c].total += o.counters[c].total;
+    counters[c].total.add(o.counters[c].total);
     counters[c].samples_with_any += o.counters[c].samples_with_any;
     counters[c].max = std::max(counters[c].max, o.counters[c].max);
   }
   samples += o.samples;
   failures.insert(failures.end(), o.failures.begin(), o.failures.end());
+  diverged.insert(diverged.end(), o.diverged.begin(), o.diverged.end());
   sort_failures();
 }
 
 void RunSums::sort_failures() {
   std::sort(failures.begin(), failures.end(),
             [](const SampleFailure& a, const SampleFailure& b) { return a.index < b.index; });
+  std::sort(diverged.begin(), diverged.end());
 }
 
 void RunSums::clear() {
@@ -258,6 +317,8 @@ void RunSums::clear() {
     k.report_de.clear();
     k.P_hat.clear();
     k.report_P_hat.clear();
+    k.nees = NeesSums{};
+    for (NeesSums& b : k.nees_blocks) b = NeesSums{};
   }
   for (ManeuverSums& m : maneuvers) {
     m.commanded.clear();
@@ -271,12 +332,14 @@ void RunSums::clear() {
   }
   for (CounterSums& c : counters) c = CounterSums{};
   failures.clear();
+  diverged.clear();
 }
 
 bool RunSums::same_shape(const RunSums& o) const {
   if (dx0.dim() != o.dx0.dim() || de0.dim() != o.de0.dim() ||
       key_times.size() != o.key_times.size() || maneuvers.size() != o.maneuvers.size() ||
-      grid.size() != o.grid.size() || counters.size() != o.counters.size()) {
+      grid.size() != o.grid.size() || counters.size() != o.counters.size() ||
+      nav_blocks != o.nav_blocks) {
     return false;
   }
   for (std::size_t k = 0; k < key_times.size(); ++k) {
@@ -294,6 +357,11 @@ void RunSums::write(BinaryWriter& w) const {
   w.i64(samples);
   dx0.write(w);
   de0.write(w);
+  w.u64(nav_blocks.size());
+  for (const auto& [offset, size] : nav_blocks) {
+    w.i64(offset);
+    w.i64(size);
+  }
   w.u64(key_times.size());
   for (const KeyTimeSums& k : key_times) {
     k.dx.write(w);
@@ -304,6 +372,8 @@ void RunSums::write(BinaryWriter& w) const {
     k.report_de.write(w);
     write_matrix(w, k.P_hat);
     write_matrix(w, k.report_P_hat);
+    write_nees(w, k.nees);
+    for (const NeesSums& b : k.nees_blocks) write_nees(w, b);
   }
   w.u64(maneuvers.size());
   for (const ManeuverSums& m : maneuvers) {
@@ -319,25 +389,42 @@ void RunSums::write(BinaryWriter& w) const {
   }
   w.u64(counters.size());
   for (const CounterSums& c : counters) {
-    w.f64(c.total);
+    write_sum(w, c.total);
     w.i64(c.samples_with_any);
     w.f64(c.max);
   }
   w.u64(failures.size());
   for (const SampleFailure& f : failures) write_failure(w, f);
+  w.u64(diverged.size());
+  for (const long i : diverged) w.i64(i);
 }
 
 RunSums RunSums::read(BinaryReader& r) {
   if (r.u64() != kSumsMagic) throw std::runtime_error("not a lincov-mc sums encoding");
   const std::uint64_t version = r.u64();
   if (version != kSumsVersion) {
-    throw std::runtime_error("sums encoding version " + std::to_string(version) + ", expected " +
-                             std::to_string(kSumsVersion));
+    throw std::runtime_error(
+        "sums encoding version " + std::to_string(version) + ", expected " +
+        std::to_string(kSumsVersion) +
+        (version < kSumsVersion
+             ? " (written by an older lincov-mc, before the NEES/NIS consistency sums: rerun the "
+               "shard with this version; shards of different versions cannot be merged)"
+             : " (written by a newer lincov-mc)"));
   }
   RunSums s;
   s.samples = r.i64();
   s.dx0 = MomentSums::read(r);
   s.de0 = MomentSums::read(r);
+  const std::uint64_t nb = r.u64();
+  if (nb > 100000) throw std::runtime_error("sums: implausible navigation block count");
+  for (std::uint64_t b = 0; b < nb; ++b) {
+    const std::int64_t offset = r.i64();
+    const std::int64_t size = r.i64();
+    if (offset < 0 || size < 0 || offset + size > s.de0.dim()) {
+      throw std::runtime_error("sums: a navigation block outside the state");
+    }
+    s.nav_blocks.emplace_back(offset, size);
+  }
   const std::uint64_t nk = r.u64();
   if (nk > 1000000) throw std::runtime_error("sums: implausible key-time count");
   for (std::uint64_t k = 0; k < nk; ++k) {
@@ -350,6 +437,8 @@ RunSums RunSums::read(BinaryReader& r) {
     t.report_de = MomentSums::read(r);
     t.P_hat = read_matrix(r);
     t.report_P_hat = read_matrix(r);
+    t.nees = read_nees(r);
+    for (std::uint64_t b = 0; b < nb; ++b) t.nees_blocks.push_back(read_nees(r));
     s.key_times.push_back(std::move(t));
   }
   const std::uint64_t nm = r.u64();
@@ -374,7 +463,7 @@ RunSums RunSums::read(BinaryReader& r) {
   if (nc > 100000) throw std::runtime_error("sums: implausible counter count");
   for (std::uint64_t c = 0; c < nc; ++c) {
     CounterSums t;
-    t.total = r.f64();
+    t.total = read_sum(r);
     t.samples_with_any = r.i64();
     t.max = r.f64();
     s.counters.push_back(t);
@@ -382,6 +471,9 @@ RunSums RunSums::read(BinaryReader& r) {
   const std::uint64_t nf = r.u64();
   if (nf > 100000000) throw std::runtime_error("sums: implausible failure count");
   for (std::uint64_t f = 0; f < nf; ++f) s.failures.push_back(read_failure(r));
+  const std::uint64_t nd = r.u64();
+  if (nd > 100000000) throw std::runtime_error("sums: implausible diverged-sample count");
+  for (std::uint64_t d = 0; d < nd; ++d) s.diverged.push_back(r.i64());
   return s;
 }
 

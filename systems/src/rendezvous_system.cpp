@@ -445,7 +445,7 @@ core::ClosedLoopState RendezvousSystem::reference_initial_state() const {
   s.x = x;
   s.x_hat = map_to_nav(x);
   s.P_hat = flight_initial_covariance();
-  s.discrete = VectorXd::Zero(1);  // (0): measurements rejected by the residual gate
+  s.discrete = flight::zero_update_counters(timeline().sensor_names.size());  // counter_names()
   return s;
 }
 
@@ -699,7 +699,7 @@ void RendezvousSystem::measure_and_update(core::ClosedLoopState& s, int sensor,
   } else {
     s.x_hat = x_upd;
   }
-  if (!out.accepted && s.discrete.size() > 0) s.discrete(0) += 1.0;
+  flight::count_update(s.discrete, sensor, out);
 }
 
 Vector3d RendezvousSystem::dv_command(const VectorXd& x_hat, double t_s, int maneuver) const {

@@ -295,7 +295,7 @@ core::ClosedLoopState TranslationalSystem::reference_initial_state() const {
   }
   s.x_hat = map_to_nav(s.x);
   s.P_hat = flight_initial_covariance();
-  s.discrete = VectorXd::Zero(1);  // (0): measurements rejected by the residual gate
+  s.discrete = flight::zero_update_counters(timeline().sensor_names.size());  // counter_names()
   return s;
 }
 
@@ -318,18 +318,21 @@ MatrixXd TranslationalSystem::vehicle_covariance(const TranslationalOptions& e,
 
 MatrixXd TranslationalSystem::initial_dispersion_covariance() const {
   // kCw: the chaser blocks are the relative LVLH state itself.
-  const MatrixXd V = vehicle_covariance(truth_sigma_, truth_sigma_.sigma_rel_r_m, truth_sigma_.sigma_rel_v_m_per_s,
-                                        truth_sigma_.dynamics == truth::TranslationalDynamics::kCw);
+  const MatrixXd V =
+      vehicle_covariance(truth_sigma_, truth_sigma_.sigma_rel_r_m, truth_sigma_.sigma_rel_v_m_per_s,
+                         truth_sigma_.dynamics == truth::TranslationalDynamics::kCw);
   MatrixXd D = MatrixXd::Zero(TI::kSize, TI::kSize);
   D.topLeftCorner<12, 12>() = V;
   for (int i = 0; i < 3; ++i) {
-    D(TI::kDvScale + i, TI::kDvScale + i) = truth_sigma_.sigma_dv_scale * truth_sigma_.sigma_dv_scale;
+    D(TI::kDvScale + i, TI::kDvScale + i) =
+        truth_sigma_.sigma_dv_scale * truth_sigma_.sigma_dv_scale;
     D(TI::kDvMisalign + i, TI::kDvMisalign + i) =
         truth_sigma_.sigma_dv_misalign_rad * truth_sigma_.sigma_dv_misalign_rad;
     D(TI::kDvBias + i, TI::kDvBias + i) =
         truth_sigma_.sigma_dv_bias_m_per_s * truth_sigma_.sigma_dv_bias_m_per_s;
   }
-  D(TI::kRangeBias, TI::kRangeBias) = truth_sigma_.sigma_range_bias_m * truth_sigma_.sigma_range_bias_m;
+  D(TI::kRangeBias, TI::kRangeBias) =
+      truth_sigma_.sigma_range_bias_m * truth_sigma_.sigma_range_bias_m;
   for (int i = 0; i < 2; ++i) {
     D(TI::kAngleBias + i, TI::kAngleBias + i) =
         truth_sigma_.sigma_angle_bias * truth_sigma_.sigma_angle_bias;
@@ -342,8 +345,8 @@ MatrixXd TranslationalSystem::flight_initial_covariance() const {
   // The filter's prior: the object's state known as dispersed (the paper's Eq. 82 object block),
   // the relative state to the knowledge σ in LVLH; as (object, chaser) inertial, then mapped to
   // (object, chaser − object).
-  const MatrixXd V =
-      vehicle_covariance(options_, options_.sigma_knowledge_r_m, options_.sigma_knowledge_v_m_per_s, false);
+  const MatrixXd V = vehicle_covariance(options_, options_.sigma_knowledge_r_m,
+                                        options_.sigma_knowledge_v_m_per_s, false);
   MatrixXd A = MatrixXd::Identity(12, 12);
   A.block<6, 6>(6, 0) = -MatrixXd::Identity(6, 6);
   MatrixXd P = MatrixXd::Zero(NI::kSize, NI::kSize);
@@ -459,15 +462,18 @@ void TranslationalSystem::propagate(core::ClosedLoopState& s, double t_end_s,
       }
     }
     const double sd_f = std::sqrt(markov_qd(options_.tau_dv_s, dt, truth_sigma_.sigma_dv_scale));
-    const double sd_e = std::sqrt(markov_qd(options_.tau_dv_s, dt, truth_sigma_.sigma_dv_misalign_rad));
-    const double sd_b = std::sqrt(markov_qd(options_.tau_dv_s, dt, truth_sigma_.sigma_dv_bias_m_per_s));
+    const double sd_e =
+        std::sqrt(markov_qd(options_.tau_dv_s, dt, truth_sigma_.sigma_dv_misalign_rad));
+    const double sd_b =
+        std::sqrt(markov_qd(options_.tau_dv_s, dt, truth_sigma_.sigma_dv_bias_m_per_s));
     for (int i = 0; i < 3; ++i) {
       x(TI::kDvScale + i) += sd_f * w(12 + i);
       x(TI::kDvMisalign + i) += sd_e * w(15 + i);
       x(TI::kDvBias + i) += sd_b * w(18 + i);
     }
     x(TI::kRangeBias) +=
-        std::sqrt(markov_qd(options_.tau_range_bias_s, dt, truth_sigma_.sigma_range_bias_m)) * w(21);
+        std::sqrt(markov_qd(options_.tau_range_bias_s, dt, truth_sigma_.sigma_range_bias_m)) *
+        w(21);
     const double sd_a =
         std::sqrt(markov_qd(options_.tau_angle_bias_s, dt, truth_sigma_.sigma_angle_bias));
     x(TI::kAngleBias) += sd_a * w(22);
@@ -481,7 +487,7 @@ void TranslationalSystem::propagate(core::ClosedLoopState& s, double t_end_s,
   core::symmetrize(s.P_hat);
 }
 
-void TranslationalSystem::measure_and_update(core::ClosedLoopState& s, int /*sensor*/,
+void TranslationalSystem::measure_and_update(core::ClosedLoopState& s, int sensor,
                                              core::RandomDraws* draws) const {
   if (!measurements_enabled_) return;
   const int k = measurement_index(s.t_s);
@@ -511,7 +517,7 @@ void TranslationalSystem::measure_and_update(core::ClosedLoopState& s, int /*sen
   const flight::UpdateOutcome out =
       flight::gated_update(nav_layout(), s.x_hat, s.P_hat, VectorXd(z - z_hat), H, R,
                            flight::gate_probability_of_sigma(options_.residual_gate_sigma));
-  if (!out.accepted && s.discrete.size() > 0) s.discrete(0) += 1.0;
+  flight::count_update(s.discrete, sensor, out);
 }
 
 core::ManeuverResult TranslationalSystem::maneuver(core::ClosedLoopState& s, int maneuver,
@@ -673,8 +679,7 @@ core::ManeuverJacobians TranslationalSystem::maneuver_jacobians(const core::Clos
     dv_app_du = B.dv_app_du;
     dv_app_w = B.dv_app_w;
   }
-  const double sw2 =
-      truth_sigma_.sigma_dv_noise_m_per_s * truth_sigma_.sigma_dv_noise_m_per_s;
+  const double sw2 = truth_sigma_.sigma_dv_noise_m_per_s * truth_sigma_.sigma_dv_noise_m_per_s;
   if (source == core::JacobianSource::kAutodiff) {
     const VectorXd& xh = ref.x_hat;
     auto dh_x = [&dv_com](const auto& v) {

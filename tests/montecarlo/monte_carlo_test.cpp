@@ -378,13 +378,15 @@ TEST(MonteCarlo, CountersReachTheRunAndCountWhatTheySay) {
     updates += e.kind == core::EventKind::kMeasurement;
   const long N = 500;
   const MonteCarloRun run = run_monte_carlo(toy, options(0, N, 2));
-  ASSERT_EQ(run.counter_names, std::vector<std::string>{"residuals_beyond_3sigma"});
-  ASSERT_EQ(run.counters.size(), 1u);
+  ASSERT_EQ(run.counter_names,
+            (std::vector<std::string>{"residuals_beyond_3sigma", "nis_sum.position_sensor",
+                                      "nis_dof.position_sensor"}));
+  ASSERT_EQ(run.counters.size(), 3u);
   const CounterSummary& c = run.counters.front();
   double sum = 0.0, max = 0.0;
   long with_any = 0;
   for (const SampleRecord& r : run.samples) {
-    ASSERT_EQ(r.counters.size(), 1);
+    ASSERT_EQ(r.counters.size(), 3);
     sum += r.counters(0);
     max = std::max(max, r.counters(0));
     with_any += r.counters(0) > 0.0;

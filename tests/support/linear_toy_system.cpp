@@ -57,7 +57,7 @@ core::ClosedLoopState LinearToySystem::reference_initial_state() const {
   s.x = Eigen::Vector3d(options_.p0_m, options_.v0_m_per_s, 0.0);
   s.x_hat = map_to_nav(s.x);
   s.P_hat = initial_knowledge_covariance();
-  s.discrete = Eigen::VectorXd::Zero(1);  // (0): residuals beyond 3σ
+  s.discrete = Eigen::VectorXd::Zero(3);  // counter_names()
   return s;
 }
 
@@ -108,6 +108,10 @@ void LinearToySystem::measure_and_update(core::ClosedLoopState& s, int /*sensor*
   const double residual = z - s.x_hat(0);
   const double predicted_variance = (H * s.P_hat * H.transpose())(0, 0) + R(0, 0);
   if (s.discrete.size() > 0 && residual * residual > 9.0 * predicted_variance) s.discrete(0) += 1.0;
+  if (s.discrete.size() > 2) {
+    s.discrete(1) += residual * residual / predicted_variance;  // NIS, m = 1
+    s.discrete(2) += 1.0;
+  }
   s.x_hat += K * residual;
   s.P_hat = core::joseph_update(s.P_hat, K, H, R);
 }

@@ -51,8 +51,12 @@ class LinearToySystem final : public core::ClosedLoopSystem {
   const core::EventTimeline& timeline() const override { return timeline_; }
   std::vector<std::string> noise_streams() const override;
   /// discrete(0): updates whose residual exceeded 3σ of its predicted variance ĤP̂Ĥᵀ + R̂ (only
-  /// counted; the update is applied).
-  std::vector<std::string> counter_names() const override { return {"residuals_beyond_3sigma"}; }
+  /// counted; the update is applied); (1), (2): Σ NIS and Σ dim r of the position sensor
+  /// (core::kNisSumCounterPrefix: the Monte Carlo's NIS check).
+  std::vector<std::string> counter_names() const override {
+    return {"residuals_beyond_3sigma", std::string(core::kNisSumCounterPrefix) + "position_sensor",
+            std::string(core::kNisDofCounterPrefix) + "position_sensor"};
+  }
   std::vector<std::string> dv_labels() const override { return {"x"}; }
 
   core::ClosedLoopState reference_initial_state() const override;

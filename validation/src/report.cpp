@@ -294,6 +294,66 @@ std::string verdict_box(const Comparison& c) {
   return h.str();
 }
 
+/// The filter-consistency section (montecarlo/consistency.hpp): average NEES per key time (whole
+/// navigation state, then per block) against its 99 % χ² band, NIS per sensor, diverged samples.
+std::string consistency_section(const montecarlo::ConsistencySummary& c) {
+  std::ostringstream h;
+  h << "<h2 id=\"consistency\">Filter consistency</h2><p>Is P̂ honest? NEES ε = δeᵀP̂⁺δe of each "
+       "sample's navigation error against its own P̂ (rank n, states with zero variance left "
+       "out), averaged over the N samples: for a consistent filter N·ε̄ ~ χ²(Σn), band "
+       "[χ²⁻¹(0.005; Σn), χ²⁻¹(0.995; Σn)]/N. <i>optimistic</i>: errors larger than P̂ says; "
+       "<i>pessimistic</i>: smaller. Overall: "
+    << (c.consistent() ? "consistent" : "NOT consistent") << ".</p>";
+  h << "<table><thead><tr><th class=\"l\">key time</th><th>t [s]</th><th class=\"l\">block"
+       "</th><th>NEES ε̄</th><th>n̄</th><th>99 % band</th><th class=\"l\">verdict</th>"
+       "<th>samples beyond 1 − 10⁻⁶</th></tr></thead><tbody>\n";
+  const auto row = [&](const montecarlo::NeesKeyTime& k, const montecarlo::NeesRow& r) {
+    const bool fail = r.verdict != "consistent" && r.verdict != "no data";
+    h << "<tr" << (fail ? " class=\"fail\"" : "") << "><td class=\"l\">" << html_escape(k.name)
+      << "</td><td>" << fmt(k.t_s) << "</td><td class=\"l\">"
+      << (r.block.empty() ? std::string("(all)") : html_escape(r.block)) << "</td><td>"
+      << fmt(r.mean, "%.4g") << "</td><td>" << fmt(r.mean_dof, "%.3g") << "</td><td>"
+      << fmt(r.band.low, "%.4g") << "–" << fmt(r.band.high, "%.4g") << "</td><td class=\"l\">"
+      << r.verdict << "</td><td>" << r.beyond_threshold << "</td></tr>\n";
+  };
+  for (const montecarlo::NeesKeyTime& k : c.nees) row(k, k.all);
+  h << "</tbody></table><details><summary>NEES per navigation block</summary><table><thead><tr>"
+       "<th class=\"l\">key time</th><th>t [s]</th><th class=\"l\">block</th><th>NEES ε̄</th>"
+       "<th>n̄</th><th>99 % band</th><th class=\"l\">verdict</th><th>samples beyond</th></tr>"
+       "</thead><tbody>\n";
+  for (const montecarlo::NeesKeyTime& k : c.nees) {
+    for (const montecarlo::NeesRow& b : k.blocks) row(k, b);
+  }
+  h << "</tbody></table></details>";
+  if (c.nis.empty()) {
+    h << "<p>NIS: the system reports no innovation sums.</p>";
+  } else {
+    h << "<p>NIS νᵀS⁻¹ν per sensor over every update (gated out or not), per degree of freedom "
+         "Σν/Σm; band [χ²⁻¹(0.005; M), χ²⁻¹(0.995; M)]/M, M = Σm.</p><table><thead><tr>"
+         "<th class=\"l\">sensor</th><th>Σm</th><th>NIS/dof</th><th>99 % band</th>"
+         "<th class=\"l\">verdict</th></tr></thead><tbody>\n";
+    for (const montecarlo::NisRow& r : c.nis) {
+      const bool fail = r.verdict != "consistent" && r.verdict != "no data";
+      h << "<tr" << (fail ? " class=\"fail\"" : "") << "><td class=\"l\">" << html_escape(r.sensor)
+        << "</td><td>" << fmt(r.dof_sum, "%.0f") << "</td><td>" << fmt(r.mean_per_dof, "%.4g")
+        << "</td><td>" << fmt(r.band.low, "%.4g") << "–" << fmt(r.band.high, "%.4g")
+        << "</td><td class=\"l\">" << r.verdict << "</td></tr>\n";
+    }
+    h << "</tbody></table>";
+  }
+  h << "<p>Diverged samples (NEES beyond χ²⁻¹(1 − 10⁻⁶; n) at some key time; kept in every "
+       "statistic): "
+    << c.diverged_samples.size();
+  if (!c.diverged_samples.empty()) {
+    h << " — indices";
+    const std::size_t shown = std::min<std::size_t>(c.diverged_samples.size(), 50);
+    for (std::size_t i = 0; i < shown; ++i) h << ' ' << c.diverged_samples[i];
+    if (shown < c.diverged_samples.size()) h << " … (all in montecarlo.json)";
+  }
+  h << ".</p>\n";
+  return h.str();
+}
+
 /// The scenario and run table; `c` null for LinCov alone (no Monte Carlo rows).
 std::string setup_table(const std::string& scenario, const Comparison* c, double lincov_time_s,
                         const ReportData& data) {
@@ -423,7 +483,9 @@ std::string html_report(const Comparison& c, const core::EngineResults& lincov,
     << (data.plan ? "<a href=\"#plan\">plan options</a>" : "")
     << (data.error_vs_range.empty() ? "" : "<a href=\"#range\">error against range</a>")
     << "<a href=\"#ratios\">σ ratio table</a><a href=\"#blocks\">block and mean tests</a><a "
-       "href=\"#correlations\">correlations</a></nav>\n";
+       "href=\"#correlations\">correlations</a>"
+    << (data.consistency != nullptr ? "<a href=\"#consistency\">filter consistency</a>" : "")
+    << "</nav>\n";
   h << setup_table(c.scenario, &c, c.lincov_time_s, data);
 
   const bool gnuplot_ok = gnuplot_available(options.gnuplot);
@@ -444,6 +506,7 @@ std::string html_report(const Comparison& c, const core::EngineResults& lincov,
        "placeholder=\"e.g. P_true rel.r\"></label> <span id=\"row-count\"></span></div>"
     << row_table(c, false, "ratio-table");
   h << tests_section(c);
+  if (data.consistency != nullptr) h << consistency_section(*data.consistency);
   h << "<script>" << kScript << "</script>\n</body></html>\n";
   return sink.render(h.str());
 }

@@ -192,6 +192,10 @@ struct ArgumentSigmas {
 };
 
 /// The closed-loop system interface. See the file comment.
+/// Counter-name prefixes of the NIS sums (ClosedLoopSystem::counter_names).
+inline constexpr const char* kNisSumCounterPrefix = "nis_sum.";
+inline constexpr const char* kNisDofCounterPrefix = "nis_dof.";
+
 class ClosedLoopSystem {
  public:
   virtual ~ClosedLoopSystem() = default;
@@ -213,7 +217,9 @@ class ClosedLoopSystem {
   /// Names of the event counters the system keeps in ClosedLoopState::discrete: entry i of
   /// `discrete` (i < the returned size) counts the events of that name over a flight, e.g. the
   /// measurements its residual gate rejected. The Monte Carlo reports them per sample and in
-  /// total (docs/montecarlo.md). Default: none.
+  /// total (docs/montecarlo.md). Counters named kNisSumCounterPrefix + sensor and
+  /// kNisDofCounterPrefix + sensor (Σ νᵀS⁻¹ν and Σ dim ν over that sensor's updates) give the
+  /// Monte Carlo's NIS check (montecarlo/consistency.hpp). Default: none.
   virtual std::vector<std::string> counter_names() const { return {}; }
   /// Labels of the Δv components reported per maneuver (e.g. LVLH downrange, crosstrack,
   /// altitude).
@@ -272,8 +278,7 @@ class ClosedLoopSystem {
   /// share of this system's; summed over the groups they are this system's.
   /// @throws std::out_of_range if `group` is not an index of error_sources().
   virtual std::unique_ptr<ClosedLoopSystem> only_source(int group) const {
-    throw std::out_of_range("system '" + name() + "' has no error source " +
-                            std::to_string(group));
+    throw std::out_of_range("system '" + name() + "' has no error source " + std::to_string(group));
   }
   /// S_w and S_η of continuous_jacobians() at `ref` (what the budget asks of every source
   /// system at every step). Default: from continuous_jacobians(); override when cheaper.

@@ -7,6 +7,8 @@
 /// sensitivity Ĥ and the noise R̂ of their sensors and call gated_update().
 
 #include <Eigen/Core>
+#include <string>
+#include <vector>
 
 #include "lincov_mc/core/state_layout.hpp"
 
@@ -16,6 +18,7 @@ namespace lincov_mc::flight {
 struct UpdateOutcome {
   bool accepted = false;  ///< false: residual gated out (or innovation not positive definite)
   double nis = 0.0;       ///< rᵀ(ĤP̂Ĥᵀ + R̂)⁻¹r
+  int dof = 0;            ///< dim r when the NIS was formed (0: innovation not positive definite)
   double gate = 0.0;      ///< the χ² threshold it was compared with
 };
 
@@ -34,5 +37,17 @@ double gate_probability_of_sigma(double k_sigma);
 UpdateOutcome gated_update(const core::StateLayout& nav, Eigen::VectorXd& xh, Eigen::MatrixXd& P,
                            const Eigen::VectorXd& r, const Eigen::MatrixXd& H,
                            const Eigen::MatrixXd& R, double gate_probability);
+
+/// The update counters a system keeps in ClosedLoopState::discrete: (0) measurements the gate
+/// rejected (or whose innovation was not positive definite), then per sensor i (timeline
+/// sensor id) (1 + 2i) Σ NIS and (2 + 2i) Σ dim r over its updates, gated out or not: the
+/// Monte Carlo's NIS check (montecarlo/consistency.hpp). Names for counter_names():
+/// "measurements_gated", core::kNisSumCounterPrefix + sensor, core::kNisDofCounterPrefix + sensor.
+std::vector<std::string> update_counter_names(const std::vector<std::string>& sensor_names);
+/// Zero counters for `sensors` sensors (1 + 2·sensors entries).
+Eigen::VectorXd zero_update_counters(std::size_t sensors);
+/// Counts one update of `sensor` into `discrete` (sized by zero_update_counters()).
+/// @throws std::out_of_range if `discrete` has no entries for the sensor.
+void count_update(Eigen::VectorXd& discrete, int sensor, const UpdateOutcome& out);
 
 }  // namespace lincov_mc::flight

@@ -31,6 +31,11 @@
 /// RunObserver (the sample store, the checkpoint), which may end the run (a signal).
 /// A sample whose flight fails — a non-finite state, an exception from a model — is recorded
 /// (SampleFailure) and left out of the statistics; the run goes on (max_failures).
+///
+/// Filter consistency (consistency.hpp): per sample and key time the NEES of δe against the
+/// sample's own P̂ (whole state and per navigation block) goes into exact sums; the NIS comes
+/// from the system's "nis_sum.<sensor>"/"nis_dof.<sensor>" counters; samples beyond the
+/// divergence threshold are listed and kept in every statistic.
 
 #include <Eigen/Core>
 #include <cstdint>
@@ -43,6 +48,7 @@
 #include "lincov_mc/core/closed_loop_system.hpp"
 #include "lincov_mc/core/engine_results.hpp"
 #include "lincov_mc/core/provenance.hpp"
+#include "lincov_mc/montecarlo/consistency.hpp"
 #include "lincov_mc/montecarlo/exact_sum.hpp"
 #include "lincov_mc/montecarlo/run_sums.hpp"
 #include "lincov_mc/montecarlo/sample_record.hpp"
@@ -187,6 +193,8 @@ struct MonteCarloRun {
   std::vector<DrawCheckRow> draw_check;
   std::vector<std::string> counter_names;  ///< the system's counters (counter_names())
   std::vector<CounterSummary> counters;    ///< per counter, from the samples (reduce_statistics)
+  /// NEES per key time, NIS per sensor, diverged samples (consistency.hpp; reduce_statistics)
+  ConsistencySummary consistency;
 
   /// Samples of the range, flown or not.
   long sample_count() const { return end_sample - first_sample; }
@@ -217,10 +225,11 @@ MonteCarloRun merge_monte_carlo(std::vector<MonteCarloRun> shards, long kept_sam
 /// @throws std::invalid_argument naming the first mismatch, gap or overlap.
 void merge_into(MonteCarloRun& merged, const MonteCarloRun& shard, long kept_samples = 300);
 
-/// Recomputes run.results, run.counters and run.draw_check from run.sums.
+/// Recomputes run.results, run.counters, run.consistency and run.draw_check from run.sums.
 void reduce_statistics(MonteCarloRun& run);
 
-/// The zero sums of `run`'s shape (its layouts, reference events and counters).
+/// The zero sums of `run`'s shape (its layouts, navigation blocks, reference events and
+/// counters).
 RunSums zero_sums(const MonteCarloRun& run);
 
 /// The check of what was drawn for one quantity (see DrawCheckRow); `family_size` rows share the

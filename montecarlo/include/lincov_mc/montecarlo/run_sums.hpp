@@ -15,6 +15,7 @@
 /// below any sampling band for dispersions about the reference).
 
 #include <Eigen/Core>
+#include <utility>
 #include <vector>
 
 #include "lincov_mc/montecarlo/exact_sum.hpp"
@@ -46,10 +47,20 @@ class MomentSums {
   std::vector<ExactSum> s2_;  ///< Σvᵢvⱼ, i ≤ j, row-major upper triangle
 };
 
+/// The NEES of one key time over the samples (consistency.hpp): Σε_i exact, Σn_i and the
+/// samples beyond the divergence threshold (integers: exact in any order).
+struct NeesSums {
+  ExactSum nees;
+  long dof = 0;
+  long beyond_threshold = 0;
+};
+
 /// The sums at one key time.
 struct KeyTimeSums {
   MomentSums dx, dx_hat, de, report_dx, report_dx_hat, report_de;
   ExactSumMatrix P_hat, report_P_hat;
+  NeesSums nees;                      ///< δe against the sample's P̂, whole navigation state
+  std::vector<NeesSums> nees_blocks;  ///< per navigation block (RunSums::nav_blocks)
 };
 
 /// The sums at one maneuver.
@@ -63,9 +74,10 @@ struct GridSums {
   ExactSumMatrix report_P_hat;
 };
 
-/// One event counter over the samples (integers: exact in any order).
+/// One event counter over the samples. Counters may be non-integer (a NIS sum), so the total is
+/// an exact sum; samples_with_any and max are exact in any order.
 struct CounterSums {
-  double total = 0.0;
+  ExactSum total;
   long samples_with_any = 0;
   double max = 0.0;
 };
@@ -79,11 +91,17 @@ struct RunSums {
   std::vector<GridSums> grid;
   std::vector<CounterSums> counters;
   std::vector<SampleFailure> failures;  ///< sorted by index after add(RunSums) / sort_failures()
+  /// Completed samples whose NEES exceeded divergence_threshold() at some key time (indices,
+  /// sorted after add(RunSums) / sort_failures()); they stay in every sum.
+  std::vector<long> diverged;
+  /// The navigation blocks the per-block NEES is taken over: (error offset, error size).
+  std::vector<std::pair<Eigen::Index, Eigen::Index>> nav_blocks;
 
   /// Zero sums of the given shape.
   static RunSums zero(Eigen::Index n, Eigen::Index n_nav, Eigen::Index n_report,
                       std::size_t key_times, const std::vector<Eigen::Index>& dv_sizes,
-                      std::size_t grid_points, std::size_t counters);
+                      std::size_t grid_points, std::size_t counters,
+                      std::vector<std::pair<Eigen::Index, Eigen::Index>> nav_blocks = {});
   /// Adds one completed sample (its covariances included). @throws std::invalid_argument if its
   /// shape is not the sums'.
   void add(const SampleRecord& r);

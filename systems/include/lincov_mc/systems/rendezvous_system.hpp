@@ -42,6 +42,7 @@
 
 #include "lincov_mc/core/closed_loop_system.hpp"
 #include "lincov_mc/core/scenario.hpp"
+#include "lincov_mc/flight/measurement_update.hpp"
 #include "lincov_mc/flight/nav_map.hpp"
 #include "lincov_mc/flight/rendezvous_control.hpp"
 #include "lincov_mc/flight/rendezvous_guidance.hpp"
@@ -167,8 +168,11 @@ class RendezvousSystem final : public core::ClosedLoopSystem {
   const core::StateLayout& report_layout() const override { return report_; }
   const core::EventTimeline& timeline() const override { return timeline_; }
   std::vector<std::string> noise_streams() const override;
-  /// discrete(0): measurements the residual gate rejected.
-  std::vector<std::string> counter_names() const override { return {"measurements_gated"}; }
+  /// flight::update_counter_names(): discrete(0) the measurements the residual gate rejected,
+  /// then per sensor Σ NIS and Σ dim r (the Monte Carlo's NIS check).
+  std::vector<std::string> counter_names() const override {
+    return flight::update_counter_names(timeline().sensor_names);
+  }
   std::vector<std::string> dv_labels() const override;
 
   core::ClosedLoopState reference_initial_state() const override;

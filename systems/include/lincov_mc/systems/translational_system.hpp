@@ -16,6 +16,7 @@
 
 #include "lincov_mc/core/closed_loop_system.hpp"
 #include "lincov_mc/core/scenario.hpp"
+#include "lincov_mc/flight/measurement_update.hpp"
 #include "lincov_mc/flight/translational_nav.hpp"
 #include "lincov_mc/truth/translational.hpp"
 
@@ -117,8 +118,11 @@ class TranslationalSystem final : public core::ClosedLoopSystem {
   const core::StateLayout& report_layout() const override { return report_; }
   const core::EventTimeline& timeline() const override { return timeline_; }
   std::vector<std::string> noise_streams() const override;
-  /// discrete(0): measurements the residual gate rejected.
-  std::vector<std::string> counter_names() const override { return {"measurements_gated"}; }
+  /// flight::update_counter_names(): discrete(0) the measurements the residual gate rejected,
+  /// then per sensor Σ NIS and Σ dim r (the Monte Carlo's NIS check).
+  std::vector<std::string> counter_names() const override {
+    return flight::update_counter_names(timeline().sensor_names);
+  }
   std::vector<std::string> dv_labels() const override;
 
   core::ClosedLoopState reference_initial_state() const override;
@@ -149,9 +153,7 @@ class TranslationalSystem final : public core::ClosedLoopSystem {
   std::optional<core::SecondOrderTerms> measurement_second_order(
       const core::ClosedLoopState& ref, int sensor,
       const core::ArgumentSigmas& sigma) const override;
-  std::vector<std::string> error_sources() const override {
-    return translational_error_sources();
-  }
+  std::vector<std::string> error_sources() const override { return translational_error_sources(); }
   std::unique_ptr<core::ClosedLoopSystem> only_source(int group) const override;
   /// The guidance Δv command over x̂ (argument δx̂).
   std::optional<core::SecondOrderTerms> maneuver_second_order(

@@ -103,6 +103,9 @@ struct ReportData {
   /// the engines' key-time, maneuver and grid order. Null or empty: no sample trajectories,
   /// scatter or histograms (the report says so).
   const std::vector<montecarlo::SampleRecord>* samples = nullptr;
+  /// The Monte Carlo's filter-consistency check (MonteCarloRun::consistency): NEES per key time
+  /// with its χ² band and verdict, NIS per sensor, diverged samples. Null: no section.
+  const montecarlo::ConsistencySummary* consistency = nullptr;
   ScenarioSummary scenario;
   std::map<std::string, BlockAxes> axes;  ///< by report block name; default_block_axes() else
   std::optional<PlanSection> plan;        ///< the `plan` section, if any
