@@ -363,6 +363,45 @@ TEST(HtmlReport, SaysSoWhenGnuplotIsMissing) {
   EXPECT_EQ(html.find("<svg"), std::string::npos);
 }
 
+// The filter-consistency section: a NEES row per key time with its band and verdict (an
+// optimistic one marked failing), the NIS per sensor and the diverged samples by index; absent
+// when no consistency summary is passed.
+TEST(HtmlReport, FilterConsistencySectionShowsNeesNisAndDiverged) {
+  test::Synthetic s;
+  const Comparison c = scaled_comparison(s);
+  ReportOptions options;
+  options.gnuplot = "/nonexistent/gnuplot";
+  montecarlo::ConsistencySummary cs;
+  montecarlo::NeesKeyTime k;
+  k.name = "arrival";
+  k.t_s = 1800.0;
+  k.all.mean = 5.0;
+  k.all.mean_dof = 2.0;
+  k.all.band = montecarlo::mean_chi2_band(1000.0, 500.0);
+  k.all.verdict = montecarlo::consistency_verdict(k.all.mean, k.all.band);
+  cs.nees.push_back(k);
+  montecarlo::NisRow n;
+  n.sensor = "optical_camera";
+  n.dof_sum = 1000.0;
+  n.mean_per_dof = 1.0;
+  n.band = montecarlo::mean_chi2_band(1000.0, 1000.0);
+  n.verdict = montecarlo::consistency_verdict(1.0, n.band);
+  cs.nis.push_back(n);
+  cs.diverged_samples = {17, 4242};
+  ReportData data;
+  data.consistency = &cs;
+  const std::string html = html_report(c, s.lincov, s.mc, s.setup, data, options);
+  EXPECT_NE(html.find("<h2 id=\"consistency\">Filter consistency</h2>"), std::string::npos);
+  EXPECT_NE(html.find("Overall: NOT consistent"), std::string::npos);
+  EXPECT_NE(html.find("<tr class=\"fail\"><td class=\"l\">arrival</td>"), std::string::npos);
+  EXPECT_NE(html.find(">optimistic<"), std::string::npos);
+  EXPECT_NE(html.find(">optical_camera<"), std::string::npos);
+  EXPECT_NE(html.find(">consistent<"), std::string::npos);
+  EXPECT_NE(html.find(": 2 — indices 17 4242."), std::string::npos);
+  const std::string without = html_report(c, s.lincov, s.mc, s.setup, ReportData{}, options);
+  EXPECT_EQ(without.find("id=\"consistency\""), std::string::npos);
+}
+
 TEST(ComparisonOutputs, WritesAllThreeFiles) {
   test::Synthetic s = test::make_synthetic(200, 5);
   const Comparison c = compare(s.lincov, s.mc, s.setup);
