@@ -295,7 +295,7 @@ core::ClosedLoopState TranslationalSystem::reference_initial_state() const {
   }
   s.x_hat = map_to_nav(s.x);
   s.P_hat = flight_initial_covariance();
-  s.discrete = VectorXd::Zero(1);  // (0): measurements rejected by the residual gate
+  s.discrete = flight::zero_update_counters(timeline().sensor_names.size());  // counter_names()
   return s;
 }
 
@@ -487,7 +487,7 @@ void TranslationalSystem::propagate(core::ClosedLoopState& s, double t_end_s,
   core::symmetrize(s.P_hat);
 }
 
-void TranslationalSystem::measure_and_update(core::ClosedLoopState& s, int /*sensor*/,
+void TranslationalSystem::measure_and_update(core::ClosedLoopState& s, int sensor,
                                              core::RandomDraws* draws) const {
   if (!measurements_enabled_) return;
   const int k = measurement_index(s.t_s);
@@ -517,7 +517,7 @@ void TranslationalSystem::measure_and_update(core::ClosedLoopState& s, int /*sen
   const flight::UpdateOutcome out =
       flight::gated_update(nav_layout(), s.x_hat, s.P_hat, VectorXd(z - z_hat), H, R,
                            flight::gate_probability_of_sigma(options_.residual_gate_sigma));
-  if (!out.accepted && s.discrete.size() > 0) s.discrete(0) += 1.0;
+  flight::count_update(s.discrete, sensor, out);
 }
 
 core::ManeuverResult TranslationalSystem::maneuver(core::ClosedLoopState& s, int maneuver,
