@@ -417,8 +417,10 @@ int run_montecarlo_command(const RunOptions& o) {
 /// What the report shows beyond the statistics: the samples and the scenario summary.
 /// `data` with LinCov's validity events for the report's validity section (docs/validity.md).
 lincov_mc::validation::ReportData with_validity(lincov_mc::validation::ReportData data,
-                                                std::vector<lincov_mc::lincov::ValidityEvent> v) {
+                                                std::vector<lincov_mc::lincov::ValidityEvent> v,
+                                                const core::EngineResults* second_order) {
   data.validity = std::move(v);
+  data.second_order = second_order;
   return data;
 }
 
@@ -536,12 +538,13 @@ int run_compare_command(const RunOptions& o) {
   setup.montecarlo_time_s = mc.timing_s;
   auto comparison = lincov_mc::validation::compare(lincov, mc.results, setup);
   lincov_mc::validation::annotate_validity(comparison, lincov.validity);
+  lincov_mc::validation::annotate_second_order(comparison, lincov, lincov.second_order, setup);
 
   lincov_mc::lincov::write_lincov_outputs(lincov, out);
   if (o.montecarlo_dir.empty()) lincov_mc::montecarlo::write_monte_carlo_outputs(mc, out);
   lincov_mc::validation::write_comparison_outputs(
       comparison, lincov, mc.results, setup,
-      with_validity(report_data(scenario, o, v, mc), lincov.validity), out);
+      with_validity(report_data(scenario, o, v, mc), lincov.validity, &lincov.second_order), out);
   provenance.settings["completed_samples"] = mc.completed_samples();
   provenance.settings["failed_samples"] = mc.failed_samples();
   lincov_mc::app::finish_outputs(out, provenance);
@@ -830,8 +833,8 @@ int main(int argc, char** argv) {
   add_force(compare);
   for (CLI::App* cmd : {lincov, compare}) {
     cmd->add_flag("--validity", o.validity,
-                  "LinCov's second-order validity index at every update and burn "
-                  "(docs/validity.md)");
+                  "LinCov's second-order validity index at every update, burn and step, and "
+                  "the σ ratio it predicts per row (docs/validity.md)");
   }
 
   for (CLI::App* cmd : {montecarlo, compare}) {
@@ -862,6 +865,9 @@ int main(int argc, char** argv) {
   plan->add_flag("--autodiff", o.autodiff,
                  "Use Ceres autodiff Jacobians instead of the hand-written ones");
   add_force(plan);
+  plan->add_flag("--validity", o.validity,
+                 "Each option's validity index and the arrival 3σ and Δv its second-order terms "
+                 "predict (docs/validity.md)");
 
   std::vector<std::string> sweep_sets;
   std::vector<std::string> sweep_outputs;
@@ -970,7 +976,7 @@ int main(int argc, char** argv) {
       const core::Scenario scenario = load_run_scenario(o, v);  // checked before any work
       return lincov_mc::app::run_plan_command({o.scenario, o.out_dir, system_request(o, v),
                                                o.filter, o.autodiff, o.force,
-                                               run_provenance("plan", o, v, scenario)});
+                                               run_provenance("plan", o, v, scenario), o.validity});
     }
     if (sweep->parsed()) {
       RunValues v;

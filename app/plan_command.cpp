@@ -54,6 +54,7 @@ int run_plan_command(const PlanCommand& command) {
   lincov::PlanOptions options;
   options.lincov.jacobian_source =
       command.autodiff ? core::JacobianSource::kAutodiff : core::JacobianSource::kHandWritten;
+  options.lincov.validity = command.validity;
   const lincov::PlanResult plan = lincov::run_plan(
       scenario, [&](const core::Scenario& s) { return make_system(s, command.request); }, options);
 
@@ -71,6 +72,10 @@ int run_plan_command(const PlanCommand& command) {
       {"plan", "LinCov of each option; the histories, ellipses and Δv below are option '" +
                    plan.options[shown_option(plan)].name + "'"});
   data.plan = plan_section(plan);
+  if (command.validity) {  // the shown option's validity (--validity)
+    data.validity = shown.validity;
+    data.second_order = &shown.second_order;
+  }
 
   const std::filesystem::path out(command.out_dir);
   core::prepare_output_folder(out, command.force);

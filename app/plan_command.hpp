@@ -20,6 +20,7 @@ struct PlanCommand {
   bool autodiff = false;        ///< --autodiff: Ceres autodiff Jacobians in every LinCov run
   bool force = false;           ///< --force: replace another run's outputs in out_dir
   core::Provenance provenance;  ///< how the run is made (stamped into every output)
+  bool validity = false;        ///< --validity: each option's validity (lincov::PlanValidity)
 };
 
 /// Runs `plan`; @return the exit status (0).

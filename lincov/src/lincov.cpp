@@ -17,6 +17,7 @@
 
 #include "lincov_mc/core/closed_loop_driver.hpp"
 #include "lincov_mc/core/kalman.hpp"
+#include "lincov_mc/core/time_tolerance.hpp"
 
 namespace lincov_mc::lincov {
 
@@ -71,6 +72,9 @@ struct ObserverState {
   std::vector<CachedStep> cache;
   CachedStep scratch;
   core::ManeuverResultStats pending;
+  MatrixXd second_order;  ///< LinCovOptions::validity: ΔC of LinCovResults::second_order
+  core::ManeuverResultStats second_order_pending;
+  double next_step_validity_s = -std::numeric_limits<double>::infinity();
 };
 
 /// The step cache of one covariance (the run's, or an error source's of a budget).
@@ -131,6 +135,10 @@ class LinCovObserver final : public core::FlightObserver {
     const MatrixXd dM = M_ - M_T_;
     C_ = initial_carried(D0, P0, dM);
     check_health(s0.t_s, "initial covariance");
+    if (options_.validity) {
+      dC_ = MatrixXd::Zero(n_ + nh_, n_ + nh_);
+      results_.second_order.engine = "lincov";
+    }
     if (options_.budget) initialize_budget(dM);
   }
 
@@ -160,8 +168,9 @@ class LinCovObserver final : public core::FlightObserver {
 
   /// The carried state, for a checkpoint (run_lincov_until()).
   ObserverState save() const {
-    return {C_,         M_,           M_T_,   M_T_sparse_, start_model_,
-            end_model_, cache_model_, cache_, scratch_,    pending_};
+    return {
+        C_,     M_,       M_T_,     M_T_sparse_, start_model_, end_model_,           cache_model_,
+        cache_, scratch_, pending_, dC_,         dC_pending_,  next_step_validity_s_};
   }
 
   /// Continues from a checkpoint's carried state instead of initialize() (resume_lincov()).
@@ -176,19 +185,31 @@ class LinCovObserver final : public core::FlightObserver {
     cache_ = o.cache;
     scratch_ = o.scratch;
     pending_ = o.pending;
+    dC_ = o.second_order;
+    dC_pending_ = o.second_order_pending;
+    next_step_validity_s_ = o.next_step_validity_s;
   }
 
   void before_step(const core::ClosedLoopState& s, double /*t_end_s*/) override {
     sync_map(s);
     // kMidpoint: the previous step's end is this step's start when no event changed the
     // reference in between; its Jacobians are reused (the M_T-dependent algebra is redone).
+    const auto step_validity = [&](const MatrixXd& F_x) {
+      if (!options_.validity || s.t_s < next_step_validity_s_ - core::kTimeTolerance_s) return;
+      next_step_validity_s_ = s.t_s + options_.validity_step_every_s;
+      if (auto v = propagation_validity(system_, s, F_x, C_, M_T_, M_)) {
+        results_.validity.push_back(std::move(*v));
+      }
+    };
     if (end_jacobians_valid_ && same_state(s, end_state_)) {
       assemble(end_jacobians_, start_model_);
       if (!tracks_.empty()) start_F_hat_y_ = end_jacobians_.F_hat_y;
+      step_validity(end_jacobians_.F_x);
     } else {
       const core::ContinuousJacobians J = jacobians(s);
       assemble(J, start_model_);
       if (!tracks_.empty()) start_F_hat_y_ = J.F_hat_y;
+      step_validity(J.F_x);
     }
     end_jacobians_valid_ = false;
     for (SourceTrack& t : tracks_) source_noise(t, s, start_F_hat_y_, t.Q_c);
@@ -216,10 +237,10 @@ class LinCovObserver final : public core::FlightObserver {
     }
     const CachedStep& d = discretize(start_model_, dt);
     propagate(d, C_);
-    if (!tracks_.empty()) {
-      // Each source alone through the run's own Φ (exactly: the shares then close to the
-      // round-off of the sum, even on quantities that are small differences of large states),
-      // plus the source's own Q_d.
+    if (!tracks_.empty() || options_.validity) {
+      // Each source alone, and the second-order covariance, through the run's own Φ (exactly:
+      // the shares then close to the round-off of the sum, even on quantities that are small
+      // differences of large states), plus the source's own Q_d.
       phi_only_.dt_s = d.dt_s;
       if (options_.exploit_structure) {
         phi_only_.structured = d.structured;
@@ -229,6 +250,7 @@ class LinCovObserver final : public core::FlightObserver {
         phi_only_.Phi = d.Phi;
         phi_only_.Q_d.setZero(d.Q_d.rows(), d.Q_d.cols());
       }
+      if (options_.validity) propagate(phi_only_, dC_);
       for (SourceTrack& t : tracks_) {
         propagate(phi_only_, t.C);
         if (t.Q_c.isZero(0.0)) continue;
@@ -265,14 +287,19 @@ class LinCovObserver final : public core::FlightObserver {
     expect_size(J.H_hat_xhat, nz, nh_, where, "H_hat_xhat", "n_z x nav n");
     expect_size(J.R_nu, nz, nz, where, "R_nu", "n_z x n_z");
     expect_size(J.K_hat, nh_, nz, where, "K_hat", "nav n x n_z");
+    // The second-order terms as a noise of their own variance (zero where the system gives
+    // none): ΔC goes through the same 𝓐 and K̂ as C (LinCovResults::second_order).
+    MatrixXd R_second = MatrixXd::Zero(nz, nz);
     if (options_.validity) {
       if (auto v = measurement_validity(system_, s, sensor, J.R_nu, C_, M_T_, M_)) {
+        R_second.diagonal() = v->variance;
         results_.validity.push_back(std::move(*v));
       }
     }
     MatrixXd L(nz, n_ + nh_);
     L << J.H_x - J.H_hat_xhat * M_T_sparse_, -J.H_hat_xhat;
     update(C_, L, J.K_hat, J.R_nu);
+    if (options_.validity) update(dC_, L, J.K_hat, R_second);
     check_health(s.t_s, "after measurement '" + name_of(timeline_.sensor_names, sensor) + "'");
     for (SourceTrack& t : tracks_) {
       const MatrixXd R = t.system->measurement_noise(s, sensor);
@@ -340,9 +367,19 @@ class LinCovObserver final : public core::FlightObserver {
     pending_.dv_applied_cov = (L_app * C_) * L_app.transpose() + J.dv_app_noise;
     core::symmetrize(pending_.dv_applied_cov);
     pending_.dv_commanded_mean = VectorXd::Zero(ndv);
+    // The command's second-order term as an error δu of variance var[q] added to Δu (zero where
+    // the system gives none).
+    MatrixXd V_second = MatrixXd::Zero(ndu, ndu);
     if (options_.validity) {
       if (auto v =
               maneuver_validity(system_, s, maneuver, pending_.dv_commanded_cov, C_, M_T_, M_)) {
+        if (v->variance.size() != ndu) {
+          throw std::invalid_argument(
+              "maneuver_second_order(): " + std::to_string(v->variance.size()) +
+              " components, expected n_du = " + std::to_string(ndu) +
+              " (the commanded Δv is Δu, dv_com_xhat = DeltaG_hat_xhat)");
+        }
+        V_second.diagonal() = v->variance;
         results_.validity.push_back(std::move(*v));
       }
     }
@@ -387,6 +424,28 @@ class LinCovObserver final : public core::FlightObserver {
       t.pending.dv_applied_mean = VectorXd::Zero(ndv);
       apply(t.C, Jg.S_dw, Jg.S_deta);
     }
+    if (options_.validity) {
+      // δΔv_com += δu; δΔv_app += A_u δu with A_u from dv_app_xhat = A_u ΔĜ (least squares:
+      // exact when ΔĜ has full row rank); the state: truth D_Δu δu, carried nav (D̂_Δu − M_T D_Δu)
+      // δu.
+      const MatrixXd A_u = J.DeltaG_hat_xhat.transpose()
+                               .completeOrthogonalDecomposition()
+                               .solve(J.dv_app_xhat.transpose())
+                               .transpose();
+      dC_pending_.name = pending_.name;
+      dC_pending_.t_s = s.t_s;
+      dC_pending_.dv_commanded_cov = (L_com * dC_) * L_com.transpose() + V_second;
+      core::symmetrize(dC_pending_.dv_commanded_cov);
+      dC_pending_.dv_applied_cov =
+          (L_app * dC_) * L_app.transpose() + (A_u * V_second) * A_u.transpose();
+      core::symmetrize(dC_pending_.dv_applied_cov);
+      dC_pending_.dv_commanded_mean = VectorXd::Zero(ndv);
+      dC_pending_.dv_applied_mean = VectorXd::Zero(ndv);
+      MatrixXd N_u(n_ + nh_, ndu);
+      N_u << J.D_du, Dhu_minus;
+      dC_ = (D * dC_) * D.transpose() + (N_u * V_second) * N_u.transpose();
+      core::symmetrize(dC_);
+    }
     apply(C_, J.S_dw, J.S_deta);
     check_health(s.t_s, "after maneuver '" + pending_.name + "'");
   }
@@ -397,6 +456,12 @@ class LinCovObserver final : public core::FlightObserver {
     pending_.dv_applied_reference = result.dv_applied;
     results_.maneuvers.push_back(pending_);
     pending_ = {};
+    if (options_.validity) {
+      dC_pending_.dv_commanded_reference = result.dv_commanded;
+      dC_pending_.dv_applied_reference = result.dv_applied;
+      results_.second_order.maneuvers.push_back(std::move(dC_pending_));
+      dC_pending_ = {};
+    }
     for (std::size_t g = 0; g < tracks_.size(); ++g) {
       SourceTrack& t = tracks_[g];
       t.pending.dv_commanded_reference = result.dv_commanded;
@@ -416,6 +481,11 @@ class LinCovObserver final : public core::FlightObserver {
     const core::ReportJacobians R = report_jacobians(s);
     kt.stats = outputs(s, C_, R);
     results_.key_times.push_back(kt);
+    if (options_.validity) {
+      core::KeyTimeResult second = kt;
+      second.stats = outputs(s, dC_, R);
+      results_.second_order.key_times.push_back(std::move(second));
+    }
     if (!tracks_.empty()) {
       MatrixXd sum = MatrixXd::Zero(C_.rows(), C_.cols());
       for (std::size_t g = 0; g < tracks_.size(); ++g) {
@@ -454,6 +524,7 @@ class LinCovObserver final : public core::FlightObserver {
       return g;
     };
     results_.grid.push_back(point(C_));
+    if (options_.validity) results_.second_order.grid.push_back(point(dC_));
     for (std::size_t g = 0; g < tracks_.size(); ++g) {
       results_.budget[g].grid.push_back(point(tracks_[g].C));
     }
@@ -482,6 +553,10 @@ class LinCovObserver final : public core::FlightObserver {
     for (SourceTrack& t : tracks_) {
       t.C = (T * t.C) * T.transpose();
       core::symmetrize(t.C);
+    }
+    if (options_.validity) {
+      dC_ = (T * dC_) * T.transpose();
+      core::symmetrize(dC_);
     }
     M_T_ = M_;
     M_T_sparse_ = M_T_.sparseView();
@@ -756,6 +831,10 @@ class LinCovObserver final : public core::FlightObserver {
   std::vector<CachedStep> cache_;
   CachedStep scratch_;
   core::ManeuverResultStats pending_;
+  MatrixXd dC_;  ///< LinCovOptions::validity: the second-order covariance ΔC (carried coordinates)
+  core::ManeuverResultStats dC_pending_;
+  /// LinCovOptions::validity_step_every_s: the time of the next propagation step's index
+  double next_step_validity_s_ = -std::numeric_limits<double>::infinity();
   // The budget (LinCovOptions::budget; not carried by a checkpoint).
   std::vector<SourceTrack> tracks_;
   MatrixXd start_F_hat_y_;  ///< F̂_ỹ at the current step's start

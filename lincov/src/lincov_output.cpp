@@ -78,6 +78,49 @@ std::vector<std::string> component_labels(const core::StateLayout& layout) {
   return labels;
 }
 
+namespace {
+
+/// √(1 + ΔC_ii / C_ii) per component (NaN where C_ii is not positive): the σ ratio the
+/// second-order terms predict (LinCovResults::second_order).
+Eigen::VectorXd predicted_ratio(const Eigen::MatrixXd& C, const Eigen::MatrixXd& dC) {
+  Eigen::VectorXd out(C.rows());
+  for (Eigen::Index i = 0; i < C.rows(); ++i) {
+    out(i) = C(i, i) > 0.0 ? std::sqrt(std::max(1.0 + dC(i, i) / C(i, i), 0.0))
+                           : std::numeric_limits<double>::quiet_NaN();
+  }
+  return out;
+}
+
+/// lincov.json validity.predicted_sigma_ratio (docs/outputs.md).
+json predicted_ratio_json(const LinCovResults& r) {
+  json keys = json::array();
+  for (std::size_t k = 0; k < r.key_times.size() && k < r.second_order.key_times.size(); ++k) {
+    const core::CovarianceSet& c = r.key_times[k].stats;
+    const core::CovarianceSet& d = r.second_order.key_times[k].stats;
+    keys.push_back({{"name", r.key_times[k].name},
+                    {"t_s", r.key_times[k].t_s},
+                    {"D_true", to_json(predicted_ratio(c.report_D_true, d.report_D_true))},
+                    {"D_nav", to_json(predicted_ratio(c.report_D_nav, d.report_D_nav))},
+                    {"P_true", to_json(predicted_ratio(c.report_P_true, d.report_P_true))}});
+  }
+  json maneuvers = json::array();
+  for (std::size_t m = 0; m < r.maneuvers.size() && m < r.second_order.maneuvers.size(); ++m) {
+    const core::ManeuverResultStats& c = r.maneuvers[m];
+    const core::ManeuverResultStats& d = r.second_order.maneuvers[m];
+    maneuvers.push_back(
+        {{"name", c.name},
+         {"t_s", c.t_s},
+         {"labels", r.dv_labels},
+         {"commanded", to_json(predicted_ratio(c.dv_commanded_cov, d.dv_commanded_cov))},
+         {"applied", to_json(predicted_ratio(c.dv_applied_cov, d.dv_applied_cov))}});
+  }
+  return {{"components", component_labels(r.report_layout)},
+          {"key_times", std::move(keys)},
+          {"maneuvers", std::move(maneuvers)}};
+}
+
+}  // namespace
+
 json lincov_json(const LinCovResults& r) {
   json doc;
   doc["format"] = "lincov-mc/lincov";
@@ -163,7 +206,21 @@ json lincov_json(const LinCovResults& r) {
   doc["grid"] = {{"t_s", std::move(t)}, {"components", labels}, {"sigma", std::move(hist)}};
   if (!r.validity.empty()) {
     json events = json::array();
+    const std::vector<std::string> names = component_labels(r.truth_layout);
     for (const ValidityEvent& e : r.validity) {
+      if (e.kind == ValidityEvent::Kind::kPropagation) {
+        // One per covariance step: the largest component only (docs/outputs.md).
+        events.push_back({{"kind", to_string(e.kind)},
+                          {"name", e.name},
+                          {"t_s", e.t_s},
+                          {"argument", to_string(e.argument)},
+                          {"max_index", e.max_index},
+                          {"component", e.max_component >= 0 && static_cast<std::size_t>(
+                                                                    e.max_component) < names.size()
+                                            ? json(names[e.max_component])
+                                            : json(nullptr)}});
+        continue;
+      }
       events.push_back({{"kind", to_string(e.kind)},
                         {"name", e.name},
                         {"t_s", e.t_s},
@@ -174,6 +231,9 @@ json lincov_json(const LinCovResults& r) {
                         {"max_index", e.max_index}});
     }
     doc["validity"] = {{"threshold", kValidityThreshold}, {"events", std::move(events)}};
+    if (!r.second_order.key_times.empty()) {
+      doc["validity"]["predicted_sigma_ratio"] = predicted_ratio_json(r);
+    }
   }
   return doc;
 }

@@ -189,6 +189,36 @@ PlanOptionResult option_figures(const PlanCandidate& candidate, const LinCovResu
                            "' in its LinCov results");
   }
   o.meets_requirement = meets_requirement(o.arrival_sigma3_m, requirement_sigma3_m);
+  if (!lincov.second_order.key_times.empty()) {
+    PlanValidity v;
+    if (const ValidityEvent* e = largest_before(lincov.validity, arrival_t_s)) {
+      v.max_index = e->max_index;
+      v.event = e->name;
+      v.event_t_s = e->t_s;
+    }
+    const auto k = static_cast<std::size_t>(at_arrival - lincov.key_times.data());
+    const Eigen::Matrix3d d_m2 = lincov.report_layout.error_block(
+        lincov.second_order.key_times.at(k).stats.report_D_true, position_block);
+    for (int i = 0; i < 3; ++i) {
+      const double c = o.arrival_cov_m2(i, i);
+      v.arrival_predicted_ratio(i) = c > 0.0 ? std::sqrt(std::max(0.0, 1.0 + d_m2(i, i) / c)) : 1.0;
+    }
+    v.arrival_sigma3_second_order_m = o.arrival_sigma3_m.cwiseProduct(v.arrival_predicted_ratio);
+    for (std::size_t m = 0; m < lincov.maneuvers.size(); ++m) {
+      if (lincov.maneuvers[m].name != maneuver) continue;
+      const Eigen::MatrixXd& c = lincov.maneuvers[m].dv_applied_cov;
+      const Eigen::MatrixXd& d = lincov.second_order.maneuvers.at(m).dv_applied_cov;
+      for (Eigen::Index i = 0; i < c.rows(); ++i) {
+        if (c(i, i) > 0.0) {
+          v.midcourse_dv_predicted_ratio = std::max(
+              v.midcourse_dv_predicted_ratio, std::sqrt(std::max(0.0, 1.0 + d(i, i) / c(i, i))));
+        }
+      }
+    }
+    v.meets_with_second_order =
+        meets_requirement(v.arrival_sigma3_second_order_m, requirement_sigma3_m);
+    o.validity = v;
+  }
   return o;
 }
 
@@ -406,6 +436,17 @@ ordered_json plan_json(const PlanResult& plan) {
          {"maneuvers", std::move(maneuvers)},
          {"meets_requirement", o.meets_requirement},
          {"lincov_time_s", o.lincov_time_s}});
+    if (o.validity) {
+      const PlanValidity& v = *o.validity;
+      options.back()["validity"] = {
+          {"max_index", v.max_index},
+          {"event", v.event.empty() ? ordered_json() : ordered_json(v.event)},
+          {"event_t_s", v.event.empty() ? ordered_json() : ordered_json(v.event_t_s)},
+          {"arrival_predicted_ratio", axes_json(v.arrival_predicted_ratio)},
+          {"arrival_sigma3_second_order_m", axes_json(v.arrival_sigma3_second_order_m)},
+          {"midcourse_dv_predicted_ratio", v.midcourse_dv_predicted_ratio},
+          {"meets_with_second_order", v.meets_with_second_order}};
+    }
   }
   doc["options"] = std::move(options);
   doc["selected"] =
@@ -441,6 +482,21 @@ std::string plan_table(const PlanResult& plan) {
         o.ellipse_semi_axes_sigma3_m(0), o.ellipse_semi_axes_sigma3_m(1),
         o.ellipse_semi_axes_sigma3_m(2), o.midcourse_dv_sigma3_m_s, o.total_dv_sigma3_m_s,
         o.meets_requirement ? "yes" : "NO", chosen ? "  <- selected" : "");
+  }
+  if (!plan.options.empty() && plan.options.front().validity) {
+    t << fmt::format(
+        "validity (second-order terms, docs/validity.md; the selection uses the first-order "
+        "figures above):\n{:<10} | {:>30} | {:>12} | {:>10} | {}\n",
+        "option", "arrival 3σ with them [m]", "Δv σ ratio", "meets", "largest index (event)");
+    for (const PlanOptionResult& o : plan.options) {
+      const PlanValidity& v = *o.validity;
+      t << fmt::format(
+          "{:<10} | {:>9.3f} {:>10.3f} {:>9.3f} | {:>12.4f} | {:>10} | {:.3g}{}\n", o.name,
+          v.arrival_sigma3_second_order_m(0), v.arrival_sigma3_second_order_m(1),
+          v.arrival_sigma3_second_order_m(2), v.midcourse_dv_predicted_ratio,
+          v.meets_with_second_order ? "yes" : "NO", v.max_index,
+          v.event.empty() ? std::string() : fmt::format(" ({} at {:g} s)", v.event, v.event_t_s));
+    }
   }
   if (plan.selected) {
     t << "selected: " << plan.options[*plan.selected].name

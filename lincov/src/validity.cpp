@@ -80,6 +80,17 @@ VectorXd nav_diagonal(const MatrixXd& C, const MatrixXd& A) {
 
 VectorXd sqrt_nonnegative(const VectorXd& v) { return v.cwiseMax(0.0).cwiseSqrt(); }
 
+void set_max(ValidityEvent& e) {
+  e.max_index = 0.0;
+  e.max_component = -1;
+  for (Eigen::Index i = 0; i < e.index.size(); ++i) {
+    if (e.max_component < 0 || e.index(i) > e.max_index) {
+      e.max_index = e.index(i);
+      e.max_component = static_cast<int>(i);
+    }
+  }
+}
+
 std::string name_of(const std::vector<std::string>& names, int id) {
   if (id >= 0 && static_cast<std::size_t>(id) < names.size()) {
     return names[static_cast<std::size_t>(id)];
@@ -92,7 +103,15 @@ std::string name_of(const std::vector<std::string>& names, int id) {
 }  // namespace
 
 std::string to_string(ValidityEvent::Kind kind) {
-  return kind == ValidityEvent::Kind::kManeuver ? "maneuver" : "measurement";
+  switch (kind) {
+    case ValidityEvent::Kind::kManeuver:
+      return "maneuver";
+    case ValidityEvent::Kind::kPropagation:
+      return "propagation";
+    case ValidityEvent::Kind::kMeasurement:
+      break;
+  }
+  return "measurement";
 }
 
 std::string to_string(core::SecondOrderArgument argument) {
@@ -141,6 +160,7 @@ ValidityEvent validity_of(const core::SecondOrderTerms& terms, const MatrixXd& n
   e.argument = terms.argument;
   e.index = VectorXd::Zero(m);
   e.bias = VectorXd::Zero(m);
+  e.variance = VectorXd::Zero(m);
   e.sigma = sqrt_nonnegative(noise.diagonal());
   for (long i = 0; i < m; ++i) {
     const MatrixXd& H = terms.hessians[static_cast<std::size_t>(i)];
@@ -148,6 +168,7 @@ ValidityEvent validity_of(const core::SecondOrderTerms& terms, const MatrixXd& n
     const double var = 0.5 * HC.cwiseProduct(HC.transpose()).sum();  // ½ tr((HC)²)
     const double mean = 0.5 * HC.trace();
     const double sd = std::sqrt(std::max(var, 0.0));
+    e.variance(i) = sd * sd;
     const double sigma = e.sigma(i);
     if (sigma > 0.0) {
       e.index(i) = sd / sigma;
@@ -157,7 +178,7 @@ ValidityEvent validity_of(const core::SecondOrderTerms& terms, const MatrixXd& n
       e.bias(i) = mean != 0.0 ? std::copysign(std::numeric_limits<double>::infinity(), mean) : 0.0;
     }
   }
-  e.max_index = m > 0 ? e.index.maxCoeff() : 0.0;
+  set_max(e);
   return e;
 }
 
@@ -188,6 +209,33 @@ std::optional<ValidityEvent> maneuver_validity(const core::ClosedLoopSystem& sys
   e.t_s = ref.t_s;
   e.id = maneuver;
   e.name = name_of(system.timeline().maneuver_names, maneuver);
+  return e;
+}
+
+std::optional<ValidityEvent> propagation_validity(const core::ClosedLoopSystem& system,
+                                                  const core::ClosedLoopState& ref,
+                                                  const MatrixXd& F_x, const MatrixXd& C,
+                                                  const MatrixXd& M_T, const MatrixXd& M_x) {
+  const std::optional<core::SecondOrderTerms> terms =
+      system.propagation_second_order(ref, argument_sigmas(C, M_T, M_x));
+  if (!terms) return std::nullopt;
+  const long n = M_T.cols();
+  // diag(F_x D_true F_xᵀ): the variance of the first-order rate F_x δx.
+  const MatrixXd FD = F_x * C.topLeftCorner(n, n);
+  const VectorXd first = FD.cwiseProduct(F_x).rowwise().sum();
+  const MatrixXd noise = MatrixXd(first.cwiseMax(0.0).asDiagonal());
+  ValidityEvent e = validity_of(*terms, noise, C, M_T, M_x);
+  for (Eigen::Index i = 0; i < e.index.size(); ++i) {
+    if (!(e.sigma(i) > 0.0)) {  // no first-order rate to compare with (docs/validity.md)
+      e.index(i) = 0.0;
+      e.bias(i) = 0.0;
+    }
+  }
+  set_max(e);
+  e.kind = ValidityEvent::Kind::kPropagation;
+  e.t_s = ref.t_s;
+  e.id = -1;
+  e.name = "propagation";
   return e;
 }
 

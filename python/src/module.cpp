@@ -667,6 +667,7 @@ Comparison run_compare(const Scenario& s, const py::object& samples, std::uint64
     setup.montecarlo_time_s = run->timing_s;
     c.comparison = val::compare(*lincov, run->results, setup);
     val::annotate_validity(c.comparison, lincov->validity);
+    val::annotate_second_order(c.comparison, *lincov, lincov->second_order, setup);
   }
   c.lincov = std::make_shared<LinCovResults>(lincov);
   c.montecarlo = std::make_shared<MonteCarloResults>(std::move(run), std::nullopt);

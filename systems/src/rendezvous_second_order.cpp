@@ -6,6 +6,7 @@
 
 #include "lincov_mc/core/hessian.hpp"
 #include "lincov_mc/systems/rendezvous_system.hpp"
+#include "lincov_mc/truth/rendezvous_checks.hpp"
 
 namespace lincov_mc::systems {
 
@@ -98,6 +99,31 @@ std::optional<core::SecondOrderTerms> RendezvousSystem::measurement_second_order
   return core::second_order_terms(
       argument,
       core::error_hessian(hh, nav, additive_output(2 * K), ref.x_hat, difference_steps(ekf_sigma)));
+}
+
+std::optional<core::SecondOrderTerms> RendezvousSystem::propagation_second_order(
+    const core::ClosedLoopState& ref, const core::ArgumentSigmas& sigma) const {
+  // The function continuous_jacobians() differentiates for F_x (Eqs. 47–56 with the wheel
+  // torque command reading the gyro of the dispersed truth, x̂ held), in error coordinates.
+  const core::StateLayout& layout = truth_.layout();
+  const Eigen::VectorXd& x = ref.x;
+  const Eigen::VectorXd& xh = ref.x_hat;
+  const flight::AttitudeControlParams& c = options_.control;
+  const Eigen::Vector3d torque =
+      flight::attitude_torque_command<double>(xh, truth_.gyro<double>(x), c);
+  const VectorXd w0 = VectorXd::Zero(truth_.noise_layout().error_size());
+  const VectorXd tangent_bar = truth_.rate_tangent<double>(x, torque, w0);
+  auto f = [&](const auto& xx) {
+    using T = typename std::decay_t<decltype(xx)>::Scalar;
+    const core::Vec3<T> u =
+        flight::attitude_torque_command<T>(VecX<T>(xh.cast<T>()), truth_.gyro<T>(xx), c);
+    const VecX<T> t = truth_.rate_tangent<T>(xx, u, VecX<T>(w0.cast<T>()));
+    return truth::error_rate<T>(layout, xx, t, x, tangent_bar);
+  };
+  return core::second_order_terms(
+      core::SecondOrderArgument::kTruthDispersion,
+      core::error_hessian(f, layout, additive_output(layout.error_size()), x,
+                          difference_steps(sigma.dx)));
 }
 
 }  // namespace lincov_mc::systems

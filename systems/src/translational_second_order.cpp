@@ -44,4 +44,16 @@ std::optional<core::SecondOrderTerms> TranslationalSystem::maneuver_second_order
       core::error_hessian(guid, 3, ref.x_hat, (0.01 * sigma.dx_hat.cwiseMax(0.0)).cwiseMin(1e-3)));
 }
 
+std::optional<core::SecondOrderTerms> TranslationalSystem::propagation_second_order(
+    const core::ClosedLoopState& ref, const core::ArgumentSigmas& sigma) const {
+  // The truth rate of continuous_jacobians()'s F_x (gravity of both vehicles, or CW for the
+  // chaser; the Markov parameters, linear) over the dispersion δx.
+  const truth::TranslationalTruthParams& p = truth_params_;
+  auto f = [&p](const auto& x) { return truth::translational_truth_rate(x, p); };
+  return core::second_order_terms(
+      core::SecondOrderArgument::kTruthDispersion,
+      core::error_hessian(f, static_cast<int>(ref.x.size()), ref.x,
+                          (0.01 * sigma.dx.cwiseMax(0.0)).cwiseMin(1e-3)));
+}
+
 }  // namespace lincov_mc::systems

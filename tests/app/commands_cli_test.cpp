@@ -55,6 +55,58 @@ TEST(CommandsCli, CompareWritesTheComparisonContract) {
   }
 }
 
+// --validity on compare and plan: comparison.json rows carry the predicted σ ratio and whether it
+// is outside the family-wise band (docs/outputs.md), lincov.json the events and the predicted
+// ratios, and plan.json every option's validity; without the flag none of it is written.
+TEST(CommandsCli, ValidityAnnotatesCompareAndPlan) {
+  const fs::path dir = Scratch("validity");
+  const RunResult r = RunCli(std::string("compare scenarios/translational_coast.toml --samples 40 "
+                                         "--threads 2 --quiet --validity --out '") +
+                                 (dir / "cmp").string() + "'",
+                             dir);
+  ASSERT_TRUE(r.status == 0 || r.status == 1) << r.status << "\n" << r.err;
+  const auto c = nlohmann::json::parse(ReadAll(dir / "cmp" / "comparison.json"));
+  const double hi = c["family_wise"]["interval"][1].get<double>();
+  int compared = 0;
+  for (const auto& row : c["rows"]) {
+    if (!row["excluded"].is_null()) continue;
+    ++compared;
+    ASSERT_TRUE(row.contains("predicted_ratio")) << row.dump();
+    const double p = row["predicted_ratio"].get<double>();
+    EXPECT_GE(p, 1.0);  // ΔC is a covariance: it only adds
+    EXPECT_EQ(row["predicted_outside"].get<bool>(), p > hi) << row.dump();
+  }
+  EXPECT_GT(compared, 0);
+  const auto lc = nlohmann::json::parse(ReadAll(dir / "cmp" / "lincov.json"));
+  ASSERT_TRUE(lc["validity"].contains("predicted_sigma_ratio"));
+  EXPECT_EQ(lc["validity"]["predicted_sigma_ratio"]["key_times"].size(), lc["key_times"].size());
+  bool propagation = false;
+  for (const auto& e : lc["validity"]["events"]) propagation |= e["kind"] == "propagation";
+  EXPECT_TRUE(propagation);
+
+  const fs::path scenario = lincov_mc::testing::short_example_a(dir, "[0.5, 1.0, 2.0]");
+  for (const bool validity : {false, true}) {
+    const fs::path out = dir / (validity ? "plan_v" : "plan");
+    const RunResult p =
+        RunCli("plan '" + scenario.string() + "' --error-scale 0.1" +
+                   (validity ? " --validity" : "") + " --out '" + out.string() + "'",
+               dir);
+    ASSERT_EQ(p.status, 0) << p.err;
+    const auto j = nlohmann::json::parse(ReadAll(out / "plan.json"));
+    for (const auto& o : j["options"]) {
+      ASSERT_EQ(o.contains("validity"), validity) << o.dump();
+      if (!validity) continue;
+      for (const char* axis : {"downrange", "crosstrack", "altitude"}) {
+        const double ratio = o["validity"]["arrival_predicted_ratio"][axis].get<double>();
+        EXPECT_GE(ratio, 1.0);
+        EXPECT_NEAR(o["validity"]["arrival_sigma3_second_order_m"][axis].get<double>(),
+                    ratio * o["arrival_sigma3_m"][axis].get<double>(), 1e-9);
+      }
+    }
+    EXPECT_EQ(p.out.find("validity (second-order terms") != std::string::npos, validity);
+  }
+}
+
 // The report `compare` writes, in a real browser (headless Chromium): it loads with no console
 // message, its script ran, and every plot the translational system should have is drawn — the 3σ
 // histories of the two report blocks (rel.r, rel.v) for D_true, D_nav, P_true and P̂, the

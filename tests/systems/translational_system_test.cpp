@@ -373,24 +373,45 @@ TEST(TranslationalSystem, CompareAgreesForSeveralSeedsAndCatchesAWrongNoise) {
 // σ exceeds LinCov's beyond the family-wise band; with every error ×0.1 the second-order term
 // falls 10× against the first-order one and every row agrees: a nonlinearity, not a bug
 // (docs/results.md). N = 1000 each.
+// LinCov's own prediction (validity.md "Predicted σ ratio") is checked on the same runs: at K = 1
+// the row outside is predicted outside and at most 2 of the ~158 rows inside are (measured: 1,
+// the cross-track velocity at `end`); at K = 0.1 no row is predicted outside. Broken once (ΔC not
+// propagated through the steps): rows inside were predicted outside at both K and it failed.
 TEST(TranslationalSystem, CoastNonlinearityShrinksWithTheErrors) {
   TranslationalOptions o = translational_example_a_options();
   o.duration_s = 1900.0;
+  lincov::LinCovOptions lo;
+  lo.validity = true;
   for (double k : {1.0, 0.1}) {
     const TranslationalSystem sys(scale_errors(o, k));
-    const validation::Comparison c =
-        compare_runs(sys, lincov::run_lincov(sys), test::run_mc(sys, 1000, 7), 7,
-                     k == 1.0 ? "coast, errors x1" : "coast, errors x0.1");
+    const lincov::LinCovResults lc = lincov::run_lincov(sys, lo);
+    const montecarlo::MonteCarloRun mc = test::run_mc(sys, 1000, 7);
+    validation::Comparison c =
+        compare_runs(sys, lc, mc, 7, k == 1.0 ? "coast, errors x1" : "coast, errors x0.1");
+    validation::annotate_second_order(
+        c, lc, lc.second_order,
+        validation::make_setup(sys, static_cast<int>(mc.sample_count()), 7, "translational"));
     double end_cross_los = 0.0;
+    bool end_cross_los_predicted = false;
+    int inside_predicted_outside = 0;
+    int predicted_outside = 0;
     for (const auto& r : c.rows) {
       if (r.key_time == "end" && r.matrix == "P_true" && r.block == "rel.r" && r.component == 2) {
         end_cross_los = r.ratio;
+        end_cross_los_predicted = r.predicted_outside;
       }
+      predicted_outside += r.predicted_outside ? 1 : 0;
+      if (r.excluded.empty() && r.inside && r.predicted_outside) ++inside_predicted_outside;
     }
+    std::printf("[ coast ] K = %g: %d rows predicted outside, %d of them inside\n", k,
+                predicted_outside, inside_predicted_outside);
     if (k == 1.0) {
       EXPECT_GT(end_cross_los, c.family_interval.hi);
+      EXPECT_TRUE(end_cross_los_predicted);
+      EXPECT_LE(inside_predicted_outside, 2);
     } else {
       EXPECT_EQ(c.verdict(), "agree");
+      EXPECT_EQ(predicted_outside, 0);
     }
   }
 }

@@ -7,13 +7,16 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Cholesky>
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <filesystem>
+#include <optional>
 #include <random>
 #include <string>
 #include <vector>
 
+#include "../support/forwarding_system.hpp"
 #include "lincov_mc/core/scenario.hpp"
 #include "lincov_mc/lincov/lincov.hpp"
 #include "lincov_mc/lincov/lincov_output.hpp"
@@ -84,21 +87,27 @@ std::vector<MatrixXd> fd_of_hand_jacobian(Jac&& jac, const core::StateLayout& in
 /// Every entry of S H S within `rel` of the largest, S = diag(σ) on the active columns: each
 /// entry weighted by what it contributes to ½ δᵀHδ under the covariance (so a 1/ρ² position
 /// entry counts as much as an attitude one ten million times larger in value).
+/// With `allow_zero`, a component whose Hessians are both zero is skipped (a rate linear in
+/// every argument, as a Markov parameter's), and at least one must be nonzero.
 void expect_hessians_close(const std::vector<MatrixXd>& ad, const std::vector<MatrixXd>& fd,
                            const VectorXd& sigma, const std::vector<int>& active, double rel,
-                           const std::string& what) {
+                           const std::string& what, bool allow_zero = false) {
   ASSERT_EQ(ad.size(), fd.size()) << what;
   VectorXd s(static_cast<long>(active.size()));
   for (std::size_t a = 0; a < active.size(); ++a) s(static_cast<long>(a)) = sigma(active[a]);
+  int nonzero = 0;
   for (std::size_t i = 0; i < ad.size(); ++i) {
     const MatrixXd w_ad = s.asDiagonal() * ad[i] * s.asDiagonal();
     const MatrixXd w_fd = s.asDiagonal() * fd[i] * s.asDiagonal();
     const double scale = w_ad.cwiseAbs().maxCoeff();
+    if (allow_zero && scale == 0.0 && w_fd.cwiseAbs().maxCoeff() == 0.0) continue;
+    ++nonzero;
     ASSERT_GT(scale, 0.0) << what << " component " << i << " has a zero Hessian";
     const double err = (w_ad - w_fd).cwiseAbs().maxCoeff();
     EXPECT_LE(err, rel * scale) << what << " component " << i << ": max |H - H_fd| " << err
                                 << " against max |H| " << scale;
   }
+  EXPECT_GT(nonzero, 0) << what;
 }
 
 // The tolerance: the witness differences the hand-written Jacobian with steps of 3 % of σ, so its
@@ -147,6 +156,28 @@ TEST(Validity, RendezvousMeasurementHessiansMatchDifferencesOfTheHandWrittenJaco
                             kHessianRel, what);
     }
   }
+}
+
+// The truth's closed-loop error rate (propagation steps): its Hessians against differences of
+// the hand-written F_x of continuous_jacobians() (x̂ held, as the system's F_x holds it).
+TEST(Validity, RendezvousPropagationHessiansMatchDifferencesOfTheHandWrittenJacobians) {
+  const RendezvousSystem sys(example_a(core::FilterMode::kEkf));
+  const core::ClosedLoopState s = sys.reference_initial_state();
+  const core::ArgumentSigmas sig = initial_sigmas(sys);
+  const auto terms = sys.propagation_second_order(s, sig);
+  ASSERT_TRUE(terms.has_value());
+  EXPECT_EQ(terms->argument, core::SecondOrderArgument::kTruthDispersion);
+  ASSERT_FALSE(terms->active.empty());
+  ASSERT_EQ(static_cast<int>(terms->hessians.size()), sys.truth_layout().error_size());
+  const auto jac = [&](const VectorXd& x) {
+    core::ClosedLoopState r = s;
+    r.x = x;
+    return sys.continuous_jacobians(r, core::JacobianSource::kHandWritten).F_x;
+  };
+  const std::vector<MatrixXd> fd =
+      fd_of_hand_jacobian(jac, sys.truth_layout(), s.x, sig.dx, terms->active, kFdFactor);
+  expect_hessians_close(terms->hessians, fd, sig.dx, terms->active, kHessianRel, "truth rate",
+                        true);
 }
 
 TEST(Validity, TranslationalHessiansMatchDifferencesOfTheHandWrittenJacobians) {
@@ -300,6 +331,142 @@ TEST(Validity, OutputsCarryTheIndex) {
   for (std::size_t k = 0; k < on.key_times.size(); ++k) {
     EXPECT_EQ(on.key_times[k].stats.P_true, off.key_times[k].stats.P_true);
   }
+}
+
+/// The translational system with synthetic second-order terms: at every update of every sensor,
+/// var[q_i] = c·R_ν,ii exactly (one active truth state j, H_i = √(2c R_ii) / C_jj, so
+/// ½ tr((H_i C_jj)²) = c R_ii); no maneuver terms.
+class NoiseLikeTerms final : public ::lincov_mc::test::ForwardingSystem {
+ public:
+  NoiseLikeTerms(const core::ClosedLoopSystem& base, double c) : ForwardingSystem(base), c_(c) {}
+  std::optional<core::SecondOrderTerms> measurement_second_order(
+      const core::ClosedLoopState& ref, int sensor,
+      const core::ArgumentSigmas& sigma) const override {
+    const MatrixXd R = base().measurement_noise(ref, sensor);
+    int j = 0;
+    while (j < sigma.dx.size() && !(sigma.dx(j) > 0.0)) ++j;
+    core::SecondOrderTerms t;
+    t.argument = core::SecondOrderArgument::kTruthDispersion;
+    t.active = {j};
+    const double var = sigma.dx(j) * sigma.dx(j);
+    for (Eigen::Index i = 0; i < R.rows(); ++i) {
+      t.hessians.push_back(MatrixXd::Constant(1, 1, std::sqrt(2.0 * c_ * R(i, i)) / var));
+    }
+    return t;
+  }
+
+ private:
+  double c_;
+};
+
+/// max |a − b|_ii / b_ii over the diagonal (b_ii > 0).
+double diagonal_gap(const MatrixXd& a, const MatrixXd& b) {
+  double worst = 0.0;
+  for (Eigen::Index i = 0; i < b.rows(); ++i) {
+    if (b(i, i) > 0.0) worst = std::max(worst, std::abs(a(i, i) - b(i, i)) / b(i, i));
+  }
+  return worst;
+}
+
+// LinCovResults::second_order carries each event's var[q] through the run's closed loop as a
+// noise of that variance. With terms whose variance is c·R_ν at every update, it must equal c
+// times the budget's measurement-noise shares (the sources whose R_ν is nonzero), which the
+// budget tests check against closure and the Monte Carlo. Bound 1e-9 relative: the two are the
+// same linear maps in another order of summation (round-off ~1e-14 over 200 updates). Fails if
+// ΔC missed a propagation step, an update's 𝓐, a re-map of the coordinates or the scaling.
+TEST(Validity, SecondOrderCovarianceIsTheNoiseItStandsFor) {
+  const TranslationalOptions o =
+      translational_options_from_scenario(scenario("translational_coast.toml"));
+  const TranslationalSystem inner(o);
+  const double c = 0.37;
+  const NoiseLikeTerms sys(inner, c);
+  lincov::LinCovOptions opt;
+  opt.validity = true;
+  opt.budget = true;
+  const lincov::LinCovResults r = lincov::run_lincov(sys, opt);
+  ASSERT_FALSE(r.second_order.key_times.empty());
+  ASSERT_EQ(r.second_order.key_times.size(), r.key_times.size());
+  ASSERT_EQ(r.second_order.maneuvers.size(), r.maneuvers.size());
+  const core::ClosedLoopState s0 = sys.reference_initial_state();
+  std::vector<std::size_t> noise_sources;
+  for (std::size_t g = 0; g < r.budget.size(); ++g) {
+    if (!sys.only_source(static_cast<int>(g))->measurement_noise(s0, 0).isZero(0.0)) {
+      noise_sources.push_back(g);
+    }
+  }
+  ASSERT_FALSE(noise_sources.empty());
+  for (std::size_t k = 0; k < r.key_times.size(); ++k) {
+    MatrixXd P =
+        MatrixXd::Zero(r.key_times[k].stats.P_true.rows(), r.key_times[k].stats.P_true.cols());
+    MatrixXd D =
+        MatrixXd::Zero(r.key_times[k].stats.D_true.rows(), r.key_times[k].stats.D_true.cols());
+    for (std::size_t g : noise_sources) {
+      P += c * r.budget[g].key_times[k].stats.P_true;
+      D += c * r.budget[g].key_times[k].stats.D_true;
+    }
+    const core::CovarianceSet& d = r.second_order.key_times[k].stats;
+    EXPECT_LE(diagonal_gap(d.P_true, P), 1e-9) << r.key_times[k].name;
+    EXPECT_LE(diagonal_gap(d.D_true, D), 1e-9) << r.key_times[k].name;
+  }
+  bool measured = false;
+  for (std::size_t m = 0; m < r.maneuvers.size(); ++m) {
+    MatrixXd A =
+        MatrixXd::Zero(r.maneuvers[m].dv_applied_cov.rows(), r.maneuvers[m].dv_applied_cov.cols());
+    for (std::size_t g : noise_sources) A += c * r.budget[g].maneuvers[m].dv_applied_cov;
+    EXPECT_LE(diagonal_gap(r.second_order.maneuvers[m].dv_applied_cov, A), 1e-9)
+        << r.maneuvers[m].name;
+    measured |= A.diagonal().maxCoeff() > 0.0;
+  }
+  EXPECT_TRUE(measured);
+}
+
+// Without second-order terms the second-order covariance is exactly zero, and the predicted ratio
+// of every row exactly 1.
+TEST(Validity, SecondOrderCovarianceIsZeroWithoutTerms) {
+  const TranslationalOptions o =
+      translational_options_from_scenario(scenario("translational_coast.toml"));
+  const TranslationalSystem inner(o);
+  const ::lincov_mc::test::ForwardingSystem sys(inner);  // forwards no second-order terms
+  lincov::LinCovOptions opt;
+  opt.validity = true;
+  const lincov::LinCovResults r = lincov::run_lincov(sys, opt);
+  EXPECT_TRUE(r.validity.empty());
+  ASSERT_EQ(r.second_order.key_times.size(), r.key_times.size());
+  for (const auto& k : r.second_order.key_times) {
+    EXPECT_TRUE(k.stats.D_true.isZero(0.0)) << k.name;
+    EXPECT_TRUE(k.stats.P_true.isZero(0.0)) << k.name;
+    EXPECT_TRUE(k.stats.D_nav.isZero(0.0)) << k.name;
+  }
+  const nlohmann::json j = lincov::lincov_json(r);
+  EXPECT_FALSE(j.contains("validity"));  // no events: nothing to report
+}
+
+// The second-order variances scale as K⁴ (var[q] ∝ C² ∝ K⁴, carried by the reference's linear
+// maps), so ΔC/C and predicted ratio² − 1 as K²: at K = 0.1, 0.01 of K = 1 to 1e-4 (the
+// difference steps, ∝ K, change the central differences' truncation error only).
+TEST(Validity, PredictedVarianceExcessScalesAsTheErrorScaleSquared) {
+  const TranslationalOptions o =
+      translational_options_from_scenario(scenario("translational_coast.toml"));
+  lincov::LinCovOptions opt;
+  opt.validity = true;
+  const lincov::LinCovResults k1 = lincov::run_lincov(TranslationalSystem(o), opt);
+  const lincov::LinCovResults k01 =
+      lincov::run_lincov(TranslationalSystem(scale_errors(o, 0.1)), opt);
+  ASSERT_EQ(k1.second_order.key_times.size(), k01.second_order.key_times.size());
+  int measured = 0;
+  for (std::size_t k = 0; k < k1.key_times.size(); ++k) {
+    const MatrixXd& c1 = k1.key_times[k].stats.report_P_true;
+    const MatrixXd& d1 = k1.second_order.key_times[k].stats.report_P_true;
+    const MatrixXd& c01 = k01.key_times[k].stats.report_P_true;
+    const MatrixXd& d01 = k01.second_order.key_times[k].stats.report_P_true;
+    for (Eigen::Index i = 0; i < c1.rows(); ++i) {
+      if (!(c1(i, i) > 0.0) || !(d1(i, i) > 1e-12 * c1(i, i))) continue;
+      ++measured;
+      EXPECT_NEAR((d01(i, i) / c01(i, i)) / (d1(i, i) / c1(i, i)), 0.01, 1e-6)
+          << k1.key_times[k].name << " component " << i;
+    }
+  }
+  EXPECT_GT(measured, 0);
 }
 
 }  // namespace

@@ -484,4 +484,73 @@ void annotate_validity(Comparison& comparison, const std::vector<lincov::Validit
   }
 }
 
+namespace {
+
+/// a + b, matrix by matrix, of two results of the same run (annotate_second_order()).
+void add_covariances(core::CovarianceSet& a, const core::CovarianceSet& b) {
+  const auto add = [](Eigen::MatrixXd& x, const Eigen::MatrixXd& y) {
+    if (x.rows() != y.rows() || x.cols() != y.cols()) {
+      throw std::invalid_argument("annotate_second_order: a covariance of another size");
+    }
+    x += y;
+  };
+  add(a.D_true, b.D_true);
+  add(a.D_nav, b.D_nav);
+  add(a.P_true, b.P_true);
+  add(a.report_D_true, b.report_D_true);
+  add(a.report_D_nav, b.report_D_nav);
+  add(a.report_P_true, b.report_P_true);
+}
+
+}  // namespace
+
+void annotate_second_order(Comparison& comparison, const core::EngineResults& lincov,
+                           const core::EngineResults& second_order, const ComparisonSetup& setup) {
+  if (second_order.key_times.empty()) return;
+  if (second_order.key_times.size() != lincov.key_times.size() ||
+      second_order.maneuvers.size() != lincov.maneuvers.size()) {
+    throw std::invalid_argument(
+        "annotate_second_order: the second-order covariance has other key times or maneuvers "
+        "than the LinCov run");
+  }
+  core::EngineResults predicted = lincov;
+  predicted.engine = "montecarlo";
+  for (std::size_t k = 0; k < predicted.key_times.size(); ++k) {
+    if (second_order.key_times[k].name != predicted.key_times[k].name) {
+      throw std::invalid_argument("annotate_second_order: key time '" +
+                                  second_order.key_times[k].name + "' where the run has '" +
+                                  predicted.key_times[k].name + "'");
+    }
+    add_covariances(predicted.key_times[k].stats, second_order.key_times[k].stats);
+  }
+  for (std::size_t m = 0; m < predicted.maneuvers.size(); ++m) {
+    core::ManeuverResultStats& p = predicted.maneuvers[m];
+    const core::ManeuverResultStats& d = second_order.maneuvers[m];
+    if (d.name != p.name) {
+      throw std::invalid_argument("annotate_second_order: maneuver '" + d.name +
+                                  "' where the run has '" + p.name + "'");
+    }
+    p.dv_commanded_cov += d.dv_commanded_cov;
+    p.dv_applied_cov += d.dv_applied_cov;
+  }
+  const Comparison prediction = compare(lincov, predicted, setup);
+  const auto same_row = [](const ComparisonRow& a, const ComparisonRow& b) {
+    return a.key_time == b.key_time && a.matrix == b.matrix && a.block == b.block &&
+           a.component == b.component && a.label == b.label;
+  };
+  std::size_t j = 0;
+  for (ComparisonRow& r : comparison.rows) {
+    // The same selection gives the same rows in the same order; searched when it does not.
+    if (j >= prediction.rows.size() || !same_row(prediction.rows[j], r)) {
+      j = 0;
+      while (j < prediction.rows.size() && !same_row(prediction.rows[j], r)) ++j;
+      if (j == prediction.rows.size()) continue;  // a row the prediction does not have
+    }
+    r.predicted_ratio = prediction.rows[j].ratio;
+    r.predicted_outside = r.excluded.empty() && std::isfinite(r.predicted_ratio) &&
+                          !comparison.family_interval.contains(r.predicted_ratio);
+    ++j;
+  }
+}
+
 }  // namespace lincov_mc::validation

@@ -49,6 +49,10 @@ json to_json(const Comparison& c) {
       rows.back()["validity_index"] = num(r.validity_index);
       rows.back()["validity_event"] = r.validity_event;
     }
+    if (r.predicted_ratio >= 0.0) {
+      rows.back()["predicted_ratio"] = num(r.predicted_ratio);
+      rows.back()["predicted_outside"] = r.predicted_outside;
+    }
   }
 
   json tests = json::array();

@@ -654,14 +654,17 @@ std::string markdown_summary(const Comparison& c) {
     const bool validity = !c.rows.empty() && c.rows.front().validity_index >= 0.0;
     m << "## Rows outside the family-wise interval\n\n"
       << "| key time | t [s] | matrix | block | comp. | LinCov σ | MC σ | ratio |"
-      << (validity ? " largest validity index before |\n" : "\n")
-      << "|---|---|---|---|---|---|---|---|" << (validity ? "---|\n" : "\n");
+      << (validity ? " predicted ratio (second order) | largest validity index before |\n" : "\n")
+      << "|---|---|---|---|---|---|---|---|" << (validity ? "---|---|\n" : "\n");
     for (const auto& r : c.rows) {
       if (!r.excluded.empty() || r.inside) continue;
       m << "| " << r.key_time << " | " << fmt(r.t_s, "%.6g") << " | " << r.matrix << " | "
         << r.block << " | " << component_name(r) << " | " << fmt(r.lincov_sigma) << " | "
         << fmt(r.mc_sigma) << " | " << fmt(r.ratio, "%.4f") << " |";
-      if (validity) m << " " << fmt(r.validity_index, "%.3g") << " (" << r.validity_event << ") |";
+      if (validity) {
+        m << " " << fmt(r.predicted_ratio, "%.4f") << (r.predicted_outside ? " (outside)" : "")
+          << " | " << fmt(r.validity_index, "%.3g") << " (" << r.validity_event << ") |";
+      }
       m << "\n";
     }
     m << "\n";

@@ -834,6 +834,72 @@ void range_section(const ReportContext& ctx, FigureSink& sink) {
   }
 }
 
+namespace {
+
+/// The rows whose σ LinCov's second-order covariance moves most (ReportData::second_order):
+/// √((C + ΔC)_ii / C_ii), largest first — the quantities the flagged events most likely corrupt.
+void predicted_rows_table(const ReportContext& ctx, FigureSink& sink) {
+  const core::EngineResults* d = ctx.data.second_order;
+  if (d == nullptr || d->key_times.size() != ctx.lincov.key_times.size() ||
+      d->maneuvers.size() != ctx.lincov.maneuvers.size()) {
+    return;
+  }
+  struct Row {
+    double ratio;
+    std::string where;
+    std::string what;
+  };
+  std::vector<Row> rows;
+  std::vector<std::string> labels;
+  for (const core::StateBlock& b : ctx.setup.report_layout.blocks()) {
+    for (int i = 0; i < b.error_size; ++i) {
+      labels.push_back(b.error_size == 1 ? b.name : b.name + "[" + std::to_string(i) + "]");
+    }
+  }
+  const auto add = [&](const Eigen::MatrixXd& c, const Eigen::MatrixXd& dc, const std::string& at,
+                       const std::string& matrix, const std::vector<std::string>& names) {
+    for (Eigen::Index i = 0; i < c.rows() && i < dc.rows(); ++i) {
+      if (!(c(i, i) > 0.0)) continue;
+      const std::string name = static_cast<std::size_t>(i) < names.size()
+                                   ? names[static_cast<std::size_t>(i)]
+                                   : std::to_string(i);
+      rows.push_back({std::sqrt(std::max(0.0, 1.0 + dc(i, i) / c(i, i))), at, matrix + " " + name});
+    }
+  };
+  for (std::size_t k = 0; k < d->key_times.size(); ++k) {
+    const core::CovarianceSet& c = ctx.lincov.key_times[k].stats;
+    const core::CovarianceSet& dc = d->key_times[k].stats;
+    const std::string& at = ctx.lincov.key_times[k].name;
+    add(c.report_D_true, dc.report_D_true, at, "D_true", labels);
+    add(c.report_D_nav, dc.report_D_nav, at, "D_nav", labels);
+    add(c.report_P_true, dc.report_P_true, at, "P_true", labels);
+  }
+  for (std::size_t m = 0; m < d->maneuvers.size(); ++m) {
+    const core::ManeuverResultStats& c = ctx.lincov.maneuvers[m];
+    add(c.dv_applied_cov, d->maneuvers[m].dv_applied_cov, c.name, "Δv applied",
+        ctx.setup.dv_labels);
+    add(c.dv_commanded_cov, d->maneuvers[m].dv_commanded_cov, c.name, "Δv commanded",
+        ctx.setup.dv_labels);
+  }
+  std::stable_sort(rows.begin(), rows.end(),
+                   [](const Row& a, const Row& b) { return a.ratio > b.ratio; });
+  std::ostringstream h;
+  h << "<p>The rows whose σ the second-order terms move most: the σ ratio √((C + ΔC)/C) they "
+       "predict, ΔC the left-out terms carried through LinCov's closed loop as noises of their "
+       "own variance (docs/validity.md, \"Predicted σ ratio\"). A ratio outside the Monte "
+       "Carlo's family-wise band is a row LinCov predicts the Monte Carlo will put outside.</p>\n"
+    << "<table class=\"rows\"><tr><th>key time / burn</th><th>row</th><th>predicted σ "
+       "ratio</th></tr>\n";
+  for (std::size_t i = 0; i < rows.size() && i < 12; ++i) {
+    h << "<tr><td>" << html_escape(rows[i].where) << "</td><td>" << html_escape(rows[i].what)
+      << "</td><td>" << fmt(rows[i].ratio, "%.4f") << "</td></tr>\n";
+  }
+  h << "</table>\n";
+  sink.html(h.str());
+}
+
+}  // namespace
+
 void validity_section(const ReportContext& ctx, FigureSink& sink) {
   const std::vector<lincov::ValidityEvent>& ev = ctx.data.validity;
   if (ev.empty()) return;
@@ -850,7 +916,8 @@ void validity_section(const ReportContext& ctx, FigureSink& sink) {
   sink.html(
       "<h2 id=\"validity\">LinCov validity index</h2>\n<p>At every update and burn, the "
       "standard deviation of the second-order term LinCov leaves out, over the sensor's "
-      "noise σ (a burn: over LinCov's σ of the commanded Δv); events at or above the "
+      "noise σ (a burn: over LinCov's σ of the commanded Δv; a propagation step: its drift "
+      "over the step against the step's process noise); events at or above the "
       "threshold " +
       fmt(thr, "%.2g") +
       " are red. A measurement update of an EKF corrupts most the navigation error "
@@ -881,6 +948,7 @@ void validity_section(const ReportContext& ctx, FigureSink& sink) {
                   return s.str();
                 });
   }
+  predicted_rows_table(ctx, sink);
 }
 
 }  // namespace lincov_mc::validation::internal

@@ -306,6 +306,14 @@ class ClosedLoopSystem {
       const ClosedLoopState& /*ref*/, int /*maneuver*/, const ArgumentSigmas& /*sigma*/) const {
     return std::nullopt;
   }
+  /// The second-order term of the truth's closed-loop error rate (the rows of
+  /// ContinuousJacobians::F_x: the rate of δx with the flight software's continuous commands
+  /// reading the dispersed truth, x̂ held) in the truth dispersion δx (kTruthDispersion);
+  /// components those of the truth's error state. Default: none.
+  virtual std::optional<SecondOrderTerms> propagation_second_order(
+      const ClosedLoopState& /*ref*/, const ArgumentSigmas& /*sigma*/) const {
+    return std::nullopt;
+  }
 };
 
 }  // namespace lincov_mc::core

@@ -105,6 +105,10 @@ struct LinCovOptions {
   /// The second-order validity index at every measurement update and maneuver the system gives
   /// second-order terms for (validity.hpp, docs/validity.md): LinCovResults::validity.
   bool validity = false;
+  /// With `validity`: the propagation steps' index at the first step and then at the first step
+  /// at least this long after the last one [s] (0: every step). Each costs a Hessian of the
+  /// truth's rate over its whole state (docs/validity.md "Cost").
+  double validity_step_every_s = 60.0;
   /// The error budget (docs/budget.md): each of the system's error sources
   /// (ClosedLoopSystem::error_sources()) carried alone through this run's linear closed loop —
   /// the same Φ, gains, maneuver and measurement matrices, with only that source's inputs
@@ -153,6 +157,12 @@ struct LinCovResults : core::EngineResults {
   /// With LinCovOptions::validity: the index at each event, in flight order, from C just
   /// before the event.
   std::vector<ValidityEvent> validity;
+  /// With LinCovOptions::validity: the covariance the left-out second-order terms add when each
+  /// is taken as an independent noise of variance var[q_i] (ValidityEvent::variance) where it
+  /// occurs, carried through this run's own linear closed loop (Φ, 𝓐 and K̂, 𝓓; docs/validity.md
+  /// "Predicted σ ratio"): its key times, Δv and grid, in the layout of the run's own (P̂ is the
+  /// run's). √(1 + ΔC_ii / C_ii) is the σ ratio the second-order terms predict for each row.
+  core::EngineResults second_order;
   /// With LinCovOptions::budget: one share per error source, in error_sources() order.
   std::vector<SourceShare> budget;
   /// With LinCovOptions::budget, per key time: max over i, j of |Σ_g C_g − C|_ij / √(C_ii C_jj)

@@ -95,6 +95,21 @@ struct PlanManeuverDv {
 };
 
 /// The figures of one candidate.
+/// With the validity index (PlanOptions::lincov.validity, `plan --validity`): how far one
+/// option's first-order figures are to be trusted (docs/validity.md, docs/planning.md).
+struct PlanValidity {
+  double max_index = 0.0;  ///< the largest validity index of any event up to the arrival
+  std::string event;       ///< its event's name ("" if none)
+  double event_t_s = 0.0;  ///< [s]
+  /// √((D + ΔD)_ii / D_ii) of the arrival position per LVLH axis (LinCovResults::second_order).
+  Eigen::Vector3d arrival_predicted_ratio = Eigen::Vector3d::Ones();
+  /// arrival_sigma3_m × arrival_predicted_ratio: the arrival 3σ with the second-order terms [m].
+  Eigen::Vector3d arrival_sigma3_second_order_m = Eigen::Vector3d::Zero();
+  /// The largest predicted σ ratio of the planned burn's applied Δv components (1: no midcourse).
+  double midcourse_dv_predicted_ratio = 1.0;
+  bool meets_with_second_order = false;  ///< arrival_sigma3_second_order_m meets the requirement
+};
+
 struct PlanOptionResult {
   std::string name;
   std::optional<double> midcourse_t_s;  ///< [s]; none: no midcourse
@@ -110,7 +125,8 @@ struct PlanOptionResult {
   double total_dv_sigma3_m_s = 0.0;       ///< Σ of the maneuvers' 3σ Δv [m/s]
   std::vector<PlanManeuverDv> maneuvers;  ///< every maneuver of the candidate, in time order
   bool meets_requirement = false;
-  double lincov_time_s = 0.0;  ///< wall time of this candidate's LinCov [s]
+  double lincov_time_s = 0.0;            ///< wall time of this candidate's LinCov [s]
+  std::optional<PlanValidity> validity;  ///< with PlanOptions::lincov.validity only
 };
 
 /// What run_plan() returns.

@@ -35,19 +35,22 @@ inline constexpr double kValidityThreshold = 0.3;
 
 /// The index at one event.
 struct ValidityEvent {
-  enum class Kind { kMeasurement, kManeuver };
+  enum class Kind { kMeasurement, kManeuver, kPropagation };
   Kind kind = Kind::kMeasurement;
   double t_s = 0.0;  ///< [s]
-  int id = 0;        ///< sensor or maneuver index
-  std::string name;  ///< sensor or maneuver name
+  int id = 0;        ///< sensor or maneuver index (−1 for a propagation step)
+  std::string name;  ///< sensor or maneuver name, "propagation" for a step
   core::SecondOrderArgument argument = core::SecondOrderArgument::kTruthDispersion;
-  Eigen::VectorXd index;   ///< per output component, √var[q_i] / σ_i
-  Eigen::VectorXd bias;    ///< per output component, E[q_i] / σ_i
-  Eigen::VectorXd sigma;   ///< σ_i the index divides by (noise units of the component)
-  double max_index = 0.0;  ///< max_i index_i
+  Eigen::VectorXd index;     ///< per output component, √var[q_i] / σ_i
+  Eigen::VectorXd bias;      ///< per output component, E[q_i] / σ_i
+  Eigen::VectorXd variance;  ///< per output component, var[q_i] (the noise LinCov's
+                             ///< second-order covariance adds at this event, lincov.hpp)
+  Eigen::VectorXd sigma;     ///< σ_i the index divides by (noise units of the component)
+  double max_index = 0.0;    ///< max_i index_i
+  int max_component = -1;    ///< the i of max_index (−1: no component)
 };
 
-/// "measurement" or "maneuver".
+/// "measurement", "maneuver" or "propagation".
 std::string to_string(ValidityEvent::Kind kind);
 /// "truth_dispersion", "navigation_dispersion", "navigation_error" or "ekf_update".
 std::string to_string(core::SecondOrderArgument argument);
@@ -81,6 +84,19 @@ std::optional<ValidityEvent> maneuver_validity(const core::ClosedLoopSystem& sys
                                                const Eigen::MatrixXd& dv_commanded_cov,
                                                const Eigen::MatrixXd& C, const Eigen::MatrixXd& M_T,
                                                const Eigen::MatrixXd& M_x);
+
+/// The index of a propagation step from `ref`: the second-order term of the truth's error rate
+/// (ClosedLoopSystem::propagation_second_order(), argument δx under D_true) against the rate's
+/// first-order part, σ_i = √((F_x D_true F_xᵀ)_ii) (index_i = √var[q_i] / σ_i: the share of the
+/// dispersion's rate of change the linear model leaves out, independent of the step length;
+/// docs/validity.md "Propagation steps"). Components whose first-order rate is zero get index 0.
+/// nullopt when the system gives no terms.
+std::optional<ValidityEvent> propagation_validity(const core::ClosedLoopSystem& system,
+                                                  const core::ClosedLoopState& ref,
+                                                  const Eigen::MatrixXd& F_x,
+                                                  const Eigen::MatrixXd& C,
+                                                  const Eigen::MatrixXd& M_T,
+                                                  const Eigen::MatrixXd& M_x);
 
 /// The largest index of `events` at or before t_s (optionally only one kind / id), or nullptr.
 const ValidityEvent* largest_before(const std::vector<ValidityEvent>& events, double t_s);

@@ -214,6 +214,9 @@ class RendezvousSystem final : public core::ClosedLoopSystem {
   std::optional<core::SecondOrderTerms> maneuver_second_order(
       const core::ClosedLoopState& ref, int maneuver,
       const core::ArgumentSigmas& sigma) const override;
+  /// The closed-loop truth error rate of continuous_jacobians()'s F_x over x (argument δx).
+  std::optional<core::SecondOrderTerms> propagation_second_order(
+      const core::ClosedLoopState& ref, const core::ArgumentSigmas& sigma) const override;
 
   const RendezvousOptions& options() const { return options_; }
   /// Every impulsive maneuver by id: options().maneuvers, then the proximity burns.

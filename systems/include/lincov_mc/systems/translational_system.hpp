@@ -159,6 +159,9 @@ class TranslationalSystem final : public core::ClosedLoopSystem {
   std::optional<core::SecondOrderTerms> maneuver_second_order(
       const core::ClosedLoopState& ref, int maneuver,
       const core::ArgumentSigmas& sigma) const override;
+  /// The truth rate of continuous_jacobians()'s F_x over x (argument δx).
+  std::optional<core::SecondOrderTerms> propagation_second_order(
+      const core::ClosedLoopState& ref, const core::ArgumentSigmas& sigma) const override;
 
   const TranslationalOptions& options() const { return options_; }
   const truth::TranslationalTruthParams& truth_params() const { return truth_params_; }

@@ -88,6 +88,11 @@ struct ComparisonRow {
   /// and the event it is from ("optical_camera at 480 s").
   double validity_index = -1.0;
   std::string validity_event;
+  /// annotate_second_order(): the σ ratio LinCov's second-order terms predict for this row,
+  /// √((C + ΔC)_ii / C_ii) (LinCovResults::second_order; −1: not computed), and whether it lies
+  /// outside the family-wise interval the row is judged by (the row is *predicted outside*).
+  double predicted_ratio = -1.0;
+  bool predicted_outside = false;
 };
 
 /// Sample-mean check of one component: |mean_mc − mean_lincov| < z·σ_lincov/√N.
@@ -186,5 +191,15 @@ Comparison compare(const core::EngineResults& lincov, const core::EngineResults&
 /// Sets every row's validity_index and validity_event from LinCov's validity events (the
 /// largest index at or before the row's time; docs/validity.md). Nothing when `events` is empty.
 void annotate_validity(Comparison& comparison, const std::vector<lincov::ValidityEvent>& events);
+
+/// Sets every row's predicted_ratio and predicted_outside from LinCov's second-order covariance
+/// `second_order` (LinCovResults::second_order, the same key times and maneuvers as `lincov`):
+/// the rows of compare(lincov, lincov + second_order, setup) are the predicted ratios, each judged
+/// by `comparison`'s family-wise interval (docs/validity.md "Predicted σ ratio"). Nothing when
+/// `second_order` has no key times.
+/// @throws std::invalid_argument if `second_order` does not match `lincov`'s key times or
+///   maneuvers.
+void annotate_second_order(Comparison& comparison, const core::EngineResults& lincov,
+                           const core::EngineResults& second_order, const ComparisonSetup& setup);
 
 }  // namespace lincov_mc::validation

@@ -113,6 +113,10 @@ struct ReportData {
   /// LinCov's validity events (LinCovResults::validity, `--validity`): plotted per sensor
   /// against time with the threshold marked (docs/validity.md). Empty: no section.
   std::vector<lincov::ValidityEvent> validity;
+  /// LinCov's second-order covariance (LinCovResults::second_order, the same key times and
+  /// maneuvers as the LinCov results drawn): the validity section lists the rows whose σ it
+  /// moves most (docs/validity.md "Predicted σ ratio"). Null: no list.
+  const core::EngineResults* second_order = nullptr;
 };
 
 /// Whether `gnuplot` runs (`gnuplot --version` exits 0).
