@@ -35,7 +35,7 @@ RunResult Validate(const std::filesystem::path& file, const std::string& tag) {
 }
 
 TEST(ValidateCli, ShippedScenariosAreValid) {
-  for (const char* name : {"example_a.toml", "example_b.toml"}) {
+  for (const char* name : {"example_a.toml", "example_a_paper.toml", "example_b.toml"}) {
     const RunResult r = Validate(shipped(name), std::string("ok_") + name);
     EXPECT_EQ(r.status, 0) << name << "\n" << r.err;
     EXPECT_TRUE(r.err.empty()) << r.err;

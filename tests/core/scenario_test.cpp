@@ -40,6 +40,7 @@ constexpr double kConversionTol = 1e-14;
 
 Scenario LoadA() { return load_scenario(shipped("example_a.toml")); }
 Scenario LoadB() { return load_scenario(shipped("example_b.toml")); }
+Scenario LoadAPaper() { return load_scenario(shipped("example_a_paper.toml")); }
 
 // Loads a file that must fail and returns the error.
 InputError LoadError(const std::filesystem::path& path) {
@@ -144,7 +145,7 @@ TEST(ShippedScenarios, OrbitIsDerivedFromAltitudeAndMu) {
 // The chaser starts on the 1-km CW coelliptic and is exactly at x = −1300 m, z = −1000 m at the
 // transfer burn (docs/defaults.md, "Example A geometry").
 TEST(ShippedScenarios, InitialStateReachesTheBurnPointUnderCw) {
-  for (const Scenario& s : {LoadA(), LoadB()}) {
+  for (const Scenario& s : {LoadA(), LoadB(), LoadAPaper()}) {
     const double n = s.orbit.mean_motion_rad_per_s;
     const Maneuver& burn = s.maneuvers.at(0);
     ASSERT_EQ(burn.name, "transfer");
@@ -238,6 +239,53 @@ TEST(ShippedScenarios, ExampleAManeuversAndPlanning) {
   EXPECT_DOUBLE_EQ(t.at("end"), 1900.0);
   EXPECT_EQ(s.timeline.key_times[1].side, EventSide::kBefore);
   EXPECT_EQ(s.timeline.key_times[2].side, EventSide::kAfter);
+}
+
+// example_a_paper.toml is example_a.toml with the readings docs/defaults.md gives ("Example A as
+// the paper's results read it"): 3000 s more tracking before the transfer (every time moved, the
+// start further back on the coelliptic: the burn point test above) and the translational
+// disturbance at 35 m/rev. Every other line, comments aside, is the same.
+TEST(ShippedScenarios, ExampleAPaperIsExampleAWithTheStudiedReadings) {
+  const auto values = [](const char* file) {
+    std::vector<std::string> out;
+    for (std::string line : read_lines(shipped(file))) {
+      const std::size_t hash = line.find('#');
+      if (hash != std::string::npos) line.erase(hash);
+      while (!line.empty() && line.back() == ' ') line.pop_back();
+      if (!line.empty()) out.push_back(line);
+    }
+    return out;
+  };
+  const std::vector<std::string> a = values("example_a.toml");
+  const std::vector<std::string> p = values("example_a_paper.toml");
+  ASSERT_EQ(a.size(), p.size());
+  std::set<std::string> differing;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    if (a[i] != p[i]) differing.insert(a[i].substr(0, a[i].find(" =")));
+  }
+  EXPECT_EQ(differing,
+            (std::set<std::string>{"name", "description", "duration_s", "t_s", "position_lvlh_m",
+                                   "arrival_t_s", "translational_downrange_sigma3_m_per_rev"}));
+
+  const Scenario sa = LoadA();
+  const Scenario sp = LoadAPaper();
+  EXPECT_EQ(sp.info.name, "example_a_paper");
+  EXPECT_DOUBLE_EQ(sp.timeline.duration_s, sa.timeline.duration_s + 3000.0);
+  ASSERT_EQ(sp.maneuvers.size(), sa.maneuvers.size());
+  for (std::size_t i = 0; i < sa.maneuvers.size(); ++i) {
+    EXPECT_DOUBLE_EQ(sp.maneuvers[i].t_s, sa.maneuvers[i].t_s + 3000.0) << i;
+    EXPECT_DOUBLE_EQ(sp.maneuvers[i].arrival_t_s, sa.maneuvers[i].arrival_t_s + 3000.0) << i;
+  }
+  ASSERT_EQ(sp.timeline.key_times.size(), sa.timeline.key_times.size());
+  for (std::size_t i = 1; i < sa.timeline.key_times.size(); ++i) {
+    EXPECT_DOUBLE_EQ(sp.timeline.key_times[i].t_s, sa.timeline.key_times[i].t_s + 3000.0) << i;
+  }
+  EXPECT_EQ(sp.maneuvers[0].t_s, 3600.0);  // 60 min of tracking before the transfer burn
+  const Disturbances& d = sp.errors.disturbances;
+  EXPECT_EQ(d.translational_model, TranslationalDisturbanceModel::kCwDownrange);
+  EXPECT_DOUBLE_EQ(d.relative_accel_psd_m2_per_s3,
+                   cw_downrange_accel_psd(35.0 / 3.0, sp.orbit.mean_motion_rad_per_s));
+  EXPECT_NEAR(d.relative_accel_psd_m2_per_s3, 2.0e-10, 0.01e-10);  // docs/defaults.md
 }
 
 // Three features 20 cm apart (equilateral, so isosceles), normal at 55° to the line of sight

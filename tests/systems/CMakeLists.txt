@@ -33,6 +33,15 @@ lincov_mc_add_test(systems_rendezvous_lincov_structure_test
     lincov_mc::lincov
   SLOW "*")
 
+# The plan on example_a_paper.toml: the paper's selection and midcourse Δv (a few seconds).
+lincov_mc_add_test(systems_example_a_paper_test
+  SOURCES
+    example_a_paper_test.cpp
+  DEPS
+    lincov_mc::systems
+    lincov_mc::lincov
+  SLOW "*")
+
 # The plan branched at the options' shared flight against full runs, on the short Example A.
 lincov_mc_add_test(systems_rendezvous_plan_branch_test
   SOURCES
