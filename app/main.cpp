@@ -72,7 +72,8 @@ std::optional<core::FilterMode> parse_filter(const std::string& text) {
   if (text.empty()) return std::nullopt;
   if (text == "ekf") return core::FilterMode::kEkf;
   if (text == "reference") return core::FilterMode::kReference;
-  throw bad_option("--filter", "\"ekf\" or \"reference\"", "\"" + text + "\"");
+  if (text == "iekf") return core::FilterMode::kIekf;
+  throw bad_option("--filter", "\"ekf\", \"reference\" or \"iekf\"", "\"" + text + "\"");
 }
 
 /// Options shared by the commands that fly a scenario.
@@ -766,8 +767,9 @@ int main(int argc, char** argv) {
   };
   auto add_filter = [&](CLI::App* cmd) {
     cmd->add_option("--filter", o.filter,
-                    "Navigation filter linearization, overriding the scenario: ekf | reference "
-                    "(default: the scenario's filter)");
+                    "Navigation filter linearization, overriding the scenario: ekf | reference | "
+                    "iekf (default: the scenario's filter; iekf iterates "
+                    "scenario.iekf_iterations times)");
     cmd->add_option("--error-scale", o.error_scale,
                     "Scale every input error (initial, parameter, noise) by K, reference "
                     "unchanged: the nonlinearity diagnostic (1e-6 <= K <= the limit validate "
@@ -892,7 +894,8 @@ int main(int argc, char** argv) {
   sweep->add_option("--threads", o.threads, "Worker threads, 0 to 1024 (0: all cores)")
       ->type_name("T");
   sweep->add_option("--filter", o.filter,
-                    "Navigation filter linearization, overriding the scenario: ekf | reference");
+                    "Navigation filter linearization, overriding the scenario: ekf | reference | "
+                    "iekf");
   sweep->add_option("--error-scale", o.error_scale, "Scale every input error by K, as for lincov")
       ->type_name("K");
   sweep->add_option("--out", o.out_dir, "Output folder");

@@ -20,10 +20,8 @@ validation::ScenarioSummary scenario_summary(const core::Scenario& scenario,
   };
   s.inputs = {
       {"system", scenario.info.system_name},
-      {"navigation filter", !filter.empty() ? filter
-                            : scenario.info.filter == core::FilterMode::kEkf
-                                ? std::string("ekf")
-                                : std::string("reference")},
+      {"navigation filter",
+       !filter.empty() ? filter : std::string(core::to_string(scenario.info.filter))},
       {"duration", num(scenario.timeline.duration_s) + " s"},
       {"output grid step", num(scenario.timeline.output_interval_s) + " s"},
       {"integration step", num(scenario.simulation.integration_step_s) + " s"},

@@ -15,7 +15,7 @@ namespace lincov_mc::app {
 
 /// Command-line choices that change how a system is built.
 struct SystemRequest {
-  /// `--filter ekf|reference`: overrides `scenario.filter`.
+  /// `--filter ekf|reference|iekf`: overrides `scenario.filter`.
   std::optional<core::FilterMode> filter;
   /// `--error-scale K`: every input error (initial, parameter, noise) scaled by K in the system
   /// both engines fly; the reference is unchanged (the nonlinearity diagnostic).

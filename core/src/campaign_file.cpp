@@ -21,7 +21,7 @@ using schema::KeySpec;
 using schema::TableReader;
 using schema::Type;
 
-constexpr std::array<std::string_view, 2> kFilters = {"ekf", "reference"};
+constexpr std::array<std::string_view, 3> kFilters = {"ekf", "reference", "iekf"};
 constexpr std::array<std::string_view, 3> kStores = {"none", "keytimes", "full"};
 // Seeds are TOML numbers read as doubles: integers up to 2^53 are exact.
 constexpr double kMaxSeed = 9007199254740992.0;

@@ -912,10 +912,15 @@ std::string describe(const Scenario& s) {
   out += fmt::format("  file     {}\n", escape_terminal(s.source_path.string()));
   out += fmt::format("  system   {} — {}\n", s.info.system_name,
                      sys == nullptr ? std::string_view("?") : sys->summary);
-  out += fmt::format("  filter   {} ({})\n", to_string(s.info.filter),
-                     s.info.filter == FilterMode::kEkf
-                         ? "extended Kalman filter: partials at the current estimate"
-                         : "partials along the reference trajectory");
+  out += fmt::format(
+      "  filter   {} ({})\n", to_string(s.info.filter),
+      s.info.filter == FilterMode::kEkf ? std::string("extended Kalman filter: partials at the "
+                                                      "current estimate")
+      : s.info.filter == FilterMode::kIekf
+          ? fmt::format("iterated extended Kalman filter: {} Gauss–Newton iteration{} of each "
+                        "measurement update",
+                        s.info.iekf_iterations, s.info.iekf_iterations == 1 ? "" : "s")
+          : std::string("partials along the reference trajectory"));
 
   const Timeline& tl = s.timeline;
   out += fmt::format(

@@ -73,7 +73,7 @@ InputError::InputError(SourceLocation where, std::string key, std::string expect
 namespace {
 
 constexpr std::string_view kSystemChoices[] = {"rendezvous_6dof", "translational_3dof"};
-constexpr std::string_view kFilterChoices[] = {"ekf", "reference"};
+constexpr std::string_view kFilterChoices[] = {"ekf", "reference", "iekf"};
 constexpr std::string_view kSideChoices[] = {"before", "after"};
 constexpr std::string_view kManeuverKindChoices[] = {"cw_target", "cw_midcourse", "null_velocity"};
 constexpr std::string_view kTrackingChoices[] = {"center", "features"};
@@ -93,7 +93,15 @@ std::string_view to_string(SystemKind kind) {
 }
 
 std::string_view to_string(FilterMode mode) {
-  return kFilterChoices[mode == FilterMode::kEkf ? 0 : 1];
+  switch (mode) {
+    case FilterMode::kEkf:
+      return kFilterChoices[0];
+    case FilterMode::kReference:
+      return kFilterChoices[1];
+    case FilterMode::kIekf:
+      return kFilterChoices[2];
+  }
+  return "?";
 }
 
 std::string_view to_string(EventSide side) {
@@ -804,6 +812,7 @@ const KeySpec kScenarioKeys[] = {
     Str("description"),
     Enum("system", kSystemChoices),
     Enum("filter", kFilterChoices),
+    Optional(Positive("iekf_iterations", "-", 1.0, kMaxIekfIterations)),
 };
 
 const KeySpec kTimelineKeys[] = {
@@ -1579,6 +1588,16 @@ void read_scenario_info(const TableReader& t, Scenario& out) {
   out.info.system_name = t.string("system");
   out.info.system = find_system(out.info.system_name)->kind;
   out.info.filter = choice<FilterMode>(t, "filter", kFilterChoices);
+  out.info.iekf_iterations = kDefaultIekfIterations;
+  if (t.has("iekf_iterations")) {
+    const double n = t.number("iekf_iterations");
+    if (n != std::floor(n)) {
+      t.fail_key("iekf_iterations",
+                 fmt::format("an integer number of iterations, 1 to {}", kMaxIekfIterations),
+                 fmt::format("{:g}", n));
+    }
+    out.info.iekf_iterations = static_cast<int>(n);
+  }
 }
 
 void read_maneuvers(const TableReader& root, Scenario& out) {

@@ -24,20 +24,61 @@ double gate_probability_of_sigma(double k_sigma) {
   return std::erf(k_sigma / std::sqrt(2.0));
 }
 
+namespace {
+/// The residual gate of both updates: fills out.gate, out.nis and out.dof; true if r passes.
+bool passes_gate(const Eigen::MatrixXd& P, const Eigen::VectorXd& r, const Eigen::MatrixXd& H,
+                 const Eigen::MatrixXd& R, double gate_probability, UpdateOutcome& out) {
+  out.gate = residual_gate(static_cast<int>(r.size()), gate_probability);
+  const Eigen::MatrixXd S = H * P * H.transpose() + R;
+  const Eigen::LDLT<Eigen::MatrixXd> ldlt(S);
+  if (ldlt.info() != Eigen::Success || !ldlt.isPositive()) return false;
+  out.nis = r.dot(ldlt.solve(r));
+  out.dof = static_cast<int>(r.size());
+  return out.nis <= out.gate;
+}
+}  // namespace
+
 UpdateOutcome gated_update(const core::StateLayout& nav, Eigen::VectorXd& xh, Eigen::MatrixXd& P,
                            const Eigen::VectorXd& r, const Eigen::MatrixXd& H,
                            const Eigen::MatrixXd& R, double gate_probability) {
   UpdateOutcome out;
-  out.gate = residual_gate(static_cast<int>(r.size()), gate_probability);
-  const Eigen::MatrixXd S = H * P * H.transpose() + R;
-  const Eigen::LDLT<Eigen::MatrixXd> ldlt(S);
-  if (ldlt.info() != Eigen::Success || !ldlt.isPositive()) return out;
-  out.nis = r.dot(ldlt.solve(r));
-  out.dof = static_cast<int>(r.size());
-  if (!(out.nis <= out.gate)) return out;
+  if (!passes_gate(P, r, H, R, gate_probability, out)) return out;
   Eigen::MatrixXd K;
   if (!core::kalman_gain(P, H, R, K)) return out;
   xh = nav.plus(xh, Eigen::VectorXd(K * r));
+  P = core::joseph_update(P, K, H, R);
+  out.accepted = true;
+  return out;
+}
+
+UpdateOutcome iterated_update(const core::StateLayout& nav, Eigen::VectorXd& xh, Eigen::MatrixXd& P,
+                              const MeasurementAt& measurement, const Eigen::MatrixXd& R,
+                              double gate_probability, int iterations) {
+  if (iterations < 1) {
+    throw std::invalid_argument("iterated_update: iterations " + std::to_string(iterations) +
+                                " < 1");
+  }
+  Eigen::VectorXd r;
+  Eigen::MatrixXd H;
+  measurement(xh, r, H);  // at x_0 = x̂⁻
+  if (iterations == 1) return gated_update(nav, xh, P, r, H, R, gate_probability);
+  UpdateOutcome out;
+  if (!passes_gate(P, r, H, R, gate_probability, out)) return out;  // the EKF's gate
+  Eigen::MatrixXd K;
+  if (!core::kalman_gain(P, H, R, K)) return out;
+  const Eigen::VectorXd x_prior = xh;
+  Eigen::VectorXd x = nav.plus(x_prior, Eigen::VectorXd(K * r));  // x_1: the EKF's x̂⁺
+  Eigen::VectorXd r_i;
+  Eigen::MatrixXd H_i;
+  Eigen::MatrixXd K_i;
+  for (int i = 1; i < iterations; ++i) {
+    measurement(x, r_i, H_i);
+    if (!core::kalman_gain(P, H_i, R, K_i)) break;  // keep x_i with the K, H that gave it
+    x = nav.plus(x_prior, Eigen::VectorXd(K_i * (r_i - H_i * nav.minus(x_prior, x))));
+    H.swap(H_i);
+    K.swap(K_i);
+  }
+  xh = x;
   P = core::joseph_update(P, K, H, R);
   out.accepted = true;
   return out;

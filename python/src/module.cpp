@@ -116,7 +116,8 @@ std::optional<core::FilterMode> parse_filter(const std::optional<std::string>& t
   if (!text) return std::nullopt;
   if (*text == "ekf") return core::FilterMode::kEkf;
   if (*text == "reference") return core::FilterMode::kReference;
-  throw app::bad_option("filter", "\"ekf\" or \"reference\"", "\"" + *text + "\"");
+  if (*text == "iekf") return core::FilterMode::kIekf;
+  throw app::bad_option("filter", "\"ekf\", \"reference\" or \"iekf\"", "\"" + *text + "\"");
 }
 
 /// The checked settings of a run and the system they build.

@@ -171,6 +171,7 @@ RendezvousOptions rendezvous_options_from_scenario(const core::Scenario& s) {
   o.control.boresight_c = o.truth.camera.T_optrk_c.transpose() * Eigen::Vector3d::UnitZ();
   o.control.q_des_o = core::rotvec_to_quat(ac.desired_offset_object_rotvec_rad);
   o.filter = s.info.filter;
+  o.iekf_iterations = s.info.iekf_iterations;
 
   o.altitude_m = s.orbit.altitude_m;
   o.inclination_rad = s.orbit.inclination_rad;

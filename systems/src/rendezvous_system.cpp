@@ -657,41 +657,77 @@ void RendezvousSystem::measure_and_update(core::ClosedLoopState& s, int sensor,
   VectorXd r;
   MatrixXd H;
   MatrixXd R;
+  // The measurement (truth and noise) and, for the iterated EKF, its residual and sensitivity
+  // at any navigation state (flight::MeasurementAt).
+  flight::MeasurementAt at;
+  Quat<double> q_meas;
+  std::vector<Eigen::Vector2d> z_opt;
+  std::vector<Vector3d> r_feat;
   if (sensor == kSensorStarCamera) {
-    Quat<double> q_meas = truth_.star_camera<double>(s.x);
+    q_meas = truth_.star_camera<double>(s.x);
     if (draws != nullptr) {
       const Vector3d nu =
           truth_options_.starcam_noise_sigma_rad * Vector3d(draws->normal(kStreamStarCamera, 3));
       q_meas = core::quat_multiply(core::delta_quat(nu), q_meas);
     }
-    H = flight::star_camera_jacobian(xl, options_.nav);
-    r = flight::star_camera_residual(lkf ? xl : s.x_hat, q_meas, options_.nav);
-    if (lkf) r -= H * nav.minus(s.x_hat, xl);
     const double sr = options_.nav.sigma_starcam_rad;
     R = sr * sr * MatrixXd::Identity(3, 3);
+    at = [&](const VectorXd& x, VectorXd& r_x, MatrixXd& H_x) {
+      H_x = flight::star_camera_jacobian(x, options_.nav);
+      r_x = flight::star_camera_residual(x, q_meas, options_.nav);
+    };
   } else {
     const int K = truth_.camera_targets();
-    r.resize(2 * K);
-    H.resize(2 * K, NI::kErrorSize);
     for (int k = 0; k < K; ++k) {
-      const Vector3d r_f =
+      r_feat.push_back(
           options_.truth.features.empty()
               ? Vector3d::Zero()
-              : Vector3d(options_.truth.features[static_cast<std::size_t>(k)].position_object_m);
+              : Vector3d(options_.truth.features[static_cast<std::size_t>(k)].position_object_m));
       Eigen::Vector2d z = truth_.optical_camera<double>(s.x, k);
       if (draws != nullptr) {
         z += truth_options_.camera_noise_sigma_rad *
              Eigen::Vector2d(draws->normal(kStreamOpticalCamera, 2));
       }
-      const MatrixXd Hk = flight::optical_jacobian(xl, r_f, options_.nav);
-      Eigen::Vector2d z_hat =
-          flight::optical_prediction<double>(lkf ? xl : s.x_hat, r_f, options_.nav);
-      if (lkf) z_hat += Hk * nav.minus(s.x_hat, xl);
-      r.segment<2>(2 * k) = z - z_hat;
-      H.middleRows(2 * k, 2) = Hk;
+      z_opt.push_back(z);
     }
     const double so = options_.nav.sigma_optrk;
     R = so * so * MatrixXd::Identity(2 * K, 2 * K);
+    at = [&, K](const VectorXd& x, VectorXd& r_x, MatrixXd& H_x) {
+      r_x.resize(2 * K);
+      H_x.resize(2 * K, NI::kErrorSize);
+      for (int k = 0; k < K; ++k) {
+        const std::size_t ku = static_cast<std::size_t>(k);
+        H_x.middleRows(2 * k, 2) = flight::optical_jacobian(x, r_feat[ku], options_.nav);
+        r_x.segment<2>(2 * k) =
+            z_opt[ku] - flight::optical_prediction<double>(x, r_feat[ku], options_.nav);
+      }
+    };
+  }
+  if (options_.filter == core::FilterMode::kIekf) {
+    // Gauss–Newton iterations in error coordinates about x̂⁻, gated on the first residual as
+    // the EKF (flight::iterated_update(); docs/models/flight.md, "Iterated update").
+    const flight::UpdateOutcome out = flight::iterated_update(
+        nav, s.x_hat, s.P_hat, at, R, options_.nav.gate_probability, options_.iekf_iterations);
+    flight::count_update(s.discrete, sensor, out);
+    return;
+  }
+  if (sensor == kSensorStarCamera) {
+    H = flight::star_camera_jacobian(xl, options_.nav);
+    r = flight::star_camera_residual(lkf ? xl : s.x_hat, q_meas, options_.nav);
+    if (lkf) r -= H * nav.minus(s.x_hat, xl);
+  } else {
+    const int K = truth_.camera_targets();
+    r.resize(2 * K);
+    H.resize(2 * K, NI::kErrorSize);
+    for (int k = 0; k < K; ++k) {
+      const std::size_t ku = static_cast<std::size_t>(k);
+      const MatrixXd Hk = flight::optical_jacobian(xl, r_feat[ku], options_.nav);
+      Eigen::Vector2d z_hat =
+          flight::optical_prediction<double>(lkf ? xl : s.x_hat, r_feat[ku], options_.nav);
+      if (lkf) z_hat += Hk * nav.minus(s.x_hat, xl);
+      r.segment<2>(2 * k) = z_opt[ku] - z_hat;
+      H.middleRows(2 * k, 2) = Hk;
+    }
   }
   // The EKF applies K r at x̂ (multiplicative attitude update, Eq. 102). The linearized filter
   // keeps its estimate as a deviation from the reference, δx̂ = x̂ ⊖ x̂̄, and updates that deviation

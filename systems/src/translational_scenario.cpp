@@ -19,6 +19,7 @@ TranslationalOptions translational_options_from_scenario(const core::Scenario& s
                    ? truth::TranslationalDynamics::kTwoBodyJ2
                    : truth::TranslationalDynamics::kCw;
   o.filter = s.info.filter;
+  o.iekf_iterations = s.info.iekf_iterations;
 
   o.mu_m3_per_s2 = s.environment.mu_m3_per_s2;
   o.earth_radius_m = s.environment.earth_radius_m;

@@ -499,6 +499,23 @@ void TranslationalSystem::measure_and_update(core::ClosedLoopState& s, int senso
     z(1) += truth_sigma_.sigma_angle_noise * e(1);
     z(2) += truth_sigma_.sigma_angle_noise * e(2);
   }
+  const Eigen::Vector3d r_diag(options_.sigma_range_noise_m * options_.sigma_range_noise_m,
+                               options_.sigma_angle_noise * options_.sigma_angle_noise,
+                               options_.sigma_angle_noise * options_.sigma_angle_noise);
+  const double gate = flight::gate_probability_of_sigma(options_.residual_gate_sigma);
+  if (options_.filter == core::FilterMode::kIekf) {
+    // Gauss–Newton iterations about x̂⁻ (additive state), gated on the first residual as the EKF
+    // (flight::iterated_update(); docs/models/flight.md, "Iterated update").
+    const flight::MeasurementAt at = [&](const VectorXd& x, VectorXd& r_x, MatrixXd& H_x) {
+      H_x = flight::nav_measurement_jacobian(x, T_cam);
+      r_x = z - flight::nav_measurement<double>(x, T_cam);
+    };
+    const flight::UpdateOutcome out =
+        flight::iterated_update(nav_layout(), s.x_hat, s.P_hat, at, MatrixXd(r_diag.asDiagonal()),
+                                gate, options_.iekf_iterations);
+    flight::count_update(s.discrete, sensor, out);
+    return;
+  }
   MatrixXd H;
   VectorXd z_hat;
   const bool have_ref = k >= 0 && static_cast<std::size_t>(k) < reference_nav_.size();
@@ -510,13 +527,9 @@ void TranslationalSystem::measure_and_update(core::ClosedLoopState& s, int senso
     H = flight::nav_measurement_jacobian(s.x_hat, T_cam);
     z_hat = flight::nav_measurement<double>(s.x_hat, T_cam);
   }
-  const Eigen::Vector3d r_diag(options_.sigma_range_noise_m * options_.sigma_range_noise_m,
-                               options_.sigma_angle_noise * options_.sigma_angle_noise,
-                               options_.sigma_angle_noise * options_.sigma_angle_noise);
   const MatrixXd R = r_diag.asDiagonal();
   const flight::UpdateOutcome out =
-      flight::gated_update(nav_layout(), s.x_hat, s.P_hat, VectorXd(z - z_hat), H, R,
-                           flight::gate_probability_of_sigma(options_.residual_gate_sigma));
+      flight::gated_update(nav_layout(), s.x_hat, s.P_hat, VectorXd(z - z_hat), H, R, gate);
   flight::count_update(s.discrete, sensor, out);
 }
 

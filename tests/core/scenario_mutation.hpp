@@ -199,6 +199,15 @@ inline std::vector<Mutation> range_cases() {
   const std::string t = "translational.toml";
   const std::string b = "example_b_short.toml";
   return {
+      // iekf_iterations (an optional key): written on the filter line's place, then the filter.
+      {"iekf_iterations_zero", a, "[scenario]", "filter", "iekf_iterations = 0\nfilter = \"iekf\"",
+       "scenario.iekf_iterations", false, "a number in [1, 20]"},
+      {"iekf_iterations_too_many", a, "[scenario]", "filter",
+       "iekf_iterations = 21\nfilter = \"iekf\"", "scenario.iekf_iterations", false,
+       "a number in [1, 20]"},
+      {"iekf_iterations_not_integer", t, "[scenario]", "filter",
+       "iekf_iterations = 2.5\nfilter = \"iekf\"", "scenario.iekf_iterations", false,
+       "an integer number of iterations, 1 to 20"},
       {"noise_too_large", a, "[sensors.optical_camera]", "noise_sigma3_mrad",
        "noise_sigma3_mrad = 1e308", "sensors.optical_camera.noise_sigma3_mrad", false,
        "expected a non-negative number ≤ 1000 [mrad], found 1e+308"},

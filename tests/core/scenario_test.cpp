@@ -688,6 +688,31 @@ TEST(ScenarioSchema, TranslationalKeysHaveNoAttitudeAndTheRangeCamera) {
   }
 }
 
+// `filter = "iekf"` with `iekf_iterations`: read into ScenarioInfo, described; the iterations
+// default to kDefaultIekfIterations when the key is left out (docs/defaults.md).
+TEST(ScenarioFilter, IekfIsAcceptedWithItsIterationsAndTheirDefault) {
+  std::vector<std::string> lines = read_lines(shipped("example_a.toml"));
+  std::vector<std::string> without = lines;
+  for (std::size_t i = 0; i < lines.size(); ++i) {
+    if (lines[i].rfind("filter", 0) == 0) {
+      lines[i] = "filter = \"iekf\"\niekf_iterations = 4";
+      without[i] = "filter = \"iekf\"";
+      break;
+    }
+  }
+  const Scenario s = load_scenario(Write("iekf_4", lines));
+  EXPECT_EQ(s.info.filter, FilterMode::kIekf);
+  EXPECT_EQ(s.info.iekf_iterations, 4);
+  EXPECT_EQ(to_string(s.info.filter), "iekf");
+  EXPECT_NE(describe(s).find("iekf (iterated extended Kalman filter: 4 Gauss–Newton iterations"),
+            std::string::npos)
+      << describe(s);
+  const Scenario d = load_scenario(Write("iekf_default", without));
+  EXPECT_EQ(d.info.filter, FilterMode::kIekf);
+  EXPECT_EQ(d.info.iekf_iterations, kDefaultIekfIterations);
+  EXPECT_EQ(LoadA().info.iekf_iterations, kDefaultIekfIterations);  // read with every filter
+}
+
 // scenarios/translational.toml: the Example-A-like default of docs/models/translational.md, as
 // 1σ SI values (the systems test checks it equals translational_example_a_options()).
 TEST(TranslationalScenarioFile, LoadsWithItsValues) {

@@ -10,5 +10,6 @@ lincov_mc_add_test(flight_rendezvous_test
   SOURCES
     rendezvous_jacobians_test.cpp
     rendezvous_sim_test.cpp
+    iterated_update_test.cpp
   DEPS
     lincov_mc::flight)

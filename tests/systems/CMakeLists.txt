@@ -24,6 +24,18 @@ lincov_mc_add_test(systems_rendezvous_test
     lincov_mc::validation
   SLOW "RendezvousSystem.ShortCompare*:ExampleB.ShortProximityCompare*")
 
+# The iterated EKF in both systems and engines: one iteration is the EKF, LinCov is the EKF's,
+# short compares.
+lincov_mc_add_test(systems_iekf_test
+  SOURCES
+    iekf_test.cpp
+  DEPS
+    lincov_mc::systems
+    lincov_mc::lincov
+    lincov_mc::montecarlo
+    lincov_mc::validation
+  SLOW "Iekf.Compare*")
+
 # LinCov's structured propagation against the dense reference path on a short Example A span.
 lincov_mc_add_test(systems_rendezvous_lincov_structure_test
   SOURCES

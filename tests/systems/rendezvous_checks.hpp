@@ -1,7 +1,8 @@
 #pragma once
 
-// Shared by the 6-DOF rendezvous system tests (Examples A and B): a reference-flight recorder
-// and the hand-written vs autodiff check of every Jacobian struct the engines read.
+// Shared by the 6-DOF rendezvous system tests (Examples A and B): a reference-flight recorder,
+// the hand-written vs autodiff check of every Jacobian struct the engines read, and Example A cut
+// short for the CI runs.
 
 #include <gtest/gtest.h>
 
@@ -15,8 +16,20 @@
 #include "lincov_mc/core/closed_loop_driver.hpp"
 #include "lincov_mc/core/jacobian_check.hpp"
 #include "lincov_mc/systems/event_timeline.hpp"
+#include "lincov_mc/systems/rendezvous_system.hpp"
 
 namespace lincov_mc::systems::test {
+
+/// `o` (Example A) cut to its first `duration_s`, with the transfer burn moved to `burn_s` (same
+/// aim point and 20-min transfer) and no other maneuver: the short case of the CI tests.
+inline RendezvousOptions cut_short(RendezvousOptions o, double duration_s, double burn_s) {
+  o.duration_s = duration_s;
+  RendezvousManeuverOptions transfer = o.maneuvers.front();
+  transfer.t_s = burn_s;
+  transfer.t_arrival_s = burn_s + 1200.0;
+  o.maneuvers = {transfer};
+  return o;
+}
 
 /// Records reference states: every `stride`-th step start, two of every 30 measurements, every
 /// `maneuver_stride`-th maneuver and every key time; and the reference navigation error at every

@@ -43,13 +43,7 @@ RendezvousOptions example_a() {
 /// Example A cut to its first `duration_s`, with the transfer burn moved to `burn_s` (same aim
 /// point and 20-min transfer): the short case of the CI tests.
 RendezvousOptions short_example_a(double duration_s, double burn_s) {
-  RendezvousOptions o = example_a();
-  o.duration_s = duration_s;
-  RendezvousManeuverOptions transfer = o.maneuvers.front();
-  transfer.t_s = burn_s;
-  transfer.t_arrival_s = burn_s + 1200.0;
-  o.maneuvers = {transfer};
-  return o;
+  return test::cut_short(example_a(), duration_s, burn_s);
 }
 
 using test::Recorder;

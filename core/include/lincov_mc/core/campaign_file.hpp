@@ -33,7 +33,7 @@ struct CampaignCase {
   std::string id;                  ///< unique; its folder under the campaign's `cases/`
   std::string family;              ///< the [[cases]] entry's name (cases differing only in K)
   std::filesystem::path scenario;  ///< resolved against the campaign file's folder
-  std::string filter;              ///< "ekf", "reference", or "" (the scenario's)
+  std::string filter;              ///< "ekf", "reference", "iekf", or "" (the scenario's)
   double error_scale = 1.0;
   std::uint64_t seed = 1;
   long samples = 0;

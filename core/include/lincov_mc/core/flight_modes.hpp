@@ -14,7 +14,15 @@ enum class FilterMode {
   /// "reference": linearized Kalman filter along the stored reference x̂̄: ĥ(x̂̄) + Ĥ(x̂̄)(x̂ ⊖ x̂̄),
   /// every partial at x̂̄, the update applied to the deviation, x̂⁺ = x̂̄ ⊕ ((x̂ ⊖ x̂̄) + K r).
   kReference,
+  /// "iekf": iterated extended Kalman filter: the EKF's propagation, and a measurement update of
+  /// `scenario.iekf_iterations` Gauss–Newton iterations in error coordinates (relinearized at each
+  /// iterate; flight/measurement_update.hpp iterated_update()). One iteration is the EKF.
+  kIekf,
 };
+
+/// `scenario.iekf_iterations` when the file leaves it out (docs/defaults.md), and its range.
+inline constexpr int kDefaultIekfIterations = 3;
+inline constexpr int kMaxIekfIterations = 20;
 
 /// The kind of an impulsive maneuver (`maneuvers[i].kind`); the flight software's CW guidance
 /// takes it as well (flight/translational_nav.hpp).

@@ -77,6 +77,9 @@ struct ScenarioInfo {
   SystemKind system = SystemKind::kRendezvous6Dof;  ///< the closed-loop system
   std::string system_name;                          ///< `system` as written, e.g. "rendezvous_6dof"
   FilterMode filter = FilterMode::kEkf;             ///< navigation filter linearization
+  /// Gauss–Newton iterations of the measurement update when `filter` is iekf (1 = the EKF's
+  /// update); read with every filter, used by iekf only. 1 ≤ n ≤ kMaxIekfIterations.
+  int iekf_iterations = kDefaultIekfIterations;
 };
 
 /// One `[[timeline.key_times]]` entry: a named output time.

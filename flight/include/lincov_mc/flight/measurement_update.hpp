@@ -7,6 +7,7 @@
 /// sensitivity Ĥ and the noise R̂ of their sensors and call gated_update().
 
 #include <Eigen/Core>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -37,6 +38,29 @@ double gate_probability_of_sigma(double k_sigma);
 UpdateOutcome gated_update(const core::StateLayout& nav, Eigen::VectorXd& xh, Eigen::MatrixXd& P,
                            const Eigen::VectorXd& r, const Eigen::MatrixXd& H,
                            const Eigen::MatrixXd& R, double gate_probability);
+
+/// A measurement seen from a state x of `nav`'s layout, for the iterated update: fills the
+/// residual r(x) = z ⊖ ĥ(x) (z − ĥ(x) for a vector measurement, Log(q̃ ⊗ ĥ(x)*) for the star
+/// camera) and the sensitivity H(x) = ∂ĥ(x ⊕ ε)/∂ε at ε = 0, the EKF's Ĥ at x.
+using MeasurementAt =
+    std::function<void(const Eigen::VectorXd& x, Eigen::VectorXd& r, Eigen::MatrixXd& H)>;
+
+/// The iterated EKF's update (docs/models/flight.md, "Iterated update"): `iterations`
+/// Gauss–Newton iterations in error coordinates about the prior x̂⁻, P̂⁻ (x_0 = x̂⁻):
+///
+///   x_{i+1} = x̂⁻ ⊕ δ_{i+1},  δ_{i+1} = K_i [r(x_i) − H_i (x̂⁻ ⊖ x_i)],
+///   K_i = P̂⁻H_iᵀ(H_i P̂⁻ H_iᵀ + R̂)⁻¹,  H_i = H(x_i),
+///
+/// x̂⁺ = x_n and P̂⁺ the Joseph update of P̂⁻ with the last iteration's K_{n−1}, H_{n−1}. For an
+/// attitude block x̂⁻ ⊖ x_i = Log(q̂⁻ ⊗ q_i*) = −δ_i exactly, a perturbation at x_i (where H_i is
+/// taken). The gate is the EKF's: the NIS of the first iteration's residual r(x̂⁻) against
+/// H_0 P̂⁻ H_0ᵀ + R̂ (UpdateOutcome holds it); a rejected residual changes nothing. An iteration
+/// whose innovation is not positive definite ends the iterations at the iterate before it. With
+/// iterations = 1 this is gated_update() on r(x̂⁻), H(x̂⁻), bit for bit.
+/// @throws std::invalid_argument if iterations < 1.
+UpdateOutcome iterated_update(const core::StateLayout& nav, Eigen::VectorXd& xh, Eigen::MatrixXd& P,
+                              const MeasurementAt& measurement, const Eigen::MatrixXd& R,
+                              double gate_probability, int iterations);
 
 /// The update counters a system keeps in ClosedLoopState::discrete: (0) measurements the gate
 /// rejected (or whose innovation was not positive definite), then per sensor i (timeline

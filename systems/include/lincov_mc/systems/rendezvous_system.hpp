@@ -106,6 +106,9 @@ struct RendezvousOptions {
   flight::RendezvousNavParams nav;
   flight::AttitudeControlParams control;
   core::FilterMode filter = core::FilterMode::kEkf;
+  /// Gauss–Newton iterations of each measurement update with filter = kIekf
+  /// (flight::iterated_update(); 1 = the EKF's update).
+  int iekf_iterations = core::kDefaultIekfIterations;
   /// Keep the truth's drag force and aerodynamic torque (see the file comment). Default off.
   bool truth_aerodynamics = false;
 

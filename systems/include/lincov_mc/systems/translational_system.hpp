@@ -34,6 +34,9 @@ struct TranslationalManeuverOptions {
 struct TranslationalOptions {
   truth::TranslationalDynamics dynamics = truth::TranslationalDynamics::kTwoBodyJ2;
   core::FilterMode filter = core::FilterMode::kEkf;
+  /// Gauss–Newton iterations of each measurement update with filter = kIekf
+  /// (flight::iterated_update(); 1 = the EKF's update).
+  int iekf_iterations = core::kDefaultIekfIterations;
 
   // Orbit of the object at t = 0 (circular).
   double mu_m3_per_s2 = truth::kEarthMu;
