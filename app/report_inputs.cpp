@@ -18,10 +18,15 @@ validation::ScenarioSummary scenario_summary(const core::Scenario& scenario,
     t << x;
     return t.str();
   };
+  std::string navigation_filter =
+      !filter.empty() ? filter : std::string(core::to_string(scenario.info.filter));
+  if (navigation_filter == core::to_string(core::FilterMode::kIekf)) {
+    navigation_filter += " (" + std::to_string(scenario.info.iekf_iterations) + " iteration" +
+                         (scenario.info.iekf_iterations == 1 ? "" : "s") + " per update)";
+  }
   s.inputs = {
       {"system", scenario.info.system_name},
-      {"navigation filter",
-       !filter.empty() ? filter : std::string(core::to_string(scenario.info.filter))},
+      {"navigation filter", navigation_filter},
       {"duration", num(scenario.timeline.duration_s) + " s"},
       {"output grid step", num(scenario.timeline.output_interval_s) + " s"},
       {"integration step", num(scenario.simulation.integration_step_s) + " s"},
