@@ -6,7 +6,8 @@ the order flipped on every other repeat), so that both see the same load on a sh
 prints for each command the median wall time, its range, the median CPU time (user + system,
 gnuplot's included) and the median of the per-repeat ratios of wall times (first binary / each
 other one). The figures of one invocation are comparable with each other;
-figures of two invocations are not (the load changes).
+figures of two invocations are not (the load changes). With lincov_a and budget_a both chosen
+it also prints, per binary, the budget's wall time over the plain LinCov's (docs/budget.md "Cost").
 
 Commands (run from the repository root, outputs into a temporary folder):
   plan_a     plan scenarios/example_a.toml
@@ -102,7 +103,8 @@ def main():
             for name, args, _ in chosen:
                 order = bins if rep % 2 == 0 else list(reversed(bins))
                 for b in order:
-                    out = os.path.join(tmp, f"{name}_{bins.index(b)}")
+                    # A new folder per run: the commands refuse a folder holding a run.
+                    out = os.path.join(tmp, f"{name}_{bins.index(b)}_{rep}")
                     wall, cpu = run_once(b, args, out)
                     walls[(name, b)].append(wall)
                     cpus[(name, b)].append(cpu)
@@ -124,6 +126,12 @@ def main():
                 ratios = [x / y for x, y in zip(walls[(name, bins[0])], w)]
                 line += f"; bin 0 / bin {i}: median {statistics.median(ratios):.2f}x"
             print(line)
+    if any(c[0] == "lincov_a" for c in chosen) and any(c[0] == "budget_a" for c in chosen):
+        for i, b in enumerate(bins):
+            ratios = [x / y for x, y in zip(walls[("budget_a", b)], walls[("lincov_a", b)])]
+            print(f"budget_a / lincov_a, bin {i}: "
+                  f"{statistics.median(walls[('budget_a', b)]) / statistics.median(walls[('lincov_a', b)]):.2f}x "
+                  f"of the medians, median of the per-repeat ratios {statistics.median(ratios):.2f}x")
     if any(c[0] == "mc_a_1" for c in chosen) and any(c[0] == "mc_a_2" for c in chosen):
         for i, b in enumerate(bins):
             one = statistics.median(walls[("mc_a_1", b)])

@@ -515,6 +515,39 @@ MatrixXd replay_noise_series(const SparseRows& F, const MatrixXd& Q_c, double dt
   return Q_d;
 }
 
+/// replay_noise_series() of k noise PSDs at once: T (k·m × m) holds their terms stacked, block
+/// g in rows [g·m, (g+1)·m); each block sees exactly the operations replay_noise_series() does
+/// on it. @return Q_d stacked likewise.
+MatrixXd replay_noise_series_stacked(const SparseRows& F, MatrixXd T, Index k, double dt_s,
+                                     const std::vector<std::vector<int>>& active) {
+  const Index m = T.cols();
+  const SparseRows down = downstream_of(F, m);
+  MatrixXd Q_d = T;
+  MatrixXd W = MatrixXd::Zero(T.rows(), m);
+  ActiveRows q_rows(F, down);
+  auto drop = [&T, &W, k, m](int i) {
+    T.col(i).setZero();
+    for (Index g = 0; g < k; ++g) T.row(g * m + i).setZero();
+    W.col(i).setZero();
+  };
+  Eigen::ArrayXd w_row(m);
+  for (std::size_t term = 0; term < active.size(); ++term) {
+    if (term > 0) q_rows.set(active[term], drop);
+    times_transpose_active(T, q_rows, 1.0, nullptr, nullptr, W);
+    const double cq = dt_s / static_cast<double>(term + 2);
+    for (const int i : q_rows.list()) {
+      for (Index g = 0; g < k; ++g) {
+        // sum_terms()'s t = c·(a + b), sum += t, without its maxima (the replay needs none).
+        gather_row(W, g * m + i, w_row.data());
+        auto t = T.col(i).segment(g * m, m).array();
+        t = cq * (W.col(i).segment(g * m, m).array() + w_row);
+        Q_d.col(i).segment(g * m, m).array() += t;
+      }
+    }
+  }
+  return Q_d;
+}
+
 }  // namespace
 
 SparseRows SparseRows::of(const Eigen::MatrixXd& A) { return rows_of(A.rows(), entries(A)); }
@@ -653,20 +686,29 @@ void discretize_structured(const Eigen::MatrixXd& F, const Eigen::MatrixXd& Q_c,
   }
 }
 
+namespace {
+/// A group's Q_d for the noise Q_c_g over its states when its series fell back to van_loan().
+MatrixXd step_noise_pade(const NoisePlan& plan, const MatrixXd& Q_c_g, double dt_s) {
+  MatrixXd F_g = MatrixXd::Zero(Q_c_g.rows(), Q_c_g.cols());
+  for (Index i = 0; i < F_g.rows(); ++i) {
+    for (int k = plan.F.start[at(i)]; k < plan.F.start[at(i) + 1]; ++k) {
+      F_g(i, plan.F.col[at(k)]) = plan.F.value[at(k)];
+    }
+  }
+  MatrixXd Phi_unused, Q_d_g;
+  van_loan(F_g, Q_c_g, dt_s, Phi_unused, Q_d_g);
+  return Q_d_g;
+}
+}  // namespace
+
 Eigen::MatrixXd step_noise(const StructuredStep& step, const Eigen::MatrixXd& Q_c) {
   const Index n = Q_c.rows();
   MatrixXd Q_d = MatrixXd::Zero(n, n);
-  MatrixXd Phi_unused, Q_d_g;
+  MatrixXd Q_d_g;
   for (const NoisePlan& plan : step.plans) {
     const MatrixXd Q_c_g = Q_c(plan.states, plan.states);
     if (plan.pade) {
-      MatrixXd F_g = MatrixXd::Zero(Q_c_g.rows(), Q_c_g.cols());
-      for (Index i = 0; i < F_g.rows(); ++i) {
-        for (int k = plan.F.start[at(i)]; k < plan.F.start[at(i) + 1]; ++k) {
-          F_g(i, plan.F.col[at(k)]) = plan.F.value[at(k)];
-        }
-      }
-      van_loan(F_g, Q_c_g, step.dt_s, Phi_unused, Q_d_g);
+      Q_d_g = step_noise_pade(plan, Q_c_g, step.dt_s);
     } else {
       Q_d_g = replay_noise_series(plan.F, Q_c_g, step.dt_s, plan.active);
     }
@@ -679,30 +721,95 @@ Eigen::MatrixXd step_noise(const StructuredStep& step, const Eigen::MatrixXd& Q_
   return Q_d;
 }
 
-void propagate_structured(const StructuredStep& step, Eigen::MatrixXd& C) {
+void add_step_noise(const StructuredStep& step, const std::vector<const Eigen::MatrixXd*>& Q_c,
+                    const std::vector<Eigen::MatrixXd*>& C) {
+  const Index k = static_cast<Index>(Q_c.size());
+  if (k == 0) return;
+  for (const NoisePlan& plan : step.plans) {
+    const Index m = static_cast<Index>(plan.states.size());
+    if (plan.pade) {
+      for (Index g = 0; g < k; ++g) {
+        const MatrixXd Q =
+            step_noise_pade(plan, (*Q_c[at(g)])(plan.states, plan.states), step.dt_s);
+        (*C[at(g)])(plan.states, plan.states) += Q;
+      }
+      continue;
+    }
+    // The noises' terms over the group, stacked; a noise that is zero there is left out (its
+    // series is zero, exactly).
+    MatrixXd T(k * m, m);
+    std::vector<Index> in;
+    for (Index g = 0; g < k; ++g) {
+      const MatrixXd& Q = *Q_c[at(g)];
+      const Index row = static_cast<Index>(in.size()) * m;
+      bool zero = true;
+      for (Index j = 0; j < m; ++j) {
+        const double* q = Q.col(plan.states[at(j)]).data();
+        double* t = T.col(j).data() + row;
+        for (Index i = 0; i < m; ++i) {
+          t[i] = q[plan.states[at(i)]] * step.dt_s;
+          zero = zero && t[i] == 0.0;
+        }
+      }
+      if (!zero) in.push_back(g);
+    }
+    if (in.empty()) continue;
+    const Index kin = static_cast<Index>(in.size());
+    T.conservativeResize(kin * m, Eigen::NoChange);
+    const MatrixXd Q_d =
+        replay_noise_series_stacked(plan.F, std::move(T), kin, step.dt_s, plan.active);
+    for (Index b = 0; b < kin; ++b) {
+      MatrixXd& Cg = *C[at(in[at(b)])];
+      for (Index j = 0; j < m; ++j) {
+        const double* q = Q_d.col(j).data() + b * m;
+        double* c = Cg.col(plan.states[at(j)]).data();
+        for (Index i = 0; i < m; ++i) c[plan.states[at(i)]] += q[i];
+      }
+    }
+  }
+  for (Index g = 0; g < k; ++g) {
+    for (std::size_t i = 0; i < step.single.size(); ++i) {
+      const int s = step.single[i];
+      (*C[at(g)])(s, s) += (*Q_c[at(g)])(s, s) * step.q_factor_s(static_cast<Index>(i));
+    }
+  }
+}
+
+namespace {
+/// W = X(:, coupled) Φ_cᵀ (rows of X × coupled), Φ_c by its nonzeros (Phi_c_rows).
+MatrixXd times_phi_c_transpose(const StructuredStep& step, const MatrixXd& X) {
   const std::vector<int>& c = step.coupled;
-  const std::vector<int>& s = step.single;
-  const Index n = C.rows();
+  const Index rows = X.rows();
   const Index nc = static_cast<Index>(c.size());
-  const Index ns = static_cast<Index>(s.size());
   const SparseRows& Phi = step.Phi_c_rows;
-  // Φ_c's column indices as columns of C.
+  // Φ_c's column indices as columns of X.
   std::vector<int> c_col(Phi.col.size());
   for (std::size_t k = 0; k < c_col.size(); ++k) {
     c_col[k] = c[static_cast<std::size_t>(Phi.col[k])];
   }
-  // W = C(:, c) Φ_cᵀ: rows c are C_cc Φ_cᵀ, rows s are C_sc Φ_cᵀ = (Φ_c C_cs)ᵀ.
-  MatrixXd W(n, nc);
+  MatrixXd W(rows, nc);
   for (Index i = 0; i < nc; ++i) {
     const int k0 = Phi.start[at(i)];
     const int m = Phi.start[at(i) + 1] - k0;
     if (m == 0) {
       W.col(i).setZero();
     } else {
-      combine_columns(C.data(), n, c_col.data() + k0, Phi.value.data() + k0, m, 1.0, 0, n,
+      combine_columns(X.data(), rows, c_col.data() + k0, Phi.value.data() + k0, m, 1.0, 0, rows,
                       W.col(i).data());
     }
   }
+  return W;
+}
+}  // namespace
+
+void propagate_structured(const StructuredStep& step, Eigen::MatrixXd& C) {
+  const std::vector<int>& c = step.coupled;
+  const std::vector<int>& s = step.single;
+  const Index nc = static_cast<Index>(c.size());
+  const Index ns = static_cast<Index>(s.size());
+  const SparseRows& Phi = step.Phi_c_rows;
+  // W = C(:, c) Φ_cᵀ: rows c are C_cc Φ_cᵀ, rows s are C_sc Φ_cᵀ = (Φ_c C_cs)ᵀ.
+  const MatrixXd W = times_phi_c_transpose(step, C);
   // Φ_c C_cc Φ_cᵀ = V Φ_cᵀ with V = Φ_c C_cc = (C_cc Φ_cᵀ)ᵀ (C_cc symmetric); the lower
   // triangle only (column i from row i), mirrored: exactly symmetric.
   MatrixXd V(nc, nc);
@@ -744,6 +851,16 @@ void propagate_structured(const StructuredStep& step, Eigen::MatrixXd& C) {
       C(s[at(j)], s[at(i)]) = x;
     }
   }
+}
+
+void propagate_factor(const StructuredStep& step, Eigen::MatrixXd& U) {
+  if (U.rows() == 0) return;
+  const std::vector<int>& c = step.coupled;
+  const std::vector<int>& s = step.single;
+  // The new coupled columns from the old ones, then written back.
+  const MatrixXd W = times_phi_c_transpose(step, U);
+  for (Index i = 0; i < static_cast<Index>(c.size()); ++i) U.col(c[at(i)]) = W.col(i);
+  for (std::size_t i = 0; i < s.size(); ++i) U.col(s[i]) *= step.phi_s(static_cast<Index>(i));
 }
 
 }  // namespace lincov_mc::core

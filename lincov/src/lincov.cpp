@@ -2,11 +2,13 @@
 
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
+#include <Eigen/QR>
 #include <Eigen/SparseCore>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstddef>
+#include <cstring>
 #include <limits>
 #include <memory>
 #include <sstream>
@@ -80,15 +82,80 @@ struct StepCache {
   CachedStep scratch;
 };
 
+/// The inputs a source's noise PSD was assembled from when it has no S_η (it then does not depend
+/// on F̂_ỹ): its S_w and the map it was taken in (LinCovObserver's count of M_T changes; −1:
+/// not reusable — an S_η part, or an average).
+struct NoiseOf {
+  MatrixXd S_w;
+  long map = -1;
+};
+
 /// One error source of a budget (LinCovOptions::budget): the system with only its truth inputs,
 /// its share of the carried covariance, its noise PSD of the current step and its step cache.
+/// The share is held as a factor, C = UᵀU with U the rows [offset, offset + rank) of the
+/// observer's stacked factors, until the source's continuous noise first enters a step; from
+/// then on as the dense C.
 struct SourceTrack {
   std::unique_ptr<core::ClosedLoopSystem> system;
-  MatrixXd C;
-  MatrixXd Q_c;  ///< the step's noise PSD in the carried coordinates (start, or the average)
+  MatrixXd C;  ///< the dense share (when not `factored`)
+  /// When not empty: the dense C is zero outside these rows and columns, all of them states
+  /// nothing couples (so far); LinCovObserver::step_on_singles().
+  std::vector<int> singles;
+  bool factored = false;
+  long offset = 0;     ///< first row of its factor (when `factored`)
+  long rank = 0;       ///< rows of its factor (when `factored`)
+  MatrixXd Q_c;        ///< the step's noise PSD in the carried coordinates (start, or the average)
+  bool noisy = false;  ///< Q_c is nonzero
+  MatrixXd Q_c_end;    ///< kMidpoint: the noise PSD at the step's end
+  bool noisy_end = false;
+  /// What Q_c and Q_c_end were assembled from, when that alone decides them (NoiseOf).
+  NoiseOf Q_c_of;
+  NoiseOf Q_c_end_of;
+  bool end_is_start = false;  ///< kMidpoint: the step's end noise is its start's (Q_c_end unused)
   StepCache cache;
   core::ManeuverResultStats pending;
 };
+
+/// F (r × m) with FᵀF = P for a symmetric positive semi-definite P, r its rank, on the rows of P
+/// that hold a nonzero: √ of a diagonal P exactly; else, with s = √diag(P), the eigenvectors of
+/// positive eigenvalue of the correlation K = P / (s sᵀ), scaled by √λ and by s (the eigenvalues
+/// ≤ 0 are round-off of a PSD matrix: dropped). Through K, each entry of FᵀF is P's to
+/// ~m·ε·√(P_ii P_jj), the scale the budget's closure is measured in, even when the variances of
+/// P span many orders (inertial and relative states).
+MatrixXd factor_of(const MatrixXd& P) {
+  std::vector<int> support;
+  for (Eigen::Index i = 0; i < P.rows(); ++i) {
+    if (!P.col(i).isZero(0.0)) support.push_back(static_cast<int>(i));
+  }
+  const MatrixXd Ps = P(support, support);
+  const auto m = static_cast<Eigen::Index>(support.size());
+  const auto col = [&](Eigen::Index i) { return support[static_cast<std::size_t>(i)]; };
+  MatrixXd F = MatrixXd::Zero(m, P.cols());
+  Eigen::Index r = 0;
+  if (Ps.isDiagonal(0.0)) {
+    for (Eigen::Index i = 0; i < m; ++i) {
+      if (Ps(i, i) > 0.0) F(r++, col(i)) = std::sqrt(Ps(i, i));
+    }
+  } else {
+    const Eigen::VectorXd sd = Ps.diagonal().cwiseMax(0.0).cwiseSqrt();
+    MatrixXd K = Ps;
+    for (Eigen::Index j = 0; j < m; ++j) {
+      for (Eigen::Index i = 0; i < m; ++i) {
+        K(i, j) = sd(i) > 0.0 && sd(j) > 0.0 ? Ps(i, j) / (sd(i) * sd(j)) : 0.0;
+      }
+    }
+    const Eigen::SelfAdjointEigenSolver<MatrixXd> eig(K);
+    for (Eigen::Index k = 0; k < m; ++k) {
+      const double lambda = eig.eigenvalues()(k);
+      if (!(lambda > 0.0)) continue;
+      const double root = std::sqrt(lambda);
+      for (Eigen::Index i = 0; i < m; ++i) F(r, col(i)) = root * eig.eigenvectors()(i, k) * sd(i);
+      ++r;
+    }
+  }
+  F.conservativeResize(r, Eigen::NoChange);
+  return F;
+}
 
 /// C_A(0) in the carried coordinates from D₀, P₀ and ΔM = M_x − M_T (LinCovObserver::initialize).
 MatrixXd initial_carried(const MatrixXd& D0, const MatrixXd& P0, const MatrixXd& dM) {
@@ -134,7 +201,9 @@ class LinCovObserver final : public core::FlightObserver {
     if (options_.budget) initialize_budget(dM);
   }
 
-  /// One track per error source, from the source system's own D₀ and P₀ (the drawn ones).
+  /// One track per error source, from the source system's own D₀ and P₀ (the drawn ones), as the
+  /// factor of C(0): with D₀ = AᵀA, P₀ = BᵀB, U = [[A, A ΔMᵀ], [0, B]] (UᵀU is
+  /// initial_carried()).
   void initialize_budget(const MatrixXd& dM) {
     const std::vector<std::string> names = system_.error_sources();
     if (names.empty()) {
@@ -149,7 +218,19 @@ class LinCovObserver final : public core::FlightObserver {
       expect_size(D0, n_, n_, "only_source().initial_dispersion_covariance()", "D0", "n x n");
       expect_size(P0, nh_, nh_, "only_source().initial_knowledge_covariance()", "P0",
                   "nav n x nav n");
-      t.C = initial_carried(D0, P0, dM);
+      const MatrixXd A = factor_of(D0);
+      const MatrixXd B = factor_of(P0);
+      MatrixXd U = MatrixXd::Zero(A.rows() + B.rows(), n_ + nh_);
+      U.topLeftCorner(A.rows(), n_) = A;
+      U.topRightCorner(A.rows(), nh_) = A * dM.transpose();
+      U.bottomRightCorner(B.rows(), nh_) = B;
+      compress(U);
+      t.factored = true;
+      t.offset = factors_.rows();
+      t.rank = U.rows();
+      MatrixXd grown(factors_.rows() + U.rows(), n_ + nh_);
+      grown << factors_, U;
+      factors_.swap(grown);
       tracks_.push_back(std::move(t));
       SourceShare share;
       share.engine = "lincov";
@@ -182,7 +263,8 @@ class LinCovObserver final : public core::FlightObserver {
     sync_map(s);
     // kMidpoint: the previous step's end is this step's start when no event changed the
     // reference in between; its Jacobians are reused (the M_T-dependent algebra is redone).
-    if (end_jacobians_valid_ && same_state(s, end_state_)) {
+    const bool reuse = end_jacobians_valid_ && same_state(s, end_state_);
+    if (reuse) {
       assemble(end_jacobians_, start_model_);
       if (!tracks_.empty()) start_F_hat_y_ = end_jacobians_.F_hat_y;
     } else {
@@ -191,7 +273,22 @@ class LinCovObserver final : public core::FlightObserver {
       if (!tracks_.empty()) start_F_hat_y_ = J.F_hat_y;
     }
     end_jacobians_valid_ = false;
-    for (SourceTrack& t : tracks_) source_noise(t, s, start_F_hat_y_, t.Q_c);
+    // The sources' noise at the start: the last step's end noise when its inputs are the same
+    // (the state, F̂_ỹ and M_T), as for the run's Jacobians.
+    if (reuse && noise_end_map_ == map_changes_) {
+      for (SourceTrack& t : tracks_) {
+        if (t.end_is_start) continue;  // Q_c is already the end's
+        t.Q_c.swap(t.Q_c_end);
+        std::swap(t.Q_c_of, t.Q_c_end_of);
+        t.noisy = t.noisy_end;
+      }
+    } else {
+      for (SourceTrack& t : tracks_) {
+        const core::ContinuousNoise w = continuous_noise(t, s);
+        if (assembled_from(t.Q_c_of, w)) continue;  // Q_c, noisy are those of the last step
+        t.noisy = source_noise(w, start_F_hat_y_, t.Q_c, t.Q_c_of);
+      }
+    }
   }
 
   void after_step(const core::ClosedLoopState& s, double t_start_s) override {
@@ -207,9 +304,17 @@ class LinCovObserver final : public core::FlightObserver {
       start_model_.F = 0.5 * (start_model_.F + end.F);
       start_model_.Q_c = 0.5 * (start_model_.Q_c + end.Q_c);
       for (SourceTrack& t : tracks_) {
-        source_noise(t, s, end_jacobians_.F_hat_y, noise_scratch_);
-        t.Q_c = 0.5 * (t.Q_c + noise_scratch_);
+        const core::ContinuousNoise w = continuous_noise(t, s);
+        // The same inputs as the start's: the end's noise is Q_c, and so is their average.
+        t.end_is_start = assembled_from(t.Q_c_of, w);
+        if (t.end_is_start) continue;
+        t.noisy_end = source_noise(w, end_jacobians_.F_hat_y, t.Q_c_end, t.Q_c_end_of);
+        if (!t.noisy && !t.noisy_end) continue;  // the average is zero: Q_c, the start's
+        t.Q_c = 0.5 * (t.Q_c + t.Q_c_end);
+        t.Q_c_of.map = -1;
+        t.noisy = !t.Q_c.isZero(0.0);
       }
+      noise_end_map_ = map_changes_;
     }
     if (options_.step_observer != nullptr) {
       options_.step_observer->on_step(start_model_.F, start_model_.Q_c, dt, C_);
@@ -229,19 +334,41 @@ class LinCovObserver final : public core::FlightObserver {
         phi_only_.Phi = d.Phi;
         phi_only_.Q_d.setZero(d.Q_d.rows(), d.Q_d.cols());
       }
+      // A factored share without noise in this step: U ← U Φᵀ, all factors at once; one with
+      // noise becomes dense first.
       for (SourceTrack& t : tracks_) {
+        if (t.factored && t.noisy) densify(t);
+      }
+      if (options_.exploit_structure) {
+        core::propagate_factor(d.structured, factors_);
+      } else if (factors_.rows() > 0) {
+        factors_ = factors_ * d.Phi.transpose();
+      }
+      noise_Q_c_.clear();
+      noise_C_.clear();
+      if (options_.exploit_structure) {
+        single_pos_.assign(static_cast<std::size_t>(n_ + nh_), -1);
+        for (std::size_t i = 0; i < d.structured.single.size(); ++i) {
+          single_pos_[static_cast<std::size_t>(d.structured.single[i])] = static_cast<int>(i);
+        }
+      }
+      for (SourceTrack& t : tracks_) {
+        if (t.factored) continue;
+        if (options_.exploit_structure && step_on_singles(d.structured, t)) continue;
         propagate(phi_only_, t.C);
-        if (t.Q_c.isZero(0.0)) continue;
+        if (!t.noisy) continue;
         if (options_.exploit_structure) {
-          // The run's own series, replayed on the source's Q_c: the shares' Q_d sum to the
-          // run's to round-off (core::step_noise()).
-          t.C += core::step_noise(d.structured, t.Q_c);
+          noise_Q_c_.push_back(&t.Q_c);
+          noise_C_.push_back(&t.C);
         } else {
           track_model_.F = start_model_.F;
           track_model_.Q_c = t.Q_c;
           t.C += discretize_in(track_model_, dt, t.cache, results_.budget_exponentials).Q_d;
         }
       }
+      // The run's own series, replayed on the sources' Q_c, all in one pass: the shares' Q_d
+      // sum to the run's to round-off (core::step_noise(), core::add_step_noise()).
+      core::add_step_noise(d.structured, noise_Q_c_, noise_C_);
     }
     ++results_.steps;
     if (options_.health_check_every_steps > 0 &&
@@ -274,10 +401,31 @@ class LinCovObserver final : public core::FlightObserver {
     L << J.H_x - J.H_hat_xhat * M_T_sparse_, -J.H_hat_xhat;
     update(C_, L, J.K_hat, J.R_nu);
     check_health(s.t_s, "after measurement '" + name_of(timeline_.sensor_names, sensor) + "'");
+    // The factors: UᵀU ← 𝓐 UᵀU 𝓐ᵀ is U ← U𝓐ᵀ, U₂ += (U Lᵀ) K̂ᵀ; a source's R adds the rows
+    // F K̂ᵀ (FᵀF = R) to its navigation columns.
+    if (factors_.rows() > 0) {
+      const MatrixXd ULt = factors_ * L.transpose();
+      factors_.rightCols(nh_).noalias() += ULt * J.K_hat.transpose();
+    }
     for (SourceTrack& t : tracks_) {
       const MatrixXd R = t.system->measurement_noise(s, sensor);
       expect_size(R, nz, nz, "only_source().measurement_noise()", "R_nu", "n_z x n_z");
-      update(t.C, L, J.K_hat, R);
+      if (!t.factored) {
+        // A share on uncoupled states the measurement does not see, without noise in it: 𝓐 C 𝓐ᵀ
+        // is C (L C = 0 exactly).
+        const bool unseen = !t.singles.empty() && R.isZero(0.0) &&
+                            std::all_of(t.singles.begin(), t.singles.end(),
+                                        [&](int j) { return L.col(j).isZero(0.0); });
+        if (unseen) continue;
+        t.singles.clear();
+        update(t.C, L, J.K_hat, R);
+      } else if (!R.isZero(0.0)) {
+        const MatrixXd F = factor_of(R);
+        if (F.rows() == 0) continue;
+        MatrixXd rows = MatrixXd::Zero(F.rows(), n_ + nh_);
+        rows.rightCols(nh_).noalias() = F * J.K_hat.transpose();
+        add_factor_rows(t, rows);
+      }
     }
   }
 
@@ -369,7 +517,18 @@ class LinCovObserver final : public core::FlightObserver {
       C.bottomRightCorner(nh_, nh_) += (J.D_hat_dy * S_deta) * J.D_hat_dy.transpose();
       core::symmetrize(C);
     };
-    for (SourceTrack& t : tracks_) {
+    // The factors' Δv dispersions (U L_comᵀ, U L_appᵀ), then the burn: U ← U 𝓓ᵀ and a source's
+    // noise as the rows F_w 𝓝ᵀ (F_wᵀF_w = S_Δw) and F_η 𝓜ᵀ (F_ηᵀF_η = S_Δη).
+    MatrixXd U_com = MatrixXd::Zero(factors_.rows(), ndv);
+    MatrixXd U_app = U_com;
+    if (factors_.rows() > 0) {
+      U_com.noalias() = factors_ * L_com.transpose();
+      U_app.noalias() = factors_ * L_app.transpose();
+      factors_ = factors_ * D.transpose();
+    }
+    std::vector<MatrixXd> burn_rows(tracks_.size());
+    for (std::size_t g = 0; g < tracks_.size(); ++g) {
+      SourceTrack& t = tracks_[g];
       // The source's Δv dispersions before the burn, then the burn with its noise alone.
       const core::ManeuverJacobians Jg =
           t.system->maneuver_jacobians(s, maneuver, core::JacobianSource::kHandWritten);
@@ -379,13 +538,49 @@ class LinCovObserver final : public core::FlightObserver {
       expect_size(Jg.dv_app_noise, ndv, ndv, src, "dv_app_noise", "n_dv x n_dv");
       t.pending.name = pending_.name;
       t.pending.t_s = s.t_s;
-      t.pending.dv_commanded_cov = (L_com * t.C) * L_com.transpose();
+      if (t.factored) {
+        const auto com = U_com.middleRows(t.offset, t.rank);
+        const auto app = U_app.middleRows(t.offset, t.rank);
+        t.pending.dv_commanded_cov = MatrixXd::Zero(ndv, ndv);
+        t.pending.dv_applied_cov = Jg.dv_app_noise;
+        if (t.rank > 0) {
+          t.pending.dv_commanded_cov.noalias() += com.transpose() * com;
+          t.pending.dv_applied_cov.noalias() += app.transpose() * app;
+        }
+      } else {
+        t.pending.dv_commanded_cov = (L_com * t.C) * L_com.transpose();
+        t.pending.dv_applied_cov = (L_app * t.C) * L_app.transpose() + Jg.dv_app_noise;
+      }
       core::symmetrize(t.pending.dv_commanded_cov);
-      t.pending.dv_applied_cov = (L_app * t.C) * L_app.transpose() + Jg.dv_app_noise;
       core::symmetrize(t.pending.dv_applied_cov);
       t.pending.dv_commanded_mean = VectorXd::Zero(ndv);
       t.pending.dv_applied_mean = VectorXd::Zero(ndv);
-      apply(t.C, Jg.S_dw, Jg.S_deta);
+      if (!t.factored) {
+        // A share on uncoupled states the burn leaves alone (𝓓's columns there are those of I)
+        // and without burn noise: 𝓓 C 𝓓ᵀ is C.
+        const bool untouched = !t.singles.empty() && Jg.S_dw.isZero(0.0) && Jg.S_deta.isZero(0.0) &&
+                               std::all_of(t.singles.begin(), t.singles.end(), [&](int j) {
+                                 VectorXd e = D.col(j);
+                                 e(j) -= 1.0;
+                                 return D(j, j) == 1.0 && e.isZero(0.0);
+                               });
+        if (untouched) continue;
+        t.singles.clear();
+        apply(t.C, Jg.S_dw, Jg.S_deta);
+        continue;
+      }
+      const MatrixXd Fw = factor_of(Jg.S_dw);
+      const MatrixXd Fe = factor_of(Jg.S_deta);
+      MatrixXd& rows = burn_rows[g];
+      rows = MatrixXd::Zero(Fw.rows() + Fe.rows(), n_ + nh_);
+      if (Fw.rows() > 0) rows.topRows(Fw.rows()).noalias() = Fw * Nm.transpose();
+      if (Fe.rows() > 0) {
+        rows.bottomRightCorner(Fe.rows(), nh_).noalias() = Fe * J.D_hat_dy.transpose();
+      }
+    }
+    // After the loop: adding rows moves the later factors' offsets.
+    for (std::size_t g = 0; g < tracks_.size(); ++g) {
+      if (burn_rows[g].rows() > 0) add_factor_rows(tracks_[g], burn_rows[g]);
     }
     apply(C_, J.S_dw, J.S_deta);
     check_health(s.t_s, "after maneuver '" + pending_.name + "'");
@@ -419,8 +614,9 @@ class LinCovObserver final : public core::FlightObserver {
     if (!tracks_.empty()) {
       MatrixXd sum = MatrixXd::Zero(C_.rows(), C_.cols());
       for (std::size_t g = 0; g < tracks_.size(); ++g) {
-        sum += tracks_[g].C;
-        kt.stats = outputs(s, tracks_[g].C, R);
+        const MatrixXd& C = share(tracks_[g]);
+        sum += C;
+        kt.stats = outputs(s, C, R);
         results_.budget[g].key_times.push_back(kt);
       }
       results_.budget_closure.push_back(closure(sum));
@@ -454,8 +650,42 @@ class LinCovObserver final : public core::FlightObserver {
       return g;
     };
     results_.grid.push_back(point(C_));
+    if (tracks_.empty()) return;
+    // The shares' report covariances with the maps of outputs() multiplied together first,
+    // G C Gᵀ — or (U Gᵀ)ᵀ(U Gᵀ) from a factor — for G = [R_x, 0] (D_true), R̂ [M_T, I] (D_nav,
+    // δx̂ = Y₂ + M_T Y₁) and R̂ [M_T − M_x, I] (P_true, Eq. 42): nr rows each instead of the
+    // full D_nav and P_true.
+    const long N = n_ + nh_;
+    MatrixXd G(3 * nr_, N);
+    G.topRows(nr_) << R.R_x, MatrixXd::Zero(nr_, nh_);
+    G.middleRows(nr_, nr_) << R.R_hat_xhat * M_T_, R.R_hat_xhat;
+    G.bottomRows(nr_) << R.R_hat_xhat * (M_T_ - M_), R.R_hat_xhat;
+    // By its nonzeros: R_x, R̂ and M_T are selections and differences of a few states.
+    const Eigen::SparseMatrix<double> Gs = G.sparseView();
+    const Eigen::SparseMatrix<double> Gst = Gs.transpose();
+    const MatrixXd& P_hat = results_.grid.back().report_P_hat;  // the flight's, every share's
     for (std::size_t g = 0; g < tracks_.size(); ++g) {
-      results_.budget[g].grid.push_back(point(tracks_[g].C));
+      const SourceTrack& t = tracks_[g];
+      MatrixXd out[3];
+      if (t.factored) {
+        const MatrixXd X = t.rank > 0 ? MatrixXd(factors_.middleRows(t.offset, t.rank) * Gst)
+                                      : MatrixXd::Zero(1, 3 * nr_);
+        for (int k = 0; k < 3; ++k) {
+          const auto Xk = X.middleCols(k * nr_, nr_);
+          out[k] = Xk.transpose() * Xk;
+        }
+      } else {
+        const MatrixXd GCGt = (Gs * t.C) * Gst;
+        for (int k = 0; k < 3; ++k) out[k] = GCGt.block(k * nr_, k * nr_, nr_, nr_);
+      }
+      core::GridPointResult p;
+      p.t_s = s.t_s;
+      for (MatrixXd& o : out) core::symmetrize(o);
+      p.report_D_true = std::move(out[0]);
+      p.report_D_nav = std::move(out[1]);
+      p.report_P_true = std::move(out[2]);
+      p.report_P_hat = P_hat;
+      results_.budget[g].grid.push_back(std::move(p));
     }
   }
 
@@ -480,11 +710,17 @@ class LinCovObserver final : public core::FlightObserver {
     C_ = (T * C_) * T.transpose();
     core::symmetrize(C_);
     for (SourceTrack& t : tracks_) {
+      if (t.factored) continue;
+      t.singles.clear();
       t.C = (T * t.C) * T.transpose();
       core::symmetrize(t.C);
     }
+    // U ← U Tᵀ: U₂ −= U₁ ΔMᵀ.
+    if (factors_.rows() > 0)
+      factors_.rightCols(nh_).noalias() -= factors_.leftCols(n_) * dM.transpose();
     M_T_ = M_;
     M_T_sparse_ = M_T_.sparseView();
+    ++map_changes_;
   }
 
   /// 𝓕 and 𝓖S_η𝓖ᵀ + 𝓦S_w𝓦ᵀ (Eqs. 33, 36) in the carried coordinates, i.e. T𝓕T⁻¹ and
@@ -549,17 +785,145 @@ class LinCovObserver final : public core::FlightObserver {
   }
 
   /// A source's noise PSD at s in the carried coordinates, with the run's F̂_ỹ.
-  void source_noise(const SourceTrack& t, const core::ClosedLoopState& s, const MatrixXd& F_hat_y,
-                    MatrixXd& Q_c) const {
-    const core::ContinuousNoise w = t.system->continuous_noise(s);
+  /// @return whether it is nonzero.
+  /// With `of`, what it was assembled from (NoiseOf).
+  bool source_noise(const core::ContinuousNoise& w, const MatrixXd& F_hat_y, MatrixXd& Q_c,
+                    NoiseOf& of) const {
     const char* where = "only_source().continuous_noise()";
-    expect_size(w.S_w, n_, n_, where, "S_w", "n x n");
     expect_size(w.S_eta, F_hat_y.cols(), F_hat_y.cols(), where, "S_eta", "n_y x n_y");
-    if (w.S_w.isZero(0.0) && w.S_eta.isZero(0.0)) {
+    const bool no_eta = w.S_eta.isZero(0.0);
+    of.map = no_eta ? map_changes_ : -1;
+    if (no_eta) of.S_w = w.S_w;
+    if (no_eta && w.S_w.isZero(0.0)) {
       Q_c.setZero(n_ + nh_, n_ + nh_);  // most sources have no continuous noise
-      return;
+      return false;
     }
     assemble_noise(F_hat_y, w.S_w, w.S_eta, Q_c);
+    return !Q_c.isZero(0.0);
+  }
+
+  /// A source's continuous noise at s, its S_w's size checked.
+  core::ContinuousNoise continuous_noise(const SourceTrack& t,
+                                         const core::ClosedLoopState& s) const {
+    core::ContinuousNoise w = t.system->continuous_noise(s);
+    expect_size(w.S_w, n_, n_, "only_source().continuous_noise()", "S_w", "n x n");
+    return w;
+  }
+
+  /// Whether a noise PSD assembled from `of` is the one of w now: no S_η (the PSD then does not
+  /// depend on F̂_ỹ), the same S_w (bit for bit), the same M_T: assemble_noise() of the same
+  /// inputs.
+  bool assembled_from(const NoiseOf& of, const core::ContinuousNoise& w) const {
+    return of.map == map_changes_ && w.S_eta.isZero(0.0) && w.S_w.rows() == of.S_w.rows() &&
+           w.S_w.cols() == of.S_w.cols() &&
+           std::memcmp(w.S_w.data(), of.S_w.data(),
+                       static_cast<std::size_t>(w.S_w.size()) * sizeof(double)) == 0;
+  }
+
+  /// The rows a factor may reach before compress() takes it back to N (the carried states): a
+  /// factor of N rows still steps for less than the dense share (N·nnz(Φ) against ~1.5 N·nnz(Φ)
+  /// and the noise replay), and a compression every N/2 rows added costs ~2N³.
+  long max_factor_rank() const { return 3 * (n_ + nh_) / 2; }
+
+  /// A share's covariance: the dense C, or UᵀU of its factor (lower triangle, mirrored: exactly
+  /// symmetric) into a scratch that the next call overwrites.
+  const MatrixXd& share(const SourceTrack& t) {
+    if (!t.factored) return t.C;
+    const auto U = factors_.middleRows(t.offset, t.rank);
+    share_scratch_.setZero(n_ + nh_, n_ + nh_);
+    if (t.rank == 0) return share_scratch_;  // (Eigen's products divide by an empty inner size)
+    share_scratch_.selfadjointView<Eigen::Lower>().rankUpdate(U.transpose());
+    share_scratch_.triangularView<Eigen::StrictlyUpper>() = share_scratch_.transpose();
+    return share_scratch_;
+  }
+
+  /// A factored share becomes dense: C = UᵀU, its rows leave the stacked factors.
+  void densify(SourceTrack& t) {
+    t.C = share(t);
+    t.singles.clear();
+    const auto U = factors_.middleRows(t.offset, t.rank);
+    for (Eigen::Index j = 0; j < U.cols(); ++j) {
+      if (!U.col(j).isZero(0.0)) t.singles.push_back(static_cast<int>(j));
+    }
+    resize_factor(t, 0, MatrixXd());
+    t.factored = false;
+  }
+
+  /// The step of a dense share that lies on uncoupled states (SourceTrack::singles): while its
+  /// rows and its noise are on this step's singles, C_ij ← φ_i C_ij φ_j + δ_ij Q_c,ii q_i on
+  /// them — propagate_structured() and add_step_noise() on that share, the same operations on
+  /// its nonzeros (every other entry stays an exact zero). @return false, and forgets the
+  /// support, when that does not hold (then the full step is taken).
+  bool step_on_singles(const StructuredStep& step, SourceTrack& t) {
+    if (t.singles.empty()) return false;
+    const auto on_singles = [&](int i) { return single_pos_[static_cast<std::size_t>(i)] >= 0; };
+    bool ok = std::all_of(t.singles.begin(), t.singles.end(), on_singles);
+    if (ok && t.noisy) {
+      for (const int c : step.coupled) ok = ok && t.Q_c.col(c).isZero(0.0);
+      for (const int i : step.single) {
+        if (t.Q_c(i, i) != 0.0 && !std::binary_search(t.singles.begin(), t.singles.end(), i)) {
+          t.singles.insert(std::lower_bound(t.singles.begin(), t.singles.end(), i), i);
+        }
+      }
+    }
+    if (!ok) {
+      t.singles.clear();
+      return false;
+    }
+    for (std::size_t b = 0; b < t.singles.size(); ++b) {
+      const int j = t.singles[b];
+      const double phi_j = step.phi_s(single_pos_[static_cast<std::size_t>(j)]);
+      for (std::size_t a = b; a < t.singles.size(); ++a) {
+        const int i = t.singles[a];
+        const double x = step.phi_s(single_pos_[static_cast<std::size_t>(i)]) * t.C(i, j) * phi_j;
+        t.C(i, j) = x;
+        t.C(j, i) = x;
+      }
+    }
+    if (t.noisy) {
+      for (const int i : t.singles) {
+        t.C(i, i) += t.Q_c(i, i) * step.q_factor_s(single_pos_[static_cast<std::size_t>(i)]);
+      }
+    }
+    return true;
+  }
+
+  /// Appends `rows` to a factored share's factor (UᵀU += rowsᵀ rows). Beyond
+  /// max_factor_rank() rows the factor is compressed to N: U = QR, UᵀU = RᵀR with R its N×N
+  /// triangle (Householder QR, backward stable).
+  void add_factor_rows(SourceTrack& t, const MatrixXd& rows) {
+    if (rows.rows() == 0) return;
+    MatrixXd U(t.rank + rows.rows(), n_ + nh_);
+    U << factors_.middleRows(t.offset, t.rank), rows;
+    compress(U);
+    resize_factor(t, U.rows(), U);
+  }
+
+  /// U (r × N) with r > max_factor_rank() by the N×N triangle of its QR (UᵀU = RᵀR).
+  void compress(MatrixXd& U) const {
+    if (U.rows() <= max_factor_rank()) return;
+    const Eigen::HouseholderQR<MatrixXd> qr(U);
+    const long N = n_ + nh_;
+    U = qr.matrixQR().topRows(N).triangularView<Eigen::Upper>();
+  }
+
+  /// Replaces the rows of t's factor by U (`rank` rows; 0: removes them), moving the offsets of
+  /// the factors stacked after it (the tracks after t: factors_ holds them in track order).
+  void resize_factor(SourceTrack& t, long rank, const MatrixXd& U) {
+    const long before = t.offset;
+    const long after = factors_.rows() - t.offset - t.rank;
+    MatrixXd f(before + rank + after, n_ + nh_);
+    f.topRows(before) = factors_.topRows(before);
+    if (rank > 0) f.middleRows(before, rank) = U;
+    f.bottomRows(after) = factors_.bottomRows(after);
+    factors_.swap(f);
+    const long moved = rank - t.rank;
+    bool later = false;
+    for (SourceTrack& h : tracks_) {
+      if (later && h.factored) h.offset += moved;
+      if (&h == &t) later = true;
+    }
+    t.rank = rank;
   }
 
   /// C ← Φ C Φᵀ + Q_d with the step `d`.
@@ -758,10 +1122,18 @@ class LinCovObserver final : public core::FlightObserver {
   core::ManeuverResultStats pending_;
   // The budget (LinCovOptions::budget; not carried by a checkpoint).
   std::vector<SourceTrack> tracks_;
-  MatrixXd start_F_hat_y_;  ///< F̂_ỹ at the current step's start
-  MatrixXd noise_scratch_;
-  StepModel track_model_;  ///< a source's step model (the run's F, the source's Q_c)
-  CachedStep phi_only_;    ///< the run's step without its Q_d
+  MatrixXd start_F_hat_y_;   ///< F̂_ỹ at the current step's start
+  long map_changes_ = 0;     ///< how many times sync_map() changed M_T
+  long noise_end_map_ = -1;  ///< map_changes_ when the sources' end noise was taken
+  StepModel track_model_;    ///< a source's step model (the run's F, the source's Q_c)
+  CachedStep phi_only_;      ///< the run's step without its Q_d
+  /// The factored shares' factors, stacked in track order (SourceTrack::factored): all are
+  /// stepped, updated, re-mapped and burnt in one product.
+  MatrixXd factors_;
+  MatrixXd share_scratch_;                  ///< share()'s UᵀU
+  std::vector<const MatrixXd*> noise_Q_c_;  ///< after_step(): the noisy dense shares' Q_c
+  std::vector<MatrixXd*> noise_C_;          ///< and their C
+  std::vector<int> single_pos_;  ///< after_step(): each state's index in the step's singles, or −1
 };
 
 }  // namespace

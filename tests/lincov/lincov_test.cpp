@@ -816,6 +816,42 @@ TEST(LinCovTest, StructuredStepMatchesDenseVanLoanAndPropagation) {
   EXPECT_EQ(step.coupled.size(), 76u);
 }
 
+// The budget's step (docs/budget.md "Cost") at the paper's augmented size. add_step_noise() of
+// three noise PSDs that split Q gives each the bits step_noise() gives it (the same operations,
+// stacked), and their sum is the step's own Q_d to 1e-12 of its largest entry (round-off of
+// sums of ~100 terms; a lost term or a wrong row of the replay moves entries by > 1e-4).
+// propagate_factor() on a factor U of C (C = UᵀU) gives the dense Φ C Φᵀ to 1e-12 likewise.
+TEST(LinCovTest, BudgetStepNoiseAndFactorStepEqualTheStep) {
+  MatrixXd F, Q;
+  structured_model(126, 3, F, Q);
+  StructuredStep step;
+  discretize_structured(F, Q, 1.5, step, /*keep_plans=*/true);
+  const long n = F.rows();
+  std::vector<MatrixXd> parts(3, MatrixXd::Zero(n, n));
+  for (long j = 0; j < n; ++j) {
+    for (long i = 0; i < n; ++i)
+      parts[static_cast<std::size_t>(std::max(i, j) % 3)](i, j) = Q(i, j);
+  }
+  std::vector<MatrixXd> C(3, MatrixXd::Zero(n, n));
+  core::add_step_noise(step, {&parts[0], &parts[1], &parts[2]}, {&C[0], &C[1], &C[2]});
+  const auto rel = lincov_mc::testing::MatrixCompareType::kNormRelative;
+  for (std::size_t g = 0; g < 3; ++g) {
+    EXPECT_TRUE(C[g] == core::step_noise(step, parts[g])) << g;
+  }
+  EXPECT_TRUE(lincov_mc::testing::CompareMatrices(MatrixXd(C[0] + C[1] + C[2]), step.dense_Q_d(),
+                                                  1e-12, rel));
+
+  lincov_mc::testing::TestRng rng(7);
+  MatrixXd U(9, n);
+  for (long i = 0; i < U.rows(); ++i) {
+    for (long j = 0; j < n; ++j) U(i, j) = rng.uniform(-1.0, 1.0);
+  }
+  const MatrixXd Phi = step.dense_Phi();
+  const MatrixXd dense = (Phi * (U.transpose() * U)) * Phi.transpose();
+  core::propagate_factor(step, U);
+  EXPECT_TRUE(lincov_mc::testing::CompareMatrices(MatrixXd(U.transpose() * U), dense, 1e-12, rel));
+}
+
 // The sparse series on one-way couplings (one_way_coupled_model()), where rows stop at different
 // terms and rows of Φ are short ranges of columns: taylor_discretize_sparse() against Eigen's
 // Padé exponential, every block (r v, θ ω, b c and their cross blocks) relative to its own

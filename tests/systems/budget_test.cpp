@@ -106,13 +106,14 @@ lincov::LinCovResults budget_of(const core::ClosedLoopSystem& system) {
 // Bounds. The shares are the run's own linear maps applied to parts of its inputs (the same Φ,
 // the same Q_d series replayed, the same gains), so what is left is round-off, at the level the
 // engine's own round-off has in each system (docs/budget.md "Closure"):
-// - translational, carried covariance: 1e-9 (measured 3.2e-12);
-// - translational, report quantities and Δv: 1e-6 (measured 7.7e-8; the relative position is a
+// - translational, carried covariance: 1e-9 (measured 5.2e-12);
+// - translational, report quantities and Δv: 1e-6 (measured 2.2e-7; the relative position is a
 //   difference of inertial states 1e3 times larger, so 1e-14 of those is 1e-8 of it);
 // - 6-DOF (Example A, B): 1e-4. The engine's round-off itself is that large there: the same run
 //   with the structured and the dense algebra (the same mathematics in another order) differs by
 //   1.3e-5 in a D_true variance and 1.0e-4 in a P_true variance at Example A's end; the budget's
-//   closure, 7.3e-6 on the carried covariance, lies below it.
+//   closure, 5.3e-6 on the carried covariance (5.3e-5 over the report quantities, grid and Δv),
+//   lies below it.
 constexpr double kClosure = 1e-9;
 constexpr double kClosureReport = 1e-6;
 constexpr double kClosure6Dof = 1e-4;
@@ -218,7 +219,11 @@ TEST(Budget, ClosesOnExampleB) {
 void share_is_source_alone(const std::unique_ptr<core::ClosedLoopSystem>& system) {
   const lincov::LinCovResults r = budget_of(*system);
   const auto sources = system->error_sources();
-  for (const char* name : {"optical_camera_noise", "gyro_bias"}) {
+  // Each way a share is carried (docs/budget.md "Cost"): a factor that grows with measurement
+  // noise and is compressed (optical_camera_noise), a factor that takes burn noise
+  // (thruster_noise), a dense share with noise on coupled states (gyro_bias) and one that stays
+  // on uncoupled states (aerodynamics).
+  for (const char* name : {"optical_camera_noise", "thruster_noise", "gyro_bias", "aerodynamics"}) {
     const auto g =
         static_cast<std::size_t>(std::find(sources.begin(), sources.end(), name) - sources.begin());
     ASSERT_LT(g, sources.size()) << name;

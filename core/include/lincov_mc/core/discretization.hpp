@@ -113,11 +113,24 @@ void discretize_structured(const Eigen::MatrixXd& F, const Eigen::MatrixXd& Q_c,
 /// the step's groups, and `step` must have its plans. @return the N×N Q_d.
 Eigen::MatrixXd step_noise(const StructuredStep& step, const Eigen::MatrixXd& Q_c);
 
+/// C_g += step_noise(step, *Q_c[g]) for every g, the series of all the Q_c,g replayed in one
+/// pass (their terms stacked: the same operations on each, so each C_g gets the bits
+/// step_noise() gives it, at one traversal of the plans for all). Q_c and C of equal length.
+void add_step_noise(const StructuredStep& step, const std::vector<const Eigen::MatrixXd*>& Q_c,
+                    const std::vector<Eigen::MatrixXd*>& C);
+
 /// C ← Φ C Φᵀ + Q_d with Φ, Q_d of `step`, block by block, with Φ_c by its nonzeros
 /// (Phi_c_rows): W = C(:, c) Φ_cᵀ (one sparse product over all rows of C), then the coupled block
 /// Φ_c C_cc Φ_cᵀ = Wᵀ_c Φ_cᵀ (C_cc symmetric; lower triangle only, mirrored: exactly symmetric),
 /// the single-coupled block diag(φ) W_s, the single block diag(φ) C diag(φ) (lower, mirrored).
 /// `C` is N×N, symmetric; it stays exactly symmetric.
 void propagate_structured(const StructuredStep& step, Eigen::MatrixXd& C);
+
+/// U ← U Φᵀ with Φ of `step` block by block, for a factor U (r × N) of a covariance C = Uᵀ U
+/// carried without noise: Uᵀ U is then Φ C Φᵀ (propagate_structured() without Q_d, to
+/// round-off). Column c_i of U becomes Σ_l Φ_c,il U(:, c_l) (Φ_c by its nonzeros, Phi_c_rows),
+/// column s_i becomes φ_i U(:, s_i). O(r · nnz(Φ)); the factors of several covariances stacked
+/// in U are stepped in one pass.
+void propagate_factor(const StructuredStep& step, Eigen::MatrixXd& U);
 
 }  // namespace lincov_mc::core
