@@ -129,6 +129,18 @@ TEST(Budget, ClosesOnTheTranslationalSystem) {
   EXPECT_TRUE(core::results_identical(r, lincov::run_lincov(*system)));
 }
 
+TEST(Budget, ClosesOnTheDensePath) {
+  // LinCovOptions::exploit_structure = false: the factors stepped by the dense Φ, the noisy
+  // shares by their own Van Loan exponentials; the same bound as the structured path.
+  const auto system = make("translational.toml");
+  lincov::LinCovOptions o;
+  o.budget = true;
+  o.exploit_structure = false;
+  const lincov::LinCovResults r = lincov::run_lincov(*system, o);
+  for (double c : r.budget_closure) EXPECT_LE(c, kClosure);
+  EXPECT_LE(worst_closure(r), kClosureReport);
+}
+
 TEST(Budget, EachShareIsTheLinCovOfItsSourceAlone) {
   // The share of source g is the run's closed loop with only g's inputs: LinCov of
   // only_source(g), whose flight software (P̂, gains) is the full system's.
