@@ -11,6 +11,8 @@
 #include <vector>
 
 #include "lincov_mc/core/atomic_file.hpp"
+#include "lincov_mc/core/eigen_json.hpp"
+#include "lincov_mc/core/statistic.hpp"
 #include "lincov_mc/core/text_escape.hpp"
 #include "lincov_mc/lincov/lincov_output.hpp"
 
@@ -22,23 +24,17 @@ using Eigen::MatrixXd;
 using nlohmann::json;
 
 /// The report statistics a budget splits, as named in the outputs.
-struct Statistic {
-  const char* name;
-  MatrixXd core::CovarianceSet::*matrix;
-};
-constexpr Statistic kStatistics[] = {{"D_true", &core::CovarianceSet::report_D_true},
-                                     {"D_nav", &core::CovarianceSet::report_D_nav},
-                                     {"P_true", &core::CovarianceSet::report_P_true}};
+using core::Statistic;
+constexpr core::Space kReport = core::Space::kReport;
+/// The key quantities' contributor tables show these, in this order.
+constexpr Statistic kKeyStatistics[] = {Statistic::kPTrue, Statistic::kDTrue};
 
 /// {labels, sigma (total), variance {source: [...]}, share {source: [...]}} of one covariance
 /// split: total and the sources' matrices (same size).
 json split_json(const std::vector<std::string>& labels, const MatrixXd& total,
                 const std::vector<std::string>& sources,
                 const std::vector<const MatrixXd*>& parts) {
-  json sigma = json::array();
-  for (Eigen::Index i = 0; i < total.rows(); ++i) {
-    sigma.push_back(std::sqrt(std::max(total(i, i), 0.0)));
-  }
+  json sigma = core::sigma_json<json>(total);
   json variance = json::object();
   json share = json::object();
   for (std::size_t g = 0; g < sources.size(); ++g) {
@@ -95,13 +91,13 @@ std::vector<std::pair<std::string, std::vector<Contributors>>> key_tables(
     const core::KeyTimeResult& kt = r.key_times[k];
     if (kt.name == "start") continue;
     std::vector<Contributors> rows;
-    for (const Statistic& st : {kStatistics[2], kStatistics[0]}) {
-      const MatrixXd& total = kt.stats.*st.matrix;
+    for (Statistic st : kKeyStatistics) {
+      const MatrixXd& total = core::covariance(kt.stats, st, kReport);
       for (Eigen::Index i = 0; i < total.rows(); ++i) {
         rows.push_back(
-            contributors(std::string(st.name) + " " + labels[static_cast<std::size_t>(i)], total, i,
-                         r, [&](const lincov::SourceShare& s) -> const MatrixXd& {
-                           return s.key_times[k].stats.*st.matrix;
+            contributors(std::string(to_string(st)) + " " + labels[static_cast<std::size_t>(i)],
+                         total, i, r, [&](const lincov::SourceShare& s) -> const MatrixXd& {
+                           return core::covariance(s.key_times[k].stats, st, kReport);
                          }));
       }
     }
@@ -147,11 +143,12 @@ json budget_json(const lincov::LinCovResults& r) {
   for (std::size_t k = 0; k < r.key_times.size(); ++k) {
     const core::KeyTimeResult& kt = r.key_times[k];
     json stats = json::object();
-    for (const Statistic& st : kStatistics) {
+    for (Statistic st : core::kSampleStatistics) {
       std::vector<const MatrixXd*> parts;
       for (const lincov::SourceShare& s : r.budget)
-        parts.push_back(&(s.key_times[k].stats.*st.matrix));
-      stats[st.name] = split_json(labels, kt.stats.*st.matrix, sources, parts);
+        parts.push_back(&core::covariance(s.key_times[k].stats, st, kReport));
+      stats[std::string(to_string(st))] =
+          split_json(labels, core::covariance(kt.stats, st, kReport), sources, parts);
     }
     key_times.push_back({{"name", kt.name},
                          {"t_s", kt.t_s},
@@ -182,7 +179,7 @@ std::string budget_history_csv(const lincov::LinCovResults& r) {
   std::ostringstream out;
   out.precision(17);
   out << "t_s";
-  for (const char* stat : {"P_true", "D_true"}) {
+  for (Statistic stat : kKeyStatistics) {
     for (const std::string& l : labels) {
       out << "," << stat << "." << l << "_sigma";
       for (const lincov::SourceShare& s : r.budget) out << "," << stat << "." << l << "." << s.name;
@@ -191,12 +188,12 @@ std::string budget_history_csv(const lincov::LinCovResults& r) {
   out << "\n";
   for (std::size_t k = 0; k < r.grid.size(); ++k) {
     out << r.grid[k].t_s;
-    for (int q = 0; q < 2; ++q) {
-      const MatrixXd& total = q == 0 ? r.grid[k].report_P_true : r.grid[k].report_D_true;
+    for (Statistic stat : kKeyStatistics) {
+      const MatrixXd& total = core::covariance(r.grid[k], stat);
       for (Eigen::Index i = 0; i < total.rows(); ++i) {
         out << "," << std::sqrt(std::max(total(i, i), 0.0));
         for (const lincov::SourceShare& s : r.budget) {
-          const MatrixXd& part = q == 0 ? s.grid[k].report_P_true : s.grid[k].report_D_true;
+          const MatrixXd& part = core::covariance(s.grid[k], stat);
           out << "," << (total(i, i) > 0.0 ? part(i, i) / total(i, i) : 0.0);
         }
       }

@@ -131,6 +131,15 @@ CaseState case_state(const fs::path& dir, const core::CampaignCase& c, const Che
   return kFresh;  // incomplete without a checkpoint, changed, or another case's: run again
 }
 
+/// The verdict of a case's comparison.json: "agree" or "disagree" (written by this program; any
+/// other value is a damaged case folder).
+validation::Verdict read_verdict(const Json& comparison, const std::string& case_id) {
+  const std::string word = comparison.at("verdict").get<std::string>();
+  if (const std::optional<validation::Verdict> v = validation::verdict_from_string(word)) return *v;
+  throw std::runtime_error("campaign case " + case_id + ": comparison.json verdict \"" + word +
+                           "\" is neither agree nor disagree");
+}
+
 /// A case's entry in campaign.json, from its outputs.
 Json case_json(const core::CampaignCase& c, const CheckedCase& k, const fs::path& out,
                const std::string& status, double wall_s, validation::CampaignReportCase& report) {
@@ -163,7 +172,7 @@ Json case_json(const core::CampaignCase& c, const CheckedCase& k, const fs::path
             c.family,
             "cases/" + c.id + "/report.html",
             status,
-            cmp.at("verdict").get<std::string>(),
+            read_verdict(cmp, c.id),
             k.scenario_name,
             k.filter,
             c.error_scale,
@@ -239,7 +248,7 @@ std::string summary_markdown(const core::Campaign& campaign,
   m += "| case | verdict | outside / compared | max \\|σ ratio − 1\\| | band | status |\n";
   m += "|---|---|---|---|---|---|\n";
   for (const auto& c : cases) {
-    m += fmt::format("| {} | {} | {} / {} | {:.4g} | {:.4g} | {} |\n", c.id, c.verdict,
+    m += fmt::format("| {} | {} | {} / {} | {:.4g} | {:.4g} | {} |\n", c.id, to_string(c.verdict),
                      c.rows_outside, c.rows_compared, c.max_deviation, c.band, c.status);
   }
   return m;
@@ -326,23 +335,24 @@ int run_campaign(const CampaignOptions& o) {
   for (std::size_t i = 0; i < campaign.cases.size(); ++i) {
     validation::CampaignReportCase rc;
     cases.push_back(case_json(campaign.cases[i], checked[i], out, status[i], wall[i], rc));
-    all_agree = all_agree && rc.verdict == "agree";
+    all_agree = all_agree && rc.verdict == validation::Verdict::kAgree;
     report_cases.push_back(std::move(rc));
   }
   long agree = 0;
-  for (const auto& c : report_cases) agree += c.verdict == "agree" ? 1 : 0;
-  const Json j = {{"format", "lincov-mc campaign"},
-                  {"format_version", 1},
-                  {"name", campaign.name},
-                  {"description", campaign.description},
-                  {"file", o.file},
-                  {"verdict", all_agree ? "agree" : "disagree"},
-                  {"cases_total", campaign.cases.size()},
-                  {"cases_agree", agree},
-                  {"cases_disagree", static_cast<long>(campaign.cases.size()) - agree},
-                  {"timing_s", std::chrono::duration<double>(Clock::now() - t_start).count()},
-                  {"cases", cases},
-                  {"families", families_json(report_cases)}};
+  for (const auto& c : report_cases) agree += c.verdict == validation::Verdict::kAgree ? 1 : 0;
+  const Json j = {
+      {"format", "lincov-mc campaign"},
+      {"format_version", 1},
+      {"name", campaign.name},
+      {"description", campaign.description},
+      {"file", o.file},
+      {"verdict", all_agree ? validation::Verdict::kAgree : validation::Verdict::kDisagree},
+      {"cases_total", campaign.cases.size()},
+      {"cases_agree", agree},
+      {"cases_disagree", static_cast<long>(campaign.cases.size()) - agree},
+      {"timing_s", std::chrono::duration<double>(Clock::now() - t_start).count()},
+      {"cases", cases},
+      {"families", families_json(report_cases)}};
   core::write_file_atomically(out / "campaign.json", j.dump(1) + "\n");
   validation::CampaignReportData data{campaign.name, campaign.description, report_cases};
   core::write_file_atomically(out / "report.html", validation::campaign_html_report(data));

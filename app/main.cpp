@@ -287,11 +287,12 @@ std::string consistency_text(const lincov_mc::montecarlo::MonteCarloRun& run) {
   long inside = 0;
   std::string outside;
   for (const auto& k : c.nees) {
-    if (k.all.verdict == "consistent") {
+    if (k.all.verdict == lincov_mc::montecarlo::Consistency::kConsistent) {
       ++inside;
     } else {
-      outside += fmt::format("{}{} {:.3g} ({}, band {:.3g}–{:.3g})", outside.empty() ? "" : ", ",
-                             k.name, k.all.mean, k.all.verdict, k.all.band.low, k.all.band.high);
+      outside +=
+          fmt::format("{}{} {:.3g} ({}, band {:.3g}–{:.3g})", outside.empty() ? "" : ", ", k.name,
+                      k.all.mean, to_string(k.all.verdict), k.all.band.low, k.all.band.high);
     }
   }
   std::string text =
@@ -299,7 +300,7 @@ std::string consistency_text(const lincov_mc::montecarlo::MonteCarloRun& run) {
   if (!outside.empty()) text += " (outside: " + outside + ")";
   for (const auto& r : c.nis) {
     text += fmt::format("; NIS/dof {} {:.3g} ({}, band {:.3g}–{:.3g})", r.sensor, r.mean_per_dof,
-                        r.verdict, r.band.low, r.band.high);
+                        to_string(r.verdict), r.band.low, r.band.high);
   }
   text += fmt::format("; {} diverged samples (kept in the statistics)", c.diverged_samples.size());
   return text;
@@ -565,7 +566,8 @@ int run_compare_command(const RunOptions& o) {
     std::cerr << "compare: WARNING: the drawn initial dispersions or errors do not match the "
                  "scenario's covariances (see draw_check in montecarlo.json)\n";
   }
-  return comparison.verdict() == "agree" ? kExitOk : kExitVerdictFailed;
+  return comparison.verdict() == lincov_mc::validation::Verdict::kAgree ? kExitOk
+                                                                        : kExitVerdictFailed;
 }
 
 }  // namespace

@@ -12,6 +12,7 @@
 
 #include "lincov_mc/core/atomic_file.hpp"
 #include "lincov_mc/core/closed_loop_driver.hpp"
+#include "lincov_mc/core/eigen_json.hpp"
 #include "lincov_mc/core/input_error.hpp"
 #include "lincov_mc/core/text_escape.hpp"
 #include "lincov_mc/lincov/lincov_output.hpp"
@@ -71,19 +72,19 @@ StudyPoint point(const core::StateLayout& report, const std::string& name, doubl
   return p;
 }
 
-nlohmann::json to_json(const Eigen::Vector3d& v) { return {v(0), v(1), v(2)}; }
-
 nlohmann::json to_json(const StudyPoint& p) {
-  nlohmann::json j = {{"t_s", p.t_s},
-                      {"range_m", std::isfinite(p.range_m) ? nlohmann::json(p.range_m) : nullptr},
-                      {"position_P_true_sigma3_m", to_json(p.position_P_true_sigma3_m)},
-                      {"position_P_hat_sigma3_m", to_json(p.position_P_hat_sigma3_m)},
-                      {"attitude_P_true_sigma3_rad", to_json(p.attitude_P_true_sigma3_rad)},
-                      {"attitude_P_hat_sigma3_rad", to_json(p.attitude_P_hat_sigma3_rad)},
-                      {"position_P_true_rss_sigma3_m", p.position_P_true_sigma3_m.norm()},
-                      {"position_P_hat_rss_sigma3_m", p.position_P_hat_sigma3_m.norm()},
-                      {"attitude_P_true_rss_sigma3_rad", p.attitude_P_true_sigma3_rad.norm()},
-                      {"attitude_P_hat_rss_sigma3_rad", p.attitude_P_hat_sigma3_rad.norm()}};
+  nlohmann::json j = {
+      {"t_s", p.t_s},
+      {"range_m", std::isfinite(p.range_m) ? nlohmann::json(p.range_m) : nullptr},
+      {"position_P_true_sigma3_m", core::vector_json<nlohmann::json>(p.position_P_true_sigma3_m)},
+      {"position_P_hat_sigma3_m", core::vector_json<nlohmann::json>(p.position_P_hat_sigma3_m)},
+      {"attitude_P_true_sigma3_rad",
+       core::vector_json<nlohmann::json>(p.attitude_P_true_sigma3_rad)},
+      {"attitude_P_hat_sigma3_rad", core::vector_json<nlohmann::json>(p.attitude_P_hat_sigma3_rad)},
+      {"position_P_true_rss_sigma3_m", p.position_P_true_sigma3_m.norm()},
+      {"position_P_hat_rss_sigma3_m", p.position_P_hat_sigma3_m.norm()},
+      {"attitude_P_true_rss_sigma3_rad", p.attitude_P_true_sigma3_rad.norm()},
+      {"attitude_P_hat_rss_sigma3_rad", p.attitude_P_hat_sigma3_rad.norm()}};
   if (!p.name.empty()) j["name"] = p.name;
   return j;
 }

@@ -26,6 +26,7 @@
 
 #include "lincov_mc/core/allocator.hpp"
 #include "lincov_mc/core/scenario.hpp"
+#include "lincov_mc/core/statistic.hpp"
 #include "lincov_mc/lincov/lincov.hpp"
 #include "lincov_mc/systems/rendezvous_scenario.hpp"
 
@@ -43,9 +44,10 @@ std::map<std::string, double> figures(const lincov_mc::lincov::LinCovResults& r)
   std::map<std::string, double> out;
   const lincov_mc::core::StateLayout& layout = r.report_layout;
   for (const lincov_mc::core::KeyTimeResult& k : r.key_times) {
-    for (const char* q : {"D_true", "P_true"}) {
+    for (lincov_mc::core::Statistic q :
+         {lincov_mc::core::Statistic::kDTrue, lincov_mc::core::Statistic::kPTrue}) {
       const Eigen::MatrixXd& C =
-          std::strcmp(q, "D_true") == 0 ? k.stats.report_D_true : k.stats.report_P_true;
+          lincov_mc::core::covariance(k.stats, q, lincov_mc::core::Space::kReport);
       for (const lincov_mc::core::StateBlock& b : layout.blocks()) {
         double largest = 0.0;
         for (int i = 0; i < b.error_size; ++i) {
@@ -54,7 +56,8 @@ std::map<std::string, double> figures(const lincov_mc::lincov::LinCovResults& r)
         for (int i = 0; i < b.error_size; ++i) {
           const double v = C(b.error_offset + i, b.error_offset + i);
           if (v <= 1e-18 * largest || v <= 0.0) continue;
-          out[k.name + " " + q + " " + b.name + "[" + std::to_string(i) + "]"] = 3.0 * std::sqrt(v);
+          out[k.name + " " + std::string(to_string(q)) + " " + b.name + "[" + std::to_string(i) +
+              "]"] = 3.0 * std::sqrt(v);
         }
       }
     }

@@ -9,6 +9,8 @@
 #include <stdexcept>
 #include <system_error>
 
+#include "lincov_mc/core/eigen_json.hpp"
+#include "lincov_mc/core/statistic.hpp"
 #include "lincov_mc/core/time_tolerance.hpp"
 
 namespace lincov_mc::lincov {
@@ -16,22 +18,6 @@ namespace lincov_mc::lincov {
 namespace {
 
 using nlohmann::json;
-
-json to_json(const Eigen::VectorXd& v) {
-  json a = json::array();
-  for (Eigen::Index i = 0; i < v.size(); ++i) a.push_back(v(i));
-  return a;
-}
-
-json to_json(const Eigen::MatrixXd& m) {
-  json rows = json::array();
-  for (Eigen::Index i = 0; i < m.rows(); ++i) {
-    json row = json::array();
-    for (Eigen::Index j = 0; j < m.cols(); ++j) row.push_back(m(i, j));
-    rows.push_back(std::move(row));
-  }
-  return rows;
-}
 
 /// σ of every component: √max(P_ii, 0).
 Eigen::VectorXd sigmas(const Eigen::MatrixXd& P) { return P.diagonal().cwiseMax(0.0).cwiseSqrt(); }
@@ -53,12 +39,13 @@ json covariance_json(const Eigen::MatrixXd& P, const core::StateLayout& layout,
   json blocks = json::object();
   for (const core::StateBlock& b : layout.blocks()) {
     const Eigen::MatrixXd blk = layout.error_block(P, b.name);
-    blocks[b.name] = {{"cov", to_json(blk)}, {"sigma", to_json(sigmas(blk))}};
+    blocks[b.name] = {{"cov", core::matrix_json<json>(blk)},
+                      {"sigma", core::vector_json<json>(sigmas(blk))}};
   }
   return {{"layout", layout_name},
           {"components", component_labels(layout)},
-          {"matrix", to_json(P)},
-          {"sigma", to_json(sigmas(P))},
+          {"matrix", core::matrix_json<json>(P)},
+          {"sigma", core::vector_json<json>(sigmas(P))},
           {"blocks", std::move(blocks)}};
 }
 
@@ -97,11 +84,13 @@ json predicted_ratio_json(const LinCovResults& r) {
   for (std::size_t k = 0; k < r.key_times.size() && k < r.second_order.key_times.size(); ++k) {
     const core::CovarianceSet& c = r.key_times[k].stats;
     const core::CovarianceSet& d = r.second_order.key_times[k].stats;
-    keys.push_back({{"name", r.key_times[k].name},
-                    {"t_s", r.key_times[k].t_s},
-                    {"D_true", to_json(predicted_ratio(c.report_D_true, d.report_D_true))},
-                    {"D_nav", to_json(predicted_ratio(c.report_D_nav, d.report_D_nav))},
-                    {"P_true", to_json(predicted_ratio(c.report_P_true, d.report_P_true))}});
+    json entry = {{"name", r.key_times[k].name}, {"t_s", r.key_times[k].t_s}};
+    for (core::Statistic q : core::kSampleStatistics) {
+      entry[std::string(to_string(q))] =
+          core::vector_json<json>(predicted_ratio(core::covariance(c, q, core::Space::kReport),
+                                                  core::covariance(d, q, core::Space::kReport)));
+    }
+    keys.push_back(std::move(entry));
   }
   json maneuvers = json::array();
   for (std::size_t m = 0; m < r.maneuvers.size() && m < r.second_order.maneuvers.size(); ++m) {
@@ -111,8 +100,10 @@ json predicted_ratio_json(const LinCovResults& r) {
         {{"name", c.name},
          {"t_s", c.t_s},
          {"labels", r.dv_labels},
-         {"commanded", to_json(predicted_ratio(c.dv_commanded_cov, d.dv_commanded_cov))},
-         {"applied", to_json(predicted_ratio(c.dv_applied_cov, d.dv_applied_cov))}});
+         {"commanded",
+          core::vector_json<json>(predicted_ratio(c.dv_commanded_cov, d.dv_commanded_cov))},
+         {"applied",
+          core::vector_json<json>(predicted_ratio(c.dv_applied_cov, d.dv_applied_cov))}});
   }
   return {{"components", component_labels(r.report_layout)},
           {"key_times", std::move(keys)},
@@ -141,24 +132,21 @@ json lincov_json(const LinCovResults& r) {
   for (std::size_t k = 0; k < r.key_times.size(); ++k) {
     const core::KeyTimeResult& kt = r.key_times[k];
     const core::CovarianceSet& c = kt.stats;
-    json entry = {{"name", kt.name},
-                  {"t_s", kt.t_s},
-                  {"D_true", covariance_json(c.D_true, r.truth_layout, "truth")},
-                  {"D_nav", covariance_json(c.D_nav, r.nav_layout, "nav")},
-                  {"P_true", covariance_json(c.P_true, r.nav_layout, "nav")},
-                  {"P_hat", covariance_json(c.P_hat, r.nav_layout, "nav")},
-                  {"report",
-                   {{"D_true", covariance_json(c.report_D_true, r.report_layout, "report")},
-                    {"D_nav", covariance_json(c.report_D_nav, r.report_layout, "report")},
-                    {"P_true", covariance_json(c.report_P_true, r.report_layout, "report")},
-                    {"P_hat", covariance_json(c.report_P_hat, r.report_layout, "report")}}},
-                  {"means",
-                   {{"dx", to_json(c.mean_dx)},
-                    {"dx_hat", to_json(c.mean_dx_hat)},
-                    {"de", to_json(c.mean_de)},
-                    {"report_dx", to_json(c.report_mean_dx)},
-                    {"report_dx_hat", to_json(c.report_mean_dx_hat)},
-                    {"report_de", to_json(c.report_mean_de)}}}};
+    json entry = {{"name", kt.name}, {"t_s", kt.t_s}, {"report", json::object()}};
+    for (core::Statistic q : core::kCovarianceStatistics) {
+      const std::string name(to_string(q));
+      const bool truth = core::in_truth_coordinates(q);
+      entry[name] = covariance_json(core::covariance(c, q, core::Space::kState),
+                                    truth ? r.truth_layout : r.nav_layout, truth ? "truth" : "nav");
+      entry["report"][name] =
+          covariance_json(core::covariance(c, q, core::Space::kReport), r.report_layout, "report");
+    }
+    entry["means"] = {{"dx", core::vector_json<json>(c.mean_dx)},
+                      {"dx_hat", core::vector_json<json>(c.mean_dx_hat)},
+                      {"de", core::vector_json<json>(c.mean_de)},
+                      {"report_dx", core::vector_json<json>(c.report_mean_dx)},
+                      {"report_dx_hat", core::vector_json<json>(c.report_mean_dx_hat)},
+                      {"report_de", core::vector_json<json>(c.report_mean_de)}};
     if (k < r.augmented.size()) {
       entry["augmented"] = {
           {"C_A", covariance_json(r.augmented[k].C_A, r.augmented_layout, "augmented")}};
@@ -173,33 +161,33 @@ json lincov_json(const LinCovResults& r) {
         {{"name", m.name},
          {"t_s", m.t_s},
          {"labels", r.dv_labels},
-         {"dv_commanded_reference", to_json(m.dv_commanded_reference)},
-         {"dv_applied_reference", to_json(m.dv_applied_reference)},
-         {"dv_commanded_cov", to_json(m.dv_commanded_cov)},
-         {"dv_applied_cov", to_json(m.dv_applied_cov)},
-         {"dv_commanded_sigma3", to_json(Eigen::VectorXd(3.0 * sigmas(m.dv_commanded_cov)))},
-         {"dv_applied_sigma3", to_json(Eigen::VectorXd(3.0 * sigmas(m.dv_applied_cov)))},
-         {"dv_commanded_mean", to_json(m.dv_commanded_mean)},
-         {"dv_applied_mean", to_json(m.dv_applied_mean)}});
+         {"dv_commanded_reference", core::vector_json<json>(m.dv_commanded_reference)},
+         {"dv_applied_reference", core::vector_json<json>(m.dv_applied_reference)},
+         {"dv_commanded_cov", core::matrix_json<json>(m.dv_commanded_cov)},
+         {"dv_applied_cov", core::matrix_json<json>(m.dv_applied_cov)},
+         {"dv_commanded_sigma3",
+          core::vector_json<json>(Eigen::VectorXd(3.0 * sigmas(m.dv_commanded_cov)))},
+         {"dv_applied_sigma3",
+          core::vector_json<json>(Eigen::VectorXd(3.0 * sigmas(m.dv_applied_cov)))},
+         {"dv_commanded_mean", core::vector_json<json>(m.dv_commanded_mean)},
+         {"dv_applied_mean", core::vector_json<json>(m.dv_applied_mean)}});
   }
   doc["maneuvers"] = std::move(maneuvers);
 
   const std::vector<std::string> labels = component_labels(r.report_layout);
   json t = json::array();
   json hist = json::object();
-  const char* names[] = {"report_D_true", "report_D_nav", "report_P_true", "report_P_hat"};
-  for (const char* name : names) {
-    hist[name] = json::object();
-    for (const std::string& l : labels) hist[name][l] = json::array();
+  const auto name = [](core::Statistic q) { return "report_" + std::string(to_string(q)); };
+  for (core::Statistic q : core::kCovarianceStatistics) {
+    hist[name(q)] = json::object();
+    for (const std::string& l : labels) hist[name(q)][l] = json::array();
   }
   for (const core::GridPointResult& g : r.grid) {
     t.push_back(g.t_s);
-    const Eigen::MatrixXd* mats[] = {&g.report_D_true, &g.report_D_nav, &g.report_P_true,
-                                     &g.report_P_hat};
-    for (int q = 0; q < 4; ++q) {
-      const Eigen::VectorXd s = sigmas(*mats[q]);
+    for (core::Statistic q : core::kCovarianceStatistics) {
+      const Eigen::VectorXd s = sigmas(core::covariance(g, q));
       for (std::size_t i = 0; i < labels.size(); ++i) {
-        hist[names[q]][labels[i]].push_back(s(static_cast<Eigen::Index>(i)));
+        hist[name(q)][labels[i]].push_back(s(static_cast<Eigen::Index>(i)));
       }
     }
   }
@@ -225,9 +213,9 @@ json lincov_json(const LinCovResults& r) {
                         {"name", e.name},
                         {"t_s", e.t_s},
                         {"argument", to_string(e.argument)},
-                        {"index", to_json(e.index)},
-                        {"bias", to_json(e.bias)},
-                        {"sigma", to_json(e.sigma)},
+                        {"index", core::vector_json<json>(e.index)},
+                        {"bias", core::vector_json<json>(e.bias)},
+                        {"sigma", core::vector_json<json>(e.sigma)},
                         {"max_index", e.max_index}});
     }
     doc["validity"] = {{"threshold", kValidityThreshold}, {"events", std::move(events)}};
@@ -254,11 +242,10 @@ std::vector<std::string> validity_sources(const LinCovResults& r) {
 
 std::string lincov_history_csv(const LinCovResults& r) {
   const std::vector<std::string> labels = component_labels(r.report_layout);
-  const char* names[] = {"D_true", "D_nav", "P_true", "P_hat"};
   std::ostringstream out;
   out << "t_s";
-  for (const char* name : names) {
-    for (const std::string& l : labels) out << "," << name << "." << l << "_3sigma";
+  for (core::Statistic q : core::kCovarianceStatistics) {
+    for (const std::string& l : labels) out << "," << to_string(q) << "." << l << "_3sigma";
   }
   const std::vector<std::string> sources = validity_sources(r);
   for (const std::string& src : sources) out << ",validity." << src << "_max";
@@ -271,10 +258,8 @@ std::string lincov_history_csv(const LinCovResults& r) {
   double t_prev = -std::numeric_limits<double>::infinity();
   for (const core::GridPointResult& g : r.grid) {
     put(g.t_s);
-    const Eigen::MatrixXd* mats[] = {&g.report_D_true, &g.report_D_nav, &g.report_P_true,
-                                     &g.report_P_hat};
-    for (const Eigen::MatrixXd* m : mats) {
-      const Eigen::VectorXd s = 3.0 * sigmas(*m);
+    for (core::Statistic q : core::kCovarianceStatistics) {
+      const Eigen::VectorXd s = 3.0 * sigmas(core::covariance(g, q));
       for (Eigen::Index i = 0; i < s.size(); ++i) {
         out << ",";
         put(s(i));

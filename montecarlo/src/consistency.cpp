@@ -61,20 +61,26 @@ ConsistencyBand mean_chi2_band(double total_dof, double count) {
           boost::math::quantile(boost::math::complement(chi2, tail)) / count};
 }
 
-std::string consistency_verdict(double mean, const ConsistencyBand& band) {
-  if (!(band.high > 0.0)) return "no data";
-  if (mean > band.high || std::isnan(mean)) return "optimistic";
-  if (mean < band.low) return "pessimistic";
-  return "consistent";
+Consistency consistency_verdict(double mean, const ConsistencyBand& band) {
+  if (!(band.high > 0.0)) return Consistency::kNoData;
+  if (mean > band.high || std::isnan(mean)) return Consistency::kOptimistic;
+  if (mean < band.low) return Consistency::kPessimistic;
+  return Consistency::kConsistent;
+}
+
+std::optional<Consistency> consistency_from_string(std::string_view name) {
+  for (Consistency c : {Consistency::kConsistent, Consistency::kOptimistic,
+                        Consistency::kPessimistic, Consistency::kNoData}) {
+    if (to_string(c) == name) return c;
+  }
+  return std::nullopt;
 }
 
 bool ConsistencySummary::consistent() const {
-  const bool nees_ok = std::all_of(nees.begin(), nees.end(), [](const NeesKeyTime& k) {
-    return k.all.verdict == "consistent" || k.all.verdict == "no data";
-  });
-  const bool nis_ok = std::all_of(nis.begin(), nis.end(), [](const NisRow& r) {
-    return r.verdict == "consistent" || r.verdict == "no data";
-  });
+  const bool nees_ok = std::all_of(nees.begin(), nees.end(),
+                                   [](const NeesKeyTime& k) { return passes(k.all.verdict); });
+  const bool nis_ok =
+      std::all_of(nis.begin(), nis.end(), [](const NisRow& r) { return passes(r.verdict); });
   return nees_ok && nis_ok && diverged_samples.empty();
 }
 

@@ -11,9 +11,10 @@
 #include <string>
 #include <vector>
 
-#include "json_values.hpp"
 #include "lincov_mc/core/atomic_file.hpp"
+#include "lincov_mc/core/eigen_json.hpp"
 #include "lincov_mc/core/provenance.hpp"
+#include "lincov_mc/core/statistic.hpp"
 #include "lincov_mc/montecarlo/binary_io.hpp"
 
 namespace lincov_mc::montecarlo {
@@ -22,17 +23,23 @@ namespace {
 
 using Json = nlohmann::ordered_json;
 
-using detail::sigma;
-using detail::vec;
+using core::matrix_json;
+using core::sigma_json;
+using core::vector_json;
 
-Json mat(const Eigen::MatrixXd& m) {
-  Json rows = Json::array();
-  for (Eigen::Index i = 0; i < m.rows(); ++i) {
-    Json row = Json::array();
-    for (Eigen::Index j = 0; j < m.cols(); ++j) row.push_back(m(i, j));
-    rows.push_back(std::move(row));
-  }
-  return rows;
+constexpr const char* kFile = "montecarlo.json";
+
+/// A NEES or NIS verdict by name.
+Consistency read_consistency(const Json& j) {
+  const std::string word = j.get<std::string>();
+  if (const std::optional<Consistency> c = consistency_from_string(word)) return *c;
+  throw std::invalid_argument(std::string(kFile) + ": unknown consistency verdict \"" + word +
+                              "\"");
+}
+
+/// The key of a statistic in a key time's entry: "D_true", ..., "report_D_true", ...
+std::string stat_key(core::Statistic q, core::Space space) {
+  return (space == core::Space::kReport ? "report_" : "") + std::string(to_string(q));
 }
 
 Json blocks_json(const std::vector<BlockInfo>& blocks) {
@@ -47,17 +54,17 @@ Json blocks_json(const std::vector<BlockInfo>& blocks) {
 Json stat_json(const Eigen::VectorXd* mean, const Eigen::MatrixXd& cov,
                const std::vector<BlockInfo>& blocks) {
   Json j;
-  if (mean != nullptr) j["mean"] = vec(*mean);
-  j["cov"] = mat(cov);
+  if (mean != nullptr) j["mean"] = vector_json(*mean);
+  j["cov"] = matrix_json(cov);
   Json by_block = Json::object();
   for (const BlockInfo& b : blocks) {
     if (b.error_offset + b.error_size > cov.rows()) continue;
     Json bj;
-    if (mean != nullptr) bj["mean"] = vec(mean->segment(b.error_offset, b.error_size));
+    if (mean != nullptr) bj["mean"] = vector_json(mean->segment(b.error_offset, b.error_size));
     const Eigen::MatrixXd sub =
         cov.block(b.error_offset, b.error_offset, b.error_size, b.error_size);
-    bj["sigma"] = sigma(sub);
-    bj["cov"] = mat(sub);
+    bj["sigma"] = sigma_json(sub);
+    bj["cov"] = matrix_json(sub);
     by_block[b.name] = std::move(bj);
   }
   j["blocks"] = std::move(by_block);
@@ -71,36 +78,6 @@ const Json& at(const Json& j, const char* key) {
     throw std::invalid_argument(std::string("montecarlo.json: missing field \"") + key + "\"");
   }
   return j.at(key);
-}
-
-double num(const Json& j) {
-  if (j.is_null()) return std::numeric_limits<double>::quiet_NaN();  // NaN is written as null
-  if (!j.is_number())
-    throw std::invalid_argument("montecarlo.json: expected a number, got " + j.dump());
-  return j.get<double>();
-}
-
-Eigen::VectorXd read_vec(const Json& j) {
-  if (!j.is_array())
-    throw std::invalid_argument("montecarlo.json: expected an array, got " + j.dump());
-  Eigen::VectorXd v(static_cast<Eigen::Index>(j.size()));
-  for (std::size_t i = 0; i < j.size(); ++i) v(static_cast<Eigen::Index>(i)) = num(j[i]);
-  return v;
-}
-
-Eigen::MatrixXd read_mat(const Json& j) {
-  if (!j.is_array()) throw std::invalid_argument("montecarlo.json: expected rows, got " + j.dump());
-  const auto rows = static_cast<Eigen::Index>(j.size());
-  const auto cols = rows > 0 ? static_cast<Eigen::Index>(j[0].size()) : 0;
-  Eigen::MatrixXd m(rows, cols);
-  for (Eigen::Index i = 0; i < rows; ++i) {
-    const Json& row = j[static_cast<std::size_t>(i)];
-    if (!row.is_array() || static_cast<Eigen::Index>(row.size()) != cols) {
-      throw std::invalid_argument("montecarlo.json: ragged matrix row " + row.dump());
-    }
-    for (Eigen::Index c = 0; c < cols; ++c) m(i, c) = num(row[static_cast<std::size_t>(c)]);
-  }
-  return m;
 }
 
 std::vector<BlockInfo> read_blocks(const Json& j) {
@@ -174,8 +151,8 @@ nlohmann::ordered_json monte_carlo_to_json(const MonteCarloRun& run) {
                   {"nav", blocks_json(run.nav_blocks)},
                   {"report", blocks_json(run.report_blocks)}};
   j["dv_labels"] = run.dv_labels;
-  j["initial_dispersion_covariance"] = mat(run.initial_dispersion_covariance);
-  j["initial_knowledge_covariance"] = mat(run.initial_knowledge_covariance);
+  j["initial_dispersion_covariance"] = matrix_json(run.initial_dispersion_covariance);
+  j["initial_knowledge_covariance"] = matrix_json(run.initial_knowledge_covariance);
 
   Json keys = Json::array();
   for (const core::KeyTimeResult& k : run.results.key_times) {
@@ -183,14 +160,15 @@ nlohmann::ordered_json monte_carlo_to_json(const MonteCarloRun& run) {
     Json kj;
     kj["name"] = k.name;
     kj["t_s"] = k.t_s;
-    kj["D_true"] = stat_json(&c.mean_dx, c.D_true, run.truth_blocks);
-    kj["D_nav"] = stat_json(&c.mean_dx_hat, c.D_nav, run.nav_blocks);
-    kj["P_true"] = stat_json(&c.mean_de, c.P_true, run.nav_blocks);
-    kj["P_hat"] = stat_json(nullptr, c.P_hat, run.nav_blocks);
-    kj["report_D_true"] = stat_json(&c.report_mean_dx, c.report_D_true, run.report_blocks);
-    kj["report_D_nav"] = stat_json(&c.report_mean_dx_hat, c.report_D_nav, run.report_blocks);
-    kj["report_P_true"] = stat_json(&c.report_mean_de, c.report_P_true, run.report_blocks);
-    kj["report_P_hat"] = stat_json(nullptr, c.report_P_hat, run.report_blocks);
+    for (core::Space space : {core::Space::kState, core::Space::kReport}) {
+      for (core::Statistic q : core::kCovarianceStatistics) {
+        const std::vector<BlockInfo>& blocks = space == core::Space::kReport   ? run.report_blocks
+                                               : core::in_truth_coordinates(q) ? run.truth_blocks
+                                                                               : run.nav_blocks;
+        kj[stat_key(q, space)] =
+            stat_json(core::mean(c, q, space), core::covariance(c, q, space), blocks);
+      }
+    }
     keys.push_back(std::move(kj));
   }
   j["key_times"] = std::move(keys);
@@ -201,42 +179,36 @@ nlohmann::ordered_json monte_carlo_to_json(const MonteCarloRun& run) {
     mj["name"] = m.name;
     mj["t_s"] = m.t_s;
     mj["labels"] = run.dv_labels;
-    mj["commanded"] = {{"reference", vec(m.dv_commanded_reference)},
-                       {"mean", vec(m.dv_commanded_mean)},
-                       {"sigma", sigma(m.dv_commanded_cov)},
-                       {"cov", mat(m.dv_commanded_cov)}};
-    mj["applied"] = {{"reference", vec(m.dv_applied_reference)},
-                     {"mean", vec(m.dv_applied_mean)},
-                     {"sigma", sigma(m.dv_applied_cov)},
-                     {"cov", mat(m.dv_applied_cov)}};
+    mj["commanded"] = {{"reference", vector_json(m.dv_commanded_reference)},
+                       {"mean", vector_json(m.dv_commanded_mean)},
+                       {"sigma", sigma_json(m.dv_commanded_cov)},
+                       {"cov", matrix_json(m.dv_commanded_cov)}};
+    mj["applied"] = {{"reference", vector_json(m.dv_applied_reference)},
+                     {"mean", vector_json(m.dv_applied_mean)},
+                     {"sigma", sigma_json(m.dv_applied_cov)},
+                     {"cov", matrix_json(m.dv_applied_cov)}};
     maneuvers.push_back(std::move(mj));
   }
   j["maneuvers"] = std::move(maneuvers);
 
   Json grid;
   Json t = Json::array();
-  Json s_true = Json::array(), s_nav = Json::array(), s_err = Json::array(), s_hat = Json::array();
-  Json c_true = Json::array(), c_nav = Json::array(), c_err = Json::array(), c_hat = Json::array();
-  for (const core::GridPointResult& g : run.results.grid) {
-    t.push_back(g.t_s);
-    s_true.push_back(sigma(g.report_D_true));
-    s_nav.push_back(sigma(g.report_D_nav));
-    s_err.push_back(sigma(g.report_P_true));
-    s_hat.push_back(sigma(g.report_P_hat));
-    c_true.push_back(mat(g.report_D_true));
-    c_nav.push_back(mat(g.report_D_nav));
-    c_err.push_back(mat(g.report_P_true));
-    c_hat.push_back(mat(g.report_P_hat));
+  Json sigma = Json::object();
+  Json cov = Json::object();
+  for (core::Statistic q : core::kCovarianceStatistics) {
+    Json s_q = Json::array();
+    Json c_q = Json::array();
+    for (const core::GridPointResult& g : run.results.grid) {
+      s_q.push_back(sigma_json(core::covariance(g, q)));
+      c_q.push_back(matrix_json(core::covariance(g, q)));
+    }
+    sigma[stat_key(q, core::Space::kReport)] = std::move(s_q);
+    cov[stat_key(q, core::Space::kReport)] = std::move(c_q);
   }
+  for (const core::GridPointResult& g : run.results.grid) t.push_back(g.t_s);
   grid["t_s"] = std::move(t);
-  grid["sigma"] = {{"report_D_true", std::move(s_true)},
-                   {"report_D_nav", std::move(s_nav)},
-                   {"report_P_true", std::move(s_err)},
-                   {"report_P_hat", std::move(s_hat)}};
-  grid["cov"] = {{"report_D_true", std::move(c_true)},
-                 {"report_D_nav", std::move(c_nav)},
-                 {"report_P_true", std::move(c_err)},
-                 {"report_P_hat", std::move(c_hat)}};
+  grid["sigma"] = std::move(sigma);
+  grid["cov"] = std::move(cov);
   j["grid"] = std::move(grid);
 
   Json check = Json::array();
@@ -273,8 +245,8 @@ nlohmann::ordered_json monte_carlo_to_json(const MonteCarloRun& run) {
   for (std::size_t k = 0; k < ev.maneuver_names.size(); ++k) {
     rm.push_back({{"name", ev.maneuver_names[k]},
                   {"t_s", ev.maneuver_t_s[k]},
-                  {"dv_commanded", vec(ev.dv_commanded[k])},
-                  {"dv_applied", vec(ev.dv_applied[k])}});
+                  {"dv_commanded", vector_json(ev.dv_commanded[k])},
+                  {"dv_applied", vector_json(ev.dv_applied[k])}});
   }
   ref["key_times"] = std::move(rk);
   ref["maneuvers"] = std::move(rm);
@@ -305,62 +277,62 @@ MonteCarloRun monte_carlo_from_json(const nlohmann::ordered_json& j) {
   run.end_sample = range[1].get<long>();
   run.seed = at(j, "seed").get<std::uint64_t>();
   run.threads = at(j, "threads").get<int>();
-  run.timing_s = num(at(j, "timing_s"));
+  run.timing_s = core::number_from_json(at(j, "timing_s"), kFile);
   run.system = at(j, "system").get<std::string>();
   const Json& layouts = at(j, "layouts");
   run.truth_blocks = read_blocks(at(layouts, "truth"));
   run.nav_blocks = read_blocks(at(layouts, "nav"));
   run.report_blocks = read_blocks(at(layouts, "report"));
   run.dv_labels = at(j, "dv_labels").get<std::vector<std::string>>();
-  run.initial_dispersion_covariance = read_mat(at(j, "initial_dispersion_covariance"));
-  run.initial_knowledge_covariance = read_mat(at(j, "initial_knowledge_covariance"));
+  run.initial_dispersion_covariance =
+      core::matrix_from_json(at(j, "initial_dispersion_covariance"), kFile);
+  run.initial_knowledge_covariance =
+      core::matrix_from_json(at(j, "initial_knowledge_covariance"), kFile);
 
   const Json& ref = at(j, "reference");
   for (const Json& k : at(ref, "key_times")) {
     run.reference.key_names.push_back(at(k, "name").get<std::string>());
-    run.reference.key_t_s.push_back(num(at(k, "t_s")));
+    run.reference.key_t_s.push_back(core::number_from_json(at(k, "t_s"), kFile));
   }
   for (const Json& m : at(ref, "maneuvers")) {
     run.reference.maneuver_names.push_back(at(m, "name").get<std::string>());
-    run.reference.maneuver_t_s.push_back(num(at(m, "t_s")));
-    run.reference.dv_commanded.push_back(read_vec(at(m, "dv_commanded")));
-    run.reference.dv_applied.push_back(read_vec(at(m, "dv_applied")));
+    run.reference.maneuver_t_s.push_back(core::number_from_json(at(m, "t_s"), kFile));
+    run.reference.dv_commanded.push_back(core::vector_from_json(at(m, "dv_commanded"), kFile));
+    run.reference.dv_applied.push_back(core::vector_from_json(at(m, "dv_applied"), kFile));
   }
-  for (const Json& t : at(ref, "grid_t_s")) run.reference.grid_t_s.push_back(num(t));
+  for (const Json& t : at(ref, "grid_t_s"))
+    run.reference.grid_t_s.push_back(core::number_from_json(t, kFile));
 
   run.results.engine = at(j, "engine").get<std::string>();
   for (const Json& kj : at(j, "key_times")) {
     core::KeyTimeResult k;
     k.name = at(kj, "name").get<std::string>();
-    k.t_s = num(at(kj, "t_s"));
+    k.t_s = core::number_from_json(at(kj, "t_s"), kFile);
     core::CovarianceSet& c = k.stats;
-    auto read_stat = [&](const char* key, Eigen::VectorXd* mean, Eigen::MatrixXd& cov) {
-      const Json& s = at(kj, key);
-      if (mean != nullptr) *mean = read_vec(at(s, "mean"));
-      cov = read_mat(at(s, "cov"));
+    auto read_stat = [&](const std::string& key, Eigen::VectorXd* mean, Eigen::MatrixXd& cov) {
+      const Json& s = at(kj, key.c_str());
+      if (mean != nullptr) *mean = core::vector_from_json(at(s, "mean"), kFile);
+      cov = core::matrix_from_json(at(s, "cov"), kFile);
     };
-    read_stat("D_true", &c.mean_dx, c.D_true);
-    read_stat("D_nav", &c.mean_dx_hat, c.D_nav);
-    read_stat("P_true", &c.mean_de, c.P_true);
-    read_stat("P_hat", nullptr, c.P_hat);
-    read_stat("report_D_true", &c.report_mean_dx, c.report_D_true);
-    read_stat("report_D_nav", &c.report_mean_dx_hat, c.report_D_nav);
-    read_stat("report_P_true", &c.report_mean_de, c.report_P_true);
-    read_stat("report_P_hat", nullptr, c.report_P_hat);
+    for (core::Space space : {core::Space::kState, core::Space::kReport}) {
+      for (core::Statistic q : core::kCovarianceStatistics) {
+        read_stat(stat_key(q, space), core::mean(c, q, space), core::covariance(c, q, space));
+      }
+    }
     run.results.key_times.push_back(std::move(k));
   }
   for (const Json& mj : at(j, "maneuvers")) {
     core::ManeuverResultStats m;
     m.name = at(mj, "name").get<std::string>();
-    m.t_s = num(at(mj, "t_s"));
+    m.t_s = core::number_from_json(at(mj, "t_s"), kFile);
     const Json& com = at(mj, "commanded");
     const Json& app = at(mj, "applied");
-    m.dv_commanded_reference = read_vec(at(com, "reference"));
-    m.dv_commanded_mean = read_vec(at(com, "mean"));
-    m.dv_commanded_cov = read_mat(at(com, "cov"));
-    m.dv_applied_reference = read_vec(at(app, "reference"));
-    m.dv_applied_mean = read_vec(at(app, "mean"));
-    m.dv_applied_cov = read_mat(at(app, "cov"));
+    m.dv_commanded_reference = core::vector_from_json(at(com, "reference"), kFile);
+    m.dv_commanded_mean = core::vector_from_json(at(com, "mean"), kFile);
+    m.dv_commanded_cov = core::matrix_from_json(at(com, "cov"), kFile);
+    m.dv_applied_reference = core::vector_from_json(at(app, "reference"), kFile);
+    m.dv_applied_mean = core::vector_from_json(at(app, "mean"), kFile);
+    m.dv_applied_cov = core::matrix_from_json(at(app, "cov"), kFile);
     run.results.maneuvers.push_back(std::move(m));
   }
   const Json& grid = at(j, "grid");
@@ -368,11 +340,11 @@ MonteCarloRun monte_carlo_from_json(const nlohmann::ordered_json& j) {
   const Json& gc = at(grid, "cov");
   for (std::size_t k = 0; k < gt.size(); ++k) {
     core::GridPointResult g;
-    g.t_s = num(gt[k]);
-    g.report_D_true = read_mat(at(gc, "report_D_true").at(k));
-    g.report_D_nav = read_mat(at(gc, "report_D_nav").at(k));
-    g.report_P_true = read_mat(at(gc, "report_P_true").at(k));
-    g.report_P_hat = read_mat(at(gc, "report_P_hat").at(k));
+    g.t_s = core::number_from_json(gt[k], kFile);
+    for (core::Statistic q : core::kCovarianceStatistics) {
+      const std::string key = stat_key(q, core::Space::kReport);
+      core::covariance(g, q) = core::matrix_from_json(at(gc, key.c_str()).at(k), kFile);
+    }
     run.results.grid.push_back(std::move(g));
   }
   for (const Json& r : at(at(j, "draw_check"), "rows")) {
@@ -380,40 +352,43 @@ MonteCarloRun monte_carlo_from_json(const nlohmann::ordered_json& j) {
     row.quantity = at(r, "quantity").get<std::string>();
     row.block = at(r, "block").get<std::string>();
     row.component = at(r, "component").get<int>();
-    row.expected_sigma = num(at(r, "expected_sigma"));
-    row.sample_sigma = num(at(r, "sample_sigma"));
+    row.expected_sigma = core::number_from_json(at(r, "expected_sigma"), kFile);
+    row.sample_sigma = core::number_from_json(at(r, "sample_sigma"), kFile);
     const Json& interval = at(r, "ratio_interval");
-    row.ratio_low = num(interval.at(0));
-    row.ratio_high = num(interval.at(1));
+    row.ratio_low = core::number_from_json(interval.at(0), kFile);
+    row.ratio_high = core::number_from_json(interval.at(1), kFile);
     row.inside = at(r, "inside").get<bool>();
     run.draw_check.push_back(std::move(row));
   }
   for (const Json& c : at(j, "counters")) {
     CounterSummary summary;
     summary.name = at(c, "name").get<std::string>();
-    summary.total = num(at(c, "total"));
+    summary.total = core::number_from_json(at(c, "total"), kFile);
     summary.samples_with_any = at(c, "samples_with_any").get<long>();
-    summary.max = num(at(c, "max"));
+    summary.max = core::number_from_json(at(c, "max"), kFile);
     run.counter_names.push_back(summary.name);
     run.counters.push_back(std::move(summary));
   }
   const Json& consistency = at(j, "consistency");
-  const auto read_band = [&](const Json& b) { return ConsistencyBand{num(b.at(0)), num(b.at(1))}; };
+  const auto read_band = [&](const Json& b) {
+    return ConsistencyBand{core::number_from_json(b.at(0), kFile),
+                           core::number_from_json(b.at(1), kFile)};
+  };
   const auto read_nees = [&](const Json& r) {
     NeesRow row;
     row.block = r.contains("block") ? r.at("block").get<std::string>() : "";
-    row.mean = num(at(r, "mean"));
+    row.mean = core::number_from_json(at(r, "mean"), kFile);
     row.dof_total = at(r, "dof_total").get<long>();
-    row.mean_dof = num(at(r, "mean_dof"));
+    row.mean_dof = core::number_from_json(at(r, "mean_dof"), kFile);
     row.band = read_band(at(r, "band"));
-    row.verdict = at(r, "verdict").get<std::string>();
+    row.verdict = read_consistency(at(r, "verdict"));
     row.beyond_threshold = at(r, "beyond_threshold").get<long>();
     return row;
   };
   for (const Json& k : at(consistency, "nees")) {
     NeesKeyTime row;
     row.name = at(k, "name").get<std::string>();
-    row.t_s = num(at(k, "t_s"));
+    row.t_s = core::number_from_json(at(k, "t_s"), kFile);
     row.all = read_nees(k);
     for (const Json& b : at(k, "blocks")) row.blocks.push_back(read_nees(b));
     run.consistency.nees.push_back(std::move(row));
@@ -421,19 +396,20 @@ MonteCarloRun monte_carlo_from_json(const nlohmann::ordered_json& j) {
   for (const Json& r : at(consistency, "nis")) {
     NisRow row;
     row.sensor = at(r, "sensor").get<std::string>();
-    row.nis_sum = num(at(r, "nis_sum"));
-    row.dof_sum = num(at(r, "dof_sum"));
-    row.mean_per_dof = num(at(r, "mean_per_dof"));
+    row.nis_sum = core::number_from_json(at(r, "nis_sum"), kFile);
+    row.dof_sum = core::number_from_json(at(r, "dof_sum"), kFile);
+    row.mean_per_dof = core::number_from_json(at(r, "mean_per_dof"), kFile);
     row.band = read_band(at(r, "band"));
-    row.verdict = at(r, "verdict").get<std::string>();
+    row.verdict = read_consistency(at(r, "verdict"));
     run.consistency.nis.push_back(std::move(row));
   }
   run.consistency.diverged_samples =
       at(at(consistency, "divergence"), "indices").get<std::vector<long>>();
   run.sums.diverged = run.consistency.diverged_samples;
   for (const Json& f : at(j, "failures")) {
-    run.sums.failures.push_back(
-        {at(f, "index").get<long>(), num(at(f, "t_s")), at(f, "reason").get<std::string>()});
+    run.sums.failures.push_back({at(f, "index").get<long>(),
+                                 core::number_from_json(at(f, "t_s"), kFile),
+                                 at(f, "reason").get<std::string>()});
   }
   run.sums.samples = at(j, "completed_samples").get<long>();
   run.complete = at(j, "complete").get<bool>();

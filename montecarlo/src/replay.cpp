@@ -2,7 +2,7 @@
 
 #include <cmath>
 
-#include "json_values.hpp"
+#include "lincov_mc/core/eigen_json.hpp"
 #include "lincov_mc/montecarlo/monte_carlo.hpp"
 
 namespace lincov_mc::montecarlo {
@@ -11,8 +11,8 @@ namespace {
 
 using Json = nlohmann::ordered_json;
 
-using detail::sigma;
-using detail::vec;
+using core::sigma_json;
+using core::vector_json;
 
 std::string name_of(const std::vector<std::string>& names, int id) {
   return id >= 0 && static_cast<std::size_t>(id) < names.size()
@@ -31,16 +31,16 @@ class HistoryObserver final : public core::FlightObserver {
   void before_measurement(const core::ClosedLoopState& s, int /*sensor*/) override { before_ = s; }
   void after_measurement(const core::ClosedLoopState& s, int sensor) override {
     Json e = entry(s, "measurement", name_of(timeline_.sensor_names, sensor));
-    e["x_hat_before"] = vec(before_.x_hat);
-    e["P_hat_sigma_before"] = sigma(before_.P_hat);
-    e["discrete_before"] = vec(before_.discrete);
+    e["x_hat_before"] = vector_json(before_.x_hat);
+    e["P_hat_sigma_before"] = sigma_json(before_.P_hat);
+    e["discrete_before"] = vector_json(before_.discrete);
     history_.push_back(std::move(e));
   }
   void after_maneuver(const core::ClosedLoopState& s, int maneuver,
                       const core::ManeuverResult& result) override {
     Json e = entry(s, "maneuver", name_of(timeline_.maneuver_names, maneuver));
-    e["dv_commanded"] = vec(result.dv_commanded);
-    e["dv_applied"] = vec(result.dv_applied);
+    e["dv_commanded"] = vector_json(result.dv_commanded);
+    e["dv_applied"] = vector_json(result.dv_applied);
     history_.push_back(std::move(e));
   }
   void at_key_time(const core::ClosedLoopState& s, int key) override {
@@ -56,10 +56,10 @@ class HistoryObserver final : public core::FlightObserver {
     e["t_s"] = s.t_s;
     e["event"] = event;
     e["name"] = name;
-    e["x"] = vec(s.x);
-    e["x_hat"] = vec(s.x_hat);
-    e["P_hat_sigma"] = sigma(s.P_hat);
-    e["discrete"] = vec(s.discrete);
+    e["x"] = vector_json(s.x);
+    e["x_hat"] = vector_json(s.x_hat);
+    e["P_hat_sigma"] = sigma_json(s.P_hat);
+    e["discrete"] = vector_json(s.discrete);
     return e;
   }
   const core::EventTimeline& timeline_;
@@ -105,23 +105,23 @@ nlohmann::ordered_json replay_sample(const core::ClosedLoopSystem& system, std::
     for (std::size_t k = 0; k < r.key_times.size(); ++k) {
       const KeyTimeSample& v = r.key_times[k];
       keys.push_back({{"name", run.reference.key_names[k]},
-                      {"dx", vec(v.dx)},
-                      {"dx_hat", vec(v.dx_hat)},
-                      {"de", vec(v.de)},
-                      {"report_dx", vec(v.report_dx)},
-                      {"report_dx_hat", vec(v.report_dx_hat)},
-                      {"report_de", vec(v.report_de)}});
+                      {"dx", vector_json(v.dx)},
+                      {"dx_hat", vector_json(v.dx_hat)},
+                      {"de", vector_json(v.de)},
+                      {"report_dx", vector_json(v.report_dx)},
+                      {"report_dx_hat", vector_json(v.report_dx_hat)},
+                      {"report_de", vector_json(v.report_de)}});
     }
     Json maneuvers = Json::array();
     for (const ManeuverSample& m : r.maneuvers) {
-      maneuvers.push_back(
-          {{"dv_commanded", vec(m.dv_commanded)}, {"dv_applied", vec(m.dv_applied)}});
+      maneuvers.push_back({{"dv_commanded", vector_json(m.dv_commanded)},
+                           {"dv_applied", vector_json(m.dv_applied)}});
     }
-    j["record"] = {{"dx0", vec(r.dx0)},
-                   {"de0", vec(r.de0)},
+    j["record"] = {{"dx0", vector_json(r.dx0)},
+                   {"de0", vector_json(r.de0)},
                    {"key_times", std::move(keys)},
                    {"maneuvers", std::move(maneuvers)},
-                   {"counters", vec(r.counters)}};
+                   {"counters", vector_json(r.counters)}};
   } else if (!run.sums.failures.empty()) {
     const SampleFailure& f = run.sums.failures.front();
     j["failure"] = {{"t_s", f.t_s}, {"reason", f.reason}};

@@ -23,6 +23,7 @@
 #include "lincov_mc/core/input_error.hpp"
 #include "lincov_mc/core/output_folder.hpp"
 #include "lincov_mc/core/scenario.hpp"
+#include "lincov_mc/core/statistic.hpp"
 #include "lincov_mc/core/version.hpp"
 #include "lincov_mc/lincov/lincov.hpp"
 #include "lincov_mc/lincov/lincov_output.hpp"
@@ -362,14 +363,16 @@ class Results {
 
   std::pair<const Eigen::MatrixXd*, const std::vector<Block>*> matrix_of(
       const core::CovarianceSet& c, const std::string& name) const {
-    if (name == "D_true") return {&c.D_true, &l_.truth};
-    if (name == "D_nav") return {&c.D_nav, &l_.nav};
-    if (name == "P_true") return {&c.P_true, &l_.nav};
-    if (name == "P_hat") return {&c.P_hat, &l_.nav};
-    if (name == "report_D_true") return {&c.report_D_true, &l_.report};
-    if (name == "report_D_nav") return {&c.report_D_nav, &l_.report};
-    if (name == "report_P_true") return {&c.report_P_true, &l_.report};
-    if (name == "report_P_hat") return {&c.report_P_hat, &l_.report};
+    const bool report = name.rfind("report_", 0) == 0;
+    const std::optional<core::Statistic> q =
+        core::statistic_from_string(report ? std::string_view(name).substr(7) : name);
+    if (q && core::is_covariance(*q)) {
+      const core::Space space = report ? core::Space::kReport : core::Space::kState;
+      const std::vector<Block>* blocks = report                           ? &l_.report
+                                         : core::in_truth_coordinates(*q) ? &l_.truth
+                                                                          : &l_.nav;
+      return {&core::covariance(c, *q, space), blocks};
+    }
     throw py::value_error("matrix '" + name +
                           "': expected D_true, D_nav, P_true, P_hat or report_ of one of them");
   }
@@ -679,7 +682,7 @@ py::dict row_dict(const val::ComparisonRow& row) {
   py::dict d;
   d["key_time"] = row.key_time;
   d["t_s"] = row.t_s;
-  d["matrix"] = row.matrix;
+  d["matrix"] = std::string(to_string(row.matrix));
   d["block"] = row.block;
   d["component"] = row.component;
   d["label"] = row.label;
@@ -851,7 +854,9 @@ PYBIND11_MODULE(_core, m) {
       .def("json", &MonteCarloResults::json, "The montecarlo.json document.");
 
   py::class_<Comparison>(m, "Comparison", "LinCov against the Monte Carlo (lincov_mc.compare()).")
-      .def_property_readonly("verdict", [](const Comparison& c) { return c.comparison.verdict(); })
+      .def_property_readonly(
+          "verdict",
+          [](const Comparison& c) { return std::string(to_string(c.comparison.verdict())); })
       .def_property_readonly("rows",
                              [](const Comparison& c) {
                                py::list l;

@@ -21,7 +21,6 @@ namespace {
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr const char* kPositionBlock = "rel.r";  ///< the arrival figures' report block (LVLH)
 constexpr const char* kAxisNames[] = {"downrange", "crosstrack", "altitude"};
-constexpr const char* kMatrices[] = {"D_true", "D_nav", "P_true", "P_hat"};
 
 core::InputError bad_output(std::string_view text, const std::string& expected,
                             const std::string& why) {
@@ -99,8 +98,8 @@ void add_dv_column(std::vector<SweepColumn>& cols) {
 /// `--output` as given, or (none given) `arrival` and `dv`.
 std::vector<OutputSpec> outputs_or_defaults(const std::vector<OutputSpec>& specs) {
   if (!specs.empty()) return specs;
-  return {{OutputSpec::Kind::kArrival, "", "", "", "arrival"},
-          {OutputSpec::Kind::kDv, "", "", "", "dv"}};
+  return {{OutputSpec::Kind::kArrival, "", core::Statistic::kDTrue, "", "arrival"},
+          {OutputSpec::Kind::kDv, "", core::Statistic::kDTrue, "", "dv"}};
 }
 
 /// The columns of a LinCov sweep, checked against the first point's scenario and system.
@@ -146,13 +145,14 @@ std::vector<SweepColumn> lincov_columns(const std::vector<OutputSpec>& specs,
       const core::StateBlock& b = report.block(o.block);
       const validation::BlockAxes axes = validation::default_block_axes(b);
       const std::string title =
-          fmt::format("{} 3σ ({}) at '{}'", axes.quantity, o.matrix, o.key_time);
+          fmt::format("{} 3σ ({}) at '{}'", axes.quantity, to_string(o.matrix), o.key_time);
       for (int i = 0; i < b.error_size; ++i) {
         const std::string component = static_cast<std::size_t>(i) < axes.components.size()
                                           ? axes.components[i]
                                           : fmt::format("{}", i);
-        cols.push_back({fmt::format("{}.{}.{}.{}_sigma3", o.key_time, o.matrix, o.block, component),
-                        axes.unit, o.text, title, component, false});
+        cols.push_back(
+            {fmt::format("{}.{}.{}.{}_sigma3", o.key_time, to_string(o.matrix), o.block, component),
+             axes.unit, o.text, title, component, false});
       }
     }
   }
@@ -203,13 +203,6 @@ double sigma3(const Eigen::MatrixXd& cov, int i) {
   return 3.0 * std::sqrt(std::max(0.0, cov(i, i)));
 }
 
-const Eigen::MatrixXd& matrix_of(const core::CovarianceSet& stats, const std::string& name) {
-  if (name == "D_true") return stats.report_D_true;
-  if (name == "D_nav") return stats.report_D_nav;
-  if (name == "P_true") return stats.report_P_true;
-  return stats.report_P_hat;
-}
-
 /// A LinCov point's columns (lincov_columns() order).
 void lincov_outputs(const std::vector<OutputSpec>& specs, const core::Scenario& s,
                     SweepPointResult& p) {
@@ -241,8 +234,10 @@ void lincov_outputs(const std::vector<OutputSpec>& specs, const core::Scenario& 
       }
       const core::StateBlock& b = r.report_layout.block(o.block);
       for (int i = 0; i < b.error_size; ++i) {
-        p.outputs.push_back(
-            k == nullptr ? kNaN : sigma3(matrix_of(k->stats, o.matrix), b.error_offset + i));
+        p.outputs.push_back(k == nullptr
+                                ? kNaN
+                                : sigma3(core::covariance(k->stats, o.matrix, core::Space::kReport),
+                                         b.error_offset + i));
       }
     }
   }
@@ -292,15 +287,17 @@ OutputSpec parse_output_spec(std::string_view text) {
   }
   o.kind = OutputSpec::Kind::kBlock;
   o.key_time = std::string(text.substr(0, a));
-  o.matrix = std::string(text.substr(a + 1, b - a - 1));
+  const std::string_view matrix = text.substr(a + 1, b - a - 1);
   o.block = std::string(text.substr(b + 1));
   if (o.key_time.empty() || o.block.empty())
     throw bad_output(text, expected, "expected " + expected);
-  if (std::find(std::begin(kMatrices), std::end(kMatrices), o.matrix) == std::end(kMatrices)) {
+  const std::optional<core::Statistic> statistic = core::statistic_from_string(matrix);
+  if (!statistic || !core::is_covariance(*statistic)) {
     throw bad_output(
         text, expected,
-        fmt::format("expected the matrix D_true, D_nav, P_true or P_hat, found \"{}\"", o.matrix));
+        fmt::format("expected the matrix D_true, D_nav, P_true or P_hat, found \"{}\"", matrix));
   }
+  o.matrix = *statistic;
   return o;
 }
 

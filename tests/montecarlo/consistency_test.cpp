@@ -60,11 +60,11 @@ void print(const char* what, const MonteCarloRun& run) {
   for (const NeesKeyTime& k : run.consistency.nees) {
     std::printf("  %s: NEES at %-6s %.3f (expected %.1f), band [%.3f, %.3f]: %s\n", what,
                 k.name.c_str(), k.all.mean, k.all.mean_dof, k.all.band.low, k.all.band.high,
-                k.all.verdict.c_str());
+                std::string(to_string(k.all.verdict)).c_str());
   }
   for (const NisRow& r : run.consistency.nis) {
     std::printf("  %s: NIS/dof of %s %.4f, band [%.4f, %.4f]: %s\n", what, r.sensor.c_str(),
-                r.mean_per_dof, r.band.low, r.band.high, r.verdict.c_str());
+                r.mean_per_dof, r.band.low, r.band.high, std::string(to_string(r.verdict)).c_str());
   }
   std::printf("  %s: %zu diverged samples\n", what, run.consistency.diverged_samples.size());
 }
@@ -102,10 +102,10 @@ TEST(ConsistencyBand, IsTheChiSquaredQuantilesOverTheCount) {
   EXPECT_DOUBLE_EQ(b.high, boost::math::quantile(boost::math::complement(chi2, 0.005)) / 500.0);
   EXPECT_LT(b.low, 2.0);
   EXPECT_GT(b.high, 2.0);
-  EXPECT_EQ(consistency_verdict(2.0, b), "consistent");
-  EXPECT_EQ(consistency_verdict(b.high * 1.01, b), "optimistic");
-  EXPECT_EQ(consistency_verdict(b.low * 0.99, b), "pessimistic");
-  EXPECT_EQ(consistency_verdict(1.0, mean_chi2_band(0.0, 10.0)), "no data");
+  EXPECT_EQ(consistency_verdict(2.0, b), Consistency::kConsistent);
+  EXPECT_EQ(consistency_verdict(b.high * 1.01, b), Consistency::kOptimistic);
+  EXPECT_EQ(consistency_verdict(b.low * 0.99, b), Consistency::kPessimistic);
+  EXPECT_EQ(consistency_verdict(1.0, mean_chi2_band(0.0, 10.0)), Consistency::kNoData);
   EXPECT_NEAR(divergence_threshold(1), 4.891638 * 4.891638, 1e-4);  // the 1 − 10⁻⁶ two-sided z
 }
 
@@ -121,13 +121,14 @@ TEST(Consistency, ConsistentFilterIsInsideTheBands) {
   ASSERT_EQ(run.consistency.nees.size(), 3u);
   for (const NeesKeyTime& k : run.consistency.nees) {
     EXPECT_EQ(k.all.dof_total, 2 * kSamples) << k.name;
-    EXPECT_EQ(k.all.verdict, "consistent") << k.name << " NEES " << k.all.mean;
+    EXPECT_EQ(k.all.verdict, Consistency::kConsistent) << k.name << " NEES " << k.all.mean;
     EXPECT_GE(k.all.mean, k.all.band.low);
     EXPECT_LE(k.all.mean, k.all.band.high);
     ASSERT_EQ(k.blocks.size(), 2u);  // p, v
     for (const NeesRow& b : k.blocks) {
       EXPECT_EQ(b.dof_total, kSamples);
-      EXPECT_EQ(b.verdict, "consistent") << k.name << " block " << b.block << " " << b.mean;
+      EXPECT_EQ(b.verdict, Consistency::kConsistent)
+          << k.name << " block " << b.block << " " << b.mean;
     }
   }
   ASSERT_EQ(run.consistency.nis.size(), 1u);
@@ -137,7 +138,7 @@ TEST(Consistency, ConsistentFilterIsInsideTheBands) {
   for (const core::Event& e : toy.timeline().events)
     updates += e.kind == core::EventKind::kMeasurement;
   EXPECT_EQ(nis.dof_sum, static_cast<double>(updates * kSamples));  // scalar updates
-  EXPECT_EQ(nis.verdict, "consistent") << nis.mean_per_dof;
+  EXPECT_EQ(nis.verdict, Consistency::kConsistent) << nis.mean_per_dof;
   EXPECT_TRUE(run.consistency.diverged_samples.empty());
   EXPECT_TRUE(run.consistency.consistent());
 }
@@ -151,18 +152,18 @@ TEST(Consistency, MistunedFilterIsFlagged) {
   const MonteCarloRun bad = run_monte_carlo(LinearToySystem(over), options(0, kSamples, 2));
   print("R/4", bad);
   for (const NeesKeyTime& k : bad.consistency.nees) {
-    EXPECT_EQ(k.all.verdict, "optimistic") << k.name << " NEES " << k.all.mean;
+    EXPECT_EQ(k.all.verdict, Consistency::kOptimistic) << k.name << " NEES " << k.all.mean;
     EXPECT_GT(k.all.mean, k.all.band.high);
   }
   ASSERT_EQ(bad.consistency.nis.size(), 1u);
-  EXPECT_EQ(bad.consistency.nis.front().verdict, "optimistic");
+  EXPECT_EQ(bad.consistency.nis.front().verdict, Consistency::kOptimistic);
   EXPECT_FALSE(bad.consistency.consistent());
 
   LinearToyOptions under = consistent_toy();
   under.R_hat_m2 = 4.0 * under.R_m2;
   const MonteCarloRun timid = run_monte_carlo(LinearToySystem(under), options(0, kSamples, 2));
   print("4R", timid);
-  EXPECT_EQ(timid.consistency.nis.front().verdict, "pessimistic");
+  EXPECT_EQ(timid.consistency.nis.front().verdict, Consistency::kPessimistic);
   EXPECT_LT(timid.consistency.nis.front().mean_per_dof, timid.consistency.nis.front().band.low);
 }
 

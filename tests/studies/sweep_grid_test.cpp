@@ -100,7 +100,7 @@ TEST(SweepOutputs, TheThreeFormsAndTheirErrors) {
   const OutputSpec o = parse_output_spec("midcourse-:P_hat:rel.v");
   EXPECT_EQ(o.kind, OutputSpec::Kind::kBlock);
   EXPECT_EQ(o.key_time, "midcourse-");
-  EXPECT_EQ(o.matrix, "P_hat");
+  EXPECT_EQ(o.matrix, core::Statistic::kPHat);
   EXPECT_EQ(o.block, "rel.v");
   for (const char* bad :
        {"arrivals", "a:b", "a:D_true:", ":D_true:rel.r", "a:Q:rel.r", "a:D_true:rel.r:x"}) {

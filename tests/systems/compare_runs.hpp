@@ -45,7 +45,7 @@ inline validation::Comparison compare_runs(const core::ClosedLoopSystem& sys,
   for (const auto& r : c.rows) {
     if (r.excluded.empty() && !r.inside && shown++ < max_rows) {
       std::printf("[ %s ]   outside: %s %s %s %d ratio %.3f\n", tag, r.key_time.c_str(),
-                  r.matrix.c_str(), r.block.c_str(), r.component, r.ratio);
+                  std::string(to_string(r.matrix)).c_str(), r.block.c_str(), r.component, r.ratio);
     }
   }
   return c;

@@ -93,7 +93,7 @@ TEST(ExampleB, ShortProximityCompareAgreesAndCatchesAWrongGain) {
   const montecarlo::MonteCarloRun mc = test::run_mc(sys, 200, 11);
   const validation::Comparison c =
       test::compare_runs(sys, lc, mc, 11, "example_b_short", "example_b", "LKF x0.01", 8);
-  EXPECT_EQ(c.verdict(), "agree");
+  EXPECT_EQ(c.verdict(), validation::Verdict::kAgree);
   EXPECT_GT(c.rows_compared, 100);
   RendezvousOptions wrong = o;
   wrong.proximity.control.k_v *= 0.5;
@@ -101,7 +101,7 @@ TEST(ExampleB, ShortProximityCompareAgreesAndCatchesAWrongGain) {
   const validation::Comparison w =
       test::compare_runs(sys, lincov::run_lincov(wrong_sys), mc, 11, "example_b_short", "example_b",
                          "LinCov proximity k_v x0.5", 8);
-  EXPECT_EQ(w.verdict(), "disagree");
+  EXPECT_EQ(w.verdict(), validation::Verdict::kDisagree);
 }
 
 }  // namespace

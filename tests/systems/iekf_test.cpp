@@ -172,7 +172,7 @@ TEST(Iekf, CompareTranslationalAgreesWhereTheEkfAgrees) {
   const montecarlo::MonteCarloRun mc = test::run_mc(sys, 2000, 1);
   const validation::Comparison c =
       test::compare_runs(sys, lincov::run_lincov(sys), mc, 1, "translational", "iekf", "IEKF(3)");
-  EXPECT_EQ(c.verdict(), "agree");
+  EXPECT_EQ(c.verdict(), validation::Verdict::kAgree);
   EXPECT_GT(c.rows_compared, 100);
 }
 
@@ -186,7 +186,7 @@ TEST(Iekf, CompareRendezvousShortAgreesWhereTheEkfAgrees) {
     const validation::Comparison c =
         test::compare_runs(sys, lincov::run_lincov(sys), mc, 11, "short_example_a", "iekf",
                            f == core::FilterMode::kEkf ? "EKF x0.01" : "IEKF(3) x0.01", 8);
-    EXPECT_EQ(c.verdict(), "agree") << core::to_string(f);
+    EXPECT_EQ(c.verdict(), validation::Verdict::kAgree) << core::to_string(f);
     EXPECT_GT(c.rows_compared, 100);
   }
 }

@@ -119,7 +119,7 @@ TEST(RendezvousSystem, ShortCompareAgreesAtSmallErrorsAndCatchesAWrongCameraNois
   const lincov::LinCovResults lc = lincov::run_lincov(sys);
   const montecarlo::MonteCarloRun mc = test::run_mc(sys, 200, 11);
   const validation::Comparison c = compare_runs(sys, lc, mc, "LKF x0.01");
-  EXPECT_EQ(c.verdict(), "agree");
+  EXPECT_EQ(c.verdict(), validation::Verdict::kAgree);
   EXPECT_GT(c.rows_compared, 100);
   RendezvousOptions wrong = o;
   wrong.truth.camera_noise_sigma_rad *= 0.5;
@@ -127,7 +127,7 @@ TEST(RendezvousSystem, ShortCompareAgreesAtSmallErrorsAndCatchesAWrongCameraNois
   const RendezvousSystem wrong_sys(wrong);
   const validation::Comparison w =
       compare_runs(sys, lincov::run_lincov(wrong_sys), mc, "LinCov camera noise x0.5");
-  EXPECT_EQ(w.verdict(), "disagree");
+  EXPECT_EQ(w.verdict(), validation::Verdict::kDisagree);
 }
 
 /// Counts the measurements of one sensor that the residual gate rejected (the system counts

@@ -348,7 +348,7 @@ TEST(TranslationalSystem, CompareAgreesForSeveralSeedsAndCatchesAWrongNoise) {
   for (std::uint64_t seed : {1u, 2u, 3u}) {
     const montecarlo::MonteCarloRun mc = test::run_mc(sys, 2000, seed);
     const validation::Comparison c = compare_runs(sys, lc, mc, seed, "EKF");
-    EXPECT_EQ(c.verdict(), "agree") << "seed " << seed;
+    EXPECT_EQ(c.verdict(), validation::Verdict::kAgree) << "seed " << seed;
     EXPECT_GT(c.rows_distinct, c.rows_compared / 3);
     pooled_outside += c.outside_95;
     pooled_rows += c.rows_distinct;
@@ -356,7 +356,7 @@ TEST(TranslationalSystem, CompareAgreesForSeveralSeedsAndCatchesAWrongNoise) {
       const MisreportedNoiseSystem wrong(sys, 0.5);
       const validation::Comparison w =
           compare_runs(sys, lincov::run_lincov(wrong), mc, seed, "R x 0.5 in LinCov");
-      EXPECT_EQ(w.verdict(), "disagree");
+      EXPECT_EQ(w.verdict(), validation::Verdict::kDisagree);
     }
   }
   const double pooled_p = validation::binomial_upper_tail(pooled_outside, pooled_rows, 0.05);
@@ -396,7 +396,8 @@ TEST(TranslationalSystem, CoastNonlinearityShrinksWithTheErrors) {
     int inside_predicted_outside = 0;
     int predicted_outside = 0;
     for (const auto& r : c.rows) {
-      if (r.key_time == "end" && r.matrix == "P_true" && r.block == "rel.r" && r.component == 2) {
+      if (r.key_time == "end" && r.matrix == core::Statistic::kPTrue && r.block == "rel.r" &&
+          r.component == 2) {
         end_cross_los = r.ratio;
         end_cross_los_predicted = r.predicted_outside;
       }
@@ -410,7 +411,7 @@ TEST(TranslationalSystem, CoastNonlinearityShrinksWithTheErrors) {
       EXPECT_TRUE(end_cross_los_predicted);
       EXPECT_LE(inside_predicted_outside, 2);
     } else {
-      EXPECT_EQ(c.verdict(), "agree");
+      EXPECT_EQ(c.verdict(), validation::Verdict::kAgree);
       EXPECT_EQ(predicted_outside, 0);
     }
   }

@@ -33,7 +33,7 @@ TEST(Compare, PerfectAgreementAgreesForFixedSeeds) {
     const Comparison c = compare(s.lincov, s.mc, s.setup);
     ASSERT_EQ(static_cast<int>(c.rows.size()), kRows);
     EXPECT_EQ(c.rows_compared, kRows);
-    EXPECT_EQ(c.verdict(), "agree");
+    EXPECT_EQ(c.verdict(), validation::Verdict::kAgree);
     EXPECT_TRUE(c.blocks_agree);
     EXPECT_TRUE(c.means_agree);
     EXPECT_TRUE(c.correlations_agree);
@@ -67,12 +67,12 @@ TEST(Compare, ScaledComponentDisagreesAndOnlyThatRowIsOutside) {
   };
   const test::Synthetic s = test::make_synthetic(kSamples, 101, perturb);
   const Comparison c = compare(s.lincov, s.mc, s.setup);
-  EXPECT_EQ(c.verdict(), "disagree");
+  EXPECT_EQ(c.verdict(), validation::Verdict::kDisagree);
   EXPECT_EQ(c.rows_outside_family, 1);
   int found = 0;
   for (const auto& r : c.rows) {
-    const bool target =
-        r.key_time == "mid" && r.matrix == "D_true" && r.block == "v" && r.component == 1;
+    const bool target = r.key_time == "mid" && r.matrix == core::Statistic::kDTrue &&
+                        r.block == "v" && r.component == 1;
     if (target) {
       ++found;
       EXPECT_FALSE(r.inside);
@@ -88,7 +88,7 @@ TEST(Compare, ScaledComponentDisagreesAndOnlyThatRowIsOutside) {
   EXPECT_EQ(found, 1);
   // The whole-block test of that block fails too.
   for (const auto& b : c.blocks) {
-    if (b.key_time == "mid" && b.matrix == "D_true" && b.block == "v") {
+    if (b.key_time == "mid" && b.matrix == core::Statistic::kDTrue && b.block == "v") {
       EXPECT_FALSE(b.inside);
       EXPECT_LT(b.lr.p_value, 1e-6);
       std::printf("scaled block: lambda %.1f (dof %d), p = %.3g\n", b.lr.statistic, b.lr.dof,
@@ -105,12 +105,12 @@ TEST(Compare, ScaledDvComponentDisagrees) {
   };
   const test::Synthetic s = test::make_synthetic(kSamples, 202, perturb);
   const Comparison c = compare(s.lincov, s.mc, s.setup);
-  EXPECT_EQ(c.verdict(), "disagree");
+  EXPECT_EQ(c.verdict(), validation::Verdict::kDisagree);
   ASSERT_EQ(c.rows_outside_family, 1);
   for (const auto& r : c.rows) {
     if (!r.inside) {
       EXPECT_EQ(r.key_time, "burn2");
-      EXPECT_EQ(r.matrix, "dv");
+      EXPECT_EQ(r.matrix, core::Statistic::kDv);
       EXPECT_EQ(r.block, "applied");
       EXPECT_EQ(r.label, "altitude");
     }
@@ -129,13 +129,13 @@ TEST(Compare, ZeroSigmaComponentIsExcludedWithReason) {
   const Comparison c = compare(s.lincov, s.mc, s.setup);
   EXPECT_EQ(c.rows_compared, kRows - 1);
   EXPECT_NEAR(c.row_confidence, 1.0 - 0.01 / (kRows - 1), 1e-15);
-  EXPECT_EQ(c.verdict(), "agree");
+  EXPECT_EQ(c.verdict(), validation::Verdict::kAgree);
   int excluded = 0;
   for (const auto& r : c.rows) {
     if (r.excluded.empty()) continue;
     ++excluded;
     EXPECT_EQ(r.key_time, "burn-");
-    EXPECT_EQ(r.matrix, "P_true");
+    EXPECT_EQ(r.matrix, core::Statistic::kPTrue);
     EXPECT_EQ(r.block, "v");
     EXPECT_EQ(r.component, 2);
     EXPECT_FALSE(r.inside);
@@ -144,7 +144,7 @@ TEST(Compare, ZeroSigmaComponentIsExcludedWithReason) {
   EXPECT_EQ(excluded, 1);
   // The block test runs on the two remaining components; the pairs with the zero one are out.
   for (const auto& b : c.blocks) {
-    if (b.key_time == "burn-" && b.matrix == "P_true" && b.block == "v") {
+    if (b.key_time == "burn-" && b.matrix == core::Statistic::kPTrue && b.block == "v") {
       EXPECT_EQ(b.components, (std::vector<int>{0, 1}));
       EXPECT_EQ(b.lr.dof, 3);
       EXPECT_TRUE(b.excluded.empty());
@@ -158,13 +158,13 @@ TEST(Compare, ZeroSigmaComponentIsExcludedWithReason) {
 TEST(Compare, SelectionsAndKeyTimes) {
   const test::Synthetic s0 = test::make_synthetic(kSamples, 404);
   ComparisonSetup setup = s0.setup;
-  setup.blocks = {{"P_true", "r"}};
+  setup.blocks = {{core::Statistic::kPTrue, "r"}};
   setup.key_times = {"end"};
   setup.compare_dv_commanded = false;
   const Comparison c = compare(s0.lincov, s0.mc, setup);
   ASSERT_EQ(c.rows.size(), 3u + 2u * 3u);
   EXPECT_EQ(c.rows[0].key_time, "end");
-  EXPECT_EQ(c.rows[0].matrix, "P_true");
+  EXPECT_EQ(c.rows[0].matrix, core::Statistic::kPTrue);
   EXPECT_EQ(c.rows[3].block, "applied");
   EXPECT_EQ(c.rows[3].label, "downrange");
 }
@@ -192,11 +192,12 @@ TEST(Compare, BadInputThrows) {
     EXPECT_THROW(compare(s.lincov, mc, s.setup), std::invalid_argument);
   }
   ComparisonSetup setup = s.setup;
-  setup.blocks = {{"D_true", "no_such_block"}};
+  setup.blocks = {{core::Statistic::kDTrue, "no_such_block"}};
   EXPECT_THROW(compare(s.lincov, s.mc, setup), std::out_of_range);
-  setup.blocks = {{"Q", "r"}};
+  setup.blocks = {{core::Statistic::kDv, "r"}};  // Δv is compared per maneuver, not as a block
   EXPECT_THROW(compare(s.lincov, s.mc, setup), std::invalid_argument);
-  setup.blocks = {{"P_hat", "r"}};  // not a sample covariance: no χ² interval applies
+  setup.blocks = {
+      {core::Statistic::kPHat, "r"}};  // not a sample covariance: no χ² interval applies
   EXPECT_THROW(compare(s.lincov, s.mc, setup), std::invalid_argument);
   setup = s.setup;
   setup.samples = 3;
@@ -211,7 +212,9 @@ TEST(Compare, LinearToySystemStateSpace) {
   ComparisonSetup setup = make_setup(toy, kSamples, 7, "linear_toy");
   EXPECT_EQ(setup.report_layout, toy.report_layout());
   EXPECT_EQ(setup.dv_labels, std::vector<std::string>{"x"});
-  setup.blocks = {{"D_true", "b", true}, {"D_true", "p", true}, {"D_nav", "v", true}};
+  setup.blocks = {{core::Statistic::kDTrue, "b", core::Space::kState},
+                  {core::Statistic::kDTrue, "p", core::Space::kState},
+                  {core::Statistic::kDNav, "v", core::Space::kState}};
   const Eigen::MatrixXd d0 = toy.initial_dispersion_covariance();
   const Eigen::MatrixXd p0 = toy.initial_knowledge_covariance();
   test::Gauss g(7);
@@ -242,7 +245,7 @@ TEST(Compare, LinearToySystemStateSpace) {
   ASSERT_EQ(c.rows.size(), 5u);
   EXPECT_EQ(c.rows[0].block, "state:b");
   EXPECT_EQ(c.rows[3].label, "x");
-  EXPECT_EQ(c.verdict(), "agree");
+  EXPECT_EQ(c.verdict(), validation::Verdict::kAgree);
   EXPECT_EQ(c.means_compared, 3);
   EXPECT_TRUE(c.means_agree);
 }

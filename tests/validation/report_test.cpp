@@ -162,7 +162,7 @@ TEST(ComparisonJson, HasExactlyTheContractFields) {
     EXPECT_EQ(jr["interval_95"].size(), 2u);
     EXPECT_DOUBLE_EQ(jr["interval_997"][1].get<double>(), c.rows[i].interval_997.hi);
     EXPECT_TRUE(jr["excluded"].is_null());
-    EXPECT_EQ(jr["component"].is_string(), c.rows[i].matrix == "dv");
+    EXPECT_EQ(jr["component"].is_string(), c.rows[i].matrix == core::Statistic::kDv);
     outside += jr["inside"].get<bool>() ? 0 : 1;
   }
   EXPECT_EQ(outside, c.rows_outside_family);

@@ -47,7 +47,7 @@ std::string verdict_matrix(const CampaignReportData& d) {
       for (const CampaignReportCase& c : d.cases) {
         if (c.family != f || c.error_scale != k) continue;
         const std::string word =
-            fmt::format("{} {}/{}", c.verdict, c.rows_outside, c.rows_compared);
+            fmt::format("{} {}/{}", to_string(c.verdict), c.rows_outside, c.rows_compared);
         if (!cell.empty()) cell += "<br>";
         cell += c.link.empty()
                     ? html_escape(word)
@@ -55,7 +55,7 @@ std::string verdict_matrix(const CampaignReportData& d) {
         if (d.cases.size() > 1) {
           cell += fmt::format(" <small>(seed {}, N {})</small>", c.seed, c.samples);
         }
-        cls = (cls == "disagree" || c.verdict != "agree") ? "disagree" : "agree";
+        cls = (cls == "disagree" || c.verdict != Verdict::kAgree) ? "disagree" : "agree";
       }
       h << "<td class=\"" << cls << "\">" << cell << "</td>";
     }
@@ -79,9 +79,9 @@ std::string case_table(const CampaignReportData& d) {
     h << "<tr><td class=\"l\">" << id << "</td><td class=\"l\">" << html_escape(c.scenario)
       << "</td><td class=\"l\">" << html_escape(c.filter) << "</td><td>" << number(c.error_scale)
       << "</td><td>" << c.seed << "</td><td>" << c.samples << "</td><td>" << c.failed_samples
-      << "</td><td class=\"l " << (c.verdict == "agree" ? "agree" : "disagree") << "\">"
-      << html_escape(c.verdict) << "</td><td>" << c.rows_outside << " / " << c.rows_compared
-      << "</td><td>" << number(c.max_deviation) << "</td><td>" << number(c.band) << "</td><td>"
+      << "</td><td class=\"l " << to_string(c.verdict) << "\">" << to_string(c.verdict)
+      << "</td><td>" << c.rows_outside << " / " << c.rows_compared << "</td><td>"
+      << number(c.max_deviation) << "</td><td>" << number(c.band) << "</td><td>"
       << (c.wall_s > 0 ? number(c.wall_s) : std::string("—")) << "</td><td class=\"l\">"
       << html_escape(c.status) << "</td></tr>\n";
   }
@@ -138,7 +138,7 @@ std::string convergence_figure(const CampaignReportData& d) {
 
 std::string campaign_html_report(const CampaignReportData& d) {
   int agree = 0;
-  for (const CampaignReportCase& c : d.cases) agree += c.verdict == "agree" ? 1 : 0;
+  for (const CampaignReportCase& c : d.cases) agree += c.verdict == Verdict::kAgree ? 1 : 0;
   const std::string title = "Campaign — " + d.name;
   std::ostringstream h;
   h << "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>"

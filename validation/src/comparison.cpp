@@ -28,13 +28,11 @@ std::string dims(const Eigen::MatrixXd& m) {
   return std::to_string(m.rows()) + "x" + std::to_string(m.cols());
 }
 
-/// The covariance named `matrix` (report or state space).
-const Eigen::MatrixXd& pick_matrix(const core::CovarianceSet& s, const std::string& matrix,
-                                   bool state_space) {
-  if (matrix == "D_true") return state_space ? s.D_true : s.report_D_true;
-  if (matrix == "D_nav") return state_space ? s.D_nav : s.report_D_nav;
-  if (matrix == "P_true") return state_space ? s.P_true : s.report_P_true;
-  if (matrix == "P_hat") {
+/// The covariance `matrix` of a block selection (report or state space); D_true, D_nav and P_true
+/// only.
+const Eigen::MatrixXd& pick_matrix(const core::CovarianceSet& s, core::Statistic matrix,
+                                   core::Space space) {
+  if (matrix == core::Statistic::kPHat) {
     // The Monte Carlo's P̂ is the samples' average of the filter's own covariance, not a sample
     // covariance: the χ² interval of a sample σ does not apply to it.
     throw std::invalid_argument(
@@ -42,30 +40,29 @@ const Eigen::MatrixXd& pick_matrix(const core::CovarianceSet& s, const std::stri
         "the average of the filter's own P_hat, not a sample covariance); expected D_true, "
         "D_nav or P_true");
   }
-  throw std::invalid_argument("compare: unknown matrix \"" + matrix +
-                              "\", expected D_true, D_nav or P_true");
+  if (!core::is_covariance(matrix)) {
+    throw std::invalid_argument("compare: matrix \"" + std::string(to_string(matrix)) +
+                                "\" is no block covariance, expected D_true, D_nav or P_true");
+  }
+  return core::covariance(s, matrix, space);
 }
 
-/// The sample mean that goes with `matrix`.
-const Eigen::VectorXd* pick_mean(const core::CovarianceSet& s, const std::string& matrix,
-                                 bool state_space) {
-  if (matrix == "D_true") return state_space ? &s.mean_dx : &s.report_mean_dx;
-  if (matrix == "D_nav") return state_space ? &s.mean_dx_hat : &s.report_mean_dx_hat;
-  if (matrix == "P_true") return state_space ? &s.mean_de : &s.report_mean_de;
-  return nullptr;
+const core::StateLayout& pick_layout(const ComparisonSetup& setup, core::Statistic matrix,
+                                     core::Space space) {
+  if (space == core::Space::kReport) return setup.report_layout;
+  return core::in_truth_coordinates(matrix) ? setup.truth_layout : setup.nav_layout;
 }
 
-const core::StateLayout& pick_layout(const ComparisonSetup& setup, const std::string& matrix,
-                                     bool state_space) {
-  if (!state_space) return setup.report_layout;
-  return matrix == "D_true" ? setup.truth_layout : setup.nav_layout;
+/// "D_true at ..." text of a selection: "report_D_true" in the report space.
+std::string selection_name(const BlockSelection& sel) {
+  return (sel.space == core::Space::kState ? "" : "report_") + std::string(to_string(sel.matrix));
 }
 
 /// Where a compared block comes from, for names in rows and messages.
 struct BlockId {
   std::string key_time;
   double t_s;
-  std::string matrix;
+  core::Statistic matrix;
   std::string block;
 };
 
@@ -231,11 +228,12 @@ void mark_repeated_rows(Comparison& out, const core::EngineResults& lincov,
       if (e.excluded.empty() && e.same_as.empty() && e.t_s == r.t_s && e.matrix == r.matrix &&
           e.block == r.block && e.component == r.component && e.key_time != r.key_time &&
           same(e.lincov_sigma, r.lincov_sigma) && same(e.mc_sigma, r.mc_sigma)) {
-        r.same_as = e.key_time + " " + e.matrix;
+        r.same_as = e.key_time + " " + std::string(to_string(e.matrix));
       }
     }
     // D_nav against D_true: cov(δx, δx̂) = (D_true + D_nav − P_true)/2 (P_true = cov(δx̂ − δx)).
-    if (!r.same_as.empty() || r.matrix != "D_nav" || r.block.rfind("state:", 0) == 0) continue;
+    if (!r.same_as.empty() || r.matrix != core::Statistic::kDNav || r.block.rfind("state:", 0) == 0)
+      continue;
     const core::KeyTimeResult* k = find_key_time(lincov, r.key_time);
     if (k == nullptr || !setup.report_layout.contains(r.block)) continue;
     const int c = setup.report_layout.block(r.block).error_offset + r.component;
@@ -250,7 +248,7 @@ void mark_repeated_rows(Comparison& out, const core::EngineResults& lincov,
     if (!(dt > 0.0 && dn > 0.0) || !(rho >= kSameCorrelation)) continue;
     for (std::size_t i = 0; i < j; ++i) {
       const ComparisonRow& e = out.rows[i];
-      if (e.matrix == "D_true" && e.key_time == r.key_time && e.block == r.block &&
+      if (e.matrix == core::Statistic::kDTrue && e.key_time == r.key_time && e.block == r.block &&
           e.component == r.component && e.excluded.empty()) {
         r.same_as = e.key_time + " D_true (LinCov correlation " + fmt_g(rho) + ")";
         break;
@@ -353,7 +351,7 @@ Comparison compare(const core::EngineResults& lincov, const core::EngineResults&
 
   std::vector<BlockSelection> selections = setup.blocks;
   if (selections.empty()) {
-    for (const char* matrix : {"D_true", "D_nav", "P_true"}) {
+    for (core::Statistic matrix : core::kSampleStatistics) {
       for (const auto& b : setup.report_layout.blocks()) selections.push_back({matrix, b.name});
     }
   }
@@ -376,11 +374,11 @@ Comparison compare(const core::EngineResults& lincov, const core::EngineResults&
   std::map<std::string, double> block_scale;
   for (const core::KeyTimeResult* kl : keys) {
     for (const auto& sel : selections) {
-      const Eigen::MatrixXd& ml = pick_matrix(kl->stats, sel.matrix, sel.state_space);
-      const core::StateLayout& layout = pick_layout(setup, sel.matrix, sel.state_space);
+      const Eigen::MatrixXd& ml = pick_matrix(kl->stats, sel.matrix, sel.space);
+      const core::StateLayout& layout = pick_layout(setup, sel.matrix, sel.space);
       if (ml.rows() != layout.error_size() || ml.cols() != layout.error_size()) continue;
       const core::StateBlock& b = layout.block(sel.block);
-      double& scale = block_scale[sel.matrix + (sel.state_space ? "/state:" : "/") + sel.block];
+      double& scale = block_scale[selection_name(sel) + "/" + sel.block];
       for (int c = 0; c < b.error_size; ++c) {
         const double v = ml(b.error_offset + c, b.error_offset + c);
         if (std::isfinite(v) && v > 0.0) scale = std::max(scale, std::sqrt(v));
@@ -397,11 +395,10 @@ Comparison compare(const core::EngineResults& lincov, const core::EngineResults&
     }
     check_time("key time", kl->name, kl->t_s, km->t_s);
     for (const auto& sel : selections) {
-      const Eigen::MatrixXd& ml = pick_matrix(kl->stats, sel.matrix, sel.state_space);
-      const Eigen::MatrixXd& mm = pick_matrix(km->stats, sel.matrix, sel.state_space);
-      const core::StateLayout& layout = pick_layout(setup, sel.matrix, sel.state_space);
-      const std::string where =
-          (sel.state_space ? "" : "report_") + sel.matrix + " at \"" + kl->name + "\"";
+      const Eigen::MatrixXd& ml = pick_matrix(kl->stats, sel.matrix, sel.space);
+      const Eigen::MatrixXd& mm = pick_matrix(km->stats, sel.matrix, sel.space);
+      const core::StateLayout& layout = pick_layout(setup, sel.matrix, sel.space);
+      const std::string where = selection_name(sel) + " at \"" + kl->name + "\"";
       check_square(ml, layout.error_size(), "LinCov", where);
       check_square(mm, layout.error_size(), "Monte Carlo", where);
       const core::StateBlock& b = layout.block(sel.block);
@@ -411,8 +408,8 @@ Comparison compare(const core::EngineResults& lincov, const core::EngineResults&
           mm.block(b.error_offset, b.error_offset, b.error_size, b.error_size);
       Eigen::VectorXd lin_mean;
       Eigen::VectorXd mc_mean;
-      const Eigen::VectorXd* vl = pick_mean(kl->stats, sel.matrix, sel.state_space);
-      const Eigen::VectorXd* vm = pick_mean(km->stats, sel.matrix, sel.state_space);
+      const Eigen::VectorXd* vl = core::mean(kl->stats, sel.matrix, sel.space);
+      const Eigen::VectorXd* vm = core::mean(km->stats, sel.matrix, sel.space);
       if (vm != nullptr && vm->size() == layout.error_size()) {
         mc_mean = vm->segment(b.error_offset, b.error_size);
         // LinCov means are zero by construction; an empty vector means zero.
@@ -421,9 +418,9 @@ Comparison compare(const core::EngineResults& lincov, const core::EngineResults&
                        : Eigen::VectorXd::Zero(b.error_size);
       }
       const BlockId id{kl->name, kl->t_s, sel.matrix,
-                       (sel.state_space ? "state:" : "") + sel.block};
+                       (sel.space == core::Space::kState ? "state:" : "") + sel.block};
       compare_block(out, id, lin, mcb, lin_mean, mc_mean, no_labels, setup, i95, i997,
-                    block_scale[sel.matrix + (sel.state_space ? "/state:" : "/") + sel.block]);
+                    block_scale[selection_name(sel) + "/" + sel.block]);
     }
   }
 
@@ -460,7 +457,7 @@ Comparison compare(const core::EngineResults& lincov, const core::EngineResults&
         mc_mean = k.mc_mean;
         lin_mean = k.lin_mean.size() == n ? k.lin_mean : Eigen::VectorXd::Zero(n);
       }
-      const BlockId id{ml.name, ml.t_s, "dv", k.name};
+      const BlockId id{ml.name, ml.t_s, core::Statistic::kDv, k.name};
       compare_block(out, id, k.lin, k.mc, lin_mean, mc_mean, setup.dv_labels, setup, i95, i997);
     }
   }

@@ -95,7 +95,7 @@ json to_json(const Comparison& c) {
                      {"excluded", reason(k.excluded)}});
   }
 
-  const auto verdict = [](bool ok) { return ok ? "agree" : "disagree"; };
+  const auto verdict = [](bool ok) { return verdict_of(ok); };
   return {
       {"scenario", c.scenario},
       {"samples", c.samples},

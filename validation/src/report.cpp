@@ -25,7 +25,7 @@ std::string component_name(const ComparisonRow& r) {
   return r.label.empty() ? std::to_string(r.component) : r.label;
 }
 
-std::string verdict_word(bool ok) { return ok ? "agree" : "disagree"; }
+std::string verdict_word(bool ok) { return std::string(to_string(verdict_of(ok))); }
 
 bool ends_with(const std::string& s, const std::string& tail) {
   return s.size() >= tail.size() && s.compare(s.size() - tail.size(), tail.size(), tail) == 0;
@@ -236,12 +236,13 @@ std::string glance_table(const Comparison& c) {
   std::map<std::string, double> times;
   for (const auto& r : c.rows) {
     if (std::find(keys.begin(), keys.end(), r.key_time) == keys.end()) keys.push_back(r.key_time);
-    if (std::find(matrices.begin(), matrices.end(), r.matrix) == matrices.end()) {
-      matrices.push_back(r.matrix);
+    const std::string matrix(to_string(r.matrix));
+    if (std::find(matrices.begin(), matrices.end(), matrix) == matrices.end()) {
+      matrices.push_back(matrix);
     }
     times.emplace(r.key_time, r.t_s);
     if (!r.excluded.empty()) continue;
-    auto& cell = cells[{r.key_time, r.matrix}];
+    auto& cell = cells[{r.key_time, matrix}];
     cell.first += r.inside ? 0 : 1;
     cell.second += 1;
   }
@@ -308,7 +309,7 @@ std::string consistency_section(const montecarlo::ConsistencySummary& c) {
        "</th><th>NEES ε̄</th><th>n̄</th><th>99 % band</th><th class=\"l\">verdict</th>"
        "<th>samples beyond 1 − 10⁻⁶</th></tr></thead><tbody>\n";
   const auto row = [&](const montecarlo::NeesKeyTime& k, const montecarlo::NeesRow& r) {
-    const bool fail = r.verdict != "consistent" && r.verdict != "no data";
+    const bool fail = !montecarlo::passes(r.verdict);
     h << "<tr" << (fail ? " class=\"fail\"" : "") << "><td class=\"l\">" << html_escape(k.name)
       << "</td><td>" << fmt(k.t_s) << "</td><td class=\"l\">"
       << (r.block.empty() ? std::string("(all)") : html_escape(r.block)) << "</td><td>"
@@ -333,7 +334,7 @@ std::string consistency_section(const montecarlo::ConsistencySummary& c) {
          "<th class=\"l\">sensor</th><th>Σm</th><th>NIS/dof</th><th>99 % band</th>"
          "<th class=\"l\">verdict</th></tr></thead><tbody>\n";
     for (const montecarlo::NisRow& r : c.nis) {
-      const bool fail = r.verdict != "consistent" && r.verdict != "no data";
+      const bool fail = !montecarlo::passes(r.verdict);
       h << "<tr" << (fail ? " class=\"fail\"" : "") << "><td class=\"l\">" << html_escape(r.sensor)
         << "</td><td>" << fmt(r.dof_sum, "%.0f") << "</td><td>" << fmt(r.mean_per_dof, "%.4g")
         << "</td><td>" << fmt(r.band.low, "%.4g") << "–" << fmt(r.band.high, "%.4g")

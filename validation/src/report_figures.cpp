@@ -24,48 +24,24 @@ constexpr const char* kOptionColours[] = {"#1f4e9c", "#c0392b", "#2e7d32", "#8e4
 /// P(d² ≤ 9) for a 2-D Gaussian: the share of samples inside its 3σ ellipse, 1 − e^(−9/2).
 const double kInside3SigmaEllipse2d = 1.0 - std::exp(-4.5);
 
-const char* matrix_meaning(const std::string& matrix) {
-  if (matrix == "D_true") return "true dispersion δx = x ⊖ x̄";
-  if (matrix == "D_nav") return "navigation dispersion δx̂ = x̂ ⊖ m(x̄)";
-  if (matrix == "P_true") return "true navigation error δe = x̂ ⊖ m(x)";
-  if (matrix == "P_hat") return "the filter's own covariance P̂";
-  return "";
-}
-
-const Eigen::MatrixXd* grid_matrix(const core::GridPointResult& g, const std::string& matrix) {
-  if (matrix == "D_true") return &g.report_D_true;
-  if (matrix == "D_nav") return &g.report_D_nav;
-  if (matrix == "P_true") return &g.report_P_true;
-  if (matrix == "P_hat") return &g.report_P_hat;
-  return nullptr;
-}
-
-const Eigen::MatrixXd* key_matrix(const core::CovarianceSet& s, const std::string& matrix) {
-  if (matrix == "D_true") return &s.report_D_true;
-  if (matrix == "D_nav") return &s.report_D_nav;
-  if (matrix == "P_true") return &s.report_P_true;
-  return nullptr;
-}
-
-const Eigen::VectorXd* key_mean(const core::CovarianceSet& s, const std::string& matrix) {
-  if (matrix == "D_true") return &s.report_mean_dx;
-  if (matrix == "D_nav") return &s.report_mean_dx_hat;
-  if (matrix == "P_true") return &s.report_mean_de;
-  return nullptr;
-}
-
-/// The sample's value of what `matrix` is the covariance of.
-const Eigen::VectorXd& sample_value(const montecarlo::GridSample& g, const std::string& matrix) {
-  if (matrix == "D_true") return g.report_dx;
-  if (matrix == "D_nav") return g.report_dx_hat;
+/// The sample's value of what `matrix` (D_true, D_nav or P_true) is the covariance of.
+const Eigen::VectorXd& sample_value(const montecarlo::GridSample& g, core::Statistic matrix) {
+  if (matrix == core::Statistic::kDTrue) return g.report_dx;
+  if (matrix == core::Statistic::kDNav) return g.report_dx_hat;
   return g.report_de;
 }
 
-const Eigen::VectorXd& sample_value(const montecarlo::KeyTimeSample& k, const std::string& matrix) {
-  if (matrix == "D_true") return k.report_dx;
-  if (matrix == "D_nav") return k.report_dx_hat;
+const Eigen::VectorXd& sample_value(const montecarlo::KeyTimeSample& k, core::Statistic matrix) {
+  if (matrix == core::Statistic::kDTrue) return k.report_dx;
+  if (matrix == core::Statistic::kDNav) return k.report_dx_hat;
   return k.report_de;
 }
+
+/// "D_true", ... as a std::string (figure ids and titles).
+std::string name_of(core::Statistic matrix) { return std::string(to_string(matrix)); }
+
+/// "true dispersion δx = x ⊖ x̄", ...
+std::string meaning_of(core::Statistic matrix) { return std::string(core::description(matrix)); }
 
 double sigma3(const Eigen::MatrixXd& m, int i) {
   const double v = m(i, i);
@@ -176,17 +152,17 @@ std::string time_tics(const ReportContext& ctx) {
 // --- time histories ---------------------------------------------------------------------------
 
 std::string history_script(const ReportContext& ctx, const core::StateBlock& b,
-                           const BlockAxes& axes, const std::string& matrix) {
+                           const BlockAxes& axes, core::Statistic matrix) {
   const int n = ctx.setup.report_layout.error_size();
   const bool with_mc = !ctx.lincov_only;
   const Interval band =
       with_mc ? sigma_ratio_interval(ctx.comparison.samples, 0.9973) : Interval{1.0, 1.0};
-  const bool p_hat = matrix == "P_hat";
+  const bool p_hat = matrix == core::Statistic::kPHat;
   std::ostringstream s;
   s.precision(10);
   s << "$lin << EOD\n";
   for (const auto& g : ctx.lincov.grid) {
-    const Eigen::MatrixXd* m = grid_matrix(g, matrix);
+    const Eigen::MatrixXd* m = &core::covariance(g, matrix);
     if (!square_of(*m, n)) continue;
     s << g.t_s;
     for (int c = 0; c < b.error_size; ++c) {
@@ -198,7 +174,7 @@ std::string history_script(const ReportContext& ctx, const core::StateBlock& b,
   // The P̂ panels set P̂ against P_true: the Monte Carlo's, or LinCov's own when alone.
   s << "EOD\n$mc << EOD\n";
   for (const auto& g : with_mc ? ctx.mc.grid : ctx.lincov.grid) {
-    const Eigen::MatrixXd* m = grid_matrix(g, matrix);
+    const Eigen::MatrixXd* m = &core::covariance(g, matrix);
     if (!square_of(*m, n)) continue;
     s << g.t_s;
     for (int c = 0; c < b.error_size; ++c) {
@@ -227,7 +203,8 @@ std::string history_script(const ReportContext& ctx, const core::StateBlock& b,
     s << "EOD\n";
   }
   s << "set multiplot layout 1," << b.error_size << " title "
-    << gp_string(matrix + " — " + b.name + ", " + axes.quantity + ": " + matrix_meaning(matrix))
+    << gp_string(name_of(matrix) + " — " + b.name + ", " + axes.quantity + ": " +
+                 meaning_of(matrix))
     << "\nset xlabel 't [s]'\nset grid\nunset key\n"
     << time_tics(ctx) << maneuver_markers(ctx);
   for (int c = 0; c < b.error_size; ++c) {
@@ -273,22 +250,22 @@ std::string history_script(const ReportContext& ctx, const core::StateBlock& b,
 
 // --- ellipses ---------------------------------------------------------------------------------
 
-std::string ellipse_script(const ReportContext& ctx, const std::string& matrix, std::size_t ki,
+std::string ellipse_script(const ReportContext& ctx, core::Statistic matrix, std::size_t ki,
                            int mi) {
   const auto& lin = ctx.lincov.key_times[ki];
   // LinCov alone (mi < 0): its own statistics stand in for the Monte Carlo's and are not drawn.
   const auto& mc = mi >= 0 ? ctx.mc.key_times[mi] : lin;
-  const Eigen::MatrixXd& lc = *key_matrix(lin.stats, matrix);
-  const Eigen::MatrixXd& mcv = *key_matrix(mc.stats, matrix);
-  const Eigen::VectorXd* mean = key_mean(mc.stats, matrix);
+  const Eigen::MatrixXd& lc = core::covariance(lin.stats, matrix, core::Space::kReport);
+  const Eigen::MatrixXd& mcv = core::covariance(mc.stats, matrix, core::Space::kReport);
+  const Eigen::VectorXd* mean = core::mean(mc.stats, matrix, core::Space::kReport);
   const int n = ctx.setup.report_layout.error_size();
   const auto blocks = vector3_blocks(ctx.setup);
   const int shown = sample_count_shown(ctx, ctx.options.scatter_samples);
   std::ostringstream s;
   s.precision(8);
   s << "set multiplot layout 1," << 2 * blocks.size() << " title "
-    << gp_string(matrix + " at " + lin.name + " (t = " + fmt(lin.t_s, "%.6g") +
-                 " s): " + matrix_meaning(matrix))
+    << gp_string(name_of(matrix) + " at " + lin.name + " (t = " + fmt(lin.t_s, "%.6g") +
+                 " s): " + meaning_of(matrix))
     << "\nset grid\nunset key\nset offsets graph 0.04, graph 0.04, graph 0.04, graph 0.04\n";
   int panel = 0;
   for (const core::StateBlock* b : blocks) {
@@ -645,8 +622,8 @@ void history_section(const ReportContext& ctx, FigureSink& sink) {
   for (const auto& b : ctx.setup.report_layout.blocks()) {
     const BlockAxes axes = axes_of(ctx, b);
     sink.html("<h3>" + html_escape(b.name) + " — " + html_escape(axes.quantity) + "</h3>\n");
-    for (const char* matrix : {"D_true", "D_nav", "P_true", "P_hat"}) {
-      const std::string m = matrix;
+    for (core::Statistic matrix : core::kCovarianceStatistics) {
+      const std::string m = name_of(matrix);
       std::string caption = "<span class=\"legend\">";
       if (m == "P_hat" && ctx.lincov_only) {
         caption += legend("lin", "LinCov P̂ 3σ") + legend("mc", "LinCov P_true 3σ") +
@@ -662,10 +639,10 @@ void history_section(const ReportContext& ctx, FigureSink& sink) {
         caption += legend("lin", "LinCov ±3σ") + legend("mc", "Monte Carlo ±3σ");
       }
       caption += legend("marker", "maneuver") + "</span><br>" + html_escape(m) + " 3σ of " +
-                 html_escape(b.name) + ": " + html_escape(matrix_meaning(m)) + ".";
+                 html_escape(b.name) + ": " + html_escape(meaning_of(matrix)) + ".";
       sink.figure("history-" + m + "-" + id_part(b.name), caption,
                   std::max(480, 400 * b.error_size), 330,
-                  [&ctx, &b, axes, m] { return history_script(ctx, b, axes, m); });
+                  [&ctx, &b, axes, matrix] { return history_script(ctx, b, axes, matrix); });
     }
   }
 }
@@ -694,13 +671,15 @@ void ellipse_section(const ReportContext& ctx, FigureSink& sink) {
   }
   intro << "</p>\n";
   sink.html(intro.str());
-  for (const std::string& matrix : ctx.options.ellipse_matrices) {
-    if (key_matrix(ctx.lincov.key_times.front().stats, matrix) == nullptr) {
-      sink.html("<p class=\"noplot\">Unknown ellipse matrix \"" + html_escape(matrix) +
+  for (core::Statistic statistic : ctx.options.ellipse_matrices) {
+    const std::string matrix = name_of(statistic);
+    if (std::find(core::kSampleStatistics.begin(), core::kSampleStatistics.end(), statistic) ==
+        core::kSampleStatistics.end()) {
+      sink.html("<p class=\"noplot\">No ellipse of \"" + html_escape(matrix) +
                 "\" (expected D_true, D_nav or P_true).</p>\n");
       continue;
     }
-    sink.html("<h3>" + html_escape(matrix) + " — " + html_escape(matrix_meaning(matrix)) +
+    sink.html("<h3>" + html_escape(matrix) + " — " + html_escape(meaning_of(statistic)) +
               "</h3>\n");
     for (std::size_t k = 0; k < ctx.lincov.key_times.size(); ++k) {
       const auto& key = ctx.lincov.key_times[k];
@@ -715,7 +694,7 @@ void ellipse_section(const ReportContext& ctx, FigureSink& sink) {
                       "</span><br>" + html_escape(matrix) + " at " + html_escape(key.name) +
                       " (t = " + fmt(key.t_s, "%.6g") + " s).",
                   std::max(480, 330 * 2 * static_cast<int>(blocks.size())), 360,
-                  [&ctx, matrix, k, mi] { return ellipse_script(ctx, matrix, k, mi); });
+                  [&ctx, statistic, k, mi] { return ellipse_script(ctx, statistic, k, mi); });
     }
   }
 }
@@ -870,9 +849,10 @@ void predicted_rows_table(const ReportContext& ctx, FigureSink& sink) {
     const core::CovarianceSet& c = ctx.lincov.key_times[k].stats;
     const core::CovarianceSet& dc = d->key_times[k].stats;
     const std::string& at = ctx.lincov.key_times[k].name;
-    add(c.report_D_true, dc.report_D_true, at, "D_true", labels);
-    add(c.report_D_nav, dc.report_D_nav, at, "D_nav", labels);
-    add(c.report_P_true, dc.report_P_true, at, "P_true", labels);
+    for (core::Statistic q : core::kSampleStatistics) {
+      add(core::covariance(c, q, core::Space::kReport),
+          core::covariance(dc, q, core::Space::kReport), at, name_of(q), labels);
+    }
   }
   for (std::size_t m = 0; m < d->maneuvers.size(); ++m) {
     const core::ManeuverResultStats& c = ctx.lincov.maneuvers[m];

@@ -23,7 +23,11 @@
 /// time. Diverged samples are counted and listed, never dropped from the statistics.
 
 #include <Eigen/Core>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <ostream>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace lincov_mc::montecarlo {
@@ -59,19 +63,55 @@ struct ConsistencyBand {
 };
 ConsistencyBand mean_chi2_band(double total_dof, double count);
 
-/// "consistent" inside the band, "optimistic" above it (P̂ or S smaller than the errors),
-/// "pessimistic" below it, "no data" for an empty band.
-std::string consistency_verdict(double mean, const ConsistencyBand& band);
+/// The verdict of a mean NEES or NIS against its band.
+enum class Consistency {
+  kConsistent,   ///< inside the band
+  kOptimistic,   ///< above it: P̂ or S smaller than the errors (or NaN)
+  kPessimistic,  ///< below it
+  kNoData,       ///< an empty band
+};
+
+/// "consistent", "optimistic", "pessimistic", "no data".
+constexpr std::string_view to_string(Consistency c) {
+  switch (c) {
+    case Consistency::kConsistent:
+      return "consistent";
+    case Consistency::kOptimistic:
+      return "optimistic";
+    case Consistency::kPessimistic:
+      return "pessimistic";
+    case Consistency::kNoData:
+      return "no data";
+  }
+  return "?";
+}
+NLOHMANN_JSON_SERIALIZE_ENUM(Consistency, {{Consistency::kConsistent, "consistent"},
+                                           {Consistency::kOptimistic, "optimistic"},
+                                           {Consistency::kPessimistic, "pessimistic"},
+                                           {Consistency::kNoData, "no data"}})
+inline std::ostream& operator<<(std::ostream& out, Consistency c) { return out << to_string(c); }
+
+/// The verdict named `name` (to_string()'s names), or none.
+std::optional<Consistency> consistency_from_string(std::string_view name);
+
+/// Whether a verdict passes: consistent, or no data to judge.
+constexpr bool passes(Consistency c) {
+  return c == Consistency::kConsistent || c == Consistency::kNoData;
+}
+
+/// kConsistent inside the band, kOptimistic above it, kPessimistic below it, kNoData for an
+/// empty band.
+Consistency consistency_verdict(double mean, const ConsistencyBand& band);
 
 /// The average NEES of one key time, over the whole navigation state or one block.
 struct NeesRow {
-  std::string block;          ///< "" for the whole navigation state
-  double mean = 0.0;          ///< ε̄ = Σε_i / N
-  long dof_total = 0;         ///< Σn_i
-  double mean_dof = 0.0;      ///< Σn_i / N (the expected ε̄)
-  ConsistencyBand band;       ///< mean_chi2_band(Σn_i, N)
-  std::string verdict;        ///< consistency_verdict()
-  long beyond_threshold = 0;  ///< samples with ε_i > divergence_threshold(n_i)
+  std::string block;                           ///< "" for the whole navigation state
+  double mean = 0.0;                           ///< ε̄ = Σε_i / N
+  long dof_total = 0;                          ///< Σn_i
+  double mean_dof = 0.0;                       ///< Σn_i / N (the expected ε̄)
+  ConsistencyBand band;                        ///< mean_chi2_band(Σn_i, N)
+  Consistency verdict = Consistency::kNoData;  ///< consistency_verdict()
+  long beyond_threshold = 0;                   ///< samples with ε_i > divergence_threshold(n_i)
   bool operator==(const NeesRow&) const = default;
 };
 
@@ -90,7 +130,7 @@ struct NisRow {
   double dof_sum = 0.0;       ///< Σ dim ν
   double mean_per_dof = 0.0;  ///< Σν / Σm
   ConsistencyBand band;       ///< mean_chi2_band(Σm, Σm)
-  std::string verdict;
+  Consistency verdict = Consistency::kNoData;
   bool operator==(const NisRow&) const = default;
 };
 

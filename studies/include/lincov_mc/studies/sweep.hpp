@@ -33,6 +33,7 @@
 
 #include "lincov_mc/core/closed_loop_system.hpp"
 #include "lincov_mc/core/scenario.hpp"
+#include "lincov_mc/core/statistic.hpp"
 #include "lincov_mc/lincov/lincov.hpp"
 #include "lincov_mc/lincov/planning.hpp"
 #include "lincov_mc/studies/sweep_grid.hpp"
@@ -51,10 +52,10 @@ enum class SweepEngine {
 /// One `--output`: `arrival`, `dv`, or `KEYTIME:MATRIX:BLOCK`.
 struct OutputSpec {
   enum class Kind { kArrival, kDv, kBlock } kind = Kind::kArrival;
-  std::string key_time;  ///< kBlock: a key-time name
-  std::string matrix;    ///< kBlock: D_true, D_nav, P_true or P_hat
-  std::string block;     ///< kBlock: a report block, e.g. "rel.v"
-  std::string text;      ///< as given
+  std::string key_time;                              ///< kBlock: a key-time name
+  core::Statistic matrix = core::Statistic::kDTrue;  ///< kBlock: D_true, D_nav, P_true or P_hat
+  std::string block;                                 ///< kBlock: a report block, e.g. "rel.v"
+  std::string text;                                  ///< as given
 };
 
 /// Parses one `--output` (syntax only; the key time and block are checked by prepare_sweep()).

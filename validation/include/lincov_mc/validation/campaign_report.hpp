@@ -11,15 +11,17 @@
 #include <string>
 #include <vector>
 
+#include "lincov_mc/validation/comparison.hpp"
+
 namespace lincov_mc::validation {
 
 /// One case as the campaign report shows it.
 struct CampaignReportCase {
   std::string id;
   std::string family;
-  std::string link;      ///< relative path of the case's report.html ("" if none)
-  std::string status;    ///< "ran", "resumed", "skipped (complete)"
-  std::string verdict;   ///< "agree", "disagree"
+  std::string link;    ///< relative path of the case's report.html ("" if none)
+  std::string status;  ///< "ran", "resumed", "skipped (complete)"
+  Verdict verdict = Verdict::kDisagree;
   std::string scenario;  ///< scenario name
   std::string filter;
   double error_scale = 1.0;

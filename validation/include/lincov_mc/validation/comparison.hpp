@@ -1,7 +1,7 @@
 #pragma once
 
 /// @file
-/// LinCov vs Monte Carlo comparison (docs/validation.md; docs/validation.md).
+/// LinCov vs Monte Carlo comparison (docs/validation.md).
 ///
 /// compare() takes what both engines report (core::EngineResults) and compares, at every key
 /// time and for every selected block, the LinCov σ of each component with the Monte Carlo sample
@@ -11,11 +11,16 @@
 /// ≥ 99 % (docs/validation.md, "The family-wise rule").
 
 #include <cstdint>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <ostream>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "lincov_mc/core/engine_results.hpp"
 #include "lincov_mc/core/state_layout.hpp"
+#include "lincov_mc/core/statistic.hpp"
 #include "lincov_mc/lincov/validity.hpp"
 #include "lincov_mc/validation/statistics.hpp"
 
@@ -25,13 +30,36 @@ class ClosedLoopSystem;
 
 namespace lincov_mc::validation {
 
+/// The verdict of a comparison (family-wise over its rows; docs/validation.md).
+enum class Verdict { kAgree, kDisagree };
+
+/// "agree", "disagree".
+constexpr std::string_view to_string(Verdict v) {
+  return v == Verdict::kAgree ? "agree" : "disagree";
+}
+
+NLOHMANN_JSON_SERIALIZE_ENUM(Verdict,
+                             {{Verdict::kAgree, "agree"}, {Verdict::kDisagree, "disagree"}})
+inline std::ostream& operator<<(std::ostream& out, Verdict v) { return out << to_string(v); }
+
+/// kAgree iff `agree`.
+constexpr Verdict verdict_of(bool agree) { return agree ? Verdict::kAgree : Verdict::kDisagree; }
+
+/// The verdict named `name` (to_string()'s names), or none.
+constexpr std::optional<Verdict> verdict_from_string(std::string_view name) {
+  if (name == "agree") return Verdict::kAgree;
+  if (name == "disagree") return Verdict::kDisagree;
+  return std::nullopt;
+}
+
 /// One block of one matrix to compare.
 struct BlockSelection {
-  std::string matrix;        ///< "D_true", "D_nav" or "P_true" (P̂ is no sample covariance)
-  std::string block;         ///< block name in the report layout (or the state layout)
-  bool state_space = false;  ///< false: report_* matrices and report layout; true: the state
-                             ///< matrices with the truth layout (D_true) or nav layout (others);
-                             ///< the row's block is then written "state:<name>"
+  core::Statistic matrix = core::Statistic::kDTrue;  ///< D_true, D_nav or P_true (P̂ and Δv
+                                                     ///< are no sample covariance of a block)
+  std::string block;  ///< block name in the report layout (or the state layout)
+  /// kReport: report_* matrices and report layout; kState: the state matrices with the truth
+  /// layout (D_true) or nav layout (others); the row's block is then written "state:<name>".
+  core::Space space = core::Space::kReport;
 };
 
 /// What to compare and the setup it is reported with.
@@ -67,10 +95,10 @@ ComparisonSetup make_setup(const core::ClosedLoopSystem& system, int samples, st
 struct ComparisonRow {
   std::string key_time;  ///< key-time name, or the maneuver name for Δv rows
   double t_s = 0.0;      ///< [s]
-  std::string matrix;    ///< "D_true", "D_nav", "P_true" or "dv"
-  std::string block;     ///< block name; "applied" / "commanded" for Δv rows
-  int component = 0;     ///< index inside the block
-  std::string label;     ///< Δv label for Δv rows; empty for block rows (the index is the name)
+  core::Statistic matrix = core::Statistic::kDTrue;  ///< D_true, D_nav, P_true or Δv
+  std::string block;  ///< block name; "applied" / "commanded" for Δv rows
+  int component = 0;  ///< index inside the block
+  std::string label;  ///< Δv label for Δv rows; empty for block rows (the index is the name)
   double lincov_sigma = 0.0;
   double mc_sigma = 0.0;
   double ratio = 0.0;      ///< mc_sigma / lincov_sigma
@@ -110,7 +138,7 @@ struct MeanCheck {
 struct BlockTest {
   std::string key_time;
   double t_s = 0.0;
-  std::string matrix;
+  core::Statistic matrix = core::Statistic::kDTrue;
   std::string block;
   std::vector<int> components;  ///< the components tested (those not excluded)
   LikelihoodRatioResult lr;     ///< covariance_likelihood_ratio()
@@ -123,7 +151,7 @@ struct BlockTest {
 struct CorrelationCheck {
   std::string key_time;
   double t_s = 0.0;
-  std::string matrix;
+  core::Statistic matrix = core::Statistic::kDTrue;
   std::string block;
   int i = 0;
   int j = 0;
@@ -173,8 +201,8 @@ struct Comparison {
   double correlation_z = 0.0;
   bool correlations_agree = true;
 
-  /// "agree" iff rows_agree, else "disagree".
-  std::string verdict() const { return rows_agree ? "agree" : "disagree"; }
+  /// kAgree iff rows_agree.
+  Verdict verdict() const { return verdict_of(rows_agree); }
 };
 
 /// Compares LinCov with Monte Carlo results (see the file comment and docs/validation.md).

@@ -22,6 +22,7 @@
 #include <vector>
 
 #include "lincov_mc/core/engine_results.hpp"
+#include "lincov_mc/core/statistic.hpp"
 #include "lincov_mc/lincov/validity.hpp"
 #include "lincov_mc/montecarlo/monte_carlo.hpp"
 #include "lincov_mc/validation/comparison.hpp"
@@ -35,7 +36,8 @@ struct ReportOptions {
   int scatter_samples = 300;        ///< at most this many samples in each ellipse scatter
   /// Matrices whose dispersion ellipses are drawn at every key time, for every report block
   /// of 3 components ("D_true", "D_nav", "P_true").
-  std::vector<std::string> ellipse_matrices = {"D_true", "P_true"};
+  std::vector<core::Statistic> ellipse_matrices = {core::Statistic::kDTrue,
+                                                   core::Statistic::kPTrue};
 };
 
 /// How the components of one report block are named and measured, for axis labels.
