@@ -692,6 +692,15 @@ py::dict row_dict(const val::ComparisonRow& row) {
   d["inside"] = row.excluded.empty() ? py::object(py::bool_(row.inside)) : py::object(py::none());
   d["excluded"] = row.excluded.empty() ? py::object(py::none()) : py::object(py::str(row.excluded));
   d["same_as"] = row.same_as.empty() ? py::object(py::none()) : py::object(py::str(row.same_as));
+  // With validity=True, as comparison.json's rows of `compare --validity`.
+  if (row.validity_index >= 0.0) {
+    d["validity_index"] = row.validity_index;
+    d["validity_event"] = row.validity_event;
+  }
+  if (row.predicted_ratio >= 0.0) {
+    d["predicted_ratio"] = row.predicted_ratio;
+    d["predicted_outside"] = row.predicted_outside;
+  }
   return d;
 }
 

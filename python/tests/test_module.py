@@ -276,6 +276,20 @@ def test_compare_equals_the_cli_comparison(tmp, translational):
     assert without(c.lincov.json()) == without(read_json(out / "lincov.json"))
 
 
+def test_compare_rows_carry_the_validity_annotations(tmp, translational):
+    out = tmp / "cmp_validity"
+    p = subprocess.run([EXE, "compare", TRANSLATIONAL, "--samples", str(MC_SAMPLES), "--seed",
+                        str(MC_SEED), "--validity", "--quiet", "--out", str(out)],
+                       capture_output=True, text=True)
+    assert p.returncode in (0, 1), p.stderr
+    file = read_json(out / "comparison.json")
+    c = lincov_mc.compare(translational, MC_SAMPLES, seed=MC_SEED, validity=True)
+    keys = ("validity_index", "validity_event", "predicted_ratio", "predicted_outside")
+    assert any("predicted_ratio" in f for f in file["rows"])
+    for row, f in zip(c.rows, file["rows"]):
+        assert {k: row.get(k) for k in keys} == {k: f.get(k) for k in keys}
+
+
 def test_plan_equals_the_cli_plan(tmp):
     out = tmp / "plan"
     cli("plan", EXAMPLE_A, "--out", str(out))
