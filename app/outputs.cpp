@@ -49,12 +49,47 @@ std::string command_line_text(const core::Provenance& p) {
   return text;
 }
 
+/// stamped_json_text() without parsing, for a file in the form `dump(1)` writes (an object, one
+/// space of indent per level, so its keys are the lines that start with one space and a quote)
+/// that has no "provenance" yet: the field is appended as `dump(1)` of the parsed file would
+/// write it, last, its lines one space deeper. Empty when the text is not in that form.
+std::string appended_provenance(const std::string& text, const Json& provenance) {
+  static const std::string head = "{\n \"";
+  static const std::string tail = "\n}\n";
+  if (text.size() < head.size() + tail.size() || text.compare(0, head.size(), head) != 0 ||
+      text.compare(text.size() - tail.size(), tail.size(), tail) != 0 ||
+      text.find("\n \"provenance\": ") != std::string::npos) {
+    return {};
+  }
+  const std::string p = provenance.dump(1);
+  std::string out;
+  out.reserve(text.size() + p.size() + p.size() / 8 + 32);
+  out.append(text, 0, text.size() - tail.size());
+  out += ",\n \"provenance\": ";
+  for (const char c : p) {
+    out += c;
+    if (c == '\n') out += ' ';  // dump() escapes newlines inside strings
+  }
+  out += tail;
+  return out;
+}
+
 void stamp_json(const fs::path& file, const Json& provenance) {
+  const std::string text = stamped_json_text(read_text(file), provenance.dump());
+  if (!text.empty()) core::write_file_atomically(file, text);
+}
+
+}  // namespace
+
+std::string stamped_json_text(const std::string& text, const std::string& provenance_json) {
+  const Json provenance = Json::parse(provenance_json);
+  std::string fast = appended_provenance(text, provenance);
+  if (!fast.empty()) return fast;
   Json j;
   try {
-    j = Json::parse(read_text(file));
+    j = Json::parse(text);
   } catch (const nlohmann::json::exception&) {
-    return;  // not a JSON document of ours
+    return {};  // not a JSON document of ours
   }
   if (!j.is_object()) {
     Json wrapped;
@@ -64,10 +99,8 @@ void stamp_json(const fs::path& file, const Json& provenance) {
   } else {
     j["provenance"] = provenance;
   }
-  core::write_file_atomically(file, j.dump(1) + "\n");
+  return j.dump(1) + "\n";
 }
-
-}  // namespace
 
 std::string provenance_html(const core::Provenance& p) {
   std::string h = "<section id=\"provenance\"><h2>Provenance</h2><table>\n";

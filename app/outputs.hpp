@@ -17,6 +17,11 @@ namespace lincov_mc::app {
 /// Stamps `provenance` (finished now) into the outputs in `dir` and writes its manifest.
 void finish_outputs(const std::filesystem::path& dir, core::Provenance provenance);
 
+/// A JSON output's text with the field "provenance" (the JSON text `provenance_json`) set, as
+/// `dump(1)` writes it; empty when `text` is not JSON. A text in `dump(1)`'s form without the
+/// field gets it appended without being parsed (the same bytes).
+std::string stamped_json_text(const std::string& text, const std::string& provenance_json);
+
 /// The provenance as a small HTML section (escaped) and as Markdown lines.
 std::string provenance_html(const core::Provenance& p);
 std::string provenance_markdown(const core::Provenance& p);

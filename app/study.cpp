@@ -218,7 +218,7 @@ void write_study_outputs(const StudyResult& study, const core::Scenario& scenari
        "|attach point - docking port| of the reference trajectory (m); error_vs_range holds the "
        "grid points of the proximity phase with range in [end_range, min(20 m, start_range)]"},
       {"cases", cases}};
-  core::write_file_atomically(out_dir / "study.json", j.dump(2) + "\n");
+  core::write_file_atomically(out_dir / "study.json", j.dump(1) + "\n");  // finish_outputs()
 
   // The report and summary: the nominal case's LinCov (or the first) with Fig. 8 beside it; the
   // nominal case's lincov.json and history at the top as a plain `lincov` run writes them.

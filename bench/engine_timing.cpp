@@ -8,6 +8,8 @@
 // With --scenario of a rendezvous_6dof scenario (Example A), the figures of issue #6:
 //   - LinCov run time (run_lincov, one core; wall and thread CPU time), and with the validity
 //     index on (LinCovOptions::validity) for each filter, against the same run without;
+//   - the error budget (LinCovOptions::budget) with its dense shares on 1 and on 2 threads,
+//     against the run;
 //   - plan-equivalent: building the system and running LinCov for each of the four planning
 //     options — no midcourse, and the midcourse at T−2, T−5, T−10 min before arrival (the
 //     scenario's [planning] options) — one core, summed;
@@ -135,6 +137,18 @@ int rendezvous(const std::string& file, long mc_samples, int repeats) {
   const Timing lincov = time_median(repeats, [&] { last = lincov_mc::lincov::run_lincov(system); });
   std::cout << "  LinCov run:            " << lincov.wall_s << " s wall, " << lincov.cpu_s
             << " s CPU (" << last.steps << " steps, " << last.exponentials << " exponentials)\n";
+  // The error budget (issue #16: within 3x of one run) with its dense shares on one thread and
+  // on two (LinCovOptions::budget_threads). With two, the caller's thread CPU is the run's
+  // critical path when the helper keeps up: its wall time on an idle machine.
+  for (const int threads : {1, 2}) {
+    lincov_mc::lincov::LinCovOptions with;
+    with.budget = true;
+    with.budget_threads = threads;
+    const Timing b = time_median(repeats, [&] { lincov_mc::lincov::run_lincov(system, with); });
+    std::cout << "  LinCov with the budget, " << threads << " thread(s): " << b.wall_s
+              << " s wall, " << b.cpu_s << " s CPU of the calling thread; against the run "
+              << b.wall_s / lincov.wall_s << "x wall, " << b.cpu_s / lincov.cpu_s << "x CPU\n";
+  }
   // The same run with the second-order validity index at every update and burn (issue #22:
   // within 2x of one run), each filter, the ratio of medians taken in this invocation.
   for (const lincov_mc::core::FilterMode f :

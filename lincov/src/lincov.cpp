@@ -7,13 +7,18 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <condition_variable>
 #include <cstddef>
 #include <cstring>
+#include <exception>
+#include <functional>
 #include <limits>
 #include <memory>
+#include <mutex>
 #include <sstream>
 #include <stdexcept>
 #include <string>
+#include <thread>
 #include <utility>
 #include <vector>
 
@@ -118,6 +123,68 @@ struct SourceTrack {
   bool end_is_start = false;  ///< kMidpoint: the step's end noise is its start's (Q_c_end unused)
   StepCache cache;
   core::ManeuverResultStats pending;
+};
+
+/// One helper thread that runs a job handed to it while the caller works on: start(job), then
+/// finish() waits for it (and rethrows what it threw). The budget's dense shares per step.
+class HelperThread {
+ public:
+  HelperThread() : thread_([this] { loop(); }) {}
+  ~HelperThread() {
+    {
+      const std::lock_guard<std::mutex> lock(mutex_);
+      stop_ = true;
+    }
+    wake_.notify_all();
+    thread_.join();
+  }
+  HelperThread(const HelperThread&) = delete;
+  HelperThread& operator=(const HelperThread&) = delete;
+
+  void start(std::function<void()> job) {
+    {
+      const std::lock_guard<std::mutex> lock(mutex_);
+      job_ = std::move(job);
+      busy_ = true;
+    }
+    wake_.notify_all();
+  }
+
+  void finish() {
+    std::unique_lock<std::mutex> lock(mutex_);
+    done_.wait(lock, [this] { return !busy_; });
+    if (error_) std::rethrow_exception(std::exchange(error_, nullptr));
+  }
+
+ private:
+  void loop() {
+    std::unique_lock<std::mutex> lock(mutex_);
+    for (;;) {
+      wake_.wait(lock, [this] { return stop_ || busy_; });
+      if (!busy_) return;  // stop_
+      std::function<void()> job = std::move(job_);
+      lock.unlock();
+      std::exception_ptr error;
+      try {
+        job();
+      } catch (...) {
+        error = std::current_exception();
+      }
+      lock.lock();
+      error_ = error;
+      busy_ = false;
+      done_.notify_all();
+    }
+  }
+
+  std::mutex mutex_;
+  std::condition_variable wake_;
+  std::condition_variable done_;
+  std::function<void()> job_;
+  std::exception_ptr error_;
+  bool busy_ = false;
+  bool stop_ = false;
+  std::thread thread_;  // last: starts after the members it uses
 };
 
 /// F (r × m) with FᵀF = P for a symmetric positive semi-definite P, r its rank, on the rows of P
@@ -262,6 +329,7 @@ class LinCovObserver final : public core::FlightObserver {
     M_T_sparse_ = o.M_T_sparse;
     start_model_ = o.start_model;
     end_model_ = o.end_model;
+    end_model_map_ = -1;
     cache_model_ = o.cache_model;
     cache_ = o.cache;
     scratch_ = o.scratch;
@@ -283,7 +351,13 @@ class LinCovObserver final : public core::FlightObserver {
       }
     };
     const bool reuse = end_jacobians_valid_ && same_state(s, end_state_);
-    if (reuse) {
+    if (reuse && end_model_map_ == map_changes_) {
+      // The end model of the last step is this start's: the same Jacobians and M_T.
+      std::swap(start_model_, end_model_);
+      end_model_map_ = -1;
+      if (!tracks_.empty()) start_F_hat_y_ = end_jacobians_.F_hat_y;
+      step_validity(end_jacobians_.F_x);
+    } else if (reuse) {
       assemble(end_jacobians_, start_model_);
       if (!tracks_.empty()) start_F_hat_y_ = end_jacobians_.F_hat_y;
       step_validity(end_jacobians_.F_x);
@@ -321,6 +395,7 @@ class LinCovObserver final : public core::FlightObserver {
       end_state_ = s;
       end_jacobians_valid_ = options_.reuse_end_jacobians;
       assemble(end_jacobians_, end_model_);
+      end_model_map_ = map_changes_;
       const StepModel& end = end_model_;
       start_model_.F = 0.5 * (start_model_.F + end.F);
       start_model_.Q_c = 0.5 * (start_model_.Q_c + end.Q_c);
@@ -366,31 +441,26 @@ class LinCovObserver final : public core::FlightObserver {
       } else if (factors_.rows() > 0) {
         factors_ = factors_ * d.Phi.transpose();
       }
-      noise_Q_c_.clear();
-      noise_C_.clear();
       if (options_.exploit_structure) {
         single_pos_.assign(static_cast<std::size_t>(n_ + nh_), -1);
         for (std::size_t i = 0; i < d.structured.single.size(); ++i) {
           single_pos_[static_cast<std::size_t>(d.structured.single[i])] = static_cast<int>(i);
         }
       }
+      dense_.clear();
       for (SourceTrack& t : tracks_) {
         if (t.factored) continue;
-        if (options_.exploit_structure && step_on_singles(d.structured, t)) continue;
+        if (options_.exploit_structure) {
+          if (!step_on_singles(d.structured, t)) dense_.push_back(&t);
+          continue;
+        }
         propagate(phi_only_, t.C);
         if (!t.noisy) continue;
-        if (options_.exploit_structure) {
-          noise_Q_c_.push_back(&t.Q_c);
-          noise_C_.push_back(&t.C);
-        } else {
-          track_model_.F = start_model_.F;
-          track_model_.Q_c = t.Q_c;
-          t.C += discretize_in(track_model_, dt, t.cache, results_.budget_exponentials).Q_d;
-        }
+        track_model_.F = start_model_.F;
+        track_model_.Q_c = t.Q_c;
+        t.C += discretize_in(track_model_, dt, t.cache, results_.budget_exponentials).Q_d;
       }
-      // The run's own series, replayed on the sources' Q_c, all in one pass: the shares' Q_d
-      // sum to the run's to round-off (core::step_noise(), core::add_step_noise()).
-      core::add_step_noise(d.structured, noise_Q_c_, noise_C_);
+      step_dense_shares(d.structured);
     }
     ++results_.steps;
     if (options_.health_check_every_steps > 0 &&
@@ -963,6 +1033,39 @@ class LinCovObserver final : public core::FlightObserver {
     return true;
   }
 
+  /// The step of the dense shares (dense_): C ← Φ C Φᵀ, then the run's own series replayed on
+  /// their Q_c, all of a thread's shares in one pass (the shares' Q_d sum to the run's to
+  /// round-off: core::step_noise(), core::add_step_noise()). With budget_threads = 2 the helper
+  /// takes every other share; a share's operations do not depend on the others'.
+  void step_dense_shares(const StructuredStep& step) {
+    const auto part = [this, &step](std::size_t first, std::size_t stride,
+                                    std::vector<const MatrixXd*>& Q_c, std::vector<MatrixXd*>& C) {
+      Q_c.clear();
+      C.clear();
+      for (std::size_t i = first; i < dense_.size(); i += stride) {
+        SourceTrack& t = *dense_[i];
+        propagate(phi_only_, t.C);
+        if (!t.noisy) continue;
+        Q_c.push_back(&t.Q_c);
+        C.push_back(&t.C);
+      }
+      core::add_step_noise(step, Q_c, C);
+    };
+    if (options_.budget_threads < 2 || dense_.size() < 2) {
+      part(0, 1, noise_Q_c_, noise_C_);
+      return;
+    }
+    if (!helper_) helper_ = std::make_unique<HelperThread>();
+    helper_->start([&] { part(1, 2, helper_Q_c_, helper_C_); });
+    try {
+      part(0, 2, noise_Q_c_, noise_C_);
+    } catch (...) {
+      helper_->finish();
+      throw;
+    }
+    helper_->finish();
+  }
+
   /// Appends `rows` to a factored share's factor (UᵀU += rowsᵀ rows). Beyond
   /// max_factor_rank() rows the factor is compressed to N: U = QR, UᵀU = RᵀR with R its N×N
   /// triangle (Householder QR, backward stable).
@@ -1185,6 +1288,9 @@ class LinCovObserver final : public core::FlightObserver {
   Eigen::SparseMatrix<double> M_T_sparse_;
   StepModel start_model_;
   StepModel end_model_;  ///< kMidpoint's end of step
+  /// map_changes_ when end_model_ was assembled from end_jacobians_ (−1: not since, or swapped
+  /// into start_model_); before_step() then takes it as the next start's.
+  long end_model_map_ = -1;
   /// kMidpoint: the Jacobians at the end of the last step and the state they are of, for the
   /// next step's start (before_step()); a cache only, not carried by a checkpoint.
   core::ContinuousJacobians end_jacobians_;
@@ -1209,9 +1315,13 @@ class LinCovObserver final : public core::FlightObserver {
   /// The factored shares' factors, stacked in track order (SourceTrack::factored): all are
   /// stepped, updated, re-mapped and burnt in one product.
   MatrixXd factors_;
-  MatrixXd share_scratch_;                  ///< share()'s UᵀU
-  std::vector<const MatrixXd*> noise_Q_c_;  ///< after_step(): the noisy dense shares' Q_c
-  std::vector<MatrixXd*> noise_C_;          ///< and their C
+  MatrixXd share_scratch_;                   ///< share()'s UᵀU
+  std::vector<const MatrixXd*> noise_Q_c_;   ///< step_dense_shares(): the noisy dense shares' Q_c
+  std::vector<MatrixXd*> noise_C_;           ///< and their C
+  std::vector<const MatrixXd*> helper_Q_c_;  ///< the same, of the helper's shares
+  std::vector<MatrixXd*> helper_C_;
+  std::vector<SourceTrack*> dense_;       ///< after_step(): the shares stepped in full
+  std::unique_ptr<HelperThread> helper_;  ///< LinCovOptions::budget_threads = 2
   std::vector<int> single_pos_;  ///< after_step(): each state's index in the step's singles, or −1
 };
 

@@ -306,7 +306,8 @@ void write_lincov_outputs(const LinCovResults& results, const std::filesystem::p
     throw std::runtime_error("LinCov: cannot create folder " + out_dir.string() + ": " +
                              ec.message());
   }
-  write_file_atomically(out_dir / "lincov.json", lincov_json(results).dump(2) + "\n");
+  // dump(1): the form finish_outputs() stamps the provenance into without parsing the file.
+  write_file_atomically(out_dir / "lincov.json", lincov_json(results).dump(1) + "\n");
   write_file_atomically(out_dir / "lincov_history.csv", lincov_history_csv(results));
 }
 

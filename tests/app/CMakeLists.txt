@@ -47,3 +47,7 @@ if(LINCOV_MC_HAVE_MPI)
            WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
   set_tests_properties(slurm_batch_scripts PROPERTIES LABELS "slurm;slow" SKIP_RETURN_CODE 77)
 endif()
+
+# finish_outputs()' provenance stamp: the text path against parsing and writing the file.
+lincov_mc_add_test(app_outputs_test SOURCES outputs_test.cpp DEPS lincov_mc_app
+                   nlohmann_json::nlohmann_json)

@@ -213,6 +213,32 @@ TEST(Budget, RendezvousNoiseShortcutsEqualTheJacobians) {
   }
 }
 
+/// Every share of a budget stepped on one thread and on two (LinCovOptions::budget_threads).
+void threads_give_the_same_bits(const core::ClosedLoopSystem& system) {
+  lincov::LinCovOptions one;
+  one.budget = true;
+  one.budget_threads = 1;
+  lincov::LinCovOptions two = one;
+  two.budget_threads = 2;
+  const lincov::LinCovResults a = lincov::run_lincov(system, one);
+  const lincov::LinCovResults b = lincov::run_lincov(system, two);
+  EXPECT_TRUE(core::results_identical(a, b));
+  ASSERT_EQ(a.budget.size(), b.budget.size());
+  for (std::size_t g = 0; g < a.budget.size(); ++g) {
+    EXPECT_TRUE(core::results_identical(a.budget[g], b.budget[g])) << a.budget[g].name;
+  }
+  EXPECT_EQ(a.budget_closure, b.budget_closure);
+}
+
+TEST(Budget, OneThreadAndTwoGiveTheSameBits) {
+  threads_give_the_same_bits(*make("translational.toml"));
+}
+
+// Example B's short run: the 6-DOF shares, several of them dense (stepped on both threads).
+TEST(Budget, OneThreadAndTwoGiveTheSameBitsOnExampleB) {
+  threads_give_the_same_bits(*make("example_b_short.toml"));
+}
+
 TEST(Budget, ClosesOnExampleA) {
   const auto system = make("example_a.toml");
   const lincov::LinCovResults r = budget_of(*system);

@@ -115,6 +115,11 @@ struct LinCovOptions {
   /// (from ClosedLoopSystem::only_source()) — in LinCovResults::budget. The shares sum to the
   /// run's covariance (LinCovResults::budget_closure). run_lincov() only (not the checkpoints).
   bool budget = false;
+  /// With `budget` and exploit_structure: the threads that step the dense shares (Φ C Φᵀ and
+  /// their replayed Q_d) — the caller's and, with 2, one helper, each taking every other share.
+  /// Each share sees the same operations whichever thread steps it: the results are the same
+  /// bits for 1 and 2.
+  int budget_threads = 2;
 };
 
 /// One error source's share of a run (LinCovOptions::budget): the statistics its inputs alone
