@@ -230,12 +230,10 @@ void threads_give_the_same_bits(const core::ClosedLoopSystem& system) {
   EXPECT_EQ(a.budget_closure, b.budget_closure);
 }
 
+// Example B's short run: several dense shares, so the helper thread steps some of them (on the
+// translational system this check did not see the break below: the helper has nothing to do
+// there). Checked to fail when the helper's shares are scaled by 1 + 4e-16 after their step.
 TEST(Budget, OneThreadAndTwoGiveTheSameBits) {
-  threads_give_the_same_bits(*make("translational.toml"));
-}
-
-// Example B's short run: the 6-DOF shares, several of them dense (stepped on both threads).
-TEST(Budget, OneThreadAndTwoGiveTheSameBitsOnExampleB) {
   threads_give_the_same_bits(*make("example_b_short.toml"));
 }
 
