@@ -34,7 +34,11 @@ class SystemChecker final : public core::FlightObserver {
         system_.continuous_jacobians(s, JacobianSource::kHandWritten);
     const core::ContinuousJacobians a = system_.continuous_jacobians(s, JacobianSource::kAutodiff);
     compare("F_x", a.F_x, h.F_x);
+    compare("F_u", a.F_u, h.F_u);
+    compare("G_hat_xhat", a.G_hat_xhat, h.G_hat_xhat);
     compare("F_hat_xhat", a.F_hat_xhat, h.F_hat_xhat);
+    compare("F_hat_y", a.F_hat_y, h.F_hat_y);
+    compare("C_x", a.C_x, h.C_x);
     compare("M_x", system_.nav_map_jacobian(s, JacobianSource::kAutodiff),
             system_.nav_map_jacobian(s, JacobianSource::kHandWritten));
   }
@@ -64,6 +68,8 @@ class SystemChecker final : public core::FlightObserver {
         systems::maneuver_family(system_.timeline().maneuver_names.at(maneuver));
     compare("DeltaG_hat_xhat_" + family, a.DeltaG_hat_xhat, h.DeltaG_hat_xhat);
     compare("dv_app_x", a.dv_app_x, h.dv_app_x);
+    compare("D_hat_xhat", a.D_hat_xhat, h.D_hat_xhat);
+    compare("D_hat_du", a.D_hat_du, h.D_hat_du);
   }
 
   std::vector<core::JacobianCheckResult> take() { return std::move(results_); }

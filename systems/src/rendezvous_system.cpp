@@ -11,6 +11,7 @@
 #include <stdexcept>
 
 #include "lincov_mc/core/closed_loop_driver.hpp"
+#include "lincov_mc/core/closed_loop_functions.hpp"
 #include "lincov_mc/core/frames.hpp"
 #include "lincov_mc/core/hessian.hpp"
 #include "lincov_mc/core/jacobian_check.hpp"
@@ -829,71 +830,147 @@ VectorXd RendezvousSystem::report_nav(const VectorXd& xh) const {
                                  xh.segment<3>(NI::kCv), xh.segment<4>(NI::kCq));
 }
 
+/// The closed-loop functions of core/closed_loop_functions.hpp, on any scalar, at time t_s.
+struct RendezvousSystem::Functions {
+  Functions(const RendezvousSystem& system, double t) : s(system), t_s(t) {
+    w0 = VectorXd::Zero(s.truth_.noise_layout().error_size());
+    const int K = s.truth_.camera_targets();
+    camera_layout = additive(2 * K);
+    for (int k = 0; k < K; ++k) {
+      r_f.push_back(
+          s.options_.truth.features.empty()
+              ? Vector3d::Zero()
+              : Vector3d(s.options_.truth.features[static_cast<std::size_t>(k)].position_object_m));
+    }
+  }
+  const RendezvousSystem& s;
+  double t_s = 0.0;
+  VectorXd w0;  ///< the truth's white noise, zero
+  core::StateLayout star_layout = attitude_layout();
+  core::StateLayout camera_layout;  ///< 2K line-of-sight components
+  std::vector<Vector3d> r_f;        ///< feature positions, object axes [m]
+
+  const core::StateLayout& truth_layout() const { return s.truth_.layout(); }
+  const core::StateLayout& nav_layout() const { return flight::rendezvous_nav_layout(); }
+  const core::StateLayout& report_layout() const { return s.report_; }
+  int command_size() const { return 3; }   // wheel torque, chaser axes [N m]
+  int inertial_size() const { return 3; }  // gyro rate [rad/s]
+  int dv_command_size(int) const { return 3; }
+  int dv_noise_size(int) const { return 3; }
+
+  // Eqs. 47–56 with the wheel torque u held; the gyro (Eq. 74); Eq. 117; Eqs. 85–92.
+  template <typename T>
+  VecX<T> truth_rate(const VecX<T>& x, const VecX<T>& u) const {
+    return s.truth_.rate_tangent<T>(x, Vec3<T>(u), VecX<T>(w0.cast<T>()));
+  }
+  template <typename T>
+  VecX<T> inertial_measurement(const VecX<T>& x) const {
+    return VecX<T>(s.truth_.gyro<T>(x));
+  }
+  template <typename T>
+  VecX<T> control(const VecX<T>& xh, const VecX<T>& y) const {
+    return VecX<T>(flight::attitude_torque_command<T>(xh, Vec3<T>(y), s.options_.control));
+  }
+  template <typename T>
+  VecX<T> nav_rate(const VecX<T>& xh, const VecX<T>& /*u*/, const VecX<T>& y) const {
+    return flight::nav_tangent_rate<T>(xh, Vec3<T>(y), s.options_.nav);
+  }
+
+  const core::StateLayout& measurement_layout(int sensor) const {
+    return sensor == kSensorStarCamera ? star_layout : camera_layout;
+  }
+  template <typename T>
+  VecX<T> measurement(int sensor, const VecX<T>& x) const {
+    if (sensor == kSensorStarCamera) return VecX<T>(s.truth_.star_camera<T>(x));
+    VecX<T> z(camera_layout.size());
+    for (int k = 0; 2 * k < z.size(); ++k) {
+      z.template segment<2>(2 * k) = s.truth_.optical_camera<T>(x, k);
+    }
+    return z;
+  }
+  template <typename T>
+  VecX<T> nav_measurement(int sensor, const VecX<T>& xh) const {
+    if (sensor == kSensorStarCamera) {
+      return VecX<T>(flight::star_camera_prediction<T>(xh, s.options_.nav));
+    }
+    VecX<T> z(camera_layout.size());
+    for (int k = 0; 2 * k < z.size(); ++k) {
+      z.template segment<2>(2 * k) =
+          flight::optical_prediction<T>(xh, r_f[static_cast<std::size_t>(k)], s.options_.nav);
+    }
+    return z;
+  }
+
+  // Eqs. 111–116; Eq. 57 (v_c += Δv_act^i, the increment); Eq. 103's increment of v̂_c.
+  template <typename T>
+  VecX<T> dv_command(int maneuver, const VecX<T>& xh) const {
+    return VecX<T>(guidance_command<T>(xh, t_s, s.maneuvers_.at(static_cast<std::size_t>(maneuver)),
+                                       s.mean_motion_, s.options_.proximity));
+  }
+  template <typename T>
+  VecX<T> impulse(int /*maneuver*/, const VecX<T>& x, const VecX<T>& du, const VecX<T>& dw) const {
+    VecX<T> d = VecX<T>::Zero(s.truth_.layout().error_size());
+    d.template segment<3>(s.truth_.error_offsets().v_c) = inertial_dv(x, du, dw);
+    return d;
+  }
+  template <typename T>
+  VecX<T> applied_dv(int /*maneuver*/, const VecX<T>& x, const VecX<T>& du,
+                     const VecX<T>& dw) const {
+    const Quat<T> q_c = x.template segment<4>(s.truth_.value_offsets().q_c);
+    return VecX<T>(core::quat_to_dcm(q_c) * inertial_dv(x, du, dw));  // chaser axes
+  }
+  template <typename T>
+  VecX<T> nav_impulse(int /*maneuver*/, const VecX<T>& xh, const VecX<T>& du) const {
+    VecX<T> d = VecX<T>::Zero(NI::kErrorSize);
+    d.template segment<3>(NI::eCv) = flight::nav_dv_actual<T, T>(xh, Vec3<T>(du));
+    return d;
+  }
+  MatrixXd dv_noise_covariance(int /*maneuver*/) const {
+    const double sw = s.truth_.options().dv_noise_sigma_m_per_s;  // as impulse_jacobians()
+    return sw * sw * MatrixXd::Identity(3, 3);
+  }
+
+  template <typename T>
+  VecX<T> nav_map(const VecX<T>& x) const {
+    return s.nav_map_(x);
+  }
+  template <typename T>
+  VecX<T> report_truth(const VecX<T>& x) const {
+    const truth::RendezvousOffsets& v = s.truth_.value_offsets();
+    return relative_report<T>(x.template segment<3>(v.r_o), x.template segment<3>(v.v_o),
+                              x.template segment<4>(v.q_o), x.template segment<3>(v.r_c),
+                              x.template segment<3>(v.v_c), x.template segment<4>(v.q_c));
+  }
+  template <typename T>
+  VecX<T> report_nav(const VecX<T>& xh) const {
+    return relative_report<T>(xh.template segment<3>(NI::kOr), xh.template segment<3>(NI::kOv),
+                              xh.template segment<4>(NI::kOq), xh.template segment<3>(NI::kCr),
+                              xh.template segment<3>(NI::kCv), xh.template segment<4>(NI::kCq));
+  }
+
+ private:
+  /// Δv_act^i = v_c⁺ − v_c of the truth's impulse (Eq. 57).
+  template <typename T>
+  Vec3<T> inertial_dv(const VecX<T>& x, const VecX<T>& du, const VecX<T>& dw) const {
+    const int v_c = s.truth_.value_offsets().v_c;
+    const VecX<T> xp = s.truth_.apply_impulse<T>(x, Vec3<T>(du), Vec3<T>(dw));
+    return Vec3<T>(xp.template segment<3>(v_c) - x.template segment<3>(v_c));
+  }
+};
+
 core::ContinuousJacobians RendezvousSystem::continuous_jacobians(
     const core::ClosedLoopState& ref, core::JacobianSource source) const {
-  const core::StateLayout& layout = truth_.layout();
-  const core::StateLayout& nav = flight::rendezvous_nav_layout();
-  const int n = layout.error_size();
   const VectorXd& x = ref.x;
   const VectorXd& xh = ref.x_hat;
   const Vector3d omega = truth_.gyro<double>(x);  // ω̃ on the reference (no noise)
   const Vector3d torque = flight::attitude_torque_command<double>(xh, omega, options_.control);
   const truth::RendezvousContinuousJacobians tj = truth_.continuous_jacobians(x, torque);
   core::ContinuousJacobians J;
-  J.F_u = tj.F_u;
-  J.S_w = tj.S_w;
-  J.S_eta = truth_.gyro_noise_psd();
-  J.F_hat_u = MatrixXd::Zero(NI::kErrorSize, 3);
-  J.S_hat_eta = options_.nav.psd_gyro_arw * MatrixXd::Identity(3, 3);
-  flight::RendezvousNavParams no_arw = options_.nav;
-  no_arw.psd_gyro_arw = 0.0;
-  J.S_hat_w = flight::nav_process_noise_psd(xh, no_arw);
-  J.C_hat_xhat = flight::gyro_rate_jacobian(xh, omega);
   if (source == core::JacobianSource::kAutodiff) {
-    const flight::AttitudeControlParams& c = options_.control;
-    const VectorXd w0 = VectorXd::Zero(truth_.noise_layout().error_size());
-    const VectorXd tangent_bar = truth_.rate_tangent<double>(x, torque, w0);
-    // Closed-loop truth rate: the torque reads the gyro of the dispersed truth, x̂ held.
-    auto f_x = [&](const auto& xx) {
-      using T = typename std::decay_t<decltype(xx)>::Scalar;
-      const Vec3<T> u =
-          flight::attitude_torque_command<T>(VecX<T>(xh.cast<T>()), truth_.gyro<T>(xx), c);
-      const VecX<T> t = truth_.rate_tangent<T>(xx, u, VecX<T>(w0.cast<T>()));
-      return truth::error_rate<T>(layout, xx, t, x, tangent_bar);
-    };
-    J.F_x = core::autodiff_jacobian(f_x, layout, additive(n), x);
-    auto f_u = [&](const auto& uu) {
-      using T = typename std::decay_t<decltype(uu)>::Scalar;
-      const VecX<T> xx = x.cast<T>();
-      const VecX<T> t = truth_.rate_tangent<T>(xx, Vec3<T>(uu), VecX<T>(w0.cast<T>()));
-      return truth::error_rate<T>(layout, xx, t, x, tangent_bar);
-    };
-    J.F_u = core::autodiff_jacobian(f_u, 3, n, torque);
-    auto g = [&](const auto& xx) {
-      using T = typename std::decay_t<decltype(xx)>::Scalar;
-      return VecX<T>(flight::attitude_torque_command<T>(xx, Vec3<T>(omega.cast<T>()), c));
-    };
-    J.G_hat_xhat = core::autodiff_jacobian(g, nav, additive(3), xh);
-    const VectorXd rate_bar = flight::nav_tangent_rate<double>(xh, omega, options_.nav);
-    auto fh = [&](const auto& xx) {
-      using T = typename std::decay_t<decltype(xx)>::Scalar;
-      const VecX<T> rate = flight::nav_tangent_rate<T>(xx, Vec3<T>(omega.cast<T>()), options_.nav);
-      return flight::nav_error_rate<T>(xx, rate, xh, rate_bar);
-    };
-    J.F_hat_xhat = core::autodiff_jacobian(fh, nav, additive(NI::kErrorSize), xh);
-    auto fy = [&](const auto& ww) {
-      using T = typename std::decay_t<decltype(ww)>::Scalar;
-      const VecX<T> xx = xh.cast<T>();
-      const VecX<T> rate = flight::nav_tangent_rate<T>(xx, Vec3<T>(ww), options_.nav);
-      return flight::nav_error_rate<T>(xx, rate, xh, rate_bar);
-    };
-    J.F_hat_y = core::autodiff_jacobian(fy, 3, NI::kErrorSize, omega);
-    auto cx = [&](const auto& xx) {
-      using T = typename std::decay_t<decltype(xx)>::Scalar;
-      return VecX<T>(truth_.gyro<T>(xx));
-    };
-    J.C_x = core::autodiff_jacobian(cx, layout, additive(3), x);
+    J = core::derive_continuous_jacobians(Functions(*this, ref.t_s), ref);
   } else {
+    J.F_u = tj.F_u;
+    J.F_hat_u = MatrixXd::Zero(NI::kErrorSize, 3);
     J.C_x = truth_.gyro_jacobian(x);
     J.G_hat_xhat = flight::attitude_torque_jacobian(xh, omega, options_.control);
     const Matrix3d G_y = flight::attitude_torque_rate_jacobian(xh, options_.control);
@@ -901,6 +978,13 @@ core::ContinuousJacobians RendezvousSystem::continuous_jacobians(
     J.F_hat_xhat = flight::nav_dynamics_matrix(xh, omega, options_.nav);
     J.F_hat_y = flight::nav_rate_measurement_jacobian(xh);
   }
+  J.S_w = tj.S_w;
+  J.S_eta = truth_.gyro_noise_psd();
+  J.S_hat_eta = options_.nav.psd_gyro_arw * MatrixXd::Identity(3, 3);
+  flight::RendezvousNavParams no_arw = options_.nav;
+  no_arw.psd_gyro_arw = 0.0;
+  J.S_hat_w = flight::nav_process_noise_psd(xh, no_arw);
+  J.C_hat_xhat = flight::gyro_rate_jacobian(xh, omega);
   return J;
 }
 
@@ -920,24 +1004,13 @@ MatrixXd RendezvousSystem::measurement_noise(const core::ClosedLoopState&, int s
 core::MeasurementJacobians RendezvousSystem::measurement_jacobians(
     const core::ClosedLoopState& ref, int sensor, core::JacobianSource source) const {
   const core::StateLayout& layout = truth_.layout();
-  const core::StateLayout& nav = flight::rendezvous_nav_layout();
   const bool ad = source == core::JacobianSource::kAutodiff;
   const VectorXd& x = ref.x;
   const VectorXd& xh = ref.x_hat;
   core::MeasurementJacobians J;
+  if (ad) core::derive_measurement_jacobians(Functions(*this, ref.t_s), ref, sensor, J);
   if (sensor == kSensorStarCamera) {
-    if (ad) {
-      auto h = [&](const auto& xx) {
-        using T = typename std::decay_t<decltype(xx)>::Scalar;
-        return VecX<T>(truth_.star_camera<T>(xx));
-      };
-      J.H_x = core::autodiff_jacobian(h, layout, attitude_layout(), x);
-      auto hh = [&](const auto& xx) {
-        using T = typename std::decay_t<decltype(xx)>::Scalar;
-        return VecX<T>(flight::star_camera_prediction<T>(xx, options_.nav));
-      };
-      J.H_hat_xhat = core::autodiff_jacobian(hh, nav, attitude_layout(), xh);
-    } else {
+    if (!ad) {
       J.H_x = truth_.star_camera_jacobian(x);
       J.H_hat_xhat = flight::star_camera_jacobian(xh, options_.nav);
     }
@@ -946,26 +1019,15 @@ core::MeasurementJacobians RendezvousSystem::measurement_jacobians(
     J.R_hat_nu = sr * sr * MatrixXd::Identity(3, 3);
   } else {
     const int K = truth_.camera_targets();
-    J.H_x.resize(2 * K, layout.error_size());
-    J.H_hat_xhat.resize(2 * K, NI::kErrorSize);
     J.R_nu = measurement_noise(ref, sensor);
-    for (int k = 0; k < K; ++k) {
-      const Vector3d r_f =
-          options_.truth.features.empty()
-              ? Vector3d::Zero()
-              : Vector3d(options_.truth.features[static_cast<std::size_t>(k)].position_object_m);
-      if (ad) {
-        auto h = [&](const auto& xx) {
-          using T = typename std::decay_t<decltype(xx)>::Scalar;
-          return VecX<T>(truth_.optical_camera<T>(xx, k));
-        };
-        J.H_x.middleRows(2 * k, 2) = core::autodiff_jacobian(h, layout, additive(2), x);
-        auto hh = [&](const auto& xx) {
-          using T = typename std::decay_t<decltype(xx)>::Scalar;
-          return VecX<T>(flight::optical_prediction<T>(xx, r_f, options_.nav));
-        };
-        J.H_hat_xhat.middleRows(2 * k, 2) = core::autodiff_jacobian(hh, nav, additive(2), xh);
-      } else {
+    if (!ad) {
+      J.H_x.resize(2 * K, layout.error_size());
+      J.H_hat_xhat.resize(2 * K, NI::kErrorSize);
+      for (int k = 0; k < K; ++k) {
+        const Vector3d r_f =
+            options_.truth.features.empty()
+                ? Vector3d::Zero()
+                : Vector3d(options_.truth.features[static_cast<std::size_t>(k)].position_object_m);
         J.H_x.middleRows(2 * k, 2) = truth_.optical_camera_jacobian(x, k);
         J.H_hat_xhat.middleRows(2 * k, 2) = flight::optical_jacobian(xh, r_f, options_.nav);
       }
@@ -982,8 +1044,10 @@ core::MeasurementJacobians RendezvousSystem::measurement_jacobians(
 core::ManeuverJacobians RendezvousSystem::maneuver_jacobians(const core::ClosedLoopState& ref,
                                                              int maneuver,
                                                              core::JacobianSource source) const {
+  if (source == core::JacobianSource::kAutodiff) {
+    return core::derive_maneuver_jacobians(Functions(*this, ref.t_s), ref, maneuver);
+  }
   const core::StateLayout& layout = truth_.layout();
-  const core::StateLayout& nav = flight::rendezvous_nav_layout();
   const truth::RendezvousOffsets& v = truth_.value_offsets();
   const truth::RendezvousOffsets& e = truth_.error_offsets();
   const int n = layout.error_size();
@@ -992,88 +1056,23 @@ core::ManeuverJacobians RendezvousSystem::maneuver_jacobians(const core::ClosedL
   const Vector3d dv_com = dv_command(xh, ref.t_s, maneuver);
   const truth::RendezvousImpulseJacobians ij = truth_.impulse_jacobians(x, dv_com);
   core::ManeuverJacobians J;
-  if (source == core::JacobianSource::kAutodiff) {
-    const RendezvousManeuverOptions& m = maneuvers_.at(static_cast<std::size_t>(maneuver));
-    const double t = ref.t_s;
-    const double nm = mean_motion_;
-    auto g = [&](const auto& xx) {
-      using T = typename std::decay_t<decltype(xx)>::Scalar;
-      return VecX<T>(guidance_command<T>(xx, t, m, nm, options_.proximity));
-    };
-    J.DeltaG_hat_xhat = core::autodiff_jacobian(g, nav, additive(3), xh);
-    // x⁺ = x with v_c += Δv_act^i (Eq. 57): D_x is ∂Δv_act^i/∂δx in the chaser.v rows (autodiff
-    // of the increment itself, so no I − I rounding residue on the diagonal).
-    auto d_x = [&](const auto& xx) {
-      using T = typename std::decay_t<decltype(xx)>::Scalar;
-      const VecX<T> xp =
-          truth_.apply_impulse<T>(xx, Vec3<T>(dv_com.cast<T>()), Vec3<T>(Vec3<T>::Zero()));
-      return VecX<T>(xp.template segment<3>(v.v_c) - xx.template segment<3>(v.v_c));
-    };
-    J.D_x = MatrixXd::Zero(n, n);
-    J.D_x.middleRows<3>(e.v_c) = core::autodiff_jacobian(d_x, layout, additive(3), x);
-    auto d_u = [&](const auto& uu) {
-      using T = typename std::decay_t<decltype(uu)>::Scalar;
-      return truth_.apply_impulse<T>(VecX<T>(x.cast<T>()), Vec3<T>(uu), Vec3<T>(Vec3<T>::Zero()));
-    };
-    J.D_du = core::autodiff_jacobian(d_u, additive(3), layout, dv_com);
-    auto d_w = [&](const auto& ww) {
-      using T = typename std::decay_t<decltype(ww)>::Scalar;
-      return truth_.apply_impulse<T>(VecX<T>(x.cast<T>()), Vec3<T>(dv_com.cast<T>()), Vec3<T>(ww));
-    };
-    const MatrixXd D_w = core::autodiff_jacobian(d_w, additive(3), layout, Vector3d::Zero());
-    J.S_dw = D_w * ij.S_dw * D_w.transpose();
-    auto dh = [&](const auto& xx) {
-      using T = typename std::decay_t<decltype(xx)>::Scalar;
-      return VecX<T>(flight::nav_dv_actual<T>(xx, dv_com));  // Eq. 103's increment of v̂_c
-    };
-    J.D_hat_xhat = MatrixXd::Zero(NI::kErrorSize, NI::kErrorSize);
-    J.D_hat_xhat.middleRows<3>(NI::eCv) = core::autodiff_jacobian(dh, nav, additive(3), xh);
-    // Δv applied in chaser axes, a_c = T(q_c) Δv_act^i(x, u, w).
-    auto a_c = [&](const auto& xx, const auto& uu, const auto& ww) {
-      using T = typename std::decay_t<decltype(xx)>::Scalar;
-      const VecX<T> xp = truth_.apply_impulse<T>(xx, uu, ww);
-      return VecX<T>(core::quat_to_dcm(Quat<T>(xx.template segment<4>(v.q_c))) *
-                     Vec3<T>(xp.template segment<3>(v.v_c) - xx.template segment<3>(v.v_c)));
-    };
-    J.dv_app_x = core::autodiff_jacobian(
-        [&](const auto& xx) {
-          using T = typename std::decay_t<decltype(xx)>::Scalar;
-          return a_c(xx, Vec3<T>(dv_com.cast<T>()), Vec3<T>(Vec3<T>::Zero()));
-        },
-        layout, additive(3), x);
-    const MatrixXd a_u = core::autodiff_jacobian(
-        [&](const auto& uu) {
-          using T = typename std::decay_t<decltype(uu)>::Scalar;
-          return a_c(VecX<T>(x.cast<T>()), Vec3<T>(uu), Vec3<T>(Vec3<T>::Zero()));
-        },
-        3, 3, dv_com);
-    const MatrixXd a_w = core::autodiff_jacobian(
-        [&](const auto& ww) {
-          using T = typename std::decay_t<decltype(ww)>::Scalar;
-          return a_c(VecX<T>(x.cast<T>()), Vec3<T>(dv_com.cast<T>()), Vec3<T>(ww));
-        },
-        3, 3, Vector3d::Zero());
-    J.dv_app_xhat = a_u * J.DeltaG_hat_xhat;
-    J.dv_app_noise = a_w * ij.S_dw * a_w.transpose();
-  } else {
-    J.DeltaG_hat_xhat = dv_command_jacobian(xh, ref.t_s, maneuver);
-    J.D_x = ij.D_x;
-    J.D_du = ij.D_du;
-    J.S_dw = ij.D_w * ij.S_dw * ij.D_w.transpose();
-    J.D_hat_xhat = flight::dv_correction_jacobian(xh, dv_com);
-    // a_c = T(q_c) Δv_act^i: rows of chaser.v rotated into chaser axes, plus ∂T(q)w/∂δθ = [(T̄w)×]
-    // in chaser.q (docs/models/flight.md fact 1), which cancels D_x's −T̄ᵀ[Δv_c×] there.
-    const Matrix3d T_c = core::quat_to_dcm(Eigen::Vector4d(x.segment<4>(v.q_c)));
-    const Vector3d dv_c =
-        T_c * (truth_.apply_impulse<double>(x, dv_com, Vector3d::Zero()).segment<3>(v.v_c) -
-               x.segment<3>(v.v_c));
-    J.dv_app_x = T_c * ij.D_x.middleRows<3>(e.v_c);
-    J.dv_app_x.block<3, 3>(0, e.q_c) += core::cross_matrix(dv_c);
-    const MatrixXd a_u = T_c * ij.D_du.middleRows<3>(e.v_c);
-    const MatrixXd a_w = T_c * ij.D_w.middleRows<3>(e.v_c);
-    J.dv_app_xhat = a_u * J.DeltaG_hat_xhat;
-    J.dv_app_noise = a_w * ij.S_dw * a_w.transpose();
-  }
+  J.DeltaG_hat_xhat = dv_command_jacobian(xh, ref.t_s, maneuver);
+  J.D_x = ij.D_x;
+  J.D_du = ij.D_du;
+  J.S_dw = ij.D_w * ij.S_dw * ij.D_w.transpose();
+  J.D_hat_xhat = flight::dv_correction_jacobian(xh, dv_com);
+  // a_c = T(q_c) Δv_act^i: rows of chaser.v rotated into chaser axes, plus ∂T(q)w/∂δθ = [(T̄w)×]
+  // in chaser.q (docs/models/flight.md fact 1), which cancels D_x's −T̄ᵀ[Δv_c×] there.
+  const Matrix3d T_c = core::quat_to_dcm(Eigen::Vector4d(x.segment<4>(v.q_c)));
+  const Vector3d dv_c =
+      T_c * (truth_.apply_impulse<double>(x, dv_com, Vector3d::Zero()).segment<3>(v.v_c) -
+             x.segment<3>(v.v_c));
+  J.dv_app_x = T_c * ij.D_x.middleRows<3>(e.v_c);
+  J.dv_app_x.block<3, 3>(0, e.q_c) += core::cross_matrix(dv_c);
+  const MatrixXd a_u = T_c * ij.D_du.middleRows<3>(e.v_c);
+  const MatrixXd a_w = T_c * ij.D_w.middleRows<3>(e.v_c);
+  J.dv_app_xhat = a_u * J.DeltaG_hat_xhat;
+  J.dv_app_noise = a_w * ij.S_dw * a_w.transpose();
   // ∂(nav Δv_act^i)/∂Δv_com: Eq. 104 is linear in Δv_com, so its columns are exact differences.
   J.D_hat_du = MatrixXd::Zero(NI::kErrorSize, 3);
   const Vector3d a0 = flight::nav_dv_actual<double>(xh, Vector3d::Zero());
@@ -1090,36 +1089,20 @@ core::ManeuverJacobians RendezvousSystem::maneuver_jacobians(const core::ClosedL
 MatrixXd RendezvousSystem::nav_map_jacobian(const core::ClosedLoopState& ref,
                                             core::JacobianSource source) const {
   if (source == core::JacobianSource::kAutodiff) {
-    auto m = [&](const auto& xx) { return nav_map_(xx); };
-    return core::autodiff_jacobian(m, truth_.layout(), flight::rendezvous_nav_layout(), ref.x);
+    return core::derive_nav_map_jacobian(Functions(*this, ref.t_s), ref);
   }
   return nav_map_.jacobian();  // a 0/1 selection (nav_map.hpp)
 }
 
 core::ReportJacobians RendezvousSystem::report_jacobians(const core::ClosedLoopState& ref,
                                                          core::JacobianSource source) const {
+  if (source == core::JacobianSource::kAutodiff) {
+    return core::derive_report_jacobians(Functions(*this, ref.t_s), ref);
+  }
   const core::StateLayout& layout = truth_.layout();
-  const core::StateLayout& nav = flight::rendezvous_nav_layout();
   const truth::RendezvousOffsets& v = truth_.value_offsets();
   const truth::RendezvousOffsets& e = truth_.error_offsets();
   core::ReportJacobians J;
-  if (source == core::JacobianSource::kAutodiff) {
-    auto rt = [&](const auto& xx) {
-      using T = typename std::decay_t<decltype(xx)>::Scalar;
-      return relative_report<T>(xx.template segment<3>(v.r_o), xx.template segment<3>(v.v_o),
-                                xx.template segment<4>(v.q_o), xx.template segment<3>(v.r_c),
-                                xx.template segment<3>(v.v_c), xx.template segment<4>(v.q_c));
-    };
-    J.R_x = core::autodiff_jacobian(rt, layout, report_, ref.x);
-    auto rn = [&](const auto& xx) {
-      using T = typename std::decay_t<decltype(xx)>::Scalar;
-      return relative_report<T>(xx.template segment<3>(NI::kOr), xx.template segment<3>(NI::kOv),
-                                xx.template segment<4>(NI::kOq), xx.template segment<3>(NI::kCr),
-                                xx.template segment<3>(NI::kCv), xx.template segment<4>(NI::kCq));
-    };
-    J.R_hat_xhat = core::autodiff_jacobian(rn, nav, report_, ref.x_hat);
-    return J;
-  }
   // [R; V] by the LVLH partials; q_c_o = q_c ⊗ q_o*: δq(δθ_c) enters on the left (I), and
   // q_o = δq(b) ⊗ q̄_o gives q_c_o = δq(−T(q̄_c_o) b) ⊗ q̄_c_o (fact 3), so −T(q̄_c_o).
   auto fill = [](MatrixXd& R, const VectorXd& s, int vr_o, int vv_o, int vq_o, int vr_c, int vv_c,

@@ -7,6 +7,7 @@
 #include <stdexcept>
 
 #include "lincov_mc/core/closed_loop_driver.hpp"
+#include "lincov_mc/core/closed_loop_functions.hpp"
 #include "lincov_mc/core/frames.hpp"
 #include "lincov_mc/core/jacobian_check.hpp"
 #include "lincov_mc/core/kalman.hpp"
@@ -570,25 +571,105 @@ VectorXd TranslationalSystem::report_nav(const VectorXd& x_hat) const {
   return flight::nav_relative_lvlh<double>(x_hat);
 }
 
+/// The closed-loop functions of core/closed_loop_functions.hpp, on any scalar, at time t_s
+/// (no continuous control or inertial sensor: n_u = n_y = 0).
+struct TranslationalSystem::Functions {
+  Functions(const TranslationalSystem& system, double t)
+      : s(system), t_s(t), T_cam(system.camera_frame(t)) {
+    range_angles.add_vector("range_angles", 3);
+  }
+  const TranslationalSystem& s;
+  double t_s = 0.0;
+  Matrix3d T_cam;  ///< camera axes from LVLH at t_s
+  core::StateLayout range_angles;
+
+  const core::StateLayout& truth_layout() const { return s.truth_layout(); }
+  const core::StateLayout& nav_layout() const { return s.nav_layout(); }
+  const core::StateLayout& report_layout() const { return s.report_layout(); }
+  int command_size() const { return 0; }
+  int inertial_size() const { return 0; }
+  int dv_command_size(int) const { return 3; }
+  int dv_noise_size(int) const { return 3; }
+
+  template <typename T>
+  VecX<T> truth_rate(const VecX<T>& x, const VecX<T>& /*u*/) const {
+    return truth::translational_truth_rate<T>(x, s.truth_params_);
+  }
+  template <typename T>
+  VecX<T> inertial_measurement(const VecX<T>& /*x*/) const {
+    return VecX<T>(0);
+  }
+  template <typename T>
+  VecX<T> control(const VecX<T>& /*xh*/, const VecX<T>& /*y*/) const {
+    return VecX<T>(0);
+  }
+  template <typename T>
+  VecX<T> nav_rate(const VecX<T>& xh, const VecX<T>& /*u*/, const VecX<T>& /*y*/) const {
+    return flight::nav_rate<T>(xh, s.nav_params_);
+  }
+
+  const core::StateLayout& measurement_layout(int /*sensor*/) const { return range_angles; }
+  template <typename T>
+  VecX<T> measurement(int /*sensor*/, const VecX<T>& x) const {
+    return truth::translational_measurement<T>(x, T_cam, s.truth_params_);
+  }
+  template <typename T>
+  VecX<T> nav_measurement(int /*sensor*/, const VecX<T>& xh) const {
+    return flight::nav_measurement<T>(xh, T_cam);
+  }
+
+  template <typename T>
+  VecX<T> dv_command(int maneuver, const VecX<T>& xh) const {
+    const TranslationalManeuverOptions& mo =
+        s.options_.maneuvers.at(static_cast<std::size_t>(maneuver));
+    return VecX<T>(flight::guidance_dv<T>(xh, t_s, mo.guidance, s.nav_params_));
+  }
+  template <typename T>
+  VecX<T> impulse(int /*maneuver*/, const VecX<T>& x, const VecX<T>& du, const VecX<T>& dw) const {
+    return truth::translational_burn<T>(x, Vec3<T>(du), Vec3<T>(dw), s.truth_params_);
+  }
+  template <typename T>
+  VecX<T> applied_dv(int /*maneuver*/, const VecX<T>& x, const VecX<T>& du,
+                     const VecX<T>& dw) const {
+    return VecX<T>(truth::translational_applied_dv<T>(x, Vec3<T>(du), Vec3<T>(dw)));
+  }
+  template <typename T>
+  VecX<T> nav_impulse(int /*maneuver*/, const VecX<T>& xh, const VecX<T>& du) const {
+    return flight::nav_burn<T>(xh, Vec3<T>(du));
+  }
+  MatrixXd dv_noise_covariance(int /*maneuver*/) const {
+    const double sw = s.truth_sigma_.sigma_dv_noise_m_per_s;
+    return sw * sw * MatrixXd::Identity(3, 3);
+  }
+
+  template <typename T>
+  VecX<T> nav_map(const VecX<T>& x) const {
+    return systems::nav_map<T>(x, s.options_.dynamics);
+  }
+  template <typename T>
+  VecX<T> report_truth(const VecX<T>& x) const {
+    return VecX<T>(truth::truth_relative_lvlh<T>(x, s.truth_params_));
+  }
+  template <typename T>
+  VecX<T> report_nav(const VecX<T>& xh) const {
+    return VecX<T>(flight::nav_relative_lvlh<T>(xh));
+  }
+};
+
 core::ContinuousJacobians TranslationalSystem::continuous_jacobians(
     const core::ClosedLoopState& ref, core::JacobianSource source) const {
   core::ContinuousJacobians J;
   if (source == core::JacobianSource::kAutodiff) {
-    const truth::TranslationalTruthParams& p = truth_params_;
-    auto f = [&p](const auto& x) { return truth::translational_truth_rate(x, p); };
-    J.F_x = core::autodiff_jacobian(f, TI::kSize, TI::kSize, ref.x);
-    const flight::TranslationalNavParams& np = nav_params_;
-    auto fh = [&np](const auto& xh) { return flight::nav_rate(xh, np); };
-    J.F_hat_xhat = core::autodiff_jacobian(fh, NI::kSize, NI::kSize, ref.x_hat);
+    J = core::derive_continuous_jacobians(Functions(*this, ref.t_s), ref);
   } else {
     J.F_x = truth::translational_truth_rate_jacobian(ref.x, truth_params_);
     J.F_hat_xhat = flight::nav_rate_jacobian(ref.x_hat, nav_params_);
+    J.F_u = MatrixXd::Zero(TI::kSize, 0);
+    J.G_hat_xhat = MatrixXd::Zero(0, NI::kSize);
+    J.F_hat_u = MatrixXd::Zero(NI::kSize, 0);
+    J.F_hat_y = MatrixXd::Zero(NI::kSize, 0);
+    J.C_x = MatrixXd::Zero(0, TI::kSize);
   }
-  J.F_u = MatrixXd::Zero(TI::kSize, 0);
-  J.G_hat_xhat = MatrixXd::Zero(0, NI::kSize);
-  J.F_hat_u = MatrixXd::Zero(NI::kSize, 0);
-  J.F_hat_y = MatrixXd::Zero(NI::kSize, 0);
-  J.C_x = MatrixXd::Zero(0, TI::kSize);
   J.S_w = process_psd_truth();
   J.S_eta = MatrixXd::Zero(0, 0);
   J.C_hat_xhat = MatrixXd::Zero(0, NI::kSize);
@@ -598,16 +679,12 @@ core::ContinuousJacobians TranslationalSystem::continuous_jacobians(
 }
 
 core::MeasurementJacobians TranslationalSystem::measurement_jacobians(
-    const core::ClosedLoopState& ref, int /*sensor*/, core::JacobianSource source) const {
-  const Matrix3d T_cam = camera_frame(ref.t_s);
+    const core::ClosedLoopState& ref, int sensor, core::JacobianSource source) const {
   core::MeasurementJacobians J;
   if (source == core::JacobianSource::kAutodiff) {
-    const truth::TranslationalTruthParams& p = truth_params_;
-    auto h = [&p, &T_cam](const auto& x) { return truth::translational_measurement(x, T_cam, p); };
-    J.H_x = core::autodiff_jacobian(h, TI::kSize, 3, ref.x);
-    auto hh = [&T_cam](const auto& xh) { return flight::nav_measurement(xh, T_cam); };
-    J.H_hat_xhat = core::autodiff_jacobian(hh, NI::kSize, 3, ref.x_hat);
+    core::derive_measurement_jacobians(Functions(*this, ref.t_s), ref, sensor, J);
   } else {
+    const Matrix3d T_cam = camera_frame(ref.t_s);
     J.H_x = truth::translational_measurement_jacobian(ref.x, T_cam, truth_params_);
     J.H_hat_xhat = flight::nav_measurement_jacobian(ref.x_hat, T_cam);
   }
@@ -628,95 +705,30 @@ core::MeasurementJacobians TranslationalSystem::measurement_jacobians(
 core::ManeuverJacobians TranslationalSystem::maneuver_jacobians(const core::ClosedLoopState& ref,
                                                                 int maneuver,
                                                                 core::JacobianSource source) const {
+  if (source == core::JacobianSource::kAutodiff) {
+    return core::derive_maneuver_jacobians(Functions(*this, ref.t_s), ref, maneuver);
+  }
   const TranslationalManeuverOptions& mo =
       options_.maneuvers.at(static_cast<std::size_t>(maneuver));
   const Vector3d dv_com = flight::guidance_dv<double>(ref.x_hat, ref.t_s, mo.guidance, nav_params_);
   core::ManeuverJacobians J;
-  MatrixXd D_w;
-  MatrixXd dv_app_du;
-  MatrixXd dv_app_w;
-  if (source == core::JacobianSource::kAutodiff) {
-    const truth::TranslationalTruthParams& p = truth_params_;
-    const flight::TranslationalNavParams& np = nav_params_;
-    const double t = ref.t_s;
-    const flight::TranslationalGuidance& g = mo.guidance;
-    auto guid = [&np, &g, t](const auto& xh) {
-      using T = typename std::decay_t<decltype(xh)>::Scalar;
-      return VecX<T>(flight::guidance_dv(xh, t, g, np));
-    };
-    J.DeltaG_hat_xhat = core::autodiff_jacobian(guid, NI::kSize, 3, ref.x_hat);
-    auto d_x = [&p, &dv_com](const auto& x) {
-      using T = typename std::decay_t<decltype(x)>::Scalar;
-      return truth::translational_burn(x, Vec3<T>(dv_com.cast<T>()), Vec3<T>::Zero().eval(), p);
-    };
-    J.D_x = core::autodiff_jacobian(d_x, TI::kSize, TI::kSize, ref.x);
-    const VectorXd& xr = ref.x;
-    auto d_u = [&p, &xr](const auto& u) {
-      using T = typename std::decay_t<decltype(u)>::Scalar;
-      return truth::translational_burn(VecX<T>(xr.cast<T>()), Vec3<T>(u), Vec3<T>::Zero().eval(),
-                                       p);
-    };
-    J.D_du = core::autodiff_jacobian(d_u, 3, TI::kSize, dv_com);
-    auto d_w = [&p, &xr, &dv_com](const auto& w) {
-      using T = typename std::decay_t<decltype(w)>::Scalar;
-      return truth::translational_burn(VecX<T>(xr.cast<T>()), Vec3<T>(dv_com.cast<T>()), Vec3<T>(w),
-                                       p);
-    };
-    D_w = core::autodiff_jacobian(d_w, 3, TI::kSize, Vector3d::Zero());
-    auto a_x = [&dv_com](const auto& x) {
-      using T = typename std::decay_t<decltype(x)>::Scalar;
-      return VecX<T>(
-          truth::translational_applied_dv(x, Vec3<T>(dv_com.cast<T>()), Vec3<T>::Zero().eval()));
-    };
-    J.dv_app_x = core::autodiff_jacobian(a_x, TI::kSize, 3, ref.x);
-    auto a_u = [&xr](const auto& u) {
-      using T = typename std::decay_t<decltype(u)>::Scalar;
-      return VecX<T>(truth::translational_applied_dv(VecX<T>(xr.cast<T>()), Vec3<T>(u),
-                                                     Vec3<T>::Zero().eval()));
-    };
-    dv_app_du = core::autodiff_jacobian(a_u, 3, 3, dv_com);
-    auto a_w = [&xr, &dv_com](const auto& w) {
-      using T = typename std::decay_t<decltype(w)>::Scalar;
-      return VecX<T>(truth::translational_applied_dv(VecX<T>(xr.cast<T>()),
-                                                     Vec3<T>(dv_com.cast<T>()), Vec3<T>(w)));
-    };
-    dv_app_w = core::autodiff_jacobian(a_w, 3, 3, Vector3d::Zero());
-  } else {
-    J.DeltaG_hat_xhat = flight::guidance_dv_jacobian(ref.x_hat, ref.t_s, mo.guidance, nav_params_);
-    const truth::TranslationalBurnJacobians B =
-        truth::translational_burn_jacobians(ref.x, dv_com, truth_params_);
-    J.D_x = B.D_x;
-    J.D_du = B.D_du;
-    D_w = B.D_w;
-    J.dv_app_x = B.dv_app_x;
-    dv_app_du = B.dv_app_du;
-    dv_app_w = B.dv_app_w;
-  }
+  J.DeltaG_hat_xhat = flight::guidance_dv_jacobian(ref.x_hat, ref.t_s, mo.guidance, nav_params_);
+  const truth::TranslationalBurnJacobians B =
+      truth::translational_burn_jacobians(ref.x, dv_com, truth_params_);
+  J.D_x = B.D_x;
+  J.D_du = B.D_du;
+  const flight::NavBurnJacobians NB = flight::nav_burn_jacobians(ref.x_hat, dv_com);
+  J.D_hat_xhat = NB.D_hat_xhat;
+  J.D_hat_du = NB.D_hat_du;
   const double sw2 = truth_sigma_.sigma_dv_noise_m_per_s * truth_sigma_.sigma_dv_noise_m_per_s;
-  if (source == core::JacobianSource::kAutodiff) {
-    const VectorXd& xh = ref.x_hat;
-    auto dh_x = [&dv_com](const auto& v) {
-      using T = typename std::decay_t<decltype(v)>::Scalar;
-      return flight::nav_burn(v, Vec3<T>(dv_com.cast<T>()));
-    };
-    J.D_hat_xhat = core::autodiff_jacobian(dh_x, NI::kSize, NI::kSize, xh);
-    auto dh_u = [&xh](const auto& u) {
-      using T = typename std::decay_t<decltype(u)>::Scalar;
-      return flight::nav_burn(VecX<T>(xh.cast<T>()), Vec3<T>(u));
-    };
-    J.D_hat_du = core::autodiff_jacobian(dh_u, 3, NI::kSize, dv_com);
-  } else {
-    const flight::NavBurnJacobians B = flight::nav_burn_jacobians(ref.x_hat, dv_com);
-    J.D_hat_xhat = B.D_hat_xhat;
-    J.D_hat_du = B.D_hat_du;
-  }
   J.D_hat_dy = MatrixXd::Zero(NI::kSize, 0);
   J.DeltaC_x = MatrixXd::Zero(0, TI::kSize);
-  J.S_dw = sw2 * (D_w * D_w.transpose());
+  J.S_dw = sw2 * (B.D_w * B.D_w.transpose());
   J.S_deta = MatrixXd::Zero(0, 0);
   J.dv_com_xhat = J.DeltaG_hat_xhat;
-  J.dv_app_xhat = dv_app_du * J.DeltaG_hat_xhat;
-  J.dv_app_noise = sw2 * (dv_app_w * dv_app_w.transpose());
+  J.dv_app_x = B.dv_app_x;
+  J.dv_app_xhat = B.dv_app_du * J.DeltaG_hat_xhat;
+  J.dv_app_noise = sw2 * (B.dv_app_w * B.dv_app_w.transpose());
   return J;
 }
 
@@ -726,9 +738,7 @@ MatrixXd TranslationalSystem::nav_map_jacobian(const core::ClosedLoopState& ref,
       options_.dynamics == truth::TranslationalDynamics::kCw) {
     // kCw (the exact-test truth): the map goes through the LVLH-to-inertial conversion, whose
     // partials only autodiff provides; no filter-consistency claim rests on that mode.
-    const truth::TranslationalDynamics dyn = options_.dynamics;
-    auto m = [dyn](const auto& x) { return nav_map(x, dyn); };
-    return core::autodiff_jacobian(m, TI::kSize, NI::kSize, ref.x);
+    return core::derive_nav_map_jacobian(Functions(*this, ref.t_s), ref);
   }
   // x̂ = [r_o; v_o; r_c − r_o; v_c − v_o; biases]: constant.
   MatrixXd M = MatrixXd::Zero(NI::kSize, TI::kSize);
@@ -743,23 +753,12 @@ MatrixXd TranslationalSystem::nav_map_jacobian(const core::ClosedLoopState& ref,
 
 core::ReportJacobians TranslationalSystem::report_jacobians(const core::ClosedLoopState& ref,
                                                             core::JacobianSource source) const {
-  core::ReportJacobians J;
   if (source == core::JacobianSource::kAutodiff) {
-    const truth::TranslationalTruthParams& p = truth_params_;
-    auto rt = [&p](const auto& x) {
-      using T = typename std::decay_t<decltype(x)>::Scalar;
-      return VecX<T>(truth::truth_relative_lvlh(x, p));
-    };
-    J.R_x = core::autodiff_jacobian(rt, TI::kSize, 6, ref.x);
-    auto rn = [](const auto& xh) {
-      using T = typename std::decay_t<decltype(xh)>::Scalar;
-      return VecX<T>(flight::nav_relative_lvlh(xh));
-    };
-    J.R_hat_xhat = core::autodiff_jacobian(rn, NI::kSize, 6, ref.x_hat);
-  } else {
-    J.R_x = truth::truth_relative_lvlh_jacobian(ref.x, truth_params_);
-    J.R_hat_xhat = flight::nav_relative_lvlh_jacobian(ref.x_hat);
+    return core::derive_report_jacobians(Functions(*this, ref.t_s), ref);
   }
+  core::ReportJacobians J;
+  J.R_x = truth::truth_relative_lvlh_jacobian(ref.x, truth_params_);
+  J.R_hat_xhat = flight::nav_relative_lvlh_jacobian(ref.x_hat);
   return J;
 }
 

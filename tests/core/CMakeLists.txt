@@ -1,5 +1,6 @@
 lincov_mc_add_test(core_math_test SOURCES
-  rotation_test.cpp frames_test.cpp cw_test.cpp state_layout_test.cpp jacobian_check_test.cpp)
+  rotation_test.cpp frames_test.cpp cw_test.cpp state_layout_test.cpp jacobian_check_test.cpp
+  closed_loop_functions_test.cpp)
 lincov_mc_add_test(core_scenario_test SOURCES scenario_test.cpp units_test.cpp text_escape_test.cpp
   LABELS sanitize)
 # The event loop broken and resumed (fly_until, resume_fly) on the linear toy system.

@@ -77,11 +77,14 @@ class Recorder final : public core::FlightObserver {
   long burn_ = 0;
 };
 
-/// Every Jacobian struct the engines read at the recorded states, hand-written against Ceres
-/// autodiff of the same model functions (error coordinates, core's norm, relative 1e-9), with
-/// the worst relative error per matrix printed under `tag`. Maneuver rows are named by the
-/// maneuver's family (its name without a trailing "_<index>"), so the proximity burns of
-/// Example B are one row.
+/// Every Jacobian block the engines read at the recorded states, hand-written against the ones
+/// core derives from the system's closed-loop functions (core/closed_loop_functions.hpp; error
+/// coordinates, core's norm, relative 1e-9), with the worst relative error per matrix printed
+/// under `tag`. Both are exact derivatives of the same functions and differ by rounding (at most
+/// 3e-10 measured, Example B's proximity command); 1e-9 leaves room for other reference points
+/// while a missing or wrong term fails by orders of magnitude. Maneuver rows are named by the
+/// maneuver's family (its name without a trailing "_<index>"), so the proximity burns of Example B
+/// are one row. The noise matrices (not Jacobians) must be equal.
 inline void expect_jacobian_structs_agree(const core::ClosedLoopSystem& sys, const Recorder& rec,
                                           const char* tag) {
   core::JacobianCheckOptions opt;
@@ -106,8 +109,14 @@ inline void expect_jacobian_structs_agree(const core::ClosedLoopSystem& sys, con
     cmp("F_u", a.F_u, h.F_u);
     cmp("G_hat_xhat", a.G_hat_xhat, h.G_hat_xhat);
     cmp("F_hat_xhat", a.F_hat_xhat, h.F_hat_xhat);
+    cmp("F_hat_u", a.F_hat_u, h.F_hat_u);
     cmp("F_hat_y", a.F_hat_y, h.F_hat_y);
     cmp("C_x", a.C_x, h.C_x);
+    EXPECT_EQ(a.S_w, h.S_w);
+    EXPECT_EQ(a.S_eta, h.S_eta);
+    EXPECT_EQ(a.C_hat_xhat, h.C_hat_xhat);
+    EXPECT_EQ(a.S_hat_w, h.S_hat_w);
+    EXPECT_EQ(a.S_hat_eta, h.S_hat_eta);
     cmp("M_x", sys.nav_map_jacobian(r, A), sys.nav_map_jacobian(r, H));
     const core::ReportJacobians ra = sys.report_jacobians(r, A);
     const core::ReportJacobians rh = sys.report_jacobians(r, H);
@@ -120,6 +129,8 @@ inline void expect_jacobian_structs_agree(const core::ClosedLoopSystem& sys, con
     const std::string name = sys.timeline().sensor_names[static_cast<std::size_t>(sensor)];
     cmp("H_x " + name, a.H_x, h.H_x);
     cmp("H_hat_xhat " + name, a.H_hat_xhat, h.H_hat_xhat);
+    EXPECT_EQ(a.R_nu, h.R_nu);
+    EXPECT_EQ(a.R_hat_nu, h.R_hat_nu);
   }
   for (const auto& [r, m] : rec.maneuvers) {
     const core::ManeuverJacobians a = sys.maneuver_jacobians(r, m, A);
@@ -130,6 +141,11 @@ inline void expect_jacobian_structs_agree(const core::ClosedLoopSystem& sys, con
     cmp("D_du", a.D_du, h.D_du);
     cmp("DeltaG_hat_xhat " + family, a.DeltaG_hat_xhat, h.DeltaG_hat_xhat);
     cmp("D_hat_xhat", a.D_hat_xhat, h.D_hat_xhat);
+    cmp("D_hat_du", a.D_hat_du, h.D_hat_du);
+    cmp("D_hat_dy", a.D_hat_dy, h.D_hat_dy);
+    cmp("DeltaC_x", a.DeltaC_x, h.DeltaC_x);
+    cmp("S_deta", a.S_deta, h.S_deta);
+    cmp("dv_com_xhat", a.dv_com_xhat, h.dv_com_xhat);
     cmp("S_dw", a.S_dw, h.S_dw);
     cmp("dv_app_x", a.dv_app_x, h.dv_app_x);
     cmp("dv_app_xhat", a.dv_app_xhat, h.dv_app_xhat);

@@ -144,8 +144,17 @@ TEST(TranslationalSystem, HandWrittenAndAutodiffJacobianStructsAgree) {
     const core::ContinuousJacobians h = sys.continuous_jacobians(r, H);
     cmp("F_x", a.F_x, h.F_x);
     cmp("F_hat_xhat", a.F_hat_xhat, h.F_hat_xhat);
+    // n_u = n_y = 0: empty, of the same shape (cmp() checks the shape first).
+    cmp("F_u", a.F_u, h.F_u);
+    cmp("G_hat_xhat", a.G_hat_xhat, h.G_hat_xhat);
+    cmp("F_hat_u", a.F_hat_u, h.F_hat_u);
+    cmp("F_hat_y", a.F_hat_y, h.F_hat_y);
+    cmp("C_x", a.C_x, h.C_x);
+    EXPECT_EQ(a.S_w, h.S_w);
+    EXPECT_EQ(a.S_hat_w, h.S_hat_w);
     cmp("M_x", sys.nav_map_jacobian(r, A), sys.nav_map_jacobian(r, H));
     cmp("R_x", sys.report_jacobians(r, A).R_x, sys.report_jacobians(r, H).R_x);
+    cmp("R_hat_xhat", sys.report_jacobians(r, A).R_hat_xhat, sys.report_jacobians(r, H).R_hat_xhat);
   }
   ASSERT_GE(rec.measurements.size(), 20u);
   for (const core::ClosedLoopState& r : rec.measurements) {
@@ -170,6 +179,12 @@ TEST(TranslationalSystem, HandWrittenAndAutodiffJacobianStructsAgree) {
     cmp("D_x", a.D_x, h.D_x);
     cmp("D_du", a.D_du, h.D_du);
     cmp("DeltaG_hat_xhat", a.DeltaG_hat_xhat, h.DeltaG_hat_xhat);
+    cmp("D_hat_xhat", a.D_hat_xhat, h.D_hat_xhat);
+    cmp("D_hat_du", a.D_hat_du, h.D_hat_du);
+    cmp("D_hat_dy", a.D_hat_dy, h.D_hat_dy);
+    cmp("DeltaC_x", a.DeltaC_x, h.DeltaC_x);
+    cmp("S_deta", a.S_deta, h.S_deta);
+    cmp("dv_com_xhat", a.dv_com_xhat, h.dv_com_xhat);
     cmp("S_dw", a.S_dw, h.S_dw);
     cmp("dv_app_x", a.dv_app_x, h.dv_app_x);
     cmp("dv_app_xhat", a.dv_app_xhat, h.dv_app_xhat);

@@ -36,6 +36,7 @@
 #include <array>
 #include <cmath>
 #include <limits>
+#include <type_traits>
 
 #include "lincov_mc/core/gravity.hpp"
 #include "lincov_mc/core/rotation.hpp"
@@ -368,13 +369,14 @@ Eigen::MatrixXd optical_jacobian(const Eigen::VectorXd& xh, const Eigen::Vector3
 // --- Δv correction (Eqs. 103–106, A15–A17) ------------------------------------------------
 
 /// The flight computer's Δv actually applied (Eq. 104), inertial [m/s]:
-/// T(q̂_c)ᵀ δT(ε̂_Δv){[I + Diag(f̂_Δv)] Δv_com^c + b̂_Δv}.
-template <typename T>
-Vec3<T> nav_dv_actual(const VecX<T>& xh, const Eigen::Vector3d& dv_com_c) {
+/// T(q̂_c)ᵀ δT(ε̂_Δv){[I + Diag(f̂_Δv)] Δv_com^c + b̂_Δv}. The command's scalar U is double or T
+/// (`nav_dv_actual<T, T>` differentiates in the command too, for D̂_Δu).
+template <typename T, typename U = double>
+Vec3<T> nav_dv_actual(const VecX<T>& xh, const std::type_identity_t<Vec3<U>>& dv_com_c) {
   using I = NavIndex;
   const Mat3<T> T_c = core::quat_to_dcm(Quat<T>(xh.template segment<4>(I::kCq)));
   const Vec3<T> f = xh.template segment<3>(I::kDvF);
-  const Vec3<T> u = dv_com_c.cast<T>() + f.cwiseProduct(dv_com_c.cast<T>()) +
+  const Vec3<T> u = dv_com_c.template cast<T>() + f.cwiseProduct(dv_com_c.template cast<T>()) +
                     Vec3<T>(xh.template segment<3>(I::kDvB));
   return T_c.transpose() * (core::delta_dcm(Vec3<T>(xh.template segment<3>(I::kDvEps))) * u);
 }

@@ -238,6 +238,9 @@ class RendezvousSystem final : public core::ClosedLoopSystem {
   static constexpr int kStreamBurn = 4;
 
  private:
+  /// The closed-loop functions, written once on the scalar, from which core derives the autodiff
+  /// Jacobians (core/closed_loop_functions.hpp); defined in the system's .cpp.
+  struct Functions;
   /// As the public constructor; with `reference`, the linearized filter's reference x̂ is taken
   /// from it instead of flown (only_source(): the same reference, errors do not enter it).
   RendezvousSystem(const RendezvousOptions& options, const RendezvousSystem* reference);

@@ -180,6 +180,10 @@ class TranslationalSystem final : public core::ClosedLoopSystem {
   static constexpr int kStreamBurn = 2;
 
  private:
+  /// The closed-loop functions, written once on the scalar, from which core derives the autodiff
+  /// Jacobians (core/closed_loop_functions.hpp); defined in the system's .cpp.
+  struct Functions;
+
   int measurement_index(double t_s) const;
   Eigen::MatrixXd process_psd_truth() const;
   Eigen::MatrixXd process_psd_nav() const;

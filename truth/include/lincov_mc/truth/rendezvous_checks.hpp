@@ -15,7 +15,8 @@
 ///
 ///     e_θ = J(−φ)⁻¹ ω − J(φ)⁻¹ ω̄      (J = delta_dcm_right_jacobian; docs/models/truth.md)
 ///
-/// whose derivative at φ = 0 is δω − [ω̄×] δθ. error_rate() evaluates e with any scalar.
+/// whose derivative at φ = 0 is δω − [ω̄×] δθ. error_rate() (core/closed_loop_functions.hpp)
+/// evaluates e with any scalar.
 
 #include <Eigen/Core>
 #include <Eigen/LU>
@@ -23,6 +24,7 @@
 #include <string>
 #include <vector>
 
+#include "lincov_mc/core/closed_loop_functions.hpp"
 #include "lincov_mc/core/jacobian_check.hpp"
 #include "lincov_mc/core/state_layout.hpp"
 #include "lincov_mc/truth/check_points.hpp"
@@ -31,31 +33,9 @@
 
 namespace lincov_mc::truth {
 
-/// The error rate e(x) of the file comment, length layout.error_size().
-/// @param tangent the tangent rate at x (rate_tangent(); attitude entries = ω)
-/// @param x_bar, tangent_bar the reference point and its tangent rate
-template <typename T>
-VecX<T> error_rate(const core::StateLayout& layout, const VecX<T>& x, const VecX<T>& tangent,
-                   const Eigen::VectorXd& x_bar, const Eigen::VectorXd& tangent_bar) {
-  VecX<T> e(layout.error_size());
-  for (const core::StateBlock& b : layout.blocks()) {
-    if (b.kind == core::BlockKind::kVector) {
-      e.segment(b.error_offset, b.size) =
-          tangent.segment(b.error_offset, b.size) -
-          tangent_bar.segment(b.error_offset, b.size).template cast<T>();
-    } else {
-      const Quat<T> q = x.template segment<4>(b.offset);
-      const Quat<T> q_bar = x_bar.segment<4>(b.offset).template cast<T>();
-      const Vec3<T> phi = core::quat_to_rotvec(core::quat_multiply(q, core::quat_conjugate(q_bar)));
-      const Mat3<T> left = core::delta_dcm_right_jacobian(Vec3<T>(-phi)).inverse();
-      const Mat3<T> right = core::delta_dcm_right_jacobian(phi).inverse();
-      e.template segment<3>(b.error_offset) =
-          left * Vec3<T>(tangent.template segment<3>(b.error_offset)) -
-          right * Vec3<T>(tangent_bar.segment<3>(b.error_offset).template cast<T>());
-    }
-  }
-  return e;
-}
+/// The error rate e(x) of the file comment, length layout.error_size() (core's, the one formula
+/// the systems' derived Jacobians use too).
+using core::error_rate;
 
 /// One check point of the assembled model: a state and the commands.
 struct RendezvousCheckPoint {
