@@ -9,7 +9,7 @@
 #include "lincov_mc/core/atomic_file.hpp"
 #include "lincov_mc/core/output_folder.hpp"
 #include "lincov_mc/core/scenario.hpp"
-#include "lincov_mc/lincov/planning.hpp"
+#include "lincov_mc/studies/planning.hpp"
 #include "lincov_mc/validation/report.hpp"
 #include "outputs.hpp"
 #include "report_inputs.hpp"
@@ -20,9 +20,9 @@ namespace {
 
 /// The option whose LinCov the report's histories, ellipses and Δv show: the selected one, or
 /// (none selected) the one closest to the requirement — the least largest-axis arrival 3σ.
-std::size_t shown_option(const lincov::PlanResult& plan) {
+std::size_t shown_option(const studies::PlanResult& plan) {
   if (plan.selected) return *plan.selected;
-  const auto worst = [](const lincov::PlanOptionResult& o) {
+  const auto worst = [](const studies::PlanOptionResult& o) {
     return o.arrival_sigma3_m.maxCoeff();
   };
   return static_cast<std::size_t>(
@@ -31,7 +31,7 @@ std::size_t shown_option(const lincov::PlanResult& plan) {
       plan.options.begin());
 }
 
-validation::PlanSection plan_section(const lincov::PlanResult& plan) {
+validation::PlanSection plan_section(const studies::PlanResult& plan) {
   validation::PlanSection p;
   p.requirement =
       "arrival position dispersion within ±" + fmt::format("{:g}", plan.requirement_sigma3_m) +
@@ -39,7 +39,7 @@ validation::PlanSection plan_section(const lincov::PlanResult& plan) {
       "'; Δv is the total 3σ: the sum of every maneuver's 3σ Δv cost (docs/planning.md)";
   p.requirement_3sigma_m = plan.requirement_sigma3_m;
   if (plan.selected) p.chosen = plan.options[*plan.selected].name;
-  for (const lincov::PlanOptionResult& o : plan.options) {
+  for (const studies::PlanOptionResult& o : plan.options) {
     p.options.push_back({o.name, o.total_dv_sigma3_m_s, o.arrival_cov_m2, o.meets_requirement});
   }
   return p;
@@ -49,13 +49,13 @@ validation::PlanSection plan_section(const lincov::PlanResult& plan) {
 
 int run_plan_command(const PlanCommand& command) {
   const core::Scenario scenario = core::load_scenario(command.scenario);
-  (void)lincov::plan_candidates(scenario);  // a scenario without [planning]: bad input, now
+  (void)studies::plan_candidates(scenario);  // a scenario without [planning]: bad input, now
   core::check_output_folder(command.out_dir, command.force);
-  lincov::PlanOptions options;
+  studies::PlanOptions options;
   options.lincov.jacobian_source =
       command.autodiff ? core::JacobianSource::kAutodiff : core::JacobianSource::kHandWritten;
   options.lincov.validity = command.validity;
-  const lincov::PlanResult plan = lincov::run_plan(
+  const studies::PlanResult plan = studies::run_plan(
       scenario, [&](const core::Scenario& s) { return make_system(s, command.request); }, options);
 
   const lincov::LinCovResults& shown = plan.lincov[shown_option(plan)];
@@ -79,9 +79,9 @@ int run_plan_command(const PlanCommand& command) {
 
   const std::filesystem::path out(command.out_dir);
   core::prepare_output_folder(out, command.force);
-  core::write_file_atomically(out / "plan.json", lincov::plan_json(plan).dump(2) + "\n");
+  core::write_file_atomically(out / "plan.json", studies::plan_json(plan).dump(2) + "\n");
   validation::write_lincov_outputs(shown, setup, data, out);
-  std::cout << lincov::plan_table(plan);
+  std::cout << studies::plan_table(plan);
   std::cout << "plan: " << plan.options.size() << " options, LinCov " << plan.timing_s << " s ("
             << (plan.branched_at_s ? fmt::format("branched at t = {:g} s", *plan.branched_at_s)
                                    : std::string("full runs"))

@@ -1,7 +1,7 @@
 #pragma once
 
 /// @file
-/// `lincov-mc plan SCENARIO [--out DIR]`: the planning loop of lincov/planning.hpp on the
+/// `lincov-mc plan SCENARIO [--out DIR]`: the planning loop of studies/planning.hpp on the
 /// scenario's system, its table on stdout, plan.json, report.html and summary.md in DIR.
 
 #include <string>
@@ -20,7 +20,7 @@ struct PlanCommand {
   bool autodiff = false;        ///< --autodiff: Ceres autodiff Jacobians in every LinCov run
   bool force = false;           ///< --force: replace another run's outputs in out_dir
   core::Provenance provenance;  ///< how the run is made (stamped into every output)
-  bool validity = false;        ///< --validity: each option's validity (lincov::PlanValidity)
+  bool validity = false;        ///< --validity: each option's validity (studies::PlanValidity)
 };
 
 /// Runs `plan`; @return the exit status (0).

@@ -23,7 +23,7 @@ int run_sweep_command(const SweepCommand& command) {
   request.threads = command.threads;
   request.lincov.jacobian_source =
       command.autodiff ? core::JacobianSource::kAutodiff : core::JacobianSource::kHandWritten;
-  const lincov::SystemFactory factory = [&](const core::Scenario& s) {
+  const studies::SystemFactory factory = [&](const core::Scenario& s) {
     return make_system(s, command.request);
   };
   // Every point loaded, validated and built before anything runs or is written.

@@ -7,7 +7,8 @@ target_compile_definitions(core_bench PRIVATE LINCOV_MC_SOURCE_DIR="${PROJECT_SO
 # End-to-end engine timing: LinCov vs Monte Carlo on the translational system, or with --scenario
 # on Example A (LinCov, plan-equivalent, Monte Carlo samples/s/core on 1 and 2 threads).
 add_executable(engine_timing engine_timing.cpp)
-target_link_libraries(engine_timing PRIVATE lincov_mc::systems lincov_mc::lincov lincov_mc::montecarlo)
+target_link_libraries(engine_timing PRIVATE lincov_mc::systems lincov_mc::studies
+                      lincov_mc::montecarlo)
 
 # One LinCov propagation step of Example A: the structured discretisation and propagation, and
 # the dense Van Loan exponential. Run: build/bench/discretization_bench.

@@ -39,8 +39,8 @@
 #include "lincov_mc/core/closed_loop_driver.hpp"
 #include "lincov_mc/core/scenario.hpp"
 #include "lincov_mc/lincov/lincov.hpp"
-#include "lincov_mc/lincov/planning.hpp"
 #include "lincov_mc/montecarlo/monte_carlo.hpp"
+#include "lincov_mc/studies/planning.hpp"
 #include "lincov_mc/systems/rendezvous_scenario.hpp"
 #include "lincov_mc/systems/rendezvous_system.hpp"
 #include "lincov_mc/systems/translational_system.hpp"
@@ -194,10 +194,10 @@ int rendezvous(const std::string& file, long mc_samples, int repeats) {
                 << (i + 1 < each.size() ? "," : "");
     }
     std::cout << ")\n";
-    // The plan loop itself (lincov/planning.hpp): the options' shared flight flown once.
-    lincov_mc::lincov::PlanResult result;
+    // The plan loop itself (studies/planning.hpp): the options' shared flight flown once.
+    lincov_mc::studies::PlanResult result;
     const Timing run_plan = time_median(repeats, [&] {
-      result = lincov_mc::lincov::run_plan(scenario, [](const lincov_mc::core::Scenario& c) {
+      result = lincov_mc::studies::run_plan(scenario, [](const lincov_mc::core::Scenario& c) {
         return sys::make_rendezvous_system(c, std::nullopt);
       });
     });

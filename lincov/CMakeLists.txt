@@ -3,7 +3,6 @@ lincov_mc_add_layer(lincov
   SOURCES
     src/lincov.cpp
     src/lincov_output.cpp
-    src/planning.cpp
     src/validity.cpp
   DEPS
     lincov_mc::core fmt::fmt nlohmann_json::nlohmann_json Threads::Threads)

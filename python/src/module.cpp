@@ -26,11 +26,11 @@
 #include "lincov_mc/core/version.hpp"
 #include "lincov_mc/lincov/lincov.hpp"
 #include "lincov_mc/lincov/lincov_output.hpp"
-#include "lincov_mc/lincov/planning.hpp"
 #include "lincov_mc/montecarlo/monte_carlo.hpp"
 #include "lincov_mc/montecarlo/montecarlo_json.hpp"
 #include "lincov_mc/montecarlo/run_folder.hpp"
 #include "lincov_mc/montecarlo/sample_store.hpp"
+#include "lincov_mc/studies/planning.hpp"
 #include "lincov_mc/validation/comparison.hpp"
 #include "lincov_mc/validation/comparison_json.hpp"
 #include "lincov_mc/validation/report.hpp"
@@ -43,6 +43,7 @@ namespace core = lincov_mc::core;
 namespace app = lincov_mc::app;
 namespace mc = lincov_mc::montecarlo;
 namespace lc = lincov_mc::lincov;
+namespace studies = lincov_mc::studies;
 namespace val = lincov_mc::validation;
 
 namespace {
@@ -694,7 +695,7 @@ py::dict row_dict(const val::ComparisonRow& row) {
 
 /// `plan`: the [planning] options by LinCov.
 struct Plan {
-  lc::PlanResult plan;
+  studies::PlanResult plan;
   std::vector<std::shared_ptr<LinCovResults>> lincov;
 };
 
@@ -704,10 +705,10 @@ std::shared_ptr<Plan> run_plan(const Scenario& s, const std::optional<std::strin
   auto plan = std::make_shared<Plan>();
   {
     py::gil_scoped_release release;
-    (void)lc::plan_candidates(s.scenario);  // a scenario without [planning]: bad input, now
-    lc::PlanOptions options;
+    (void)studies::plan_candidates(s.scenario);  // a scenario without [planning]: bad input, now
+    studies::PlanOptions options;
     options.lincov = lincov_options(autodiff, false);
-    plan->plan = lc::run_plan(
+    plan->plan = studies::run_plan(
         s.scenario, [&](const core::Scenario& c) { return app::make_system(c, r.request); },
         options);
   }
@@ -903,9 +904,10 @@ PYBIND11_MODULE(_core, m) {
           },
           py::arg("option"), "The option's LinCov results.")
       .def(
-          "table", [](const Plan& p) { return lc::plan_table(p.plan); }, "The table `plan` prints.")
+          "table", [](const Plan& p) { return studies::plan_table(p.plan); },
+          "The table `plan` prints.")
       .def(
-          "json", [](const Plan& p) { return json_object(lc::plan_json(p.plan).dump()); },
+          "json", [](const Plan& p) { return json_object(studies::plan_json(p.plan).dump()); },
           "The plan.json document (without provenance).");
 
   m.def("lincov", &run_lincov, py::arg("scenario"), py::kw_only(), py::arg("filter") = py::none(),

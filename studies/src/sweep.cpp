@@ -113,7 +113,7 @@ std::vector<SweepColumn> lincov_columns(const std::vector<OutputSpec>& specs,
   const std::vector<OutputSpec> used = outputs_or_defaults(specs);
   for (const OutputSpec& o : used) {
     if (o.kind != OutputSpec::Kind::kBlock) {
-      // arrival, and the Δv sum that comes with the arrival figures (lincov::option_figures()).
+      // arrival, and the Δv sum that comes with the arrival figures (option_figures()).
       if (!has_position_block(report)) {
         if (defaults) continue;  // a system without a relative position: neither
         throw bad_output(o.text, "a system with the report block rel.r (3 components)",
@@ -164,11 +164,11 @@ std::vector<SweepColumn> lincov_columns(const std::vector<OutputSpec>& specs,
 /// "option1", ... in candidate order.
 std::vector<std::string> plan_option_names(const std::vector<core::Scenario>& scenarios) {
   std::vector<std::string> names;
-  for (const lincov::PlanCandidate& c : lincov::plan_candidates(scenarios.front())) {
+  for (const PlanCandidate& c : plan_candidates(scenarios.front())) {
     names.push_back(c.name);
   }
   for (const core::Scenario& s : scenarios) {
-    const std::vector<lincov::PlanCandidate> cs = lincov::plan_candidates(s);
+    const std::vector<PlanCandidate> cs = plan_candidates(s);
     bool same = cs.size() == names.size();
     for (std::size_t k = 0; same && k < cs.size(); ++k) same = cs[k].name == names[k];
     if (!same) {
@@ -216,14 +216,14 @@ void lincov_outputs(const std::vector<OutputSpec>& specs, const core::Scenario& 
   const lincov::LinCovResults& r = *p.lincov;
   const core::KeyTimeResult* at = arrival_key_time(s, r);
   const bool position = has_position_block(r.report_layout);
-  std::optional<lincov::PlanOptionResult> fig;
+  std::optional<PlanOptionResult> fig;
   if (at != nullptr && position) {
     p.arrival_key_time = at->name;
-    fig = lincov::option_figures({"", std::nullopt}, r, "", at->t_s, kPositionBlock,
-                                 std::isfinite(p.requirement_sigma3_m)
-                                     ? p.requirement_sigma3_m
-                                     : std::numeric_limits<double>::infinity(),
-                                 s.source_path);
+    fig = option_figures({"", std::nullopt}, r, "", at->t_s, kPositionBlock,
+                         std::isfinite(p.requirement_sigma3_m)
+                             ? p.requirement_sigma3_m
+                             : std::numeric_limits<double>::infinity(),
+                         s.source_path);
   }
   const std::vector<OutputSpec> used = outputs_or_defaults(specs);
   for (const OutputSpec& o : used) {
@@ -250,17 +250,17 @@ void lincov_outputs(const std::vector<OutputSpec>& specs, const core::Scenario& 
 
 /// A plan point's columns (plan_columns() order).
 void plan_outputs(SweepPointResult& p) {
-  const lincov::PlanResult& plan = *p.plan;
+  const PlanResult& plan = *p.plan;
   if (plan.selected) p.selected = plan.options[*plan.selected].name;
   p.arrival_key_time = plan.arrival_key_time;
   p.outputs.push_back(plan.selected ? plan.options[*plan.selected].total_dv_sigma3_m_s : kNaN);
   double best = std::numeric_limits<double>::infinity();
-  for (const lincov::PlanOptionResult& o : plan.options) {
+  for (const PlanOptionResult& o : plan.options) {
     best = std::min(best, o.arrival_sigma3_m.maxCoeff());
   }
   p.outputs.push_back(best);
-  for (const lincov::PlanOptionResult& o : plan.options) p.outputs.push_back(o.total_dv_sigma3_m_s);
-  for (const lincov::PlanOptionResult& o : plan.options) {
+  for (const PlanOptionResult& o : plan.options) p.outputs.push_back(o.total_dv_sigma3_m_s);
+  for (const PlanOptionResult& o : plan.options) {
     p.outputs.push_back(o.arrival_sigma3_m.maxCoeff());
   }
 }
@@ -305,7 +305,7 @@ OutputSpec parse_output_spec(std::string_view text) {
 }
 
 PreparedSweep prepare_sweep(const std::filesystem::path& scenario_file, const SweepRequest& request,
-                            const lincov::SystemFactory& factory) {
+                            const SystemFactory& factory) {
   PreparedSweep p;
   p.request = request;
   p.scenario_file = scenario_file;
@@ -316,7 +316,7 @@ PreparedSweep prepare_sweep(const std::filesystem::path& scenario_file, const Sw
                        "a plan sweep reports the plan's figures (docs/sweeps.md); --output is "
                        "for LinCov sweeps");
     }
-    (void)lincov::plan_candidates(p.scenario);  // no [planning]: bad input, now
+    (void)plan_candidates(p.scenario);  // no [planning]: bad input, now
   }
   p.indices = grid_indices(request.axes);
   for (const std::vector<std::size_t>& index : p.indices) {
@@ -327,7 +327,7 @@ PreparedSweep prepare_sweep(const std::filesystem::path& scenario_file, const Sw
     try {
       core::Scenario s = core::load_scenario(scenario_file, overrides);
       if (request.engine == SweepEngine::kPlan) {
-        (void)lincov::plan_candidates(s);
+        (void)plan_candidates(s);
         (void)factory(s);  // buildable; run_plan() builds each option's system itself
       } else {
         p.systems.push_back(factory(s));
@@ -346,7 +346,7 @@ PreparedSweep prepare_sweep(const std::filesystem::path& scenario_file, const Sw
   return p;
 }
 
-SweepResult run_sweep(PreparedSweep& prepared, const lincov::SystemFactory& factory) {
+SweepResult run_sweep(PreparedSweep& prepared, const SystemFactory& factory) {
   const SweepRequest& rq = prepared.request;
   SweepResult result;
   result.request = rq;
@@ -367,9 +367,9 @@ SweepResult run_sweep(PreparedSweep& prepared, const lincov::SystemFactory& fact
       p.requirement_sigma3_m = requirement_of(s);
       const auto t0 = std::chrono::steady_clock::now();
       if (rq.engine == SweepEngine::kPlan) {
-        lincov::PlanOptions options;
+        PlanOptions options;
         options.lincov = rq.lincov;
-        p.plan = lincov::run_plan(s, factory, options);
+        p.plan = run_plan(s, factory, options);
         p.run_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
         plan_outputs(p);
       } else {

@@ -169,7 +169,7 @@ void write_sweep_outputs(const SweepResult& sweep, const std::filesystem::path& 
     if (p.plan) {
       std::filesystem::create_directories(dir / point_dir(i));
       core::write_file_atomically(dir / point_dir(i) / "plan.json",
-                                  lincov::plan_json(*p.plan).dump(2) + "\n");
+                                  plan_json(*p.plan).dump(2) + "\n");
     }
   }
   core::write_file_atomically(dir / "sweep.json", sweep_json(sweep).dump(2) + "\n");

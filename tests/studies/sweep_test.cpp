@@ -62,8 +62,8 @@ TEST(Sweep, DefaultOutputsAreThePlansArrivalAndDvFigures) {
   ASSERT_EQ(r.columns.size(), 5u);
   for (const SweepPointResult& p : r.points) {
     EXPECT_EQ(p.arrival_key_time, "arrival-");
-    const lincov::PlanOptionResult f = lincov::option_figures({"", std::nullopt}, *p.lincov, "",
-                                                              1800.0, "rel.r", 1e9, kTranslational);
+    const studies::PlanOptionResult f = studies::option_figures(
+        {"", std::nullopt}, *p.lincov, "", 1800.0, "rel.r", 1e9, kTranslational);
     for (int a = 0; a < 3; ++a) EXPECT_EQ(p.outputs[a], f.arrival_sigma3_m(a));
     EXPECT_EQ(p.outputs[3], f.arrival_sigma3_m.maxCoeff());
     EXPECT_EQ(p.outputs[4], f.total_dv_sigma3_m_s);

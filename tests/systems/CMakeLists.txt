@@ -51,7 +51,7 @@ lincov_mc_add_test(systems_example_a_paper_test
     example_a_paper_test.cpp
   DEPS
     lincov_mc::systems
-    lincov_mc::lincov
+    lincov_mc::studies
   SLOW "*")
 
 # The plan branched at the options' shared flight against full runs, on the short Example A.
@@ -60,7 +60,7 @@ lincov_mc_add_test(systems_rendezvous_plan_branch_test
     rendezvous_plan_branch_test.cpp
   DEPS
     lincov_mc::systems
-    lincov_mc::lincov)
+    lincov_mc::studies)
 
 # Heap allocations in the Monte Carlo's step loop (Example A), counted by a replaced malloc: its
 # own binary, since the replacement counts for every test in it.

@@ -13,7 +13,7 @@
 #include <string>
 
 #include "lincov_mc/core/scenario.hpp"
-#include "lincov_mc/lincov/planning.hpp"
+#include "lincov_mc/studies/planning.hpp"
 #include "lincov_mc/systems/rendezvous_scenario.hpp"
 
 namespace lincov_mc::systems {
@@ -23,8 +23,8 @@ std::unique_ptr<core::ClosedLoopSystem> Build(const core::Scenario& s) {
   return make_rendezvous_system(s, std::nullopt);
 }
 
-const lincov::PlanOptionResult& Option(const lincov::PlanResult& plan, const std::string& name) {
-  for (const lincov::PlanOptionResult& o : plan.options) {
+const studies::PlanOptionResult& Option(const studies::PlanResult& plan, const std::string& name) {
+  for (const studies::PlanOptionResult& o : plan.options) {
     if (o.name == name) return o;
   }
   ADD_FAILURE() << "no option " << name;
@@ -34,7 +34,7 @@ const lincov::PlanOptionResult& Option(const lincov::PlanResult& plan, const std
 TEST(ExampleAPaper, PlanSelectsTMinus5WithThePapersMidcourseDv) {
   const core::Scenario scenario = core::load_scenario(std::filesystem::path(LINCOV_MC_SOURCE_DIR) /
                                                       "scenarios" / "example_a_paper.toml");
-  const lincov::PlanResult plan = lincov::run_plan(scenario, Build);
+  const studies::PlanResult plan = studies::run_plan(scenario, Build);
   ASSERT_EQ(plan.options.size(), 4u);
   ASSERT_TRUE(plan.selected.has_value()) << "no option meets the requirement";
   EXPECT_EQ(plan.options[*plan.selected].name, "T-5 min");

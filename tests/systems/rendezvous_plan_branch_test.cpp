@@ -23,13 +23,13 @@
 
 #include "lincov_mc/core/scenario.hpp"
 #include "lincov_mc/lincov/lincov.hpp"
-#include "lincov_mc/lincov/planning.hpp"
+#include "lincov_mc/studies/planning.hpp"
 #include "lincov_mc/systems/rendezvous_scenario.hpp"
 #include "lincov_results_equal.hpp"
 #include "linear_toy_system.hpp"
 #include "short_example_a.hpp"
 
-namespace lincov_mc::lincov {
+namespace lincov_mc::studies {
 namespace {
 
 core::Scenario ShortA() {
@@ -95,8 +95,8 @@ TEST(RendezvousPlanBranch, EndingAtTheHorizonChangesNoFigure) {
   b.erase("horizon_s");
   EXPECT_EQ(a.dump(), b.dump());
   for (std::size_t i = 0; i < ended.lincov.size(); ++i) {
-    const LinCovResults& e = ended.lincov[i];
-    const LinCovResults& w = runs.lincov[i];
+    const lincov::LinCovResults& e = ended.lincov[i];
+    const lincov::LinCovResults& w = runs.lincov[i];
     EXPECT_EQ(e.key_times.back().t_s, 340.0);
     EXPECT_EQ(w.key_times.back().t_s, 400.0);
     EXPECT_LT(e.steps, w.steps);
@@ -147,10 +147,10 @@ TEST(RendezvousPlanBranch, TheBranchTimeAndTheFallbackToFullRuns) {
 }
 
 TEST(RendezvousPlanBranch, AResumeOnASystemOfAnotherLayoutIsRefused) {
-  const LinCovCheckpoint toy = run_lincov_until(testing::LinearToySystem(), 60.0);
+  const lincov::LinCovCheckpoint toy = lincov::run_lincov_until(testing::LinearToySystem(), 60.0);
   const std::unique_ptr<core::ClosedLoopSystem> a = Build(ShortA());
   try {
-    (void)resume_lincov(toy, *a);
+    (void)lincov::resume_lincov(toy, *a);
     FAIL() << "expected std::invalid_argument";
   } catch (const std::invalid_argument& e) {
     const std::string m = e.what();
@@ -162,4 +162,4 @@ TEST(RendezvousPlanBranch, AResumeOnASystemOfAnotherLayoutIsRefused) {
 }
 
 }  // namespace
-}  // namespace lincov_mc::lincov
+}  // namespace lincov_mc::studies

@@ -1,7 +1,7 @@
 #pragma once
 
 /// @file
-/// The sweep (docs/sweeps.md; `lincov-mc sweep`): LinCov — or the plan (lincov/planning.hpp) —
+/// The sweep (docs/sweeps.md; `lincov-mc sweep`): LinCov — or the plan (studies/planning.hpp) —
 /// at every point of a 1-D or 2-D grid of scenario values (sweep_grid.hpp), each point's scenario
 /// the file with the point's values applied (core::ScenarioOverride) before validation.
 ///
@@ -15,7 +15,7 @@
 ///   - `arrival`: D_true 3σ of the relative position (report block `rel.r`, LVLH) per axis and
 ///     on the largest axis, at the arrival key time — the first key time at the arrival time of
 ///     the [planning] maneuver's cw_target, else of the first cw_target, else the last key time;
-///   - `dv`: the total 3σ Δv, the sum of every maneuver's 3σ Δv cost (lincov::option_figures(),
+///   - `dv`: the total 3σ Δv, the sum of every maneuver's 3σ Δv cost (option_figures(),
 ///     the plan's definition);
 ///   - `KEYTIME:MATRIX:BLOCK`: the 3σ of each component of a report block at a key time from
 ///     one of D_true, D_nav, P_true, P_hat.
@@ -34,7 +34,7 @@
 #include "lincov_mc/core/closed_loop_system.hpp"
 #include "lincov_mc/core/scenario.hpp"
 #include "lincov_mc/lincov/lincov.hpp"
-#include "lincov_mc/lincov/planning.hpp"
+#include "lincov_mc/studies/planning.hpp"
 #include "lincov_mc/studies/sweep_grid.hpp"
 
 namespace lincov_mc::studies {
@@ -94,7 +94,7 @@ struct SweepPointResult {
   std::optional<std::string> selected;  ///< plan sweeps: the selected option (none: no option)
   double run_time_s = 0.0;              ///< wall time of the point's LinCov or plan [s]
   std::optional<lincov::LinCovResults> lincov;  ///< LinCov sweeps
-  std::optional<lincov::PlanResult> plan;       ///< plan sweeps
+  std::optional<PlanResult> plan;               ///< plan sweeps
 };
 
 /// Every point validated, its system built, before anything runs.
@@ -114,7 +114,7 @@ struct PreparedSweep {
 ///   for the first bad point (a key that is not a number in the file, a value out of range, a
 ///   timeline it breaks, ...), or `--output` / `--plan` for a request the scenario cannot serve
 PreparedSweep prepare_sweep(const std::filesystem::path& scenario_file, const SweepRequest& request,
-                            const lincov::SystemFactory& factory);
+                            const SystemFactory& factory);
 
 /// What run_sweep() returns.
 struct SweepResult {
@@ -127,7 +127,7 @@ struct SweepResult {
 };
 
 /// Runs every point (LinCov or the plan) in parallel on `request.threads` threads.
-SweepResult run_sweep(PreparedSweep& prepared, const lincov::SystemFactory& factory);
+SweepResult run_sweep(PreparedSweep& prepared, const SystemFactory& factory);
 
 /// The name of an engine: "lincov" or "plan".
 std::string engine_name(SweepEngine engine);

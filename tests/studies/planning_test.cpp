@@ -1,9 +1,9 @@
-// The planning loop's parts (lincov/planning.hpp) on the shipped Example A scenario and on
+// The planning loop's parts (studies/planning.hpp) on the shipped Example A scenario and on
 // synthetic LinCov figures: candidates, the candidate scenarios (the midcourse moved or removed),
 // the figures of an option, the selection, and the plan.json contract. The whole loop on a real
 // system runs in tests/app (plan_cli_test.cpp).
 
-#include "lincov_mc/lincov/planning.hpp"
+#include "lincov_mc/studies/planning.hpp"
 
 #include <gtest/gtest.h>
 
@@ -17,7 +17,7 @@
 #include "lincov_mc/core/input_error.hpp"
 #include "lincov_mc/core/scenario.hpp"
 
-namespace lincov_mc::lincov {
+namespace lincov_mc::studies {
 namespace {
 
 core::Scenario ExampleA() {
@@ -138,9 +138,10 @@ TEST(Planning, SelectsTheLeastTotalDvAmongTheOptionsThatMeet) {
 /// LinCov results made by hand: report layout rel.r, rel.v; key times "transfer-" (600 s),
 /// "arrival-" and "arrival+" (1800 s); maneuvers transfer and arrival (deterministic: nominal
 /// far above the dispersion along it) and a midcourse (optional; statistical).
-LinCovResults SyntheticLinCov(const Eigen::Matrix3d& arrival_cov, bool with_midcourse,
-                              const Eigen::Vector3d& midcourse_dv = Eigen::Vector3d::Zero()) {
-  LinCovResults r;
+lincov::LinCovResults SyntheticLinCov(
+    const Eigen::Matrix3d& arrival_cov, bool with_midcourse,
+    const Eigen::Vector3d& midcourse_dv = Eigen::Vector3d::Zero()) {
+  lincov::LinCovResults r;
   r.report_layout.add_vector("rel.r", 3).add_vector("rel.v", 3);
   const auto key = [&](const std::string& name, double t_s, const Eigen::Matrix3d& cov_r) {
     core::KeyTimeResult k;
@@ -178,7 +179,7 @@ TEST(Planning, OptionFiguresFromLinCovResults) {
   Eigen::Matrix3d R;
   const Eigen::Vector3d lambda(1.0, 9.0, 0.25);  // [m²]
   const Eigen::Matrix3d cov = Rotated(lambda, R);
-  const LinCovResults r = SyntheticLinCov(cov, true, {0.005, 0.0, 0.0});
+  const lincov::LinCovResults r = SyntheticLinCov(cov, true, {0.005, 0.0, 0.0});
   const PlanOptionResult o =
       option_figures({"T-5 min", 1500.0}, r, "midcourse", 1800.0, "rel.r", 4.0, "file.toml");
   EXPECT_EQ(o.name, "T-5 min");
@@ -230,7 +231,7 @@ TEST(Planning, OptionFiguresFromLinCovResults) {
 }
 
 TEST(Planning, OptionFiguresWithoutTheMidcourse) {
-  const LinCovResults r = SyntheticLinCov(Eigen::Matrix3d::Identity(), false);
+  const lincov::LinCovResults r = SyntheticLinCov(Eigen::Matrix3d::Identity(), false);
   const PlanOptionResult o =
       option_figures({"none", std::nullopt}, r, "midcourse", 1800.0, "rel.r", 4.0, "f");
   EXPECT_FALSE(o.midcourse_t_s.has_value());
@@ -315,4 +316,4 @@ TEST(Planning, PlanJsonContract) {
 }
 
 }  // namespace
-}  // namespace lincov_mc::lincov
+}  // namespace lincov_mc::studies

@@ -42,7 +42,7 @@
 #include "lincov_mc/core/scenario.hpp"
 #include "lincov_mc/lincov/lincov.hpp"
 
-namespace lincov_mc::lincov {
+namespace lincov_mc::studies {
 
 /// Version of the plan.json format (bumped on any incompatible change).
 inline constexpr int kPlanJsonVersion = 1;
@@ -101,7 +101,8 @@ struct PlanValidity {
   double max_index = 0.0;  ///< the largest validity index of any event up to the arrival
   std::string event;       ///< its event's name ("" if none)
   double event_t_s = 0.0;  ///< [s]
-  /// √((D + ΔD)_ii / D_ii) of the arrival position per LVLH axis (LinCovResults::second_order).
+  /// √((D + ΔD)_ii / D_ii) of the arrival position per LVLH axis
+  /// (lincov::LinCovResults::second_order).
   Eigen::Vector3d arrival_predicted_ratio = Eigen::Vector3d::Ones();
   /// arrival_sigma3_m × arrival_predicted_ratio: the arrival 3σ with the second-order terms [m].
   Eigen::Vector3d arrival_sigma3_second_order_m = Eigen::Vector3d::Zero();
@@ -144,7 +145,7 @@ struct PlanResult {
   /// at the scenario's end.
   std::optional<double> horizon_s;
   /// The branch time: the options' shared flight before it was flown once and each option
-  /// resumed from it (run_lincov_until(), resume_lincov()); nullopt: full runs.
+  /// resumed from it (lincov::run_lincov_until(), lincov::resume_lincov()); nullopt: full runs.
   std::optional<double> branched_at_s;
   /// Every branch point flown, branched_at_s first: after it, the options that share more of
   /// their flight with each other (e.g. "none", T−2 and T−5 up to T−5's burn) fly it once more
@@ -153,7 +154,7 @@ struct PlanResult {
   /// Why the options branched where they did, or why they did not (full runs).
   std::string branching;
   /// The LinCov results of each option (same order), for the report.
-  std::vector<LinCovResults> lincov;
+  std::vector<lincov::LinCovResults> lincov;
 };
 
 /// Builds the closed-loop system of a (candidate) scenario.
@@ -162,7 +163,7 @@ using SystemFactory =
 
 /// Options of run_plan().
 struct PlanOptions {
-  LinCovOptions lincov;                  ///< for every candidate's run
+  lincov::LinCovOptions lincov;          ///< for every candidate's run
   std::string position_block = "rel.r";  ///< report block of the arrival position (LVLH, 3)
   /// Fly the options' shared flight once (up to the latest stop of every option's timeline at or
   /// before the earliest candidate burn, before which the timelines agree) and resume each option
@@ -184,7 +185,7 @@ std::optional<std::size_t> select_option(const std::vector<PlanOptionResult>& op
 /// @throws std::out_of_range if `position_block` is not a report block, std::invalid_argument if
 ///   it has not 3 components
 /// @throws core::InputError (key `planning.maneuver`) if no key time is at `arrival_t_s`
-PlanOptionResult option_figures(const PlanCandidate& candidate, const LinCovResults& lincov,
+PlanOptionResult option_figures(const PlanCandidate& candidate, const lincov::LinCovResults& lincov,
                                 const std::string& maneuver, double arrival_t_s,
                                 const std::string& position_block, double requirement_sigma3_m,
                                 const std::filesystem::path& scenario_file);
@@ -202,7 +203,7 @@ std::optional<double> plan_branch_time(const std::vector<PlanCandidate>& candida
 /// set of options that still agree shares its flight again up to its own branch time, down to
 /// one option (PlanResult::branch_points_s).
 /// @throws core::InputError if the scenario has no `[planning]` or no key time at the arrival;
-///   what the factory and run_lincov() throw passes through.
+///   what the factory and lincov::run_lincov() throw passes through.
 PlanResult run_plan(const core::Scenario& scenario, const SystemFactory& factory,
                     const PlanOptions& options = {});
 
@@ -215,4 +216,4 @@ nlohmann::ordered_json plan_json(const PlanResult& plan);
 /// The table `plan` prints: one row per option, then the selection.
 std::string plan_table(const PlanResult& plan);
 
-}  // namespace lincov_mc::lincov
+}  // namespace lincov_mc::studies

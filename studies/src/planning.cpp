@@ -1,4 +1,4 @@
-#include "lincov_mc/lincov/planning.hpp"
+#include "lincov_mc/studies/planning.hpp"
 
 #include <fmt/format.h>
 
@@ -16,7 +16,7 @@
 #include "lincov_mc/core/input_error.hpp"
 #include "lincov_mc/core/time_tolerance.hpp"
 
-namespace lincov_mc::lincov {
+namespace lincov_mc::studies {
 
 namespace {
 
@@ -43,7 +43,7 @@ const core::Planning& planning_of(const core::Scenario& scenario) {
 }
 
 /// The first key time at `t_s`, in event order (before any maneuver at that time); null if none.
-const core::KeyTimeResult* first_key_time_at(const LinCovResults& lincov, double t_s) {
+const core::KeyTimeResult* first_key_time_at(const lincov::LinCovResults& lincov, double t_s) {
   for (const core::KeyTimeResult& k : lincov.key_times) {
     if (std::abs(k.t_s - t_s) <= core::kTimeTolerance_s * std::max(1.0, std::abs(t_s))) return &k;
   }
@@ -132,7 +132,7 @@ std::optional<std::size_t> select_option(const std::vector<PlanOptionResult>& op
   return best;
 }
 
-PlanOptionResult option_figures(const PlanCandidate& candidate, const LinCovResults& lincov,
+PlanOptionResult option_figures(const PlanCandidate& candidate, const lincov::LinCovResults& lincov,
                                 const std::string& maneuver, double arrival_t_s,
                                 const std::string& position_block, double requirement_sigma3_m,
                                 const std::filesystem::path& scenario_file) {
@@ -191,7 +191,7 @@ PlanOptionResult option_figures(const PlanCandidate& candidate, const LinCovResu
   o.meets_requirement = meets_requirement(o.arrival_sigma3_m, requirement_sigma3_m);
   if (!lincov.second_order.key_times.empty()) {
     PlanValidity v;
-    if (const ValidityEvent* e = largest_before(lincov.validity, arrival_t_s)) {
+    if (const lincov::ValidityEvent* e = largest_before(lincov.validity, arrival_t_s)) {
       v.max_index = e->max_index;
       v.event = e->name;
       v.event_t_s = e->t_s;
@@ -233,10 +233,10 @@ namespace {
 /// thread of its own (std::async), the last on the caller's, so the tree's branches use both
 /// cores. Every run is the same computation as alone, whatever thread it is on: the results and
 /// the order of `branch_points_s` do not depend on the scheduling.
-void split_and_run(const std::vector<std::size_t>& group, const LinCovCheckpoint& from,
+void split_and_run(const std::vector<std::size_t>& group, const lincov::LinCovCheckpoint& from,
                    const std::vector<PlanCandidate>& candidates,
                    const std::vector<const core::ClosedLoopSystem*>& systems,
-                   std::vector<std::optional<LinCovResults>>& runs,
+                   std::vector<std::optional<lincov::LinCovResults>>& runs,
                    std::vector<double>& branch_points_s) {
   std::vector<bool> placed(group.size(), false);
   std::vector<std::vector<std::size_t>> sets;
@@ -266,7 +266,7 @@ void split_and_run(const std::vector<std::size_t>& group, const LinCovCheckpoint
       t = plan_branch_time(set_candidates, set_systems, why);
     }
     if (!t || *t <= from.t_s()) {
-      for (const std::size_t i : set) runs[i] = resume_lincov(from, *systems[i]);
+      for (const std::size_t i : set) runs[i] = lincov::resume_lincov(from, *systems[i]);
       return;
     }
     points.push_back(*t);
@@ -350,10 +350,10 @@ PlanResult run_plan(const core::Scenario& scenario, const SystemFactory& factory
   } else {
     plan.branching = "full runs: branching switched off";
   }
-  std::vector<std::optional<LinCovResults>> runs(candidates.size());
+  std::vector<std::optional<lincov::LinCovResults>> runs(candidates.size());
   if (plan.branched_at_s) {
-    const LinCovCheckpoint shared =
-        run_lincov_until(*views.front(), *plan.branched_at_s, options.lincov);
+    const lincov::LinCovCheckpoint shared =
+        lincov::run_lincov_until(*views.front(), *plan.branched_at_s, options.lincov);
     plan.branch_points_s.push_back(*plan.branched_at_s);
     std::vector<std::size_t> all(candidates.size());
     for (std::size_t i = 0; i < all.size(); ++i) all[i] = i;
@@ -368,7 +368,7 @@ PlanResult run_plan(const core::Scenario& scenario, const SystemFactory& factory
     }
   } else {
     for (std::size_t i = 0; i < candidates.size(); ++i) {
-      runs[i] = run_lincov(*views[i], options.lincov);
+      runs[i] = lincov::run_lincov(*views[i], options.lincov);
     }
   }
   for (std::size_t i = 0; i < candidates.size(); ++i) {
@@ -507,4 +507,4 @@ std::string plan_table(const PlanResult& plan) {
   return t.str();
 }
 
-}  // namespace lincov_mc::lincov
+}  // namespace lincov_mc::studies
