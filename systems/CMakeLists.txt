@@ -9,6 +9,7 @@ lincov_mc_add_layer(systems
     src/rendezvous_scenario.cpp
     src/event_timeline.cpp
     src/registry.cpp
+    src/error_scaling.cpp
   DEPS
     lincov_mc::truth
     lincov_mc::flight)

@@ -15,6 +15,7 @@
 #include <utility>
 
 #include "lincov_mc/core/cw.hpp"
+#include "lincov_mc/core/scenario_error_keys.hpp"
 #include "lincov_mc/core/text_escape.hpp"
 #include "lincov_mc/core/units.hpp"
 
@@ -1675,6 +1676,27 @@ std::vector<std::string> scenario_keys(std::string_view system) {
     add_keys(std::string(s->path), s->keys);
   }
   add_keys("", schema::root_keys());
+  return out;
+}
+
+std::vector<ErrorKey> scenario_error_keys(std::string_view system) {
+  const schema::SystemDef* sys = schema::find_system(system);
+  if (sys == nullptr) {
+    throw std::invalid_argument(fmt::format("scenario_error_keys: unknown system '{}'", system));
+  }
+  std::vector<ErrorKey> out;
+  for (const schema::SectionUse& u : sys->sections) {
+    const schema::SectionDef* s = schema::find_section(u.path, u.variant);
+    for (const schema::KeySpec& k : s->keys) {
+      if (k.error_power > 0) {
+        out.push_back(ErrorKey{.key = std::string(s->path) + "." + std::string(k.name),
+                               .power = k.error_power,
+                               .hi = k.hi,
+                               .required = k.required,
+                               .components = k.type == schema::Type::kVec3 ? 3 : 1});
+      }
+    }
+  }
   return out;
 }
 

@@ -123,49 +123,6 @@ flight::ProximityTrajectoryPoint proximity_path(const RendezvousProximityOptions
   return d;
 }
 
-RendezvousOptions scale_errors(RendezvousOptions o, double k) {
-  truth::RendezvousTruthOptions& t = o.truth;
-  for (truth::RendezvousVehicle* v : {&t.object, &t.chaser}) {
-    v->accel_psd_m2_per_s3 *= k * k;
-    v->torque_psd_n2_m2_s *= k * k;
-    for (truth::MarkovStats* m : {&v->b_cd, &v->b_area, &v->f_cp, &v->eps_cp, &v->b_cp}) {
-      m->sigma *= k;
-    }
-  }
-  for (truth::MarkovStats* m :
-       {&t.atm_b_hs, &t.atm_b_rho0, &t.gyro_f, &t.gyro_eps, &t.gyro_b, &t.starcam_eps, &t.optrk_eps,
-        &t.torque_f, &t.torque_eps, &t.torque_b, &t.dv_f, &t.dv_eps, &t.dv_b}) {
-    m->sigma *= k;
-  }
-  t.starcam_noise_sigma_rad *= k;
-  t.camera_noise_sigma_rad *= k;
-  t.feature_knowledge_sigma_m *= k;
-  t.gyro_arw_psd_rad2_per_s *= k * k;
-  t.wheel_noise_psd_n2_m2_s *= k * k;
-  t.dv_noise_sigma_m_per_s *= k;
-  flight::RendezvousNavParams& n = o.nav;
-  for (double& s : n.sigma) s *= k;
-  n.psd_grav *= k * k;
-  n.psd_aero_o *= k * k;
-  n.psd_aero_c *= k * k;
-  n.psd_torque_o *= k * k;
-  n.psd_gyro_arw *= k * k;
-  n.sigma_starcam_rad *= k;
-  n.sigma_optrk *= k;
-  n.sigma_dv_quant *= k;
-  for (RendezvousInitialSigma* s : {&o.dispersion, &o.knowledge}) {
-    s->object_r_m *= k;
-    s->object_v_m_per_s *= k;
-    s->rel_r_m *= k;
-    s->rel_v_m_per_s *= k;
-    s->object_theta_rad *= k;
-    s->object_w_rad_per_s *= k;
-    s->chaser_theta_rad *= k;
-    s->chaser_w_rad_per_s *= k;
-  }
-  return o;
-}
-
 namespace {
 truth::RendezvousTruthOptions with_aero(truth::RendezvousTruthOptions t, bool aero) {
   t.aerodynamics = aero;

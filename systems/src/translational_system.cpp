@@ -94,26 +94,6 @@ TranslationalOptions translational_example_a_options() {
   return o;
 }
 
-TranslationalOptions scale_errors(TranslationalOptions o, double k) {
-  o.sigma_rel_r_m *= k;
-  o.sigma_rel_v_m_per_s *= k;
-  o.sigma_object_r_m *= k;
-  o.sigma_object_v_m_per_s *= k;
-  o.sigma_knowledge_r_m *= k;
-  o.sigma_knowledge_v_m_per_s *= k;
-  o.accel_psd_per_vehicle *= k * k;
-  o.filter_accel_psd_rel *= k * k;
-  o.sigma_dv_scale *= k;
-  o.sigma_dv_misalign_rad *= k;
-  o.sigma_dv_bias_m_per_s *= k;
-  o.sigma_dv_noise_m_per_s *= k;
-  o.sigma_range_noise_m *= k;
-  o.sigma_range_bias_m *= k;
-  o.sigma_angle_noise *= k;
-  o.sigma_angle_bias *= k;
-  return o;
-}
-
 namespace {
 
 /// One error-source group: its name and how its truth inputs are zeroed.

@@ -89,3 +89,12 @@ lincov_mc_add_test(systems_budget_test
     lincov_mc::systems
     lincov_mc::lincov
   SLOW "Budget.*Example*")
+
+# --error-scale from each system's table of error fields: every error key of the schema claimed,
+# each claim what the key fills, scaling the options = scaling the file (bit-identical at K = 0.5).
+lincov_mc_add_test(systems_error_scaling_test
+  SOURCES
+    error_scaling_test.cpp
+  DEPS
+    lincov_mc::systems
+    lincov_mc::lincov)
