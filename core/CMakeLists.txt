@@ -16,6 +16,7 @@ lincov_mc_add_layer(core
     src/state_layout.cpp
     src/jacobian_check.cpp
     src/scenario.cpp
+    src/schema.cpp
     src/scenario_schema.cpp
     src/closed_loop.cpp
     src/discretization.cpp

@@ -1,4 +1,4 @@
-// The campaign file reader (campaign_file.hpp), on the scenario reader's TableReader.
+// The campaign file reader (campaign_file.hpp), on the generic reader of schema.hpp.
 
 #include "lincov_mc/core/campaign_file.hpp"
 
@@ -10,7 +10,7 @@
 #include <iterator>
 #include <set>
 
-#include "scenario_schema.hpp"
+#include "lincov_mc/core/schema.hpp"
 
 namespace lincov_mc::core {
 
