@@ -41,7 +41,7 @@
 #include <vector>
 
 #include "lincov_mc/core/closed_loop_system.hpp"
-#include "lincov_mc/core/scenario.hpp"
+#include "lincov_mc/core/flight_modes.hpp"
 #include "lincov_mc/flight/measurement_update.hpp"
 #include "lincov_mc/flight/nav_map.hpp"
 #include "lincov_mc/flight/rendezvous_control.hpp"

@@ -15,7 +15,7 @@
 #include <vector>
 
 #include "lincov_mc/core/closed_loop_system.hpp"
-#include "lincov_mc/core/scenario.hpp"
+#include "lincov_mc/core/flight_modes.hpp"
 #include "lincov_mc/flight/measurement_update.hpp"
 #include "lincov_mc/flight/translational_nav.hpp"
 #include "lincov_mc/truth/translational.hpp"
