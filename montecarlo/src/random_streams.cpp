@@ -82,21 +82,51 @@ Eigen::VectorXd SampleDraws::normal(int stream, int n) {
 
 void SampleDraws::normal_into(int stream, Eigen::Ref<Eigen::VectorXd> out) {
   check_stream(stream);
+  fill_normals(stream, out, nullptr);
+}
+
+void SampleDraws::normal_into_needed(int stream, Eigen::Ref<Eigen::VectorXd> out,
+                                     const std::vector<char>& needed) {
+  check_stream(stream);
+  if (static_cast<Eigen::Index>(needed.size()) != out.size()) {
+    throw std::invalid_argument("normal_into_needed(): needed has " +
+                                std::to_string(needed.size()) + " entries, expected " +
+                                std::to_string(out.size()));
+  }
+  fill_normals(stream, out, &needed);
+}
+
+void SampleDraws::fill_normals(int stream, Eigen::Ref<Eigen::VectorXd> out,
+                               const std::vector<char>* needed) {
   Stream& st = normals_[stream];
   const Eigen::Index n = out.size();
-  // Block by block: the rest of the block held, then whole blocks (the same draws as one at a
-  // time).
+  // Block by block (the same draws as one at a time); within a block only the Box–Muller pairs
+  // that hold a needed draw are transformed, each once.
   Eigen::Index i = 0;
   while (i < n) {
     const std::uint64_t block = st.next / 4;
     if (block != st.block) {
-      st.values = normal_block(seed_, sample_, stream, block);
+      st.words = philox_block(seed_, sample_, stream, kKindNormal, block);
       st.block = block;
+      st.pairs = 0;
     }
     const auto k0 = static_cast<Eigen::Index>(st.next % 4);
     const Eigen::Index take = std::min<Eigen::Index>(n - i, 4 - k0);
-    for (Eigen::Index j = 0; j < take; ++j)
-      out(i + j) = st.values[static_cast<std::size_t>(k0 + j)];
+    for (Eigen::Index j = 0; j < take; ++j) {
+      const Eigen::Index at = i + j;
+      if (needed != nullptr && (*needed)[static_cast<std::size_t>(at)] == 0) {
+        out(at) = 0.0;
+        continue;
+      }
+      const auto k = static_cast<std::size_t>(k0 + j);
+      const std::size_t pair = k / 2;
+      if ((st.pairs & (1u << pair)) == 0) {
+        box_muller(st.words[2 * pair], st.words[2 * pair + 1], st.values[2 * pair],
+                   st.values[2 * pair + 1]);
+        st.pairs |= 1u << pair;
+      }
+      out(at) = st.values[k];
+    }
     i += take;
     st.next += static_cast<std::uint64_t>(take);
   }

@@ -9,6 +9,7 @@
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
+#include <vector>
 
 #include "lincov_mc/core/closed_loop_driver.hpp"
 #include "lincov_mc/core/frames.hpp"
@@ -539,6 +540,9 @@ namespace {
 struct PropagateBuffers {
   VectorXd x_hat_lin, w_zero, x0, xs, tangent, k1, k2, k3, k4, x, noise, dx, x_g, x_hat_next;
   VectorXd markov_gain;  ///< √(−σ² expm1(−2h/τ)) per parameter, for markov_gain_of at h
+  /// Process draws read per step: the 24 white-noise draws and the Markov parameters' (a random
+  /// constant's draw is skipped: drawn by index, so the others keep theirs).
+  std::vector<char> noise_needed;
   const void* markov_gain_of = nullptr;  ///< the system (instance_id_) the gains are for
   std::uint64_t markov_gain_id = 0;
   double markov_gain_h = -1.0;
@@ -576,6 +580,10 @@ void RendezvousSystem::propagate(core::ClosedLoopState& s, double t_end_s,
       b.markov_gain(i) =
           std::isinf(tau(i)) ? 0.0 : std::sqrt(-sig(i) * sig(i) * std::expm1(-2.0 * h / tau(i)));
     }
+    b.noise_needed.assign(static_cast<std::size_t>(24 + n_p), 1);
+    for (int i = 0; i < n_p; ++i) {
+      if (std::isinf(tau(i))) b.noise_needed[static_cast<std::size_t>(24 + i)] = 0;
+    }
     b.markov_gain_h = h;
     b.markov_gain_of = this;
     b.markov_gain_id = instance_id_;
@@ -604,7 +612,7 @@ void RendezvousSystem::propagate(core::ClosedLoopState& s, double t_end_s,
       // White accelerations and torques as double integrators (exact discrete covariance
       // S [[h³/3, h²/2], [h²/2, h]]); Markov parameters by their exact discrete noise.
       b.noise.resize(24 + n_p);
-      draws->normal_into(kStreamProcess, b.noise);
+      draws->normal_into_needed(kStreamProcess, b.noise, b.noise_needed);
       const VectorXd& n = b.noise;
       b.dx.setZero(layout.error_size());
       VectorXd& dx = b.dx;

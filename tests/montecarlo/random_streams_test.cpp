@@ -91,6 +91,32 @@ TEST(RandomStreams, DrawIsAPureFunctionOfSeedSampleStreamIndex) {
   Eigen::VectorXd via_default(37);
   w.core::RandomDraws::normal_into(2, via_default);
   EXPECT_TRUE(via_default == za);
+  // normal_into_needed() (the process noise, whose random constants' draws are unused): every
+  // needed draw equal to normal_into()'s at its index, the others 0, the stream advanced alike,
+  // with chunks that start at every offset of a block and pairs of a block needed in part, whole
+  // or not at all; the draws after it unmoved.
+  SampleDraws e(kSeed, 3);
+  std::vector<char> needed(37, 0);
+  for (const int k : {0, 3, 4, 5, 9, 10, 11, 17, 22, 23, 30, 36})
+    needed[static_cast<std::size_t>(k)] = 1;
+  Eigen::VectorXd sel = Eigen::VectorXd::Constant(37, 99.0);
+  const std::vector<char> first(needed.begin(), needed.begin() + 5);
+  const std::vector<char> second(needed.begin() + 5, needed.begin() + 13);
+  const std::vector<char> rest(needed.begin() + 13, needed.end());
+  e.normal_into_needed(2, sel.segment(0, 5), first);
+  e.normal_into_needed(2, sel.segment(5, 8), second);
+  e.normal_into_needed(2, sel.segment(13, 24), rest);
+  EXPECT_EQ(e.normals_used(2), 37u);
+  for (int k = 0; k < 37; ++k) {
+    EXPECT_EQ(sel(k), needed[static_cast<std::size_t>(k)] != 0 ? za(k) : 0.0) << "draw " << k;
+  }
+  EXPECT_EQ(e.normal(2, 1)(0), normal_draw(kSeed, 3, 2, 37));
+  EXPECT_THROW(e.normal_into_needed(2, sel.segment(0, 3), first), std::invalid_argument);
+  // The interface's default draws them all.
+  Eigen::VectorXd default_needed(5);
+  w.inner = SampleDraws(kSeed, 3);
+  w.core::RandomDraws::normal_into_needed(2, default_needed, first);
+  EXPECT_TRUE(default_needed == za.head(5));
   // Different sample, seed or stream: different draws.
   EXPECT_NE(normal_draw(kSeed, 4, 2, 0), za(0));
   EXPECT_NE(normal_draw(kSeed + 1, 3, 2, 0), za(0));

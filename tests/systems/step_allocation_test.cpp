@@ -122,6 +122,50 @@ TEST(StepAllocation, ExampleAPropagateAllocatesNothingPerIntegrationStep) {
   EXPECT_GT(twenty, 0) << "the P̂ step allocates: a count of zero means the counter is broken";
 }
 
+// A whole dispersed sample of Example A as the Monte Carlo flies it (core::fly(): every
+// integration step, P̂ step, star and optical camera update and burn, 1900 s), with the
+// scenario's 0.1-s integration step and with 0.05 s: twice the integration steps, the same
+// events, so the same allocations if no integration step allocates. The events' own (each
+// measurement update and P̂ step builds its matrices) are counted and printed.
+TEST(StepAllocation, ExampleAWholeSampleAllocatesNothingPerIntegrationStep) {
+  const RendezvousOptions options = example_a();
+  RendezvousOptions finer = options;
+  finer.control_step_s = 0.05;
+  const RendezvousSystem sys(options);
+  const RendezvousSystem sys_finer(finer);
+  struct Counter final : core::FlightObserver {
+    long steps = 0;
+    long events = 0;
+    void after_step(const core::ClosedLoopState&, double) override { ++steps; }
+    void after_measurement(const core::ClosedLoopState&, int) override { ++events; }
+    void after_maneuver(const core::ClosedLoopState&, int, const core::ManeuverResult&) override {
+      ++events;
+    }
+  };
+  const auto allocations_of = [](const RendezvousSystem& system, Counter& counter) {
+    montecarlo::SampleDraws draws(7, 3);
+    core::ClosedLoopState warm = system.reference_initial_state();
+    system.propagate(warm, 2.0, &draws);  // sizes this thread's step buffers
+    montecarlo::SampleDraws sample(7, 3);
+    core::ClosedLoopState s = system.reference_initial_state();
+    const long n = allocations_in([&] { core::fly(system, s, &sample, counter); });
+    EXPECT_TRUE(s.x.allFinite());
+    return n;
+  };
+  Counter c;
+  Counter c_finer;
+  const long coarse = allocations_of(sys, c);
+  const long fine = allocations_of(sys_finer, c_finer);
+  std::printf(
+      "allocations of a whole sample: %ld at 0.1 s, %ld at 0.05 s (%ld covariance steps, %ld "
+      "measurement updates and burns)\n",
+      coarse, fine, c.steps, c.events);
+  ASSERT_EQ(c.steps, c_finer.steps);
+  ASSERT_EQ(c.events, c_finer.events);
+  EXPECT_EQ(fine, coarse) << "the sample loop allocates per integration step";
+  EXPECT_GT(coarse, 0) << "the events allocate: a count of zero means the counter is broken";
+}
+
 #endif
 
 }  // namespace

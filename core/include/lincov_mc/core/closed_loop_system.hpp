@@ -91,6 +91,15 @@ class RandomDraws {
   virtual void normal_into(int stream, Eigen::Ref<Eigen::VectorXd> out) {
     out = normal(stream, static_cast<int>(out.size()));
   }
+  /// normal_into() for a caller that reads only the entries i with `needed[i] != 0` (needed has
+  /// out.size() entries): the stream advances by out.size() draws all the same, so every draw
+  /// keeps its index and value, and an implementation may skip computing the others (it sets them
+  /// to 0). This default draws them all.
+  virtual void normal_into_needed(int stream, Eigen::Ref<Eigen::VectorXd> out,
+                                  const std::vector<char>& needed) {
+    (void)needed;
+    normal_into(stream, out);
+  }
 };
 
 /// Result of one impulsive maneuver in the Monte Carlo (and on the reference).

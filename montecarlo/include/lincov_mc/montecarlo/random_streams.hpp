@@ -25,6 +25,7 @@
 #include <array>
 #include <cstdint>
 #include <map>
+#include <vector>
 
 #include "lincov_mc/core/closed_loop_system.hpp"
 
@@ -58,6 +59,11 @@ class SampleDraws final : public core::RandomDraws {
   /// normal(stream, out.size()) into `out`, with no heap allocation once the stream exists.
   /// @throws std::invalid_argument if stream < 0.
   void normal_into(int stream, Eigen::Ref<Eigen::VectorXd> out) override;
+  /// normal_into() computing only the Box–Muller pairs that hold a needed draw (the others are
+  /// set to 0; the stream advances by out.size()).
+  /// @throws std::invalid_argument if stream < 0 or needed.size() != out.size().
+  void normal_into_needed(int stream, Eigen::Ref<Eigen::VectorXd> out,
+                          const std::vector<char>& needed) override;
 
   /// The next `n` uniform draws in (0, 1] of `stream` (a sequence separate from the normals).
   /// @throws std::invalid_argument if stream < 0 or n < 0.
@@ -72,9 +78,12 @@ class SampleDraws final : public core::RandomDraws {
  private:
   struct Stream {
     std::uint64_t next = 0;                   ///< next draw index
-    std::uint64_t block = ~std::uint64_t{0};  ///< block held in `values`
+    std::uint64_t block = ~std::uint64_t{0};  ///< block held in `words` and `values`
+    std::array<std::uint64_t, 4> words{};     ///< the block's Philox output (normals)
+    unsigned pairs = 0;                       ///< normals: bit p set = values[2p], [2p+1] computed
     std::array<double, 4> values{};
   };
+  void fill_normals(int stream, Eigen::Ref<Eigen::VectorXd> out, const std::vector<char>* needed);
   std::uint64_t seed_;
   std::uint64_t sample_;
   std::map<int, Stream> normals_;

@@ -134,14 +134,22 @@ Mat3N<T, AeroParams<T>::kSize> center_of_pressure_jacobian(const AeroParams<T>& 
   return J_rcp_paero;
 }
 
+/// Aerodynamic torque (Eq. 66) from the drag force F_i = drag_force_i() and T_b_i = T(q_b_i),
+/// both already formed (the truth rate needs F_i for the acceleration too) [N m].
+template <typename T>
+Vec3<T> aero_torque_b(const Vec3<T>& force_i, const Mat3<T>& T_b_i, const AeroParams<T>& p_aero,
+                      const AeroModel& aero) {
+  const Vec3<T> force_b = T_b_i * force_i;
+  return center_of_pressure_b(p_aero, aero).cross(force_b);
+}
+
 /// Aerodynamic torque about the centre of mass, body frame (Eq. 66) [N m].
 template <typename T>
 Vec3<T> aero_torque_b(const Vec3<T>& r_i, const Vec3<T>& v_i, const Quat<T>& q_b_i,
                       const AeroParams<T>& p_aero, const AtmosphereParams<T>& p_atm,
                       const AeroModel& aero, const AtmosphereModel& atm) {
-  const Vec3<T> force_b =
-      core::quat_to_dcm(q_b_i) * drag_force_i(r_i, v_i, p_aero, p_atm, aero, atm);
-  return center_of_pressure_b(p_aero, aero).cross(force_b);
+  return aero_torque_b(drag_force_i(r_i, v_i, p_aero, p_atm, aero, atm),
+                       Mat3<T>(core::quat_to_dcm(q_b_i)), p_aero, aero);
 }
 
 /// Jacobians of aero_torque_b() in error coordinates (q_b_i = δq(δθ) ⊗ q̄_b_i).

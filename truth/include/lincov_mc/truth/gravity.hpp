@@ -28,14 +28,21 @@ using core::kEarthRadius;
 /// @param inertia_b inertia about the centre of mass, body frame [kg m²]
 /// @param mu gravitational parameter [m³/s²]
 template <typename T>
-Vec3<T> gravity_gradient_torque_b(const Vec3<T>& r_i, const Quat<T>& q_b_i,
+Vec3<T> gravity_gradient_torque_b(const Vec3<T>& r_i, const Mat3<T>& T_b_i,
                                   const Eigen::Matrix3d& inertia_b, double mu) {
   using std::sqrt;
-  const Vec3<T> r_b = core::quat_to_dcm(q_b_i) * r_i;
+  const Vec3<T> r_b = T_b_i * r_i;
   const T r2 = r_i.squaredNorm();
   const T r5 = r2 * r2 * sqrt(r2);
   const Vec3<T> i_r = inertia_b.cast<T>() * r_b;
   return (T(3) * mu / r5) * r_b.cross(i_r);
+}
+
+/// gravity_gradient_torque_b() with T_b_i = T(q_b_i) formed here.
+template <typename T>
+Vec3<T> gravity_gradient_torque_b(const Vec3<T>& r_i, const Quat<T>& q_b_i,
+                                  const Eigen::Matrix3d& inertia_b, double mu) {
+  return gravity_gradient_torque_b(r_i, Mat3<T>(core::quat_to_dcm(q_b_i)), inertia_b, mu);
 }
 
 /// Jacobians of gravity_gradient_torque_b() in error coordinates.

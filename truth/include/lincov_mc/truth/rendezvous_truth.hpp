@@ -238,14 +238,16 @@ void RendezvousTruth::rate_tangent_into(const VecX<T>& x, const Vec3<T>& torque_
     const Vec3<T> omega = x.template segment<3>(B.w);
     Vec3<T> accel = gravity_accel_i(r, m.gravity) + Vec3<T>(w.template segment<3>(B.wa));  // (48)
     Vec3<T> torque = w.template segment<3>(B.wt);
+    // T_b_i and the drag force are formed once and shared by the force and the torques.
+    const Mat3<T> T_b_i = core::quat_to_dcm(q);
     if (m.aerodynamics) {
       const AeroParams<T> p_aero = AeroParams<T>::from_vector(x.template segment<11>(B.aero));
-      accel +=
-          drag_force_i(r, v, p_aero, p_atm, B.vehicle->aero, m.atmosphere) / T(B.vehicle->mass_kg);
-      torque += aero_torque_b(r, v, q, p_aero, p_atm, B.vehicle->aero, m.atmosphere);  // (66)
+      const Vec3<T> force_i = drag_force_i(r, v, p_aero, p_atm, B.vehicle->aero, m.atmosphere);
+      accel += force_i / T(B.vehicle->mass_kg);
+      torque += aero_torque_b(force_i, T_b_i, p_aero, B.vehicle->aero);  // (66)
     }
     if (m.gravity_gradient_torque) {
-      torque += gravity_gradient_torque_b(r, q, B.vehicle->inertia_kg_m2, m.gravity.mu);
+      torque += gravity_gradient_torque_b(r, T_b_i, B.vehicle->inertia_kg_m2, m.gravity.mu);
     }
     if (b == 1) {  // (54): wheel torque (70)
       torque += wheel_torque_c(torque_com_c,
@@ -254,7 +256,8 @@ void RendezvousTruth::rate_tangent_into(const VecX<T>& x, const Vec3<T>& torque_
     xd.template segment<3>(B.er) = v;      // (47, 51)
     xd.template segment<3>(B.ev) = accel;  // (48, 52)
     xd.template segment<3>(B.eq) = omega;  // (49, 53)
-    xd.template segment<3>(B.ew) = euler_rate_b(omega, B.vehicle->inertia_kg_m2, torque);  // (50)
+    xd.template segment<3>(B.ew) =
+        euler_rate_b(omega, B.vehicle->inertia_kg_m2, *B.inv_inertia, torque);  // (50)
   }
   const int n_p = parameter_count();
   for (int i = 0; i < n_p; ++i) {  // (56)

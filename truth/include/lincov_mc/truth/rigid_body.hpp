@@ -15,13 +15,21 @@ namespace lincov_mc::truth {
 ///   ω̇_b = I_b⁻¹ [T_b − ω_b × I_b ω_b].
 /// @param omega_b angular velocity of the body w.r.t. inertial, body frame [rad/s]
 /// @param inertia_b inertia about the centre of mass, body frame [kg m²]
+/// @param inertia_inv_b its inverse I_b⁻¹ (constant: callers on a step loop keep it) [1/(kg m²)]
 /// @param torque_b total external torque, body frame [N m]
 template <typename T>
 Vec3<T> euler_rate_b(const Vec3<T>& omega_b, const Eigen::Matrix3d& inertia_b,
-                     const Vec3<T>& torque_b) {
+                     const Eigen::Matrix3d& inertia_inv_b, const Vec3<T>& torque_b) {
   const Mat3<T> inertia = inertia_b.cast<T>();
   const Vec3<T> rhs = torque_b - omega_b.cross(Vec3<T>(inertia * omega_b));
-  return Mat3<T>(inertia_b.inverse().cast<T>()) * rhs;
+  return Mat3<T>(inertia_inv_b.cast<T>()) * rhs;
+}
+
+/// euler_rate_b() with I_b⁻¹ = inertia_b.inverse() formed here.
+template <typename T>
+Vec3<T> euler_rate_b(const Vec3<T>& omega_b, const Eigen::Matrix3d& inertia_b,
+                     const Vec3<T>& torque_b) {
+  return euler_rate_b(omega_b, inertia_b, Eigen::Matrix3d(inertia_b.inverse()), torque_b);
 }
 
 /// Jacobians of euler_rate_b().
