@@ -12,6 +12,7 @@
 #include "lincov_mc/core/eigen_json.hpp"
 #include "lincov_mc/core/statistic.hpp"
 #include "lincov_mc/core/time_tolerance.hpp"
+#include "lincov_mc/lincov/predicted_ratio.hpp"
 
 namespace lincov_mc::lincov {
 
@@ -72,7 +73,7 @@ namespace {
 Eigen::VectorXd predicted_ratio(const Eigen::MatrixXd& C, const Eigen::MatrixXd& dC) {
   Eigen::VectorXd out(C.rows());
   for (Eigen::Index i = 0; i < C.rows(); ++i) {
-    out(i) = C(i, i) > 0.0 ? std::sqrt(std::max(1.0 + dC(i, i) / C(i, i), 0.0))
+    out(i) = C(i, i) > 0.0 ? predicted_sigma_ratio(C(i, i), dC(i, i))
                            : std::numeric_limits<double>::quiet_NaN();
   }
   return out;

@@ -15,6 +15,7 @@
 #include "lincov_mc/core/closed_loop_driver.hpp"
 #include "lincov_mc/core/input_error.hpp"
 #include "lincov_mc/core/time_tolerance.hpp"
+#include "lincov_mc/lincov/predicted_ratio.hpp"
 
 namespace lincov_mc::studies {
 
@@ -201,7 +202,7 @@ PlanOptionResult option_figures(const PlanCandidate& candidate, const lincov::Li
         lincov.second_order.key_times.at(k).stats.report_D_true, position_block);
     for (int i = 0; i < 3; ++i) {
       const double c = o.arrival_cov_m2(i, i);
-      v.arrival_predicted_ratio(i) = c > 0.0 ? std::sqrt(std::max(0.0, 1.0 + d_m2(i, i) / c)) : 1.0;
+      v.arrival_predicted_ratio(i) = c > 0.0 ? lincov::predicted_sigma_ratio(c, d_m2(i, i)) : 1.0;
     }
     v.arrival_sigma3_second_order_m = o.arrival_sigma3_m.cwiseProduct(v.arrival_predicted_ratio);
     for (std::size_t m = 0; m < lincov.maneuvers.size(); ++m) {
@@ -211,7 +212,7 @@ PlanOptionResult option_figures(const PlanCandidate& candidate, const lincov::Li
       for (Eigen::Index i = 0; i < c.rows(); ++i) {
         if (c(i, i) > 0.0) {
           v.midcourse_dv_predicted_ratio = std::max(
-              v.midcourse_dv_predicted_ratio, std::sqrt(std::max(0.0, 1.0 + d(i, i) / c(i, i))));
+              v.midcourse_dv_predicted_ratio, lincov::predicted_sigma_ratio(c(i, i), d(i, i)));
         }
       }
     }

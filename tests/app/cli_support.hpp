@@ -3,6 +3,7 @@
 // Running the real executable from a test: its exit status, stdout and stderr.
 
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <cstdlib>
 #include <filesystem>
@@ -25,10 +26,11 @@ inline std::string ReadAll(const std::filesystem::path& path) {
   return os.str();
 }
 
-/// A fresh, empty scratch folder.
+/// A fresh, empty scratch folder of this test process (its PID in the name: concurrent test runs
+/// on one machine never share one).
 inline std::filesystem::path Scratch(const std::string& name) {
-  const std::filesystem::path dir =
-      std::filesystem::temp_directory_path() / ("lincov_mc_cli_" + name);
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() /
+                                    ("lincov_mc_cli_" + name + "_" + std::to_string(::getpid()));
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
   return dir;

@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "gnuplot.hpp"
+#include "lincov_mc/lincov/predicted_ratio.hpp"
 
 namespace lincov_mc::validation::internal {
 namespace {
@@ -842,7 +843,7 @@ void predicted_rows_table(const ReportContext& ctx, FigureSink& sink) {
       const std::string name = static_cast<std::size_t>(i) < names.size()
                                    ? names[static_cast<std::size_t>(i)]
                                    : std::to_string(i);
-      rows.push_back({std::sqrt(std::max(0.0, 1.0 + dc(i, i) / c(i, i))), at, matrix + " " + name});
+      rows.push_back({lincov::predicted_sigma_ratio(c(i, i), dc(i, i)), at, matrix + " " + name});
     }
   };
   for (std::size_t k = 0; k < d->key_times.size(); ++k) {
