@@ -20,6 +20,7 @@
 #include "lincov_mc/core/provenance.hpp"
 #include "lincov_mc/core/scenario.hpp"
 #include "lincov_mc/montecarlo/run_folder.hpp"
+#include "lincov_mc/systems/registry.hpp"
 #include "lincov_mc/validation/campaign_report.hpp"
 #include "mpi_run.hpp"
 #include "outputs.hpp"
@@ -56,7 +57,7 @@ struct CheckedCase {
 std::vector<CheckedCase> check_cases(const core::Campaign& campaign) {
   std::vector<CheckedCase> out;
   for (const core::CampaignCase& c : campaign.cases) {
-    const core::Scenario s = core::load_scenario(c.scenario);
+    const core::Scenario s = systems::load_scenario(c.scenario);
     try {
       (void)check_error_scale(number_text(c.error_scale), s);
     } catch (const core::InputError& e) {

@@ -39,6 +39,7 @@
 #include "lincov_mc/montecarlo/replay.hpp"
 #include "lincov_mc/montecarlo/run_folder.hpp"
 #include "lincov_mc/montecarlo/sample_store.hpp"
+#include "lincov_mc/systems/registry.hpp"
 #include "lincov_mc/systems/rendezvous_scenario.hpp"
 #include "lincov_mc/systems/translational_system.hpp"
 #include "lincov_mc/truth/jacobian_checks.hpp"
@@ -59,6 +60,7 @@
 namespace {
 
 namespace core = lincov_mc::core;
+namespace systems = lincov_mc::systems;
 
 constexpr int kExitOk = 0;
 constexpr int kExitVerdictFailed = 1;
@@ -187,7 +189,7 @@ std::string failures_text(const lincov_mc::montecarlo::MonteCarloRun& run) {
 /// The scenario of a run: the file, with `--study-index`'s value of its [study] applied if given;
 /// `values` receives the checked numeric options.
 core::Scenario load_run_scenario(const RunOptions& o, RunValues& values) {
-  const core::Scenario scenario = core::load_scenario(o.scenario);
+  const core::Scenario scenario = systems::load_scenario(o.scenario);
   values = check_run_values(o, scenario);
   (void)parse_filter(o.filter);
   if (values.study_index < 0) return scenario;
@@ -200,7 +202,7 @@ lincov_mc::app::SystemRequest system_request(const RunOptions& o, const RunValue
 
 /// `lincov-mc validate SCENARIO`: checks the file fully and prints what it describes.
 int run_validate(const RunOptions& o) {
-  const core::Scenario scenario = core::load_scenario(o.scenario);
+  const core::Scenario scenario = systems::load_scenario(o.scenario);
   std::cout << core::describe(scenario);
   return kExitOk;
 }
@@ -604,7 +606,7 @@ namespace {
 int run_check_jacobians(const std::string& scenario_path, const std::string& points_text,
                         const std::string& seed_text, const std::string& json_path) {
   std::optional<core::Scenario> scenario;
-  if (!scenario_path.empty()) scenario = core::load_scenario(scenario_path);
+  if (!scenario_path.empty()) scenario = systems::load_scenario(scenario_path);
   const int points = static_cast<int>(lincov_mc::app::parse_integer(
       "--points", points_text, 1, lincov_mc::app::kMaxPoints, "a count of random points"));
   const std::uint64_t seed = lincov_mc::app::parse_seed("--seed", seed_text);
@@ -619,10 +621,8 @@ int run_check_jacobians(const std::string& scenario_path, const std::string& poi
     const lincov_mc::systems::TranslationalSystem translational;
     append(lincov_mc::app::check_system_jacobians(translational, translational.name(), points));
   } else {
-    if (scenario->info.system == core::SystemKind::kRendezvous6Dof) {
-      const lincov_mc::truth::RendezvousTruth model(
-          lincov_mc::systems::rendezvous_truth_options(*scenario));
-      append(lincov_mc::truth::check_rendezvous_truth_jacobians(model, points, seed));
+    if (const systems::SystemEntry* entry = systems::find_system(scenario->info.system_name)) {
+      append(entry->check_model_jacobians(*scenario, points, seed));
     }
     const std::vector<std::string> runnable = lincov_mc::app::buildable_systems();
     if (std::find(runnable.begin(), runnable.end(), scenario->info.system_name) != runnable.end()) {

@@ -10,6 +10,7 @@
 #include "lincov_mc/core/output_folder.hpp"
 #include "lincov_mc/core/scenario.hpp"
 #include "lincov_mc/studies/planning.hpp"
+#include "lincov_mc/systems/registry.hpp"
 #include "lincov_mc/validation/report.hpp"
 #include "outputs.hpp"
 #include "report_inputs.hpp"
@@ -48,7 +49,7 @@ validation::PlanSection plan_section(const studies::PlanResult& plan) {
 }  // namespace
 
 int run_plan_command(const PlanCommand& command) {
-  const core::Scenario scenario = core::load_scenario(command.scenario);
+  const core::Scenario scenario = systems::load_scenario(command.scenario);
   (void)studies::plan_candidates(scenario);  // a scenario without [planning]: bad input, now
   core::check_output_folder(command.out_dir, command.force);
   studies::PlanOptions options;

@@ -16,6 +16,7 @@
 #include "lincov_mc/core/input_error.hpp"
 #include "lincov_mc/core/text_escape.hpp"
 #include "lincov_mc/lincov/lincov_output.hpp"
+#include "lincov_mc/systems/registry.hpp"
 #include "lincov_mc/systems/rendezvous_system.hpp"
 #include "lincov_mc/validation/comparison.hpp"
 #include "lincov_mc/validation/report.hpp"
@@ -134,7 +135,7 @@ core::Scenario load_study_case(const std::filesystem::path& path, const core::Sc
   }
   const core::ScenarioOverride o{base.study->key,
                                  base.study->values[static_cast<std::size_t>(index)]};
-  return core::load_scenario(path, std::span<const core::ScenarioOverride>(&o, 1));
+  return systems::load_scenario(path, std::span<const core::ScenarioOverride>(&o, 1));
 }
 
 StudyResult run_lincov_study(const core::Scenario& scenario, const SystemRequest& request,

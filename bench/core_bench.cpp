@@ -11,6 +11,7 @@
 #include "lincov_mc/core/rotation.hpp"
 #include "lincov_mc/core/scenario.hpp"
 #include "lincov_mc/core/state_layout.hpp"
+#include "lincov_mc/systems/registry.hpp"
 
 namespace {
 
@@ -67,7 +68,7 @@ BENCHMARK(BM_AutodiffRotateVector);
 void BM_LoadScenarioExampleA(benchmark::State& state) {
   const std::string path = std::string(LINCOV_MC_SOURCE_DIR) + "/scenarios/example_a.toml";
   for (auto _ : state) {
-    benchmark::DoNotOptimize(lincov_mc::core::load_scenario(path));
+    benchmark::DoNotOptimize(lincov_mc::systems::load_scenario(path));
   }
 }
 BENCHMARK(BM_LoadScenarioExampleA);

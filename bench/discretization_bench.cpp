@@ -16,6 +16,7 @@
 #include "lincov_mc/core/discretization.hpp"
 #include "lincov_mc/core/scenario.hpp"
 #include "lincov_mc/lincov/lincov.hpp"
+#include "lincov_mc/systems/registry.hpp"
 #include "lincov_mc/systems/rendezvous_scenario.hpp"
 #include "lincov_mc/systems/rendezvous_system.hpp"
 
@@ -33,7 +34,7 @@ const Step& example_a_step() {
     lincov_mc::core::keep_freed_memory();
     namespace sys = lincov_mc::systems;
     const sys::RendezvousSystem system(
-        sys::rendezvous_options_from_scenario(lincov_mc::core::load_scenario(
+        sys::rendezvous_options_from_scenario(lincov_mc::systems::load_scenario(
             std::filesystem::path(LINCOV_MC_SOURCE_DIR) / "scenarios" / "example_a.toml")));
     struct Capture final : lincov_mc::lincov::StepObserver {
       Step s;

@@ -43,6 +43,7 @@
 #include "lincov_mc/lincov/lincov.hpp"
 #include "lincov_mc/montecarlo/monte_carlo.hpp"
 #include "lincov_mc/studies/planning.hpp"
+#include "lincov_mc/systems/registry.hpp"
 #include "lincov_mc/systems/rendezvous_scenario.hpp"
 #include "lincov_mc/systems/rendezvous_system.hpp"
 #include "lincov_mc/systems/translational_system.hpp"
@@ -126,7 +127,7 @@ int translational(long samples, int repeats, int threads) {
 
 int rendezvous(const std::string& file, long mc_samples, int repeats) {
   namespace sys = lincov_mc::systems;
-  const lincov_mc::core::Scenario scenario = lincov_mc::core::load_scenario(file);
+  const lincov_mc::core::Scenario scenario = lincov_mc::systems::load_scenario(file);
   const sys::RendezvousOptions base = sys::rendezvous_options_from_scenario(scenario);
   const sys::RendezvousSystem system(base);
   std::cout << scenario.info.name << " (" << file << ", filter "

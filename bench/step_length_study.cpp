@@ -28,6 +28,7 @@
 #include "lincov_mc/core/scenario.hpp"
 #include "lincov_mc/core/statistic.hpp"
 #include "lincov_mc/lincov/lincov.hpp"
+#include "lincov_mc/systems/registry.hpp"
 #include "lincov_mc/systems/rendezvous_scenario.hpp"
 
 namespace {
@@ -100,7 +101,7 @@ int main(int argc, char** argv) {
     if (std::strcmp(argv[i], "--scenario") == 0) file = argv[i + 1];
     if (std::strcmp(argv[i], "--runs") == 0) runs_text = argv[i + 1];
   }
-  const lincov_mc::core::Scenario scenario = lincov_mc::core::load_scenario(file);
+  const lincov_mc::core::Scenario scenario = lincov_mc::systems::load_scenario(file);
   const std::vector<Run> runs = parse_runs(runs_text);
   // The plan figures: the arrival position (first report block at the planned maneuver's
   // arrival) and every Δv.

@@ -11,4 +11,4 @@ set(LINCOV_MC_LAYER_DEPS_montecarlo "core")
 set(LINCOV_MC_LAYER_DEPS_lincov "core")
 set(LINCOV_MC_LAYER_DEPS_validation "core;montecarlo;lincov")
 # studies/: analyses that compose scenarios, systems and engines (the sweep); above the engines.
-set(LINCOV_MC_LAYER_DEPS_studies "core;lincov;validation")
+set(LINCOV_MC_LAYER_DEPS_studies "core;systems;lincov;validation")

@@ -9,6 +9,9 @@ lincov_mc_add_layer(systems
     src/rendezvous_scenario.cpp
     src/event_timeline.cpp
     src/registry.cpp
+    src/rendezvous_schema.cpp
+    src/translational_schema.cpp
+    src/section_io.cpp
     src/error_scaling.cpp
   DEPS
     lincov_mc::truth

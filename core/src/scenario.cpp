@@ -224,7 +224,7 @@ void apply_override(toml::table& root, const ScenarioOverride& o, const std::str
 // The section walk
 
 // Names of the sub-tables of `parent` that the system uses.
-std::vector<std::string> children_of(const schema::SystemDef& sys, std::string_view parent) {
+std::vector<std::string> children_of(const SystemSchema& sys, std::string_view parent) {
   std::vector<std::string> out;
   for (const schema::SectionUse& u : sys.sections) {
     const std::size_t dot = u.path.rfind('.');
@@ -235,20 +235,15 @@ std::vector<std::string> children_of(const schema::SystemDef& sys, std::string_v
   return out;
 }
 
-// A variant section (fewer keys than the shared definition of its path): a key that only the
-// shared definition has is rejected with the reason, before the reader's unknown-key check (which
+// A key the section refuses (SectionDef::refused: a key of this path in another system's or
+// core's definition) is rejected with the reason, before the reader's unknown-key check (which
 // would call it unknown). The first such key in file order.
-void reject_shared_only_keys(Context& ctx, const toml::table& table, const schema::SectionDef& def,
-                             const schema::SystemDef& sys) {
-  const schema::SectionDef* shared = schema::find_section(def.path);
-  if (shared == nullptr) return;
-  const auto in = [](std::span<const schema::KeySpec> keys, std::string_view name) {
-    return std::any_of(keys.begin(), keys.end(),
-                       [&](const schema::KeySpec& k) { return k.name == name; });
-  };
+void reject_refused_keys(Context& ctx, const toml::table& table, const schema::SectionDef& def,
+                         const SystemSchema& sys) {
+  if (def.refused.empty()) return;
   const toml::key* first = nullptr;
   for (const auto& [k, v] : table) {
-    if (in(def.keys, k.str()) || !in(shared->keys, k.str())) continue;
+    if (std::find(def.refused.begin(), def.refused.end(), k.str()) == def.refused.end()) continue;
     const auto& src = k.source().begin;
     if (first == nullptr || src.line < first->source().begin.line ||
         (src.line == first->source().begin.line && src.column < first->source().begin.column)) {
@@ -277,19 +272,9 @@ constexpr double kMaxIntegrationSteps = 1e7;
 constexpr double kMaxCovarianceSteps = 1e6;
 constexpr double kMaxOutputPoints = 1e5;
 
-// Bytes one output-grid point costs a run, and each kept Monte Carlo sample per point, measured
-// as the growth of the peak resident memory between output_interval_s = 10 and 1 (1710 more
-// points) of `lincov-mc montecarlo --samples N` for N = 4 and 20 (example_a.toml) and 5, 20 and
-// 40 (translational.toml): 63 KB + 4.3 KB·N and 36 KB + 1.9 KB·N per point; doubled for margin
-// (docs/scenarios.md, "Derived checks").
-struct PointCost {
-  double fixed_bytes;
-  double per_sample_bytes;
-};
-PointCost point_cost(const Scenario& s) {
-  if (s.info.system == SystemKind::kTranslational3Dof) return {72e3, 3.8e3};
-  return {126e3, 8.6e3};
-}
+// Bytes one output-grid point costs a run, and each kept Monte Carlo sample per point: each
+// system's SystemSchema::point_cost (docs/scenarios.md, "Derived checks").
+schema::PointCost point_cost(const Scenario& s) { return s.system_schema->point_cost; }
 
 void check_orbit(const Context& ctx, const Scenario& s) {
   const Orbit& o = s.orbit;
@@ -316,8 +301,8 @@ void check_orbit(const Context& ctx, const Scenario& s) {
 // The exponential atmosphere ρ0·exp(−(h − h0)/H) at the orbit's altitude stays within the
 // range of ρ0 (a reference altitude far above the orbit would overflow it).
 void check_atmosphere(const Context& ctx, const Scenario& s) {
-  if (s.info.system != SystemKind::kRendezvous6Dof) return;
-  const Atmosphere& a = s.environment.atmosphere;
+  if (!s.environment.atmosphere) return;
+  const Atmosphere& a = *s.environment.atmosphere;
   const double exponent = (a.reference_altitude_m - s.orbit.altitude_m) / a.scale_height_m;
   const double rho = a.reference_density_kg_per_m3 * std::exp(exponent);
   if (!(rho <= 2.0)) {
@@ -342,9 +327,7 @@ void check_sizes(const Context& ctx, Scenario& s) {
         fmt::format("{:g} ({:g} steps)", s.simulation.integration_step_s, s.integration_steps));
   }
   if (s.covariance_steps > kMaxCovarianceSteps) {
-    // translational_3dof: the covariance step is the integration step.
-    const bool own_key = s.info.system == SystemKind::kRendezvous6Dof;
-    ctx.fail(own_key ? "simulation.covariance_step_s" : "simulation.integration_step_s",
+    ctx.fail(std::string(s.system_schema->covariance_step_key),
              fmt::format("a step giving at most {:g} LinCov steps over the duration {}",
                          kMaxCovarianceSteps, seconds(duration)),
              fmt::format("{:g} ({:g} steps)", s.simulation.covariance_step_s, s.covariance_steps));
@@ -375,35 +358,7 @@ void derive(const Context& ctx, Scenario& s) {
   o.period_s = units::orbit_period_s(o.mean_motion_rad_per_s);
   check_orbit(ctx, s);  // before the disturbance densities, which need a valid mean motion
 
-  Disturbances& d = s.errors.disturbances;
-  switch (d.translational_model) {
-    case TranslationalDisturbanceModel::kCwDownrange:
-      d.relative_accel_psd_m2_per_s3 = cw_downrange_accel_psd(
-          d.translational_downrange_sigma_m_per_rev, o.mean_motion_rad_per_s);
-      break;
-    case TranslationalDisturbanceModel::kDoubleIntegrator:
-      d.relative_accel_psd_m2_per_s3 = units::double_integrator_psd_from_sigma_per_rev(
-          d.translational_downrange_sigma_m_per_rev, o.period_s);
-      break;
-  }
-  d.vehicle_accel_psd_m2_per_s3 = 0.5 * d.relative_accel_psd_m2_per_s3;
-  d.angular_accel_psd_rad2_per_s3 =
-      units::double_integrator_psd_from_sigma_per_rev(d.rotational_sigma_rad_per_rev, o.period_s);
-  d.object_torque_psd_n2_m2_s =
-      s.object.inertia_kg_m2 * s.object.inertia_kg_m2.transpose() * d.angular_accel_psd_rad2_per_s3;
-  d.chaser_torque_psd_n2_m2_s =
-      s.chaser.inertia_kg_m2 * s.chaser.inertia_kg_m2.transpose() * d.angular_accel_psd_rad2_per_s3;
-
-  if (s.control.attitude) {
-    AttitudeControl& a = *s.control.attitude;
-    const double wn = a.natural_frequency_rad_per_s;
-    a.attitude_gain_n_m_per_rad = wn * wn * s.chaser.inertia_kg_m2;
-    a.rate_gain_n_m_s_per_rad = -2.0 * a.damping_ratio * wn * s.chaser.inertia_kg_m2;
-  }
-  if (s.proximity) {
-    Proximity& p = *s.proximity;
-    p.end_t_s = p.start_t_s + (p.start_range_m - p.end_range_m) / p.approach_speed_m_per_s;
-  }
+  s.system_schema->derive(ctx, s);
 }
 
 // Checks that a time lies in [0, duration].
@@ -586,19 +541,7 @@ void check_intervals(const Context& ctx, const Scenario& s) {
   }
   // The integration step resolves every discrete interval.
   std::vector<std::pair<std::string, double>> intervals;
-  if (s.sensors.star_camera) {
-    intervals.emplace_back("sensors.star_camera.interval_s", s.sensors.star_camera->interval_s);
-  }
-  if (s.sensors.optical_camera) {
-    intervals.emplace_back("sensors.optical_camera.interval_s",
-                           s.sensors.optical_camera->interval_s);
-  }
-  if (s.sensors.range_camera) {
-    intervals.emplace_back("sensors.range_camera.interval_s", s.sensors.range_camera->interval_s);
-  }
-  if (s.control.translation) {
-    intervals.emplace_back("control.translation.interval_s", s.control.translation->interval_s);
-  }
+  s.system_schema->intervals(s, intervals);
   intervals.emplace_back("timeline.duration_s", s.timeline.duration_s);
   for (const auto& [key, interval] : intervals) {
     if (s.simulation.integration_step_s > interval) {
@@ -611,60 +554,6 @@ void check_intervals(const Context& ctx, const Scenario& s) {
     ctx.fail("simulation.covariance_step_s",
              fmt::format("a step no longer than the duration ({})", seconds(s.timeline.duration_s)),
              fmt::format("{}", s.simulation.covariance_step_s));
-  }
-}
-
-void check_proximity(const Context& ctx, const Scenario& s) {
-  if (s.proximity && !s.control.translation) {
-    const SourceLocation where = ctx.location_of("control");
-    throw InputError(where, "control.translation", "a table", "nothing",
-                     "missing table [control.translation]: the [proximity] phase is flown by "
-                     "translation control");
-  }
-  if (s.control.translation && !s.proximity) {
-    ctx.fail("control.translation", "a [proximity] phase for the translation control to fly",
-             "no [proximity] table",
-             "table [control.translation] is given but no [proximity] phase uses it");
-  }
-  if (s.control.translation) {
-    // Sampled PD on a double integrator (orbital dynamics neglected over one interval):
-    // poles of [[1 − T k_r, T (1 − k_v)], [−k_r, 1 − k_v]] inside the unit circle ⇔
-    // 0 < k_v < 2 and 0 < T k_r < 4 − 2 k_v (docs/defaults.md).
-    const TranslationControl& c = *s.control.translation;
-    if (!(c.velocity_gain < 2.0)) {
-      ctx.fail("control.translation.velocity_gain",
-               "a gain below 2 (a stable sampled PD loop needs 0 < k_v < 2)",
-               fmt::format("{}", c.velocity_gain));
-    }
-    const double limit = (4.0 - 2.0 * c.velocity_gain) / c.interval_s;
-    if (!(c.position_gain_per_s < limit)) {
-      ctx.fail("control.translation.position_gain_per_s",
-               fmt::format("a gain below (4 − 2 k_v)/interval = {:.6g} [1/s] (stable sampled PD "
-                           "loop)",
-                           limit),
-               fmt::format("{}", c.position_gain_per_s));
-    }
-  }
-  if (!s.proximity) return;
-  const Proximity& p = *s.proximity;
-  if (!(p.start_t_s < s.timeline.duration_s)) {
-    ctx.fail(
-        "proximity.start_t_s",
-        fmt::format("a time before the end of the scenario at {}", seconds(s.timeline.duration_s)),
-        fmt::format("{}", p.start_t_s));
-  }
-  if (!s.maneuvers.empty() && p.start_t_s < s.maneuvers.back().t_s) {
-    ctx.fail("proximity.start_t_s",
-             fmt::format("a time at or after the last maneuver '{}' at {}", s.maneuvers.back().name,
-                         seconds(s.maneuvers.back().t_s)),
-             fmt::format("{}", p.start_t_s));
-  }
-  if (p.end_t_s > s.timeline.duration_s * (1.0 + 1e-12)) {
-    ctx.fail("proximity.end_range_m",
-             fmt::format("a range reached within the duration {} (start_t_s + (start_range_m − "
-                         "end_range_m)/approach_speed_m_per_s)",
-                         seconds(s.timeline.duration_s)),
-             fmt::format("{} (reached at {})", p.end_range_m, seconds(p.end_t_s)));
   }
 }
 
@@ -711,6 +600,7 @@ void check_planning(const Context& ctx, Scenario& s) {
 // Building
 
 struct BuildOptions {
+  SystemSchemas systems;
   bool check_study = true;
 };
 
@@ -719,10 +609,11 @@ Scenario build(Context& ctx, const toml::table& root, const std::filesystem::pat
 
 void check_study(Context& ctx, Scenario& s, const toml::table& root,
                  const std::filesystem::path& path,
-                 const std::vector<ScenarioOverride>& base_overrides) {
+                 const std::vector<ScenarioOverride>& base_overrides,
+                 const BuildOptions& base_options) {
   if (!s.study) return;
   const Study& study = *s.study;
-  const std::vector<std::string> keys = scenario_keys(s.info.system_name);
+  const std::vector<std::string> keys = scenario_keys(*s.system_schema);
   const bool known = std::find(keys.begin(), keys.end(), study.key) != keys.end();
   const toml::node* target = known ? root.at_path(study.key).node() : nullptr;
   if (target == nullptr || !(target->is_floating_point() || target->is_integer())) {
@@ -745,7 +636,8 @@ void check_study(Context& ctx, Scenario& s, const toml::table& root,
     Context inner(ctx.file());
     try {
       const Scenario value =
-          build(inner, copy, path, overrides, BuildOptions{.check_study = false});
+          build(inner, copy, path, overrides,
+                BuildOptions{.systems = base_options.systems, .check_study = false});
       if (value.error_scale_limit < s.error_scale_limit) {
         s.error_scale_limit = value.error_scale_limit;
         s.error_scale_limit_key = fmt::format("{} (with {} = {})", value.error_scale_limit_key,
@@ -774,10 +666,21 @@ Scenario build(Context& ctx, const toml::table& root, const std::filesystem::pat
   if (!info->is_table()) {
     throw InputError(ctx.at(info->source()), "scenario", "a table", schema::describe_node(*info));
   }
-  const TableReader info_reader(ctx, *info->as_table(), "scenario",
-                                schema::scenario_section_keys());
+  // `system` names one of the systems given.
+  std::vector<std::string_view> names;
+  for (const SystemSchema* sys : options.systems) names.push_back(sys->name);
+  std::vector<schema::KeySpec> info_keys(schema::scenario_section_keys().begin(),
+                                         schema::scenario_section_keys().end());
+  for (schema::KeySpec& k : info_keys) {
+    if (k.name == "system") k.choices = names;
+  }
+  const TableReader info_reader(ctx, *info->as_table(), "scenario", info_keys);
   schema::read_scenario_info(info_reader, s);
-  const schema::SystemDef& sys = *schema::find_system(s.info.system_name);
+  const SystemSchema& sys =
+      **std::find_if(options.systems.begin(), options.systems.end(),
+                     [&](const SystemSchema* x) { return x->name == s.info.system_name; });
+  s.system_schema = &sys;
+  s.system_section = SystemSectionSlot(sys.make_section());
 
   std::vector<std::vector<std::string>> children;  // kept alive for the readers' spans
   children.reserve(sys.sections.size() + 1);
@@ -786,7 +689,7 @@ Scenario build(Context& ctx, const toml::table& root, const std::filesystem::pat
 
   for (const schema::SectionUse& use : sys.sections) {
     if (use.path == "scenario") continue;
-    const schema::SectionDef* def = schema::find_section(use.path, use.variant);
+    const schema::SectionDef* def = schema::find_section(sys, use.path);
     const std::vector<std::string> parts = split_path(use.path);
     // The parent is present: parents come first, and a missing required parent has thrown.
     const toml::table* parent = &root;
@@ -811,7 +714,7 @@ Scenario build(Context& ctx, const toml::table& root, const std::filesystem::pat
       ctx.fail(std::string(use.path), "a table", schema::describe_node(*n));
     }
     children.push_back(children_of(sys, use.path));
-    if (!def->variant.empty()) reject_shared_only_keys(ctx, *n->as_table(), *def, sys);
+    reject_refused_keys(ctx, *n->as_table(), *def, sys);
     const TableReader reader(ctx, *n->as_table(), std::string(use.path), def->keys,
                              children.back());
     if (def->read != nullptr) def->read(reader, s);
@@ -824,21 +727,17 @@ Scenario build(Context& ctx, const toml::table& root, const std::filesystem::pat
   check_intervals(ctx, s);
   check_maneuvers(ctx, s);
   check_key_times(ctx, s);
-  check_proximity(ctx, s);
+  sys.check(ctx, s);
   check_planning(ctx, s);
   s.error_scale_limit = ctx.error_scale_limit();
   s.error_scale_limit_key = ctx.error_scale_limit_key();
-  if (options.check_study) check_study(ctx, s, root, path, base_overrides);
+  if (options.check_study) check_study(ctx, s, root, path, base_overrides, options);
   return s;
 }
 
 }  // namespace
 
-Scenario load_scenario(const std::filesystem::path& path) {
-  return load_scenario(path, std::span<const ScenarioOverride>{});
-}
-
-Scenario load_scenario(const std::filesystem::path& path,
+Scenario load_scenario(const std::filesystem::path& path, SystemSchemas systems,
                        std::span<const ScenarioOverride> overrides) {
   const std::string shown = path.string();
   const std::string text = read_text(path, shown);
@@ -846,72 +745,37 @@ Scenario load_scenario(const std::filesystem::path& path,
   const std::vector<ScenarioOverride> list(overrides.begin(), overrides.end());
   for (const ScenarioOverride& o : list) apply_override(root, o, shown);
   Context ctx(shown);
-  return build(ctx, root, path, list, BuildOptions{});
+  return build(ctx, root, path, list, BuildOptions{.systems = systems});
 }
 
 double estimated_run_bytes(const Scenario& s, double samples) {
-  const PointCost c = point_cost(s);
+  const schema::PointCost c = point_cost(s);
   const double points = s.output_points + static_cast<double>(s.timeline.key_times.size());
   return points * (c.fixed_bytes + c.per_sample_bytes * samples);
 }
 
-Scenario load_scenario_text(std::string_view text, const std::filesystem::path& shown) {
+Scenario load_scenario_text(std::string_view text, const std::filesystem::path& shown,
+                            SystemSchemas systems) {
   const std::string name = shown.string();
   const toml::table root = parse_toml(std::string(text), name);
   Context ctx(name);
-  return build(ctx, root, shown, {}, BuildOptions{});
+  return build(ctx, root, shown, {}, BuildOptions{.systems = systems});
 }
 
 // ---------------------------------------------------------------------------------------------
 // describe()
 
-namespace {
-
-// Components below 1e-12 of the largest are shown as 0 (rounding residue of a rotation).
-std::string vec(const Eigen::Vector3d& v, double scale = 1.0) {
-  const Eigen::Vector3d w = v * scale;
-  const double big = w.cwiseAbs().maxCoeff();
-  const auto c = [big](double x) { return std::abs(x) <= 1e-12 * big ? 0.0 : x; };
-  return fmt::format("[{:g}, {:g}, {:g}]", c(w(0)), c(w(1)), c(w(2)));
-}
-
-std::string mat(const Eigen::Matrix3d& m) {
-  return fmt::format("[{}, {}, {}]", vec(m.row(0).transpose()), vec(m.row(1).transpose()),
-                     vec(m.row(2).transpose()));
-}
-
-std::string tau(double t) { return std::isinf(t) ? std::string("inf (constant)") : seconds(t); }
-
-std::string time_text(double t) { return fmt::format("{:g} s ({:g} min)", t, t / 60.0); }
-
-void describe_vehicle(std::string& out, std::string_view label, const Vehicle& v) {
-  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(v.inertia_kg_m2);
-  const Eigen::Vector3d p = eig.eigenvalues();
-  out += fmt::format(
-      "  {:<7}{:g} kg, inertia {} kg·m² (principal {:g}, {:g}, {:g}), Cd {:g}, area {:g} m², "
-      "centre of pressure {} m (body)\n",
-      label, v.mass_kg, mat(v.inertia_kg_m2), p(0), p(1), p(2), v.drag_coefficient, v.drag_area_m2,
-      vec(v.center_of_pressure_body_m));
-  out += fmt::format(
-      "         aero 3σ: Cd {:g} %, area {:g} %, cp scale {:g} %, cp direction {:g} mrad, cp bias "
-      "{:g} m, τ {}; unmodeled aero acceleration PSD {:g} m²/s³\n",
-      300.0 * v.aero.drag_coefficient_sigma, 300.0 * v.aero.drag_area_sigma,
-      300.0 * v.aero.cp_scale_factor_sigma, 3e3 * v.aero.cp_direction_sigma_rad,
-      3.0 * v.aero.cp_bias_sigma_m, tau(v.aero.time_constant_s),
-      v.aero.unmodeled_accel_psd_m2_per_s3);
-}
-
-}  // namespace
-
 std::string describe(const Scenario& s) {
+  using schema::in_file_unit;
+  using schema::seconds_text;
+  using schema::time_text;
   using units::rad_to_deg;
+  const SystemSchema& sys = *s.system_schema;
   std::string out;
-  const schema::SystemDef* sys = schema::find_system(s.info.system_name);
   out += fmt::format("Scenario '{}': {}\n", escape_terminal(s.info.name),
                      escape_terminal(s.info.description));
   out += fmt::format("  file     {}\n", escape_terminal(s.source_path.string()));
-  out += fmt::format("  system   {} — {}\n", s.info.system_name,
-                     sys == nullptr ? std::string_view("?") : sys->summary);
+  out += fmt::format("  system   {} — {}\n", s.info.system_name, sys.summary);
   out += fmt::format(
       "  filter   {} ({})\n", to_string(s.info.filter),
       s.info.filter == FilterMode::kEkf ? std::string("extended Kalman filter: partials at the "
@@ -925,8 +789,8 @@ std::string describe(const Scenario& s) {
   const Timeline& tl = s.timeline;
   out += fmt::format(
       "Timeline: duration {}, output every {}; Monte Carlo step {}, LinCov step at most {}\n",
-      time_text(tl.duration_s), seconds(tl.output_interval_s),
-      seconds(s.simulation.integration_step_s), seconds(s.simulation.covariance_step_s));
+      time_text(tl.duration_s), seconds_text(tl.output_interval_s),
+      seconds_text(s.simulation.integration_step_s), seconds_text(s.simulation.covariance_step_s));
   out += fmt::format(
       "  sizes: {:g} output points, {:g} Monte Carlo steps, {:g} LinCov steps at most; memory "
       "about {:.3g} MiB + {:.3g} MiB per Monte Carlo sample; --error-scale at most {}\n",
@@ -938,194 +802,50 @@ std::string describe(const Scenario& s) {
                                                     escape_terminal(s.error_scale_limit_key)));
 
   const Orbit& o = s.orbit;
+  const auto orbit_keys = schema::find_shared_section("orbit")->keys;
   out += fmt::format(
       "Orbit (object, t = 0): altitude {:g} km (a = {:.3f} km), e = {:g}, i = {:g} deg, RAAN {:g} "
       "deg, ω {:g} deg, u {:g} deg\n",
-      o.altitude_m / 1e3, o.semi_major_axis_m / 1e3, o.eccentricity, rad_to_deg(o.inclination_rad),
-      rad_to_deg(o.raan_rad), rad_to_deg(o.arg_perigee_rad), rad_to_deg(o.arg_latitude_rad));
+      in_file_unit(orbit_keys, "altitude_km", o.altitude_m),
+      in_file_unit(orbit_keys, "altitude_km", o.semi_major_axis_m), o.eccentricity,
+      rad_to_deg(o.inclination_rad), rad_to_deg(o.raan_rad), rad_to_deg(o.arg_perigee_rad),
+      rad_to_deg(o.arg_latitude_rad));
   out += fmt::format("  mean motion {:.6e} rad/s, period {:.2f} s ({:.2f} min)\n",
-                     o.mean_motion_rad_per_s, o.period_s, o.period_s / 60.0);
+                     o.mean_motion_rad_per_s, o.period_s, o.period_s / units::kSecondsPerMinute);
 
-  const bool six_dof = s.info.system == SystemKind::kRendezvous6Dof;
   const Environment& e = s.environment;
-  const Atmosphere& a = e.atmosphere;
   out += fmt::format("Environment: μ {:.10g} m³/s², R_e {:.10g} m, J2 {:.10g}\n", e.mu_m3_per_s2,
                      e.earth_radius_m, e.j2);
-  if (s.truth) {
-    out += fmt::format("Truth dynamics: {} ({})\n", to_string(s.truth->dynamics),
-                       s.truth->dynamics == TruthDynamics::kTwoBodyJ2
-                           ? "both vehicles inertial, point mass + J2"
-                           : "chaser relative state by Clohessy-Wiltshire");
-  }
-  if (six_dof) {
+  if (e.atmosphere) {
+    const Atmosphere& a = *e.atmosphere;
+    const auto keys = schema::find_shared_section("environment.atmosphere")->keys;
     out += fmt::format(
         "  atmosphere: exponential, ρ0 {:g} kg/m³ at {:g} km, scale height {:g} km; 3σ density "
         "{:g} %, scale height {:g} %, τ {}\n",
-        a.reference_density_kg_per_m3, a.reference_altitude_m / 1e3, a.scale_height_m / 1e3,
-        300.0 * a.density_sigma, 300.0 * a.scale_height_sigma, tau(a.time_constant_s));
+        a.reference_density_kg_per_m3,
+        in_file_unit(keys, "reference_altitude_km", a.reference_altitude_m),
+        in_file_unit(keys, "scale_height_km", a.scale_height_m),
+        in_file_unit(keys, "density_sigma3_percent", a.density_sigma),
+        in_file_unit(keys, "scale_height_sigma3_percent", a.scale_height_sigma),
+        schema::tau_text(a.time_constant_s));
   }
-
-  if (six_dof) {
-    out += "Vehicles:\n";
-    describe_vehicle(out, "object", s.object);
-    describe_vehicle(out, "chaser", s.chaser);
-  }
-
-  const InitialState& in = s.initial;
-  out += "Initial state (t = 0; LVLH [downrange, crosstrack, altitude]):\n";
-  out += fmt::format("  chaser position {} m (range {:.1f} m), velocity {} m/s\n",
-                     vec(in.position_lvlh_m), in.position_lvlh_m.norm(),
-                     vec(in.velocity_lvlh_m_per_s));
-  if (six_dof) {
-    out += fmt::format(
-        "  object attitude w.r.t. LVLH {} deg, rate w.r.t. LVLH {} deg/s (plus the orbit rate)\n",
-        vec(in.object_attitude_lvlh_rotvec_rad, rad_to_deg(1.0)),
-        vec(in.object_rate_wrt_lvlh_rad_per_s, rad_to_deg(1.0)));
-    out += "  chaser attitude: camera boresight on the object (pointing law, Eqs. 118-119)\n";
-  }
-
-  const InitialDispersion& d = s.errors.initial_dispersion;
-  const InitialKnowledge& k = s.errors.initial_knowledge;
-  out += "Initial errors (3σ; vectors per LVLH axis):      dispersion | knowledge\n";
-  out += fmt::format("  relative position [m]                 {} | {}\n",
-                     vec(d.relative_position_sigma_m, 3.0), vec(k.relative_position_sigma_m, 3.0));
-  out += fmt::format("  relative velocity [m/s]               {} | {}\n",
-                     vec(d.relative_velocity_sigma_m_per_s, 3.0),
-                     vec(k.relative_velocity_sigma_m_per_s, 3.0));
-  out += fmt::format("  object inertial position [m]          {} | {}\n",
-                     vec(d.object_position_sigma_m, 3.0), vec(k.object_position_sigma_m, 3.0));
-  out += fmt::format("  object inertial velocity [m/s]        {} | {}\n",
-                     vec(d.object_velocity_sigma_m_per_s, 3.0),
-                     vec(k.object_velocity_sigma_m_per_s, 3.0));
-  if (six_dof) {
-    out += fmt::format("  object attitude, rate [rad, mrad/s]   {:g}, {:g} | {:g}, {:g}\n",
-                       3.0 * d.object_attitude_sigma_rad, 3e3 * d.object_rate_sigma_rad_per_s,
-                       3.0 * k.object_attitude_sigma_rad, 3e3 * k.object_rate_sigma_rad_per_s);
-    out += fmt::format(
-        "  chaser attitude, rate [rad, mrad/s]   {:g}, {:g} | {:g}, (gyro: no rate state)\n",
-        3.0 * d.chaser_attitude_sigma_rad, 3e3 * d.chaser_rate_sigma_rad_per_s,
-        3.0 * k.chaser_attitude_sigma_rad);
-  } else {
-    out += "  (the object's inertial knowledge is not a navigation state of this system)\n";
-  }
-
-  const Disturbances& dist = s.errors.disturbances;
-  out += fmt::format(
-      "Disturbances (3σ): translational {:g} m/rev downrange, read as {} → relative "
-      "acceleration PSD {:.4g} m²/s³ per axis, per vehicle (Eq. 59) {:.4g} m²/s³\n",
-      3.0 * dist.translational_downrange_sigma_m_per_rev, to_string(dist.translational_model),
-      dist.relative_accel_psd_m2_per_s3, dist.vehicle_accel_psd_m2_per_s3);
-  if (six_dof) {
-    out += fmt::format(
-        "  rotational {:g} rad/rev per axis → angular acceleration PSD {:.4g} rad²/s³; torque "
-        "PSD diagonal object {}, chaser {} N²·m²·s\n",
-        3.0 * dist.rotational_sigma_rad_per_rev, dist.angular_accel_psd_rad2_per_s3,
-        fmt::format("[{:.4g}, {:.4g}, {:.4g}]", dist.object_torque_psd_n2_m2_s(0, 0),
-                    dist.object_torque_psd_n2_m2_s(1, 1), dist.object_torque_psd_n2_m2_s(2, 2)),
-        fmt::format("[{:.4g}, {:.4g}, {:.4g}]", dist.chaser_torque_psd_n2_m2_s(0, 0),
-                    dist.chaser_torque_psd_n2_m2_s(1, 1), dist.chaser_torque_psd_n2_m2_s(2, 2)));
-  }
-
-  out += "Sensors (3σ):\n";
-  if (s.sensors.gyro) {
-    const Gyro& g = *s.sensors.gyro;
-    out += fmt::format(
-        "  gyro, continuous: bias {:g} deg/h, scale factor {:g} ppm, misalignment {:g} mrad, "
-        "random walk {:g} mrad/√s (S_η {:.4g} rad²/s); τ {}\n",
-        rad_to_deg(3.0 * g.bias_sigma_rad_per_s) * 3600.0, 3e6 * g.scale_factor_sigma,
-        3e3 * g.misalignment_sigma_rad, 3e3 * g.random_walk_sigma_rad_per_sqrt_s,
-        g.random_walk_psd_rad2_per_s, tau(g.parameter_time_constant_s));
-  }
-  if (s.sensors.star_camera) {
-    const StarCamera& c = *s.sensors.star_camera;
-    out += fmt::format(
-        "  star camera, every {}: noise {:g} mrad, misalignment {:g} mrad per axis; mounting {} "
-        "deg; τ {}\n",
-        seconds(c.interval_s), 3e3 * c.noise_sigma_rad, 3e3 * c.misalignment_sigma_rad,
-        vec(c.mounting_rotvec_rad, rad_to_deg(1.0)), tau(c.parameter_time_constant_s));
-  }
-  if (s.sensors.optical_camera) {
-    const OpticalCamera& c = *s.sensors.optical_camera;
-    const Eigen::Matrix3d T_cam_body = rotvec_to_dcm(Eigen::Vector3d(c.mounting_rotvec_rad));
-    const Eigen::Vector3d boresight_body = T_cam_body.transpose() * Eigen::Vector3d::UnitZ();
-    out += fmt::format(
-        "  optical tracking camera, every {}: tracks {}; noise {:g} mrad, misalignment {:g} mrad "
-        "per axis; at {} m (body), mounting {} deg, boresight (camera +z) {} in body; τ {}\n",
-        seconds(c.interval_s),
-        c.tracking == TrackingMode::kCenter ? std::string("the object's centre of mass")
-                                            : fmt::format("{} features", c.features.size()),
-        3e3 * c.noise_sigma_rad, 3e3 * c.misalignment_sigma_rad, vec(c.position_body_m),
-        vec(c.mounting_rotvec_rad, rad_to_deg(1.0)), vec(boresight_body),
-        tau(c.parameter_time_constant_s));
-    if (c.tracking == TrackingMode::kFeatures) {
-      out += fmt::format("    feature position knowledge {:g} m per axis (constant)\n",
-                         3.0 * c.feature_knowledge_sigma_m);
-      for (const Feature& f : c.features) {
-        out += fmt::format("    feature {:<10} at {} m (object body)\n", f.name,
-                           vec(f.position_object_m));
-      }
-    }
-  }
-
-  if (s.sensors.range_camera) {
-    const RangeCamera& c = *s.sensors.range_camera;
-    out += fmt::format(
-        "  range + focal-plane-angle camera, every {}: range noise {:g} m, bias {:g} m (τ {}); "
-        "angle noise {:g} mrad, bias {:g} mrad (τ {}); residual gate {:g}σ\n",
-        seconds(c.interval_s), 3.0 * c.range_noise_sigma_m, 3.0 * c.range_bias_sigma_m,
-        tau(c.range_bias_time_constant_s), 3e3 * c.angle_noise_sigma_rad,
-        3e3 * c.angle_bias_sigma_rad, tau(c.angle_bias_time_constant_s), c.residual_gate_sigma);
-  }
-
-  out += "Actuators (3σ):\n";
-  if (s.actuators.thrusters) {
-    const Thrusters& t = *s.actuators.thrusters;
-    out += fmt::format(
-        "  thrusters, impulsive Δv: direction {:g} mrad, bias {:g} mm/s, scale factor {:g} ppm, "
-        "noise {:g} mm/s per burn; τ {}\n",
-        3e3 * t.direction_sigma_rad, 3e3 * t.bias_sigma_m_per_s, 3e6 * t.scale_factor_sigma,
-        3e3 * t.noise_sigma_m_per_s, tau(t.parameter_time_constant_s));
-  }
-  if (s.actuators.wheels) {
-    const Wheels& w = *s.actuators.wheels;
-    out += fmt::format(
-        "  momentum wheels: direction {:g} mrad, bias {:g} mN·m, scale factor {:g} ppm, noise "
-        "{:g} mN·m·√s (PSD {:.4g} N²·m²·s); τ {}\n",
-        3e3 * w.direction_sigma_rad, 3e3 * w.bias_sigma_n_m, 3e6 * w.scale_factor_sigma,
-        3e3 * w.noise_sigma_n_m_sqrt_s, w.noise_psd_n2_m2_s, tau(w.parameter_time_constant_s));
-  }
-
-  if (six_dof || s.control.attitude || s.control.translation) out += "Control:\n";
-  if (s.control.attitude) {
-    const AttitudeControl& c = *s.control.attitude;
-    out += fmt::format(
-        "  attitude PD: ω_n {:g} rad/s, ζ {:g} → K_θ diag {} N·m/rad, K_ω diag {} N·m·s/rad; "
-        "camera pointed at the object beyond {:g} m, object attitude matched within (offset {} "
-        "deg)\n",
-        c.natural_frequency_rad_per_s, c.damping_ratio, vec(c.attitude_gain_n_m_per_rad.diagonal()),
-        vec(c.rate_gain_n_m_s_per_rad.diagonal()), c.pointing_range_m,
-        vec(c.desired_offset_object_rotvec_rad, rad_to_deg(1.0)));
-  }
-  if (s.control.translation) {
-    const TranslationControl& c = *s.control.translation;
-    out += fmt::format("  translation PD: a Δv every {}, k_r {:g} 1/s, k_v {:g}\n",
-                       seconds(c.interval_s), c.position_gain_per_s, c.velocity_gain);
-  }
+  sys.describe_models(out, s);
 
   out += "Maneuvers:\n";
   if (s.maneuvers.empty()) out += "  none\n";
   for (const Maneuver& m : s.maneuvers) {
+    const double transfer_min = (m.arrival_t_s - m.t_s) / units::kSecondsPerMinute;
     switch (m.kind) {
       case ManeuverKind::kCwTarget:
         out += fmt::format(
             "  {:<12} t = {:<22} cw_target: aim {} m LVLH at t = {} ({:g} min transfer)\n", m.name,
-            time_text(m.t_s), vec(m.aim_lvlh_m), seconds(m.arrival_t_s),
-            (m.arrival_t_s - m.t_s) / 60.0);
+            time_text(m.t_s), schema::vec_text(m.aim_lvlh_m), seconds_text(m.arrival_t_s),
+            transfer_min);
         break;
       case ManeuverKind::kCwMidcourse:
         out += fmt::format(
             "  {:<12} t = {:<22} cw_midcourse: re-targets '{}' (T−{:g} min) to {} m\n", m.name,
-            time_text(m.t_s), m.targeting, (m.arrival_t_s - m.t_s) / 60.0, vec(m.aim_lvlh_m));
+            time_text(m.t_s), m.targeting, transfer_min, schema::vec_text(m.aim_lvlh_m));
         break;
       case ManeuverKind::kNullVelocity:
         out += fmt::format(
@@ -1135,25 +855,21 @@ std::string describe(const Scenario& s) {
         break;
     }
   }
-  if (s.proximity) {
-    const Proximity& p = *s.proximity;
-    out += fmt::format(
-        "Proximity approach: from t = {}, range {:g} m → {:g} m at {:g} m/s (reached at t = {}); "
-        "docking port {} m (object), approach axis {}, attach point {} m (chaser)\n",
-        seconds(p.start_t_s), p.start_range_m, p.end_range_m, p.approach_speed_m_per_s,
-        seconds(p.end_t_s), vec(p.docking_port_object_m), vec(p.approach_axis_object),
-        vec(p.attach_point_chaser_m));
-  }
+  sys.describe_phases(out, s);
   if (s.planning) {
     const Planning& p = *s.planning;
+    const auto keys = schema::find_shared_section("planning")->keys;
     std::string options;
     for (const double dt : p.options_before_arrival_s) {
-      options += fmt::format("T−{:g} min, ", dt / 60.0);
+      options += fmt::format("T−{:g} min, ",
+                             in_file_unit(keys, "midcourse_options_min_before_arrival", dt));
     }
     out += fmt::format(
         "Planning: place '{}' at {}or none; least 3σ Δv with relative position dispersion at "
         "the arrival within {:g} m 3σ per axis\n",
-        p.maneuver, options, 3.0 * p.arrival_position_dispersion_sigma_m);
+        p.maneuver, options,
+        in_file_unit(keys, "arrival_position_dispersion_sigma3_m",
+                     p.arrival_position_dispersion_sigma_m));
   }
   if (s.study) {
     std::string values;
@@ -1166,9 +882,9 @@ std::string describe(const Scenario& s) {
   if (tl.key_times.empty()) out += "  none\n";
   for (const KeyTime& kt : tl.key_times) {
     if (kt.side == EventSide::kNone) {
-      out += fmt::format("  {:<16} t = {}\n", kt.name, seconds(kt.t_s));
+      out += fmt::format("  {:<16} t = {}\n", kt.name, seconds_text(kt.t_s));
     } else {
-      out += fmt::format("  {:<16} t = {} ({} '{}')\n", kt.name, seconds(kt.t_s),
+      out += fmt::format("  {:<16} t = {} ({} '{}')\n", kt.name, seconds_text(kt.t_s),
                          to_string(kt.side), kt.event);
     }
   }

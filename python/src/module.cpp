@@ -32,6 +32,7 @@
 #include "lincov_mc/montecarlo/run_folder.hpp"
 #include "lincov_mc/montecarlo/sample_store.hpp"
 #include "lincov_mc/studies/planning.hpp"
+#include "lincov_mc/systems/registry.hpp"
 #include "lincov_mc/validation/comparison.hpp"
 #include "lincov_mc/validation/comparison_json.hpp"
 #include "lincov_mc/validation/report.hpp"
@@ -41,6 +42,7 @@
 
 namespace py = pybind11;
 namespace core = lincov_mc::core;
+namespace systems = lincov_mc::systems;
 namespace app = lincov_mc::app;
 namespace mc = lincov_mc::montecarlo;
 namespace lc = lincov_mc::lincov;
@@ -103,12 +105,12 @@ Scenario load(const std::filesystem::path& path, const std::optional<py::dict>& 
     }
   }
   py::gil_scoped_release release;
-  core::Scenario base = core::load_scenario(path, s.overrides);
+  core::Scenario base = systems::load_scenario(path, s.overrides);
   if (study_index) {
     s.study_index = app::parse_study_index(std::to_string(*study_index), base);
     std::vector<core::ScenarioOverride> with = s.overrides;
     with.push_back({base.study->key, base.study->values[static_cast<std::size_t>(s.study_index)]});
-    base = core::load_scenario(path, with);
+    base = systems::load_scenario(path, with);
   }
   s.scenario = std::move(base);
   return s;

@@ -12,6 +12,7 @@
 
 #include "lincov_mc/core/input_error.hpp"
 #include "lincov_mc/core/time_tolerance.hpp"
+#include "lincov_mc/systems/registry.hpp"
 #include "lincov_mc/validation/report.hpp"
 
 namespace lincov_mc::studies {
@@ -306,7 +307,7 @@ PreparedSweep prepare_sweep(const std::filesystem::path& scenario_file, const Sw
   PreparedSweep p;
   p.request = request;
   p.scenario_file = scenario_file;
-  p.scenario = core::load_scenario(scenario_file);
+  p.scenario = systems::load_scenario(scenario_file);
   if (request.engine == SweepEngine::kPlan) {
     if (!request.outputs.empty()) {
       throw bad_output(request.outputs.front().text, "no --output with --plan",
@@ -322,7 +323,7 @@ PreparedSweep prepare_sweep(const std::filesystem::path& scenario_file, const Sw
       overrides.push_back({request.axes[a].key, request.axes[a].values[index[a]]});
     }
     try {
-      core::Scenario s = core::load_scenario(scenario_file, overrides);
+      core::Scenario s = systems::load_scenario(scenario_file, overrides);
       if (request.engine == SweepEngine::kPlan) {
         (void)plan_candidates(s);
         (void)factory(s);  // buildable; run_plan() builds each option's system itself

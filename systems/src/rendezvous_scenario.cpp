@@ -6,12 +6,13 @@
 #include <string>
 
 #include "lincov_mc/core/rotation.hpp"
+#include "lincov_mc/systems/rendezvous_sections.hpp"
 
 namespace lincov_mc::systems {
 
 namespace {
 
-RendezvousInitialSigma sigma_of(const core::InitialKnowledge& k, double chaser_rate_sigma) {
+RendezvousInitialSigma sigma_of(const InitialKnowledge& k, double chaser_rate_sigma) {
   RendezvousInitialSigma s;
   s.object_r_m = k.object_position_sigma_m;
   s.object_v_m_per_s = k.object_velocity_sigma_m_per_s;
@@ -26,7 +27,7 @@ RendezvousInitialSigma sigma_of(const core::InitialKnowledge& k, double chaser_r
 
 truth::MarkovStats stats(double sigma, double tau_s) { return truth::MarkovStats{sigma, tau_s}; }
 
-void set_aero_errors(truth::RendezvousVehicle& v, const core::Vehicle& s) {
+void set_aero_errors(truth::RendezvousVehicle& v, const Vehicle& s) {
   v.mass_kg = s.mass_kg;
   v.inertia_kg_m2 = s.inertia_kg_m2;
   v.aero.cd = s.drag_coefficient;
@@ -43,29 +44,13 @@ void set_aero_errors(truth::RendezvousVehicle& v, const core::Vehicle& s) {
 }  // namespace
 
 truth::RendezvousTruthOptions rendezvous_truth_options(const core::Scenario& s) {
-  const std::string file = s.source_path.string();
-  if (s.info.system != core::SystemKind::kRendezvous6Dof) {
-    throw std::invalid_argument("rendezvous_truth_options: scenario '" + file +
-                                "' is for system '" + s.info.system_name +
-                                "', expected 'rendezvous_6dof'");
-  }
-  auto need = [&](bool present, const char* section) {
-    if (!present) {
-      throw std::invalid_argument("rendezvous_truth_options: scenario '" + file + "' has no [" +
-                                  section + "] section");
-    }
-  };
-  need(s.sensors.gyro.has_value(), "sensors.gyro");
-  need(s.sensors.star_camera.has_value(), "sensors.star_camera");
-  need(s.sensors.optical_camera.has_value(), "sensors.optical_camera");
-  need(s.actuators.thrusters.has_value(), "actuators.thrusters");
-  need(s.actuators.wheels.has_value(), "actuators.wheels");
+  const RendezvousSection& r = rendezvous_section(s);
 
   truth::RendezvousTruthOptions o;
   o.gravity.mu = s.environment.mu_m3_per_s2;
   o.gravity.radius = s.environment.earth_radius_m;
   o.gravity.j2 = s.environment.j2;
-  const core::Atmosphere& atm = s.environment.atmosphere;
+  const core::Atmosphere& atm = s.environment.atmosphere.value();
   o.atmosphere.rho0 = atm.reference_density_kg_per_m3;
   o.atmosphere.h0 = atm.reference_altitude_m;
   o.atmosphere.scale_height = atm.scale_height_m;
@@ -73,46 +58,46 @@ truth::RendezvousTruthOptions rendezvous_truth_options(const core::Scenario& s) 
   o.atm_b_hs = stats(atm.scale_height_sigma, atm.time_constant_s);
   o.atm_b_rho0 = stats(atm.density_sigma, atm.time_constant_s);
 
-  set_aero_errors(o.object, s.object);
-  set_aero_errors(o.chaser, s.chaser);
-  const core::Disturbances& d = s.errors.disturbances;
+  set_aero_errors(o.object, r.object);
+  set_aero_errors(o.chaser, r.chaser);
+  const Disturbances& d = r.errors.disturbances;
   o.object.accel_psd_m2_per_s3 =
-      d.vehicle_accel_psd_m2_per_s3 + s.object.aero.unmodeled_accel_psd_m2_per_s3;
+      d.vehicle_accel_psd_m2_per_s3 + r.object.aero.unmodeled_accel_psd_m2_per_s3;
   o.chaser.accel_psd_m2_per_s3 =
-      d.vehicle_accel_psd_m2_per_s3 + s.chaser.aero.unmodeled_accel_psd_m2_per_s3;
+      d.vehicle_accel_psd_m2_per_s3 + r.chaser.aero.unmodeled_accel_psd_m2_per_s3;
   o.object.torque_psd_n2_m2_s = d.object_torque_psd_n2_m2_s;
   o.chaser.torque_psd_n2_m2_s = d.chaser_torque_psd_n2_m2_s;
 
-  const core::Gyro& g = *s.sensors.gyro;
+  const Gyro& g = r.sensors.gyro;
   o.gyro_f = stats(g.scale_factor_sigma, g.parameter_time_constant_s);
   o.gyro_eps = stats(g.misalignment_sigma_rad, g.parameter_time_constant_s);
   o.gyro_b = stats(g.bias_sigma_rad_per_s, g.parameter_time_constant_s);
   o.gyro_arw_psd_rad2_per_s = g.random_walk_psd_rad2_per_s;
 
-  const core::StarCamera& sc = *s.sensors.star_camera;
+  const StarCamera& sc = r.sensors.star_camera;
   o.starcam_eps = stats(sc.misalignment_sigma_rad, sc.parameter_time_constant_s);
   o.q_starcam_c = core::rotvec_to_quat(sc.mounting_rotvec_rad);
   o.starcam_noise_sigma_rad = sc.noise_sigma_rad;
 
-  const core::OpticalCamera& cam = *s.sensors.optical_camera;
+  const OpticalCamera& cam = r.sensors.optical_camera;
   o.optrk_eps = stats(cam.misalignment_sigma_rad, cam.parameter_time_constant_s);
   o.camera.T_optrk_c = core::rotvec_to_dcm(cam.mounting_rotvec_rad);
   o.camera.r_optrk_c = cam.position_body_m;
   o.camera_noise_sigma_rad = cam.noise_sigma_rad;
-  if (cam.tracking == core::TrackingMode::kFeatures) {
-    for (const core::Feature& f : cam.features) {
+  if (cam.tracking == TrackingMode::kFeatures) {
+    for (const Feature& f : cam.features) {
       o.features.push_back(truth::RendezvousFeature{f.name, f.position_object_m});
     }
     o.feature_knowledge_sigma_m = cam.feature_knowledge_sigma_m;
   }
 
-  const core::Wheels& wh = *s.actuators.wheels;
+  const Wheels& wh = r.actuators.wheels;
   o.torque_f = stats(wh.scale_factor_sigma, wh.parameter_time_constant_s);
   o.torque_eps = stats(wh.direction_sigma_rad, wh.parameter_time_constant_s);
   o.torque_b = stats(wh.bias_sigma_n_m, wh.parameter_time_constant_s);
   o.wheel_noise_psd_n2_m2_s = wh.noise_psd_n2_m2_s;
 
-  const core::Thrusters& th = *s.actuators.thrusters;
+  const Thrusters& th = r.actuators.thrusters;
   o.dv_f = stats(th.scale_factor_sigma, th.parameter_time_constant_s);
   o.dv_eps = stats(th.direction_sigma_rad, th.parameter_time_constant_s);
   o.dv_b = stats(th.bias_sigma_m_per_s, th.parameter_time_constant_s);
@@ -157,14 +142,11 @@ flight::RendezvousNavParams matched_nav_params(const truth::RendezvousTruth& tru
 }
 
 RendezvousOptions rendezvous_options_from_scenario(const core::Scenario& s) {
-  if (s.info.system != core::SystemKind::kRendezvous6Dof || !s.control.attitude) {
-    throw std::invalid_argument("rendezvous_options_from_scenario: scenario '" + s.info.name +
-                                "' is not a rendezvous_6dof scenario with [control.attitude]");
-  }
+  const RendezvousSection& r = rendezvous_section(s);
   RendezvousOptions o;
   o.truth = rendezvous_truth_options(s);
   o.nav = matched_nav_params(truth::RendezvousTruth(o.truth));
-  const core::AttitudeControl& ac = *s.control.attitude;
+  const AttitudeControl& ac = r.control.attitude;
   o.control.k_theta = ac.attitude_gain_n_m_per_rad;
   o.control.k_omega = ac.rate_gain_n_m_s_per_rad;
   o.control.switch_range_m = ac.pointing_range_m;
@@ -177,16 +159,16 @@ RendezvousOptions rendezvous_options_from_scenario(const core::Scenario& s) {
   o.inclination_rad = s.orbit.inclination_rad;
   o.raan_rad = s.orbit.raan_rad;
   o.arg_latitude_rad = s.orbit.arg_latitude_rad;
-  o.object_attitude_lvlh_rotvec_rad = s.initial.object_attitude_lvlh_rotvec_rad;
-  o.object_rate_wrt_lvlh_rad_per_s = s.initial.object_rate_wrt_lvlh_rad_per_s;
-  o.r0_lvlh_m = s.initial.position_lvlh_m;
-  o.v0_lvlh_m_per_s = s.initial.velocity_lvlh_m_per_s;
+  o.object_attitude_lvlh_rotvec_rad = r.initial.object_attitude_lvlh_rotvec_rad;
+  o.object_rate_wrt_lvlh_rad_per_s = r.initial.object_rate_wrt_lvlh_rad_per_s;
+  o.r0_lvlh_m = r.initial.position_lvlh_m;
+  o.v0_lvlh_m_per_s = r.initial.velocity_lvlh_m_per_s;
 
   o.duration_s = s.timeline.duration_s;
   o.covariance_step_s = s.simulation.covariance_step_s;
   o.control_step_s = s.simulation.integration_step_s;
-  o.star_camera_interval_s = s.sensors.star_camera->interval_s;
-  o.optical_camera_interval_s = s.sensors.optical_camera->interval_s;
+  o.star_camera_interval_s = r.sensors.star_camera.interval_s;
+  o.optical_camera_interval_s = r.sensors.optical_camera.interval_s;
   o.output_interval_s = s.timeline.output_interval_s;
   o.guidance_mean_motion = s.orbit.mean_motion_rad_per_s;
   for (const core::Maneuver& m : s.maneuvers) {
@@ -199,9 +181,9 @@ RendezvousOptions rendezvous_options_from_scenario(const core::Scenario& s) {
     mo.t_arrival_s = m.arrival_t_s;
     o.maneuvers.push_back(std::move(mo));
   }
-  if (s.proximity && s.control.translation) {
-    const core::Proximity& p = *s.proximity;
-    const core::TranslationControl& tc = *s.control.translation;
+  if (r.proximity && r.control.translation) {
+    const Proximity& p = *r.proximity;
+    const TranslationControl& tc = *r.control.translation;
     RendezvousProximityOptions& po = o.proximity;
     po.interval_s = tc.interval_s;
     po.start_t_s = p.start_t_s;
@@ -223,9 +205,9 @@ RendezvousOptions rendezvous_options_from_scenario(const core::Scenario& s) {
       o.key_times.emplace_back(k.name, k.t_s);
     }
   }
-  o.dispersion = sigma_of(s.errors.initial_dispersion,
-                          s.errors.initial_dispersion.chaser_rate_sigma_rad_per_s);
-  o.knowledge = sigma_of(s.errors.initial_knowledge, 0.0);
+  o.dispersion = sigma_of(r.errors.initial_dispersion,
+                          r.errors.initial_dispersion.chaser_rate_sigma_rad_per_s);
+  o.knowledge = sigma_of(r.errors.initial_knowledge, 0.0);
   return o;
 }
 

@@ -5,17 +5,14 @@
 #include <stdexcept>
 #include <string>
 
+#include "lincov_mc/systems/translational_sections.hpp"
+
 namespace lincov_mc::systems {
 
 TranslationalOptions translational_options_from_scenario(const core::Scenario& s) {
-  if (s.info.system != core::SystemKind::kTranslational3Dof || !s.truth ||
-      !s.sensors.range_camera || !s.actuators.thrusters) {
-    throw std::invalid_argument("translational_options_from_scenario: scenario '" + s.info.name +
-                                "' is for system \"" + s.info.system_name +
-                                "\", not \"translational_3dof\"");
-  }
+  const TranslationalSection& t = translational_section(s);
   TranslationalOptions o;
-  o.dynamics = s.truth->dynamics == core::TruthDynamics::kTwoBodyJ2
+  o.dynamics = t.truth.dynamics == TruthDynamics::kTwoBodyJ2
                    ? truth::TranslationalDynamics::kTwoBodyJ2
                    : truth::TranslationalDynamics::kCw;
   o.filter = s.info.filter;
@@ -29,14 +26,14 @@ TranslationalOptions translational_options_from_scenario(const core::Scenario& s
   o.raan_rad = s.orbit.raan_rad;
   o.arg_latitude_rad = s.orbit.arg_latitude_rad;
 
-  o.r0_lvlh_m = s.initial.position_lvlh_m;
-  o.v0_lvlh_m_per_s = s.initial.velocity_lvlh_m_per_s;
+  o.r0_lvlh_m = t.initial.position_lvlh_m;
+  o.v0_lvlh_m_per_s = t.initial.velocity_lvlh_m_per_s;
 
   o.duration_s = s.timeline.duration_s;
   o.max_step_s = s.simulation.integration_step_s;
   o.output_interval_s = s.timeline.output_interval_s;
 
-  const core::RangeCamera& cam = *s.sensors.range_camera;
+  const RangeCamera& cam = t.range_camera;
   o.measurement_interval_s = cam.interval_s;
 
   o.maneuvers.clear();
@@ -50,8 +47,8 @@ TranslationalOptions translational_options_from_scenario(const core::Scenario& s
     o.maneuvers.push_back(std::move(man));
   }
 
-  const core::InitialDispersion& d = s.errors.initial_dispersion;
-  const core::InitialKnowledge& k = s.errors.initial_knowledge;
+  const InitialDispersion& d = t.errors.initial_dispersion;
+  const InitialKnowledge& k = t.errors.initial_knowledge;
   o.sigma_rel_r_m = d.relative_position_sigma_m;
   o.sigma_rel_v_m_per_s = d.relative_velocity_sigma_m_per_s;
   o.sigma_object_r_m = d.object_position_sigma_m;
@@ -61,10 +58,10 @@ TranslationalOptions translational_options_from_scenario(const core::Scenario& s
 
   // Relative PSD q_rel from the file's downrange σ/rev; each vehicle carries half (Eq. 60), the
   // filter models the relative one.
-  o.accel_psd_per_vehicle = s.errors.disturbances.vehicle_accel_psd_m2_per_s3;
-  o.filter_accel_psd_rel = s.errors.disturbances.relative_accel_psd_m2_per_s3;
+  o.accel_psd_per_vehicle = t.errors.disturbances.vehicle_accel_psd_m2_per_s3;
+  o.filter_accel_psd_rel = t.errors.disturbances.relative_accel_psd_m2_per_s3;
 
-  const core::Thrusters& th = *s.actuators.thrusters;
+  const Thrusters& th = t.thrusters;
   o.sigma_dv_scale = th.scale_factor_sigma;
   o.sigma_dv_misalign_rad = th.direction_sigma_rad;
   o.sigma_dv_bias_m_per_s = th.bias_sigma_m_per_s;

@@ -16,6 +16,7 @@
 
 #include "browser.hpp"
 #include "lincov_mc/core/scenario.hpp"
+#include "lincov_mc/systems/registry.hpp"
 #include "lincov_mc/validation/report.hpp"
 
 namespace lincov_mc::app {
@@ -40,7 +41,7 @@ struct StudyRun {
 const StudyRun& study_run() {
   static const StudyRun r = [] {
     StudyRun x;
-    x.scenario = core::load_scenario(fs::path("scenarios") / "example_b_short.toml");
+    x.scenario = systems::load_scenario(fs::path("scenarios") / "example_b_short.toml");
     x.study = run_lincov_study(x.scenario, {}, {});
     x.dir = fs::temp_directory_path() / ("lincov_mc_study_test_" + std::to_string(::getpid()));
     fs::remove_all(x.dir);

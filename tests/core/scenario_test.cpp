@@ -21,6 +21,9 @@
 #include "lincov_mc/core/input_error.hpp"
 #include "lincov_mc/core/rotation.hpp"
 #include "lincov_mc/core/units.hpp"
+#include "lincov_mc/systems/registry.hpp"
+#include "lincov_mc/systems/rendezvous_sections.hpp"
+#include "lincov_mc/systems/translational_sections.hpp"
 #include "scenario_mutation.hpp"
 
 namespace lincov_mc::core {
@@ -34,6 +37,24 @@ using ::lincov_mc::testing::read_lines;
 using ::lincov_mc::testing::scratch_dir;
 using ::lincov_mc::testing::shipped;
 using ::lincov_mc::testing::write_lines;
+using systems::AttitudeControl;
+using systems::Disturbances;
+using systems::Feature;
+using systems::Gyro;
+using systems::InitialDispersion;
+using systems::InitialKnowledge;
+using systems::known_systems;
+using systems::load_scenario;
+using systems::OpticalCamera;
+using systems::Proximity;
+using systems::scenario_keys;
+using systems::Thrusters;
+using systems::TrackingMode;
+using systems::TranslationalDisturbanceModel;
+using systems::Wheels;
+
+// The rendezvous_6dof sections of a shipped example.
+const systems::RendezvousSection& R(const Scenario& s) { return systems::rendezvous_section(s); }
 
 // Conversions are a multiplication or a division by an exact power of ten or by 3; a few ulps.
 constexpr double kConversionTol = 1e-14;
@@ -79,22 +100,20 @@ TEST(ShippedScenarios, BothLoad) {
   const Scenario b = LoadB();
   EXPECT_EQ(a.info.name, "example_a");
   EXPECT_EQ(b.info.name, "example_b");
-  EXPECT_EQ(a.info.system, SystemKind::kRendezvous6Dof);
+  EXPECT_EQ(a.info.system_name, "rendezvous_6dof");
+  EXPECT_EQ(a.system_schema, &systems::rendezvous_schema());
   EXPECT_EQ(a.info.filter, FilterMode::kEkf);
   EXPECT_EQ(a.source_path, shipped("example_a.toml"));
   for (const Scenario* s : {&a, &b}) {
-    EXPECT_TRUE(s->sensors.gyro.has_value());
-    EXPECT_TRUE(s->sensors.star_camera.has_value());
-    EXPECT_TRUE(s->sensors.optical_camera.has_value());
-    EXPECT_TRUE(s->actuators.thrusters.has_value());
-    EXPECT_TRUE(s->actuators.wheels.has_value());
-    EXPECT_TRUE(s->control.attitude.has_value());
+    EXPECT_NE(s->system_section.get<systems::RendezvousSection>(), nullptr);
+    EXPECT_EQ(s->system_section.get<systems::TranslationalSection>(), nullptr);
+    EXPECT_TRUE(s->environment.atmosphere.has_value());
   }
 }
 
 TEST(ShippedScenarios, Table1ValuesBecomeOneSigmaSi) {
   const Scenario s = LoadA();
-  const Gyro& g = *s.sensors.gyro;
+  const Gyro& g = R(s).sensors.gyro;
   // 3 deg/h 3σ → 1 deg/h = π/180/3600 rad/s.
   EXPECT_NEAR(g.bias_sigma_rad_per_s, units::kPi / 180.0 / 3600.0, 1e-20);
   EXPECT_NEAR(g.scale_factor_sigma, 100e-6, kConversionTol * 1e-4);
@@ -103,34 +122,34 @@ TEST(ShippedScenarios, Table1ValuesBecomeOneSigmaSi) {
   EXPECT_NEAR(g.random_walk_sigma_rad_per_sqrt_s, arw, 1e-20);
   EXPECT_NEAR(g.random_walk_psd_rad2_per_s, arw * arw, 1e-24);  // Eq. 75: S_η = σ²
 
-  const InitialDispersion& d = s.errors.initial_dispersion;
+  const InitialDispersion& d = R(s).errors.initial_dispersion;
   EXPECT_NEAR((d.relative_position_sigma_m - Eigen::Vector3d(100, 100, 10)).norm(), 0.0, 1e-12);
   EXPECT_NEAR((d.relative_velocity_sigma_m_per_s - Eigen::Vector3d(0.01, 0.1, 0.1)).norm(), 0.0,
               1e-15);
   EXPECT_NEAR(d.object_attitude_sigma_rad, 0.1 / 3.0, 1e-16);
   EXPECT_NEAR(d.chaser_rate_sigma_rad_per_s, 0.01e-3 / 3.0, 1e-19);
-  const InitialKnowledge& k = s.errors.initial_knowledge;
+  const InitialKnowledge& k = R(s).errors.initial_knowledge;
   EXPECT_EQ(k.relative_position_sigma_m, d.relative_position_sigma_m);  // Table 1: the same
 
-  EXPECT_NEAR(s.sensors.star_camera->noise_sigma_rad, 1e-3 / 3.0, 1e-18);
-  EXPECT_DOUBLE_EQ(s.sensors.star_camera->interval_s, 10.0);
-  EXPECT_NEAR(s.sensors.optical_camera->misalignment_sigma_rad, 1e-3 / 3.0, 1e-18);
-  EXPECT_DOUBLE_EQ(s.sensors.optical_camera->interval_s, 10.0);
-  EXPECT_TRUE(std::isinf(s.sensors.optical_camera->parameter_time_constant_s));
+  EXPECT_NEAR(R(s).sensors.star_camera.noise_sigma_rad, 1e-3 / 3.0, 1e-18);
+  EXPECT_DOUBLE_EQ(R(s).sensors.star_camera.interval_s, 10.0);
+  EXPECT_NEAR(R(s).sensors.optical_camera.misalignment_sigma_rad, 1e-3 / 3.0, 1e-18);
+  EXPECT_DOUBLE_EQ(R(s).sensors.optical_camera.interval_s, 10.0);
+  EXPECT_TRUE(std::isinf(R(s).sensors.optical_camera.parameter_time_constant_s));
 
-  const Thrusters& t = *s.actuators.thrusters;
+  const Thrusters& t = R(s).actuators.thrusters;
   EXPECT_NEAR(t.bias_sigma_m_per_s, 1e-3 / 3.0, 1e-18);
   EXPECT_NEAR(t.scale_factor_sigma, 1000e-6 / 3.0, 1e-18);
   EXPECT_NEAR(t.noise_sigma_m_per_s, 0.1e-3 / 3.0, 1e-19);
   EXPECT_NEAR(t.direction_sigma_rad, 1e-3 / 3.0, 1e-18);
-  const Wheels& w = *s.actuators.wheels;
+  const Wheels& w = R(s).actuators.wheels;
   EXPECT_NEAR(w.bias_sigma_n_m, 0.1e-3 / 3.0, 1e-19);
   EXPECT_NEAR(w.scale_factor_sigma, 100e-6 / 3.0, 1e-19);
   EXPECT_NEAR(w.noise_psd_n2_m2_s, std::pow(0.01e-3 / 3.0, 2), 1e-25);
 
-  EXPECT_NEAR(s.object.aero.drag_coefficient_sigma, 0.05, 1e-15);   // 15 % 3σ
-  EXPECT_NEAR(s.environment.atmosphere.density_sigma, 0.2, 1e-15);  // 60 % 3σ
-  EXPECT_NEAR(s.environment.atmosphere.scale_height_m, 58515.0, 1e-9);
+  EXPECT_NEAR(R(s).object.aero.drag_coefficient_sigma, 0.05, 1e-15);  // 15 % 3σ
+  EXPECT_NEAR(s.environment.atmosphere->density_sigma, 0.2, 1e-15);   // 60 % 3σ
+  EXPECT_NEAR(s.environment.atmosphere->scale_height_m, 58515.0, 1e-9);
 }
 
 TEST(ShippedScenarios, OrbitIsDerivedFromAltitudeAndMu) {
@@ -150,7 +169,7 @@ TEST(ShippedScenarios, InitialStateReachesTheBurnPointUnderCw) {
     const Maneuver& burn = s.maneuvers.at(0);
     ASSERT_EQ(burn.name, "transfer");
     Eigen::Matrix<double, 6, 1> x0;
-    x0 << s.initial.position_lvlh_m, s.initial.velocity_lvlh_m_per_s;
+    x0 << R(s).initial.position_lvlh_m, R(s).initial.velocity_lvlh_m_per_s;
     const Eigen::Matrix<double, 6, 1> x = cw_stm(n, burn.t_s) * x0;
     // Written to 15 digits: sub-micrometre at the burn.
     EXPECT_NEAR(x(0), -1300.0, 1e-6) << s.info.name;
@@ -164,7 +183,7 @@ TEST(ShippedScenarios, InitialStateReachesTheBurnPointUnderCw) {
 
 TEST(ShippedScenarios, DisturbancePsdsFollowTheirDefinitions) {
   const Scenario s = LoadA();
-  const Disturbances& d = s.errors.disturbances;
+  const Disturbances& d = R(s).errors.disturbances;
   EXPECT_EQ(d.translational_model, TranslationalDisturbanceModel::kCwDownrange);
   const double n = s.orbit.mean_motion_rad_per_s;
   const double sigma = 100.0 / 3.0;
@@ -173,7 +192,7 @@ TEST(ShippedScenarios, DisturbancePsdsFollowTheirDefinitions) {
   EXPECT_DOUBLE_EQ(d.vehicle_accel_psd_m2_per_s3, 0.5 * d.relative_accel_psd_m2_per_s3);
   const double q = 3.0 * std::pow(0.05 / 3.0, 2) / std::pow(s.orbit.period_s, 3);
   EXPECT_NEAR(d.angular_accel_psd_rad2_per_s3, q, 1e-12 * q);
-  const Eigen::Matrix3d expected = s.chaser.inertia_kg_m2 * s.chaser.inertia_kg_m2 * q;
+  const Eigen::Matrix3d expected = R(s).chaser.inertia_kg_m2 * R(s).chaser.inertia_kg_m2 * q;
   EXPECT_LT((d.chaser_torque_psd_n2_m2_s - expected).norm(), 1e-12 * expected.norm());
 
   // The other reading, through an override of the model is not possible (a string); the
@@ -184,26 +203,27 @@ TEST(ShippedScenarios, DisturbancePsdsFollowTheirDefinitions) {
 
 TEST(ShippedScenarios, AttitudeGainsComeFromFrequencyDampingAndInertia) {
   const Scenario s = LoadA();
-  const AttitudeControl& c = *s.control.attitude;
+  const AttitudeControl& c = R(s).control.attitude;
   const double wn = 0.5;
-  EXPECT_LT((c.attitude_gain_n_m_per_rad - wn * wn * s.chaser.inertia_kg_m2).norm(), 1e-12);
-  EXPECT_LT((c.rate_gain_n_m_s_per_rad + 2.0 * 0.707 * wn * s.chaser.inertia_kg_m2).norm(), 1e-12);
-  EXPECT_DOUBLE_EQ(LoadA().control.attitude->pointing_range_m, 5.0);
-  EXPECT_DOUBLE_EQ(LoadB().control.attitude->pointing_range_m, 26.0);
+  EXPECT_LT((c.attitude_gain_n_m_per_rad - wn * wn * R(s).chaser.inertia_kg_m2).norm(), 1e-12);
+  EXPECT_LT((c.rate_gain_n_m_s_per_rad + 2.0 * 0.707 * wn * R(s).chaser.inertia_kg_m2).norm(),
+            1e-12);
+  EXPECT_DOUBLE_EQ(R(LoadA()).control.attitude.pointing_range_m, 5.0);
+  EXPECT_DOUBLE_EQ(R(LoadB()).control.attitude.pointing_range_m, 26.0);
 }
 
 // Mountings: the tracking camera's boresight (camera +z, Eq. 78) is the chaser's +x, along the
 // camera's position (Eq. 118 reads it that way); the star camera looks along chaser −y.
 TEST(ShippedScenarios, CameraMountings) {
   const Scenario s = LoadA();
-  const OpticalCamera& cam = *s.sensors.optical_camera;
+  const OpticalCamera& cam = R(s).sensors.optical_camera;
   const Eigen::Matrix3d T_cam_body = rotvec_to_dcm(Eigen::Vector3d(cam.mounting_rotvec_rad));
   const Eigen::Matrix3d expected =
       (Eigen::Matrix3d() << 0, 1, 0, 0, 0, 1, 1, 0, 0).finished();  // rows: camera axes in body
   EXPECT_LT((T_cam_body - expected).norm(), 1e-14);
   EXPECT_LT((cam.position_body_m.normalized() - Eigen::Vector3d::UnitX()).norm(), 1e-15);
   const Eigen::Matrix3d T_star_body =
-      rotvec_to_dcm(Eigen::Vector3d(s.sensors.star_camera->mounting_rotvec_rad));
+      rotvec_to_dcm(Eigen::Vector3d(R(s).sensors.star_camera.mounting_rotvec_rad));
   EXPECT_LT((T_star_body.transpose() * Eigen::Vector3d::UnitZ() + Eigen::Vector3d::UnitY()).norm(),
             1e-15);
 }
@@ -228,7 +248,7 @@ TEST(ShippedScenarios, ExampleAManeuversAndPlanning) {
   EXPECT_EQ(s.planning->maneuver_index, 1u);
   EXPECT_EQ(s.planning->options_before_arrival_s, (std::vector<double>{120.0, 300.0, 600.0}));
   EXPECT_NEAR(s.planning->arrival_position_dispersion_sigma_m, 4.0 / 3.0, 1e-15);
-  EXPECT_FALSE(s.proximity.has_value());
+  EXPECT_FALSE(R(s).proximity.has_value());
   EXPECT_FALSE(s.study.has_value());
 
   std::map<std::string, double> t;
@@ -281,7 +301,7 @@ TEST(ShippedScenarios, ExampleAPaperIsExampleAWithTheStudiedReadings) {
     EXPECT_DOUBLE_EQ(sp.timeline.key_times[i].t_s, sa.timeline.key_times[i].t_s + 3000.0) << i;
   }
   EXPECT_EQ(sp.maneuvers[0].t_s, 3600.0);  // 60 min of tracking before the transfer burn
-  const Disturbances& d = sp.errors.disturbances;
+  const Disturbances& d = R(sp).errors.disturbances;
   EXPECT_EQ(d.translational_model, TranslationalDisturbanceModel::kCwDownrange);
   EXPECT_DOUBLE_EQ(d.relative_accel_psd_m2_per_s3,
                    cw_downrange_accel_psd(35.0 / 3.0, sp.orbit.mean_motion_rad_per_s));
@@ -292,7 +312,7 @@ TEST(ShippedScenarios, ExampleAPaperIsExampleAWithTheStudiedReadings) {
 // along the approach axis (docs/defaults.md, "Example B features").
 TEST(ShippedScenarios, ExampleBFeatureTriangle) {
   const Scenario s = LoadB();
-  const OpticalCamera& cam = *s.sensors.optical_camera;
+  const OpticalCamera& cam = R(s).sensors.optical_camera;
   EXPECT_EQ(cam.tracking, TrackingMode::kFeatures);
   EXPECT_DOUBLE_EQ(cam.interval_s, 60.0);
   EXPECT_NEAR(cam.feature_knowledge_sigma_m, 0.001 / 3.0, 1e-18);
@@ -317,9 +337,9 @@ TEST(ShippedScenarios, ExampleBFeatureTriangle) {
 // chaser's x axis) sees the feature centroid at the proximity range.
 TEST(ShippedScenarios, ExampleBApproachGeometry) {
   const Scenario s = LoadB();
-  ASSERT_TRUE(s.proximity.has_value());
-  ASSERT_TRUE(s.control.translation.has_value());
-  const Proximity& p = *s.proximity;
+  ASSERT_TRUE(R(s).proximity.has_value());
+  ASSERT_TRUE(R(s).control.translation.has_value());
+  const Proximity& p = R(s).proximity.value();
   // Object and chaser nominally aligned with LVLH on the v-bar.
   const Eigen::Vector3d start =
       p.docking_port_object_m + p.start_range_m * p.approach_axis_object - p.attach_point_chaser_m;
@@ -327,7 +347,7 @@ TEST(ShippedScenarios, ExampleBApproachGeometry) {
   EXPECT_DOUBLE_EQ(p.start_t_s, s.maneuvers[0].arrival_t_s);
   EXPECT_NEAR(p.end_t_s, 3020.0, 1e-9);
   EXPECT_NEAR(p.end_t_s, s.timeline.duration_s, 1e-9);
-  const Eigen::Vector3d camera_at_start = start + s.sensors.optical_camera->position_body_m;
+  const Eigen::Vector3d camera_at_start = start + R(s).sensors.optical_camera.position_body_m;
   const Eigen::Vector3d feature_centroid(-1.5, 0.0, 0.0);
   EXPECT_NEAR((feature_centroid - camera_at_start).norm(), p.start_range_m, 1e-9);
   ASSERT_TRUE(s.study.has_value());
@@ -340,7 +360,7 @@ TEST(ShippedScenarios, OverrideReplacesANumberBeforeValidation) {
   const std::vector<ScenarioOverride> o = {
       {"sensors.optical_camera.feature_knowledge_sigma3_m", 0.01}};
   const Scenario s = load_scenario(shipped("example_b.toml"), o);
-  EXPECT_NEAR(s.sensors.optical_camera->feature_knowledge_sigma_m, 0.01 / 3.0, 1e-18);
+  EXPECT_NEAR(R(s).sensors.optical_camera.feature_knowledge_sigma_m, 0.01 / 3.0, 1e-18);
   const std::vector<ScenarioOverride> bad = {{"sensors.gyro.no_such_key", 1.0}};
   EXPECT_THROW((void)load_scenario(shipped("example_b.toml"), bad), InputError);
   const std::vector<ScenarioOverride> negative = {
@@ -426,9 +446,9 @@ TEST(ShippedScenarios, DescribeNamesWhatAnAnalystChecks) {
 TEST(ShippedScenarios, TimeConstantsMayBeInf) {
   // inf (a random constant) is accepted for Markov time constants only.
   const Scenario s = LoadA();
-  EXPECT_TRUE(std::isinf(s.actuators.thrusters->parameter_time_constant_s));
-  EXPECT_TRUE(std::isinf(s.sensors.star_camera->parameter_time_constant_s));
-  EXPECT_DOUBLE_EQ(s.sensors.gyro->parameter_time_constant_s, 3600.0);
+  EXPECT_TRUE(std::isinf(R(s).actuators.thrusters.parameter_time_constant_s));
+  EXPECT_TRUE(std::isinf(R(s).sensors.star_camera.parameter_time_constant_s));
+  EXPECT_DOUBLE_EQ(R(s).sensors.gyro.parameter_time_constant_s, 3600.0);
 }
 
 // --- One test per error kind ----------------------------------------------------------------
@@ -765,32 +785,30 @@ TEST(ScenarioFilter, IekfIsAcceptedWithItsIterationsAndTheirDefault) {
 // 1σ SI values (the systems test checks it equals translational_example_a_options()).
 TEST(TranslationalScenarioFile, LoadsWithItsValues) {
   const Scenario s = load_scenario(shipped("translational.toml"));
-  EXPECT_EQ(s.info.system, SystemKind::kTranslational3Dof);
   EXPECT_EQ(s.info.system_name, "translational_3dof");
+  const systems::TranslationalSection& t = systems::translational_section(s);
   EXPECT_EQ(s.info.filter, FilterMode::kEkf);
-  ASSERT_TRUE(s.truth.has_value());
-  EXPECT_EQ(s.truth->dynamics, TruthDynamics::kTwoBodyJ2);
+  EXPECT_EQ(t.truth.dynamics, systems::TruthDynamics::kTwoBodyJ2);
   EXPECT_EQ(s.simulation.integration_step_s, 1.0);
   EXPECT_EQ(s.simulation.covariance_step_s, 1.0);  // derived: the same driver step
   EXPECT_EQ(s.orbit.eccentricity, 0.0);
   EXPECT_NEAR(s.orbit.altitude_m, 400e3, 1e-9);
-  EXPECT_NEAR(s.errors.initial_dispersion.relative_position_sigma_m(2), 10.0, 1e-12);
-  EXPECT_NEAR(s.errors.initial_knowledge.relative_velocity_sigma_m_per_s(0), 0.01, 1e-16);
-  EXPECT_EQ(s.errors.initial_knowledge.object_position_sigma_m, Eigen::Vector3d::Zero());
-  EXPECT_EQ(s.errors.disturbances.rotational_sigma_rad_per_rev, 0.0);
-  EXPECT_NEAR(s.errors.disturbances.relative_accel_psd_m2_per_s3, 1.6e-9, 1e-23);
-  EXPECT_NEAR(s.errors.disturbances.vehicle_accel_psd_m2_per_s3, 8e-10, 1e-23);
-  ASSERT_TRUE(s.sensors.range_camera.has_value());
-  const RangeCamera& c = *s.sensors.range_camera;
+  EXPECT_NEAR(t.errors.initial_dispersion.relative_position_sigma_m(2), 10.0, 1e-12);
+  EXPECT_NEAR(t.errors.initial_knowledge.relative_velocity_sigma_m_per_s(0), 0.01, 1e-16);
+  EXPECT_EQ(t.errors.initial_knowledge.object_position_sigma_m, Eigen::Vector3d::Zero());
+  EXPECT_EQ(t.errors.disturbances.rotational_sigma_rad_per_rev, 0.0);
+  EXPECT_NEAR(t.errors.disturbances.relative_accel_psd_m2_per_s3, 1.6e-9, 1e-23);
+  EXPECT_NEAR(t.errors.disturbances.vehicle_accel_psd_m2_per_s3, 8e-10, 1e-23);
+  const systems::RangeCamera& c = t.range_camera;
   EXPECT_EQ(c.interval_s, 10.0);
   EXPECT_NEAR(c.range_noise_sigma_m, 1.0 / 3.0, kConversionTol);
   EXPECT_NEAR(c.angle_bias_sigma_rad, 1e-3 / 3.0, kConversionTol);
   EXPECT_TRUE(std::isinf(c.range_bias_time_constant_s));
   EXPECT_TRUE(std::isinf(c.angle_bias_time_constant_s));
   EXPECT_EQ(c.residual_gate_sigma, 5.0);
-  EXPECT_FALSE(s.sensors.gyro || s.sensors.star_camera || s.sensors.optical_camera);
-  EXPECT_FALSE(s.actuators.wheels || s.control.attitude || s.proximity || s.planning);
-  ASSERT_TRUE(s.actuators.thrusters.has_value());
+  EXPECT_EQ(s.system_section.get<systems::RendezvousSection>(), nullptr);
+  EXPECT_FALSE(s.environment.atmosphere || s.planning);
+  EXPECT_THROW((void)systems::rendezvous_section(s), std::invalid_argument);
   ASSERT_EQ(s.maneuvers.size(), 3u);
   EXPECT_EQ(s.maneuvers[2].kind, ManeuverKind::kNullVelocity);
   EXPECT_EQ(s.maneuvers[2].t_s, 1800.0);

@@ -6,13 +6,14 @@
 
 #include "lincov_mc/core/input_error.hpp"
 #include "lincov_mc/core/scenario.hpp"
+#include "lincov_mc/systems/registry.hpp"
 
 namespace lincov_mc::fuzz {
 
 int run_scenario_input(const std::uint8_t* data, std::size_t size) {
   const std::string_view text(reinterpret_cast<const char*>(data), size);
   try {
-    const core::Scenario scenario = core::load_scenario_text(text, "fuzz.toml");
+    const core::Scenario scenario = systems::load_scenario_text(text, "fuzz.toml");
     const std::string summary = core::describe(scenario);
     (void)summary;
   } catch (const core::InputError&) {

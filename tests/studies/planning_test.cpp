@@ -16,13 +16,14 @@
 
 #include "lincov_mc/core/input_error.hpp"
 #include "lincov_mc/core/scenario.hpp"
+#include "lincov_mc/systems/registry.hpp"
 
 namespace lincov_mc::studies {
 namespace {
 
 core::Scenario ExampleA() {
-  return core::load_scenario(std::filesystem::path(LINCOV_MC_SOURCE_DIR) / "scenarios" /
-                             "example_a.toml");
+  return systems::load_scenario(std::filesystem::path(LINCOV_MC_SOURCE_DIR) / "scenarios" /
+                                "example_a.toml");
 }
 
 const core::Maneuver* FindManeuver(const core::Scenario& s, const std::string& name) {
@@ -90,7 +91,7 @@ TEST(Planning, TheNoneCandidateRemovesTheMidcourseAndKeepsIndicesRight) {
 TEST(Planning, AScenarioWithoutPlanningIsBadInputNamingTheTable) {
   const std::filesystem::path file =
       std::filesystem::path(LINCOV_MC_SOURCE_DIR) / "scenarios" / "translational.toml";
-  const core::Scenario s = core::load_scenario(file);
+  const core::Scenario s = systems::load_scenario(file);
   ASSERT_FALSE(s.planning.has_value());
   try {
     (void)plan_candidates(s);

@@ -45,7 +45,7 @@ TEST(Sweep, EachPointIsTheLinCovOfItsScenarioAloneWhateverTheThreads) {
   EXPECT_EQ(two.threads, 2);
   for (std::size_t i = 0; i < 3; ++i) {
     const std::vector<core::ScenarioOverride> o = {{kNoise, one.points[i].values[0]}};
-    const core::Scenario s = core::load_scenario(kTranslational, o);
+    const core::Scenario s = systems::load_scenario(kTranslational, o);
     const lincov::LinCovResults alone = lincov::run_lincov(*build(s), {});
     EXPECT_TRUE(core::results_identical(*one.points[i].lincov, alone)) << i;
     EXPECT_TRUE(core::results_identical(*two.points[i].lincov, alone)) << i;

@@ -27,7 +27,7 @@ using Eigen::MatrixXd;
 std::unique_ptr<core::ClosedLoopSystem> make(const char* file,
                                              std::optional<core::FilterMode> filter = {}) {
   const core::Scenario s =
-      core::load_scenario(std::filesystem::path(LINCOV_MC_SOURCE_DIR) / "scenarios" / file);
+      systems::load_scenario(std::filesystem::path(LINCOV_MC_SOURCE_DIR) / "scenarios" / file);
   return find_system(s.info.system_name)->make(s, filter, 1.0);
 }
 

@@ -1,6 +1,6 @@
 // `--error-scale K` from the systems' tables of error fields (systems/error_scaling.hpp): every
-// error key of the schema (core::scenario_error_keys()) is claimed by a field of each system that
-// reads it, each key fills exactly the fields that claim it, and scaling the options by K is
+// error key of the schema (systems::scenario_error_keys()) is claimed by a field of each system
+// that reads it, each key fills exactly the fields that claim it, and scaling the options by K is
 // scaling every error key of the file by K^power.
 
 #include "lincov_mc/systems/error_scaling.hpp"
@@ -20,6 +20,7 @@
 #include "lincov_mc/core/scenario.hpp"
 #include "lincov_mc/core/scenario_error_keys.hpp"
 #include "lincov_mc/lincov/lincov.hpp"
+#include "lincov_mc/systems/registry.hpp"
 #include "lincov_mc/systems/rendezvous_scenario.hpp"
 #include "lincov_mc/systems/translational_scenario.hpp"
 #include "lincov_results_equal.hpp"
@@ -92,13 +93,13 @@ template <typename Options>
 Options OptionsOf(const SystemCase<Options>& c, const Overrides& groups) {
   std::vector<core::ScenarioOverride> o;
   for (const auto& g : groups) o.insert(o.end(), g.begin(), g.end());
-  return c.options(core::load_scenario(c.scenario, o));
+  return c.options(systems::load_scenario(c.scenario, o));
 }
 
 template <typename Options>
 void ExpectEveryErrorKeyClaimed(const SystemCase<Options>& c) {
   SCOPED_TRACE(c.system);
-  const std::vector<core::ErrorKey> keys = core::scenario_error_keys(c.system);
+  const std::vector<core::ErrorKey> keys = systems::scenario_error_keys(c.system);
   ASSERT_FALSE(keys.empty());
   std::set<std::string> schema_keys;
   for (const core::ErrorKey& k : keys) schema_keys.insert(k.key);
@@ -135,7 +136,7 @@ TEST(ErrorScaling, EveryErrorKeyOfTheSchemaIsClaimed) {
 template <typename Options>
 void ExpectEachKeyFillsItsFields(const SystemCase<Options>& c) {
   SCOPED_TRACE(c.system);
-  const std::vector<core::ErrorKey> keys = core::scenario_error_keys(c.system);
+  const std::vector<core::ErrorKey> keys = systems::scenario_error_keys(c.system);
   const Overrides base = ErrorValues(keys);
   const auto t = c.fields();
   const std::vector<std::vector<double>> v0 = FieldValues(OptionsOf(c, base), t);
@@ -169,7 +170,7 @@ TEST(ErrorScaling, EachKeyFillsTheFieldsThatClaimIt) {
 template <typename Options>
 void ExpectScalingTheOptionsIsScalingTheFile(const SystemCase<Options>& c) {
   SCOPED_TRACE(c.system);
-  const std::vector<core::ErrorKey> keys = core::scenario_error_keys(c.system);
+  const std::vector<core::ErrorKey> keys = systems::scenario_error_keys(c.system);
   const auto t = c.fields();
   const Options one = OptionsOf(c, ErrorValues(keys));
   const std::vector<std::vector<double>> v1 = FieldValues(one, t);
@@ -209,7 +210,7 @@ TEST(ErrorScaling, ScalingTheOptionsIsScalingTheFile) {
 template <typename Options>
 void ExpectTheSameLinCov(const SystemCase<Options>& c) {
   SCOPED_TRACE(c.system);
-  const std::vector<core::ErrorKey> keys = core::scenario_error_keys(c.system);
+  const std::vector<core::ErrorKey> keys = systems::scenario_error_keys(c.system);
   const Options scaled = scale_errors(OptionsOf(c, ErrorValues(keys)), 0.5);
   const Options file = OptionsOf(c, ErrorValues(keys, 0.5));
   EXPECT_TRUE(testing::SameLinCovResults(lincov::run_lincov(*c.build(scaled)),

@@ -14,6 +14,7 @@
 
 #include "lincov_mc/core/scenario.hpp"
 #include "lincov_mc/studies/planning.hpp"
+#include "lincov_mc/systems/registry.hpp"
 #include "lincov_mc/systems/rendezvous_scenario.hpp"
 
 namespace lincov_mc::systems {
@@ -32,8 +33,8 @@ const studies::PlanOptionResult& Option(const studies::PlanResult& plan, const s
 }
 
 TEST(ExampleAPaper, PlanSelectsTMinus5WithThePapersMidcourseDv) {
-  const core::Scenario scenario = core::load_scenario(std::filesystem::path(LINCOV_MC_SOURCE_DIR) /
-                                                      "scenarios" / "example_a_paper.toml");
+  const core::Scenario scenario = systems::load_scenario(
+      std::filesystem::path(LINCOV_MC_SOURCE_DIR) / "scenarios" / "example_a_paper.toml");
   const studies::PlanResult plan = studies::run_plan(scenario, Build);
   ASSERT_EQ(plan.options.size(), 4u);
   ASSERT_TRUE(plan.selected.has_value()) << "no option meets the requirement";

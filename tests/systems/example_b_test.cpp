@@ -15,6 +15,7 @@
 #include "lincov_mc/core/closed_loop_driver.hpp"
 #include "lincov_mc/core/scenario.hpp"
 #include "lincov_mc/lincov/lincov.hpp"
+#include "lincov_mc/systems/registry.hpp"
 #include "lincov_mc/systems/rendezvous_scenario.hpp"
 #include "lincov_mc/systems/rendezvous_system.hpp"
 #include "rendezvous_checks.hpp"
@@ -24,7 +25,7 @@ namespace {
 
 RendezvousOptions scenario_options(const char* file) {
   return rendezvous_options_from_scenario(
-      core::load_scenario(std::filesystem::path(LINCOV_MC_SOURCE_DIR) / "scenarios" / file));
+      systems::load_scenario(std::filesystem::path(LINCOV_MC_SOURCE_DIR) / "scenarios" / file));
 }
 
 // The reference (every error and noise zero) flies the transfer to 25 m and then the approach:

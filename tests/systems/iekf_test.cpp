@@ -16,6 +16,7 @@
 #include "lincov_mc/core/scenario.hpp"
 #include "lincov_mc/lincov/lincov.hpp"
 #include "lincov_mc/montecarlo/monte_carlo.hpp"
+#include "lincov_mc/systems/registry.hpp"
 #include "lincov_mc/systems/rendezvous_scenario.hpp"
 #include "lincov_mc/systems/rendezvous_system.hpp"
 #include "lincov_mc/systems/translational_system.hpp"
@@ -27,7 +28,7 @@ namespace {
 /// Example A cut to 160 s with the transfer burn at 80 s (the CI case of rendezvous_system_test).
 RendezvousOptions short_example_a() {
   return test::cut_short(
-      rendezvous_options_from_scenario(core::load_scenario(
+      rendezvous_options_from_scenario(systems::load_scenario(
           std::filesystem::path(LINCOV_MC_SOURCE_DIR) / "scenarios" / "example_a.toml")),
       160.0, 80.0);
 }

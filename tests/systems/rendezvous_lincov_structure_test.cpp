@@ -22,6 +22,7 @@
 #include "../support/lincov_results_equal.hpp"
 #include "lincov_mc/core/scenario.hpp"
 #include "lincov_mc/lincov/lincov.hpp"
+#include "lincov_mc/systems/registry.hpp"
 #include "lincov_mc/systems/rendezvous_scenario.hpp"
 #include "lincov_mc/systems/rendezvous_system.hpp"
 
@@ -48,7 +49,7 @@ double sigma_change(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b, const st
 
 /// Example A's first 160 s with the transfer burn moved to 80 s.
 RendezvousOptions short_span() {
-  RendezvousOptions o = rendezvous_options_from_scenario(core::load_scenario(
+  RendezvousOptions o = rendezvous_options_from_scenario(systems::load_scenario(
       std::filesystem::path(LINCOV_MC_SOURCE_DIR) / "scenarios" / "example_a.toml"));
   o.duration_s = 160.0;
   RendezvousManeuverOptions transfer = o.maneuvers.front();

@@ -24,6 +24,7 @@
 #include "lincov_mc/core/scenario.hpp"
 #include "lincov_mc/lincov/lincov.hpp"
 #include "lincov_mc/studies/planning.hpp"
+#include "lincov_mc/systems/registry.hpp"
 #include "lincov_mc/systems/rendezvous_scenario.hpp"
 #include "lincov_results_equal.hpp"
 #include "linear_toy_system.hpp"
@@ -36,7 +37,7 @@ core::Scenario ShortA() {
   const std::filesystem::path dir = std::filesystem::temp_directory_path() /
                                     ("lincov_mc_plan_branch_" + std::to_string(::getpid()));
   std::filesystem::create_directories(dir);
-  return core::load_scenario(testing::short_example_a(dir, "[0.5, 1.0, 2.0]"));
+  return systems::load_scenario(testing::short_example_a(dir, "[0.5, 1.0, 2.0]"));
 }
 
 std::unique_ptr<core::ClosedLoopSystem> Build(const core::Scenario& s) {

@@ -23,6 +23,7 @@
 #include "lincov_mc/lincov/lincov.hpp"
 #include "lincov_mc/montecarlo/monte_carlo.hpp"
 #include "lincov_mc/montecarlo/random_streams.hpp"
+#include "lincov_mc/systems/registry.hpp"
 #include "lincov_mc/systems/rendezvous_scenario.hpp"
 #include "lincov_mc/validation/comparison.hpp"
 #include "rendezvous_checks.hpp"
@@ -35,8 +36,8 @@ using Eigen::Vector3d;
 using Eigen::VectorXd;
 
 RendezvousOptions example_a() {
-  const core::Scenario s = core::load_scenario(std::filesystem::path(LINCOV_MC_SOURCE_DIR) /
-                                               "scenarios" / "example_a.toml");
+  const core::Scenario s = systems::load_scenario(std::filesystem::path(LINCOV_MC_SOURCE_DIR) /
+                                                  "scenarios" / "example_a.toml");
   return rendezvous_options_from_scenario(s);
 }
 

@@ -12,6 +12,7 @@
 #include "lincov_mc/core/closed_loop_driver.hpp"
 #include "lincov_mc/core/scenario.hpp"
 #include "lincov_mc/montecarlo/random_streams.hpp"
+#include "lincov_mc/systems/registry.hpp"
 #include "lincov_mc/systems/rendezvous_scenario.hpp"
 #include "lincov_mc/systems/rendezvous_system.hpp"
 
@@ -77,8 +78,8 @@ long allocations_in(F&& f) {
 }
 
 RendezvousOptions example_a() {
-  const core::Scenario s = core::load_scenario(std::filesystem::path(LINCOV_MC_SOURCE_DIR) /
-                                               "scenarios" / "example_a.toml");
+  const core::Scenario s = systems::load_scenario(std::filesystem::path(LINCOV_MC_SOURCE_DIR) /
+                                                  "scenarios" / "example_a.toml");
   return rendezvous_options_from_scenario(s);
 }
 

@@ -10,6 +10,7 @@
 #include <string>
 
 #include "lincov_mc/core/scenario.hpp"
+#include "lincov_mc/systems/registry.hpp"
 
 namespace lincov_mc::systems {
 namespace {
@@ -28,8 +29,8 @@ void ExpectVecEq(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const char*
 
 void ExpectFileReproduces(const char* file, const TranslationalOptions& want) {
   SCOPED_TRACE(file);
-  const core::Scenario s = core::load_scenario(Shipped(file));
-  ASSERT_EQ(s.info.system, core::SystemKind::kTranslational3Dof);
+  const core::Scenario s = systems::load_scenario(Shipped(file));
+  ASSERT_EQ(s.info.system_name, "translational_3dof");
   const TranslationalOptions got = translational_options_from_scenario(s);
 
   EXPECT_EQ(got.dynamics, want.dynamics);
@@ -94,7 +95,7 @@ TEST(TranslationalScenario, CoastFileIsExampleAOptionsPlusTheCoast) {
 }
 
 TEST(TranslationalScenario, FactoryBuildsTheSystemWithFilterOverride) {
-  const core::Scenario s = core::load_scenario(Shipped("translational.toml"));
+  const core::Scenario s = systems::load_scenario(Shipped("translational.toml"));
   const std::unique_ptr<core::ClosedLoopSystem> from_file = make_translational_system(s, {});
   ASSERT_NE(from_file, nullptr);
   EXPECT_EQ(from_file->name(), "translational_3dof");
@@ -111,7 +112,7 @@ TEST(TranslationalScenario, FactoryBuildsTheSystemWithFilterOverride) {
 }
 
 TEST(TranslationalScenario, RejectsOtherSystems) {
-  const core::Scenario s = core::load_scenario(Shipped("example_a.toml"));
+  const core::Scenario s = systems::load_scenario(Shipped("example_a.toml"));
   EXPECT_THROW((void)translational_options_from_scenario(s), std::invalid_argument);
   EXPECT_THROW((void)make_translational_system(s, {}), std::invalid_argument);
 }

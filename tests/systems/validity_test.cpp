@@ -20,6 +20,7 @@
 #include "lincov_mc/core/scenario.hpp"
 #include "lincov_mc/lincov/lincov.hpp"
 #include "lincov_mc/lincov/lincov_output.hpp"
+#include "lincov_mc/systems/registry.hpp"
 #include "lincov_mc/systems/rendezvous_scenario.hpp"
 #include "lincov_mc/systems/rendezvous_system.hpp"
 #include "lincov_mc/systems/translational_scenario.hpp"
@@ -32,7 +33,7 @@ using Eigen::MatrixXd;
 using Eigen::VectorXd;
 
 core::Scenario scenario(const char* file) {
-  return core::load_scenario(std::filesystem::path(LINCOV_MC_SOURCE_DIR) / "scenarios" / file);
+  return systems::load_scenario(std::filesystem::path(LINCOV_MC_SOURCE_DIR) / "scenarios" / file);
 }
 
 RendezvousOptions example_a(core::FilterMode filter) {

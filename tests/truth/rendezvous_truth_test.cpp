@@ -20,6 +20,9 @@
 #include <string>
 #include <vector>
 
+#include "lincov_mc/systems/registry.hpp"
+#include "lincov_mc/systems/rendezvous_sections.hpp"
+
 namespace lincov_mc::truth {
 namespace {
 
@@ -51,7 +54,7 @@ void expect_all_pass(const std::vector<JacobianCheckResult>& results, int points
 }
 
 TEST(RendezvousTruthLayout, ExampleAHas81ErrorStatesInThePapersOrder) {
-  const core::Scenario s = core::load_scenario(shipped("example_a.toml"));
+  const core::Scenario s = systems::load_scenario(shipped("example_a.toml"));
   const RendezvousTruth m(systems::rendezvous_truth_options(s));
   // Eqs. 43–46: 13 + 13 + 57 values; the two quaternions have 3 error states each.
   EXPECT_EQ(m.layout().size(), 13 + 13 + 57);
@@ -82,19 +85,20 @@ TEST(RendezvousTruthLayout, ExampleAHas81ErrorStatesInThePapersOrder) {
 }
 
 TEST(RendezvousTruthLayout, ExampleBAddsThreeKnowledgeStatesPerFeature) {
-  const core::Scenario s = core::load_scenario(shipped("example_b.toml"));
+  const core::Scenario s = systems::load_scenario(shipped("example_b.toml"));
   const RendezvousTruth m(systems::rendezvous_truth_options(s));
-  const int n_features = static_cast<int>(s.sensors.optical_camera->features.size());
+  const systems::OpticalCamera& camera = systems::rendezvous_section(s).sensors.optical_camera;
+  const int n_features = static_cast<int>(camera.features.size());
   ASSERT_EQ(n_features, 3);
   EXPECT_EQ(m.layout().error_size(), 81 + 3 * n_features);
   EXPECT_EQ(m.camera_targets(), n_features);
-  for (const core::Feature& f : s.sensors.optical_camera->features) {
+  for (const systems::Feature& f : camera.features) {
     EXPECT_EQ(m.layout().block("feature." + f.name).error_size, 3) << f.name;
   }
 }
 
 TEST(RendezvousTruthLayout, RejectsTheTranslationalScenario) {
-  const core::Scenario s = core::load_scenario(shipped("translational.toml"));
+  const core::Scenario s = systems::load_scenario(shipped("translational.toml"));
   EXPECT_THROW(systems::rendezvous_truth_options(s), std::invalid_argument);
 }
 
@@ -107,7 +111,8 @@ TEST(RendezvousTruthJacobians, EveryJacobianPassesOnRandomModels) {
 
 TEST(RendezvousTruthJacobians, EveryJacobianPassesOnExampleAAndB) {
   for (const char* file : {"example_a.toml", "example_b.toml"}) {
-    const RendezvousTruth m(systems::rendezvous_truth_options(core::load_scenario(shipped(file))));
+    const RendezvousTruth m(
+        systems::rendezvous_truth_options(systems::load_scenario(shipped(file))));
     const auto results = check_rendezvous_truth_jacobians(m, kCheckPoints, kSeed + 1);
     EXPECT_EQ(results.size(), 8u + static_cast<std::size_t>(m.camera_targets())) << file;
     expect_all_pass(results, kCheckPoints);
@@ -245,26 +250,27 @@ TEST(RendezvousTruthModel, ValueRateIsQuaternionKinematicsOfTheTangentRate) {
 }
 
 TEST(RendezvousTruthModel, ProcessNoisePsdIsTheMappedWhiteNoise) {
-  const core::Scenario s = core::load_scenario(shipped("example_a.toml"));
+  const core::Scenario s = systems::load_scenario(shipped("example_a.toml"));
   const RendezvousTruth m(systems::rendezvous_truth_options(s));
+  const systems::RendezvousSection& r = systems::rendezvous_section(s);
   checks::Rng rng(6);
   const RendezvousCheckPoint p = random_rendezvous_point(m, rng, 0);
   const RendezvousContinuousJacobians J = m.continuous_jacobians(p.x, p.torque_com_c);
   EXPECT_LT((J.S_w - J.S_w.transpose()).cwiseAbs().maxCoeff(), 1e-30);
   const RendezvousOffsets& e = m.error_offsets();
   // Velocity rows: S_w_grav (+ S_w_aero, 0 here) per axis (Eq. 59).
-  EXPECT_DOUBLE_EQ(J.S_w(e.v_c, e.v_c), s.errors.disturbances.vehicle_accel_psd_m2_per_s3);
+  EXPECT_DOUBLE_EQ(J.S_w(e.v_c, e.v_c), r.errors.disturbances.vehicle_accel_psd_m2_per_s3);
   EXPECT_EQ(J.S_w(e.v_c, e.v_o), 0.0);  // independent vehicles (Eq. 60)
   // Chaser rate rows: I⁻¹ (S_dist + S_w_torque) I⁻ᵀ (Eq. 72).
-  const Eigen::Matrix3d Ii = s.chaser.inertia_kg_m2.inverse();
+  const Eigen::Matrix3d Ii = r.chaser.inertia_kg_m2.inverse();
   const Eigen::Matrix3d expected =
       Ii *
-      (s.errors.disturbances.chaser_torque_psd_n2_m2_s +
-       s.actuators.wheels->noise_psd_n2_m2_s * Eigen::Matrix3d::Identity()) *
+      (r.errors.disturbances.chaser_torque_psd_n2_m2_s +
+       r.actuators.wheels.noise_psd_n2_m2_s * Eigen::Matrix3d::Identity()) *
       Ii.transpose();
   EXPECT_LT((J.S_w.block<3, 3>(e.w_c, e.w_c) - expected).norm(), 1e-12 * expected.norm());
   // Markov parameters: 2σ²/τ (gyro, τ = 3600 s), 0 for random constants (star camera).
-  const double sb = s.sensors.gyro->bias_sigma_rad_per_s;
+  const double sb = r.sensors.gyro.bias_sigma_rad_per_s;
   EXPECT_DOUBLE_EQ(J.S_w(e.gyro + 6, e.gyro + 6), 2.0 * sb * sb / 3600.0);
   EXPECT_EQ(J.S_w(e.starcam, e.starcam), 0.0);
   EXPECT_EQ(J.F_x(e.gyro + 6, e.gyro + 6), -1.0 / 3600.0);

@@ -8,6 +8,7 @@
 #include "lincov_mc/core/version.hpp"
 #include "lincov_mc/lincov/lincov.hpp"
 #include "lincov_mc/montecarlo/monte_carlo.hpp"
+#include "lincov_mc/systems/registry.hpp"
 #include "lincov_mc/systems/translational_scenario.hpp"
 
 int main(int argc, char** argv) {
@@ -19,7 +20,7 @@ int main(int argc, char** argv) {
   const Eigen::Vector3d eps(0.1, -0.2, 0.3);
   const bool rotations_ok = (core::quat_to_rotvec(core::rotvec_to_quat(eps)) - eps).norm() < 1e-12;
 
-  const core::Scenario scenario = core::load_scenario(argv[1]);
+  const core::Scenario scenario = lincov_mc::systems::load_scenario(argv[1]);
   const auto system = lincov_mc::systems::make_translational_system(scenario, std::nullopt);
   const lincov_mc::lincov::LinCovResults lincov = lincov_mc::lincov::run_lincov(*system);
   lincov_mc::montecarlo::MonteCarloOptions options;

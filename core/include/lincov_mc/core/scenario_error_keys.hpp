@@ -21,9 +21,6 @@ struct ErrorKey {
   int components = 1;    ///< 3 for a vector of 3σ per axis (override its elements as key[i])
 };
 
-/// Every error key (KeySpec::error_power > 0) of the sections a scenario for `system` may have,
-/// in schema order (each section's definition for that system).
-/// @throws std::invalid_argument for an unknown system
-std::vector<ErrorKey> scenario_error_keys(std::string_view system);
+// scenario_error_keys(const SystemSchema&) lists them (system_schema.hpp).
 
 }  // namespace lincov_mc::core
