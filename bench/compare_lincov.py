@@ -1,9 +1,9 @@
 #!/usr/bin/env python3
 """Largest relative change between two lincov.json files (lincov-mc lincov --out DIR).
 
-Compares every standard deviation the file holds: the `sigma` of every block of D_true, D_nav,
-P_true, P_hat and of the report quantities at every key time, and every maneuver's
-`dv_*_sigma3`. Relative change |a - b| / max(|a|, |b|); pairs that are both zero are skipped.
+Compares every standard deviation the file holds: the `sigma` of every statistic entry (D_true,
+D_nav, P_true, P_hat and report_*) and of its blocks at every key time, and of every maneuver's
+commanded and applied Δv (docs/outputs.md, "Statistics"). Relative change |a - b| / max(|a|, |b|); pairs that are both zero are skipped.
 Prints the worst change per kind and overall, with where it is.
 
 Usage: bench/compare_lincov.py A/lincov.json B/lincov.json [--bound 1e-6]
@@ -18,9 +18,10 @@ def sigmas(doc):
     def walk(obj, path):
         if isinstance(obj, dict):
             for key, val in obj.items():
-                if key == "sigma" or key.endswith("_sigma3"):
+                if key == "sigma":
+                    kind = path.rsplit("/", 1)[-1]  # the statistic, block or Δv it belongs to
                     for i, x in enumerate(val):
-                        yield f"{path}/{key}[{i}]", key, x
+                        yield f"{path}/{key}[{i}]", kind, x
                 else:
                     yield from walk(val, f"{path}/{key}")
         elif isinstance(obj, list) and obj and isinstance(obj[0], dict):

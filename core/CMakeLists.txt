@@ -26,6 +26,7 @@ lincov_mc_add_layer(core
     src/provenance.cpp
     src/output_folder.cpp
     src/campaign_file.cpp
+    src/engine_results_json.cpp
     ${CMAKE_CURRENT_BINARY_DIR}/generated/revision.cpp
   DEPS
     Eigen3::Eigen Boost::boost fmt::fmt tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json

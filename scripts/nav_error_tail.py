@@ -16,7 +16,7 @@ mc = json.load(open(d + '/montecarlo.json')); lc = json.load(open(d + '/lincov.j
 names = [k['name'] for k in mc['key_times']]
 for key in ['transfer-', 'midcourse-', 'arrival-', 'end']:
     k = names.index(key)
-    P = [r[0:3] for r in lc['key_times'][k]['report']['P_true']['matrix'][0:3]]
+    P = [r[0:3] for r in lc['key_times'][k]['report_P_true']['cov'][0:3]]
     Pi = inv3(P)
     with h5py.File(d + '/store.h5', 'r') as store:
         E = [list(row[0:3]) for row in store['key/report_de'][:, k, :]]

@@ -10,6 +10,7 @@
 #include <system_error>
 
 #include "lincov_mc/core/eigen_json.hpp"
+#include "lincov_mc/core/engine_results_json.hpp"
 #include "lincov_mc/core/statistic.hpp"
 #include "lincov_mc/core/time_tolerance.hpp"
 #include "lincov_mc/lincov/predicted_ratio.hpp"
@@ -23,47 +24,15 @@ using nlohmann::json;
 /// σ of every component: √max(P_ii, 0).
 Eigen::VectorXd sigmas(const Eigen::MatrixXd& P) { return P.diagonal().cwiseMax(0.0).cwiseSqrt(); }
 
-json layout_json(const core::StateLayout& layout) {
-  json blocks = json::array();
-  for (const core::StateBlock& b : layout.blocks()) {
-    blocks.push_back({{"name", b.name},
-                      {"kind", b.kind == core::BlockKind::kAttitude ? "attitude" : "vector"},
-                      {"error_offset", b.error_offset},
-                      {"error_size", b.error_size}});
-  }
-  return blocks;
-}
-
-/// {"layout", "components", "matrix", "sigma", "blocks": {name: {"cov", "sigma"}}}.
-json covariance_json(const Eigen::MatrixXd& P, const core::StateLayout& layout,
-                     const char* layout_name) {
-  json blocks = json::object();
-  for (const core::StateBlock& b : layout.blocks()) {
-    const Eigen::MatrixXd blk = layout.error_block(P, b.name);
-    blocks[b.name] = {{"cov", core::matrix_json<json>(blk)},
-                      {"sigma", core::vector_json<json>(sigmas(blk))}};
-  }
-  return {{"layout", layout_name},
-          {"components", component_labels(layout)},
-          {"matrix", core::matrix_json<json>(P)},
-          {"sigma", core::vector_json<json>(sigmas(P))},
-          {"blocks", std::move(blocks)}};
-}
-
 }  // namespace
 
 std::vector<std::string> component_labels(const core::StateLayout& layout) {
-  std::vector<std::string> labels;
-  labels.reserve(static_cast<std::size_t>(layout.error_size()));
-  for (const core::StateBlock& b : layout.blocks()) {
-    if (b.error_size == 1) {
-      labels.push_back(b.name);
-    } else {
-      for (int i = 0; i < b.error_size; ++i)
-        labels.push_back(b.name + "[" + std::to_string(i) + "]");
-    }
-  }
-  return labels;
+  return core::component_labels(core::result_blocks(layout));
+}
+
+core::ResultLayouts result_layouts(const LinCovResults& r) {
+  return {core::result_blocks(r.truth_layout), core::result_blocks(r.nav_layout),
+          core::result_blocks(r.report_layout), r.dv_labels};
 }
 
 namespace {
@@ -113,11 +82,10 @@ json predicted_ratio_json(const LinCovResults& r) {
 
 }  // namespace
 
-json lincov_json(const LinCovResults& r) {
+json lincov_json(const LinCovResults& r, const core::ResultsJsonOptions& options) {
   json doc;
-  doc["format"] = "lincov-mc/lincov";
+  doc["format"] = kLinCovJsonFormat;
   doc["format_version"] = kLinCovJsonVersion;
-  doc["engine"] = r.engine;
   doc["system"] = r.system_name;
   doc["timing_s"] = r.timing_s;
   doc["jacobian_source"] = to_string(r.jacobian_source);
@@ -125,74 +93,19 @@ json lincov_json(const LinCovResults& r) {
   doc["step_evaluation"] = to_string(r.step_evaluation);
   doc["steps"] = r.steps;
   doc["exponentials"] = r.exponentials;
-  doc["layouts"] = {{"truth", layout_json(r.truth_layout)},
-                    {"nav", layout_json(r.nav_layout)},
-                    {"report", layout_json(r.report_layout)}};
-
-  json keys = json::array();
-  for (std::size_t k = 0; k < r.key_times.size(); ++k) {
-    const core::KeyTimeResult& kt = r.key_times[k];
-    const core::CovarianceSet& c = kt.stats;
-    json entry = {{"name", kt.name}, {"t_s", kt.t_s}, {"report", json::object()}};
-    for (core::Statistic q : core::kCovarianceStatistics) {
-      const std::string name(to_string(q));
-      const bool truth = core::in_truth_coordinates(q);
-      entry[name] = covariance_json(core::covariance(c, q, core::Space::kState),
-                                    truth ? r.truth_layout : r.nav_layout, truth ? "truth" : "nav");
-      entry["report"][name] =
-          covariance_json(core::covariance(c, q, core::Space::kReport), r.report_layout, "report");
+  core::put_engine_results(doc, r, result_layouts(r), options);
+  if (!r.augmented.empty()) {
+    const std::vector<core::ResultBlock> blocks = core::result_blocks(r.augmented_layout);
+    json keys = json::array();
+    for (std::size_t k = 0; k < r.augmented.size() && k < r.key_times.size(); ++k) {
+      keys.push_back({{"name", r.key_times[k].name},
+                      {"t_s", r.key_times[k].t_s},
+                      {"C_A", core::statistic_entry_json<json>("augmented", nullptr,
+                                                               r.augmented[k].C_A, blocks)}});
     }
-    entry["means"] = {{"dx", core::vector_json<json>(c.mean_dx)},
-                      {"dx_hat", core::vector_json<json>(c.mean_dx_hat)},
-                      {"de", core::vector_json<json>(c.mean_de)},
-                      {"report_dx", core::vector_json<json>(c.report_mean_dx)},
-                      {"report_dx_hat", core::vector_json<json>(c.report_mean_dx_hat)},
-                      {"report_de", core::vector_json<json>(c.report_mean_de)}};
-    if (k < r.augmented.size()) {
-      entry["augmented"] = {
-          {"C_A", covariance_json(r.augmented[k].C_A, r.augmented_layout, "augmented")}};
-    }
-    keys.push_back(std::move(entry));
+    doc["augmented"] = {{"components", core::component_labels(blocks)},
+                        {"key_times", std::move(keys)}};
   }
-  doc["key_times"] = std::move(keys);
-
-  json maneuvers = json::array();
-  for (const core::ManeuverResultStats& m : r.maneuvers) {
-    maneuvers.push_back(
-        {{"name", m.name},
-         {"t_s", m.t_s},
-         {"labels", r.dv_labels},
-         {"dv_commanded_reference", core::vector_json<json>(m.dv_commanded_reference)},
-         {"dv_applied_reference", core::vector_json<json>(m.dv_applied_reference)},
-         {"dv_commanded_cov", core::matrix_json<json>(m.dv_commanded_cov)},
-         {"dv_applied_cov", core::matrix_json<json>(m.dv_applied_cov)},
-         {"dv_commanded_sigma3",
-          core::vector_json<json>(Eigen::VectorXd(3.0 * sigmas(m.dv_commanded_cov)))},
-         {"dv_applied_sigma3",
-          core::vector_json<json>(Eigen::VectorXd(3.0 * sigmas(m.dv_applied_cov)))},
-         {"dv_commanded_mean", core::vector_json<json>(m.dv_commanded_mean)},
-         {"dv_applied_mean", core::vector_json<json>(m.dv_applied_mean)}});
-  }
-  doc["maneuvers"] = std::move(maneuvers);
-
-  const std::vector<std::string> labels = component_labels(r.report_layout);
-  json t = json::array();
-  json hist = json::object();
-  const auto name = [](core::Statistic q) { return "report_" + std::string(to_string(q)); };
-  for (core::Statistic q : core::kCovarianceStatistics) {
-    hist[name(q)] = json::object();
-    for (const std::string& l : labels) hist[name(q)][l] = json::array();
-  }
-  for (const core::GridPointResult& g : r.grid) {
-    t.push_back(g.t_s);
-    for (core::Statistic q : core::kCovarianceStatistics) {
-      const Eigen::VectorXd s = sigmas(core::covariance(g, q));
-      for (std::size_t i = 0; i < labels.size(); ++i) {
-        hist[name(q)][labels[i]].push_back(s(static_cast<Eigen::Index>(i)));
-      }
-    }
-  }
-  doc["grid"] = {{"t_s", std::move(t)}, {"components", labels}, {"sigma", std::move(hist)}};
   if (!r.validity.empty()) {
     json events = json::array();
     const std::vector<std::string> names = component_labels(r.truth_layout);
@@ -225,6 +138,32 @@ json lincov_json(const LinCovResults& r) {
     }
   }
   return doc;
+}
+
+core::EngineResultsRead lincov_results_from_json(const json& doc) {
+  const std::string file = "lincov.json";
+  const bool ours = doc.is_object() && doc.contains("format") &&
+                    doc.at("format") == kLinCovJsonFormat && doc.contains("format_version");
+  if (!ours || doc.at("format_version") != kLinCovJsonVersion) {
+    throw std::invalid_argument(
+        file + ": format " +
+        (ours ? doc.at("format").dump() + " version " + doc.at("format_version").dump()
+              : std::string("unknown")) +
+        ", expected \"" + kLinCovJsonFormat + "\" version " + std::to_string(kLinCovJsonVersion));
+  }
+  return core::engine_results_from_json(doc, file);
+}
+
+core::EngineResultsRead read_lincov_json(const std::filesystem::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  if (!in) throw std::runtime_error("cannot open " + file.string());
+  json j;
+  try {
+    j = json::parse(in);
+  } catch (const json::exception& e) {
+    throw std::runtime_error(file.string() + ": not valid JSON: " + e.what());
+  }
+  return lincov_results_from_json(j);
 }
 
 namespace {

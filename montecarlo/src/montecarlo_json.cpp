@@ -13,6 +13,7 @@
 
 #include "lincov_mc/core/atomic_file.hpp"
 #include "lincov_mc/core/eigen_json.hpp"
+#include "lincov_mc/core/engine_results_json.hpp"
 #include "lincov_mc/core/provenance.hpp"
 #include "lincov_mc/core/statistic.hpp"
 #include "lincov_mc/montecarlo/binary_io.hpp"
@@ -24,7 +25,6 @@ namespace {
 using Json = nlohmann::ordered_json;
 
 using core::matrix_json;
-using core::sigma_json;
 using core::vector_json;
 
 constexpr const char* kFile = "montecarlo.json";
@@ -37,40 +37,6 @@ Consistency read_consistency(const Json& j) {
                               "\"");
 }
 
-/// The key of a statistic in a key time's entry: "D_true", ..., "report_D_true", ...
-std::string stat_key(core::Statistic q, core::Space space) {
-  return (space == core::Space::kReport ? "report_" : "") + std::string(to_string(q));
-}
-
-Json blocks_json(const std::vector<BlockInfo>& blocks) {
-  Json a = Json::array();
-  for (const BlockInfo& b : blocks) {
-    a.push_back({{"name", b.name}, {"error_offset", b.error_offset}, {"error_size", b.error_size}});
-  }
-  return a;
-}
-
-/// {"mean", "cov", "blocks": {name: {"mean", "sigma", "cov"}}}; no mean for P̂ (mean == nullptr).
-Json stat_json(const Eigen::VectorXd* mean, const Eigen::MatrixXd& cov,
-               const std::vector<BlockInfo>& blocks) {
-  Json j;
-  if (mean != nullptr) j["mean"] = vector_json(*mean);
-  j["cov"] = matrix_json(cov);
-  Json by_block = Json::object();
-  for (const BlockInfo& b : blocks) {
-    if (b.error_offset + b.error_size > cov.rows()) continue;
-    Json bj;
-    if (mean != nullptr) bj["mean"] = vector_json(mean->segment(b.error_offset, b.error_size));
-    const Eigen::MatrixXd sub =
-        cov.block(b.error_offset, b.error_offset, b.error_size, b.error_size);
-    bj["sigma"] = sigma_json(sub);
-    bj["cov"] = matrix_json(sub);
-    by_block[b.name] = std::move(bj);
-  }
-  j["blocks"] = std::move(by_block);
-  return j;
-}
-
 // --- Reading ------------------------------------------------------------------------------------
 
 const Json& at(const Json& j, const char* key) {
@@ -78,15 +44,6 @@ const Json& at(const Json& j, const char* key) {
     throw std::invalid_argument(std::string("montecarlo.json: missing field \"") + key + "\"");
   }
   return j.at(key);
-}
-
-std::vector<BlockInfo> read_blocks(const Json& j) {
-  std::vector<BlockInfo> out;
-  for (const Json& b : j) {
-    out.push_back({at(b, "name").get<std::string>(), at(b, "error_offset").get<int>(),
-                   at(b, "error_size").get<int>()});
-  }
-  return out;
 }
 
 Json nees_json(const NeesRow& r) {
@@ -132,6 +89,11 @@ Json consistency_json(const ConsistencySummary& c) {
             {"indices", c.diverged_samples}}}};
 }
 
+/// The layouts of the run's statistics (core/engine_results_json.hpp).
+core::ResultLayouts result_layouts(const MonteCarloRun& run) {
+  return {run.truth_blocks, run.nav_blocks, run.report_blocks, run.dv_labels};
+}
+
 }  // namespace
 
 nlohmann::ordered_json monte_carlo_to_json(const MonteCarloRun& run) {
@@ -146,70 +108,9 @@ nlohmann::ordered_json monte_carlo_to_json(const MonteCarloRun& run) {
   j["threads"] = run.threads;
   j["timing_s"] = run.timing_s;
   j["system"] = run.system;
-  j["engine"] = run.results.engine;
-  j["layouts"] = {{"truth", blocks_json(run.truth_blocks)},
-                  {"nav", blocks_json(run.nav_blocks)},
-                  {"report", blocks_json(run.report_blocks)}};
-  j["dv_labels"] = run.dv_labels;
   j["initial_dispersion_covariance"] = matrix_json(run.initial_dispersion_covariance);
   j["initial_knowledge_covariance"] = matrix_json(run.initial_knowledge_covariance);
-
-  Json keys = Json::array();
-  for (const core::KeyTimeResult& k : run.results.key_times) {
-    const core::CovarianceSet& c = k.stats;
-    Json kj;
-    kj["name"] = k.name;
-    kj["t_s"] = k.t_s;
-    for (core::Space space : {core::Space::kState, core::Space::kReport}) {
-      for (core::Statistic q : core::kCovarianceStatistics) {
-        const std::vector<BlockInfo>& blocks = space == core::Space::kReport   ? run.report_blocks
-                                               : core::in_truth_coordinates(q) ? run.truth_blocks
-                                                                               : run.nav_blocks;
-        kj[stat_key(q, space)] =
-            stat_json(core::mean(c, q, space), core::covariance(c, q, space), blocks);
-      }
-    }
-    keys.push_back(std::move(kj));
-  }
-  j["key_times"] = std::move(keys);
-
-  Json maneuvers = Json::array();
-  for (const core::ManeuverResultStats& m : run.results.maneuvers) {
-    Json mj;
-    mj["name"] = m.name;
-    mj["t_s"] = m.t_s;
-    mj["labels"] = run.dv_labels;
-    mj["commanded"] = {{"reference", vector_json(m.dv_commanded_reference)},
-                       {"mean", vector_json(m.dv_commanded_mean)},
-                       {"sigma", sigma_json(m.dv_commanded_cov)},
-                       {"cov", matrix_json(m.dv_commanded_cov)}};
-    mj["applied"] = {{"reference", vector_json(m.dv_applied_reference)},
-                     {"mean", vector_json(m.dv_applied_mean)},
-                     {"sigma", sigma_json(m.dv_applied_cov)},
-                     {"cov", matrix_json(m.dv_applied_cov)}};
-    maneuvers.push_back(std::move(mj));
-  }
-  j["maneuvers"] = std::move(maneuvers);
-
-  Json grid;
-  Json t = Json::array();
-  Json sigma = Json::object();
-  Json cov = Json::object();
-  for (core::Statistic q : core::kCovarianceStatistics) {
-    Json s_q = Json::array();
-    Json c_q = Json::array();
-    for (const core::GridPointResult& g : run.results.grid) {
-      s_q.push_back(sigma_json(core::covariance(g, q)));
-      c_q.push_back(matrix_json(core::covariance(g, q)));
-    }
-    sigma[stat_key(q, core::Space::kReport)] = std::move(s_q);
-    cov[stat_key(q, core::Space::kReport)] = std::move(c_q);
-  }
-  for (const core::GridPointResult& g : run.results.grid) t.push_back(g.t_s);
-  grid["t_s"] = std::move(t);
-  grid["sigma"] = std::move(sigma);
-  grid["cov"] = std::move(cov);
-  j["grid"] = std::move(grid);
+  core::put_engine_results(j, run.results, result_layouts(run));
 
   Json check = Json::array();
   for (const DrawCheckRow& r : run.draw_check) {
@@ -279,11 +180,6 @@ MonteCarloRun monte_carlo_from_json(const nlohmann::ordered_json& j) {
   run.threads = at(j, "threads").get<int>();
   run.timing_s = core::number_from_json(at(j, "timing_s"), kFile);
   run.system = at(j, "system").get<std::string>();
-  const Json& layouts = at(j, "layouts");
-  run.truth_blocks = read_blocks(at(layouts, "truth"));
-  run.nav_blocks = read_blocks(at(layouts, "nav"));
-  run.report_blocks = read_blocks(at(layouts, "report"));
-  run.dv_labels = at(j, "dv_labels").get<std::vector<std::string>>();
   run.initial_dispersion_covariance =
       core::matrix_from_json(at(j, "initial_dispersion_covariance"), kFile);
   run.initial_knowledge_covariance =
@@ -303,50 +199,15 @@ MonteCarloRun monte_carlo_from_json(const nlohmann::ordered_json& j) {
   for (const Json& t : at(ref, "grid_t_s"))
     run.reference.grid_t_s.push_back(core::number_from_json(t, kFile));
 
-  run.results.engine = at(j, "engine").get<std::string>();
-  for (const Json& kj : at(j, "key_times")) {
-    core::KeyTimeResult k;
-    k.name = at(kj, "name").get<std::string>();
-    k.t_s = core::number_from_json(at(kj, "t_s"), kFile);
-    core::CovarianceSet& c = k.stats;
-    auto read_stat = [&](const std::string& key, Eigen::VectorXd* mean, Eigen::MatrixXd& cov) {
-      const Json& s = at(kj, key.c_str());
-      if (mean != nullptr) *mean = core::vector_from_json(at(s, "mean"), kFile);
-      cov = core::matrix_from_json(at(s, "cov"), kFile);
-    };
-    for (core::Space space : {core::Space::kState, core::Space::kReport}) {
-      for (core::Statistic q : core::kCovarianceStatistics) {
-        read_stat(stat_key(q, space), core::mean(c, q, space), core::covariance(c, q, space));
-      }
-    }
-    run.results.key_times.push_back(std::move(k));
+  core::EngineResultsRead read = core::engine_results_from_json(j, kFile);
+  if (!read.grid_covariances) {
+    throw std::invalid_argument("montecarlo.json: missing field \"cov\" of \"grid\"");
   }
-  for (const Json& mj : at(j, "maneuvers")) {
-    core::ManeuverResultStats m;
-    m.name = at(mj, "name").get<std::string>();
-    m.t_s = core::number_from_json(at(mj, "t_s"), kFile);
-    const Json& com = at(mj, "commanded");
-    const Json& app = at(mj, "applied");
-    m.dv_commanded_reference = core::vector_from_json(at(com, "reference"), kFile);
-    m.dv_commanded_mean = core::vector_from_json(at(com, "mean"), kFile);
-    m.dv_commanded_cov = core::matrix_from_json(at(com, "cov"), kFile);
-    m.dv_applied_reference = core::vector_from_json(at(app, "reference"), kFile);
-    m.dv_applied_mean = core::vector_from_json(at(app, "mean"), kFile);
-    m.dv_applied_cov = core::matrix_from_json(at(app, "cov"), kFile);
-    run.results.maneuvers.push_back(std::move(m));
-  }
-  const Json& grid = at(j, "grid");
-  const Json& gt = at(grid, "t_s");
-  const Json& gc = at(grid, "cov");
-  for (std::size_t k = 0; k < gt.size(); ++k) {
-    core::GridPointResult g;
-    g.t_s = core::number_from_json(gt[k], kFile);
-    for (core::Statistic q : core::kCovarianceStatistics) {
-      const std::string key = stat_key(q, core::Space::kReport);
-      core::covariance(g, q) = core::matrix_from_json(at(gc, key.c_str()).at(k), kFile);
-    }
-    run.results.grid.push_back(std::move(g));
-  }
+  run.results = std::move(read.results);
+  run.truth_blocks = std::move(read.layouts.truth);
+  run.nav_blocks = std::move(read.layouts.nav);
+  run.report_blocks = std::move(read.layouts.report);
+  run.dv_labels = std::move(read.layouts.dv_labels);
   for (const Json& r : at(at(j, "draw_check"), "rows")) {
     DrawCheckRow row;
     row.quantity = at(r, "quantity").get<std::string>();

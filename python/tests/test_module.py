@@ -154,24 +154,22 @@ def test_lincov_arrays_equal_the_cli_numbers_to_the_bit(lincov_pair):
     assert same_bits(module.key_time_t_s, [k["t_s"] for k in file["key_times"]])
     for k in file["key_times"]:
         for m in ("D_true", "D_nav", "P_true", "P_hat"):
-            assert same_bits(module.covariance(m, k["name"]), k[m]["matrix"])
+            assert same_bits(module.covariance(m, k["name"]), k[m]["cov"])
             assert same_bits(module.sigma(m, k["name"]), k[m]["sigma"])
             for block, b in k[m]["blocks"].items():
                 assert same_bits(module.covariance(m, k["name"], block), b["cov"])
                 assert same_bits(module.sigma(m, k["name"], block), b["sigma"])
-            r = k["report"][m]
-            assert same_bits(module.covariance("report_" + m, k["name"]), r["matrix"])
+            r = k["report_" + m]
+            assert same_bits(module.covariance("report_" + m, k["name"]), r["cov"])
             for block, b in r["blocks"].items():
                 assert same_bits(module.sigma("report_" + m, k["name"], block), b["sigma"])
     for i, m in enumerate(file["maneuvers"]):
-        assert same_bits(module.dv(i, "applied", "covariance"), m["dv_applied_cov"])
-        assert same_bits(module.dv(i, "commanded", "reference"), m["dv_commanded_reference"])
-        assert same_bits(3.0 * module.dv(i, "applied", "sigma"), m["dv_applied_sigma3"])
+        assert same_bits(module.dv(i, "applied", "covariance"), m["applied"]["cov"])
+        assert same_bits(module.dv(i, "commanded", "reference"), m["commanded"]["reference"])
+        assert same_bits(module.dv(i, "applied", "sigma"), m["applied"]["sigma"])
     g = file["grid"]
     assert same_bits(module.grid_t_s, g["t_s"])
-    sig = module.grid_sigma("report_D_true")
-    for c, label in enumerate(g["components"]):
-        assert same_bits(sig[:, c], g["sigma"]["report_D_true"][label])
+    assert same_bits(module.grid_sigma("report_D_true"), g["sigma"]["report_D_true"])
     assert module.components("report") == g["components"]
 
 

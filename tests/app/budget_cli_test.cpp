@@ -42,7 +42,8 @@ TEST(BudgetCli, WritesTheBudgetAndItsSharesClose) {
     EXPECT_LE(kt.at("closure").get<double>(), 1e-9) << kt.at("name");
     for (const char* stat : {"D_true", "D_nav", "P_true"}) {
       const json& st = kt.at("statistics").at(stat);
-      const json& run_sigma = lincov.at("key_times")[k].at("report").at(stat).at("sigma");
+      const json& run_sigma =
+          lincov.at("key_times")[k].at("report_" + std::string(stat)).at("sigma");
       for (std::size_t i = 0; i < st.at("sigma").size(); ++i) {
         // The total is the run's σ, and the shares of a variance add up to one (1e-6: the
         // report quantities' closure, docs/budget.md "Closure").
@@ -80,7 +81,7 @@ TEST(BudgetCli, AnOnlySourceCompareFliesTheBudgetRow) {
   for (std::size_t k = 0; k < c.at("key_times").size(); ++k) {
     const json& row =
         b.at("key_times")[k].at("statistics").at("P_true").at("variance").at("angle_noise");
-    const json& sigma = c.at("key_times")[k].at("report").at("P_true").at("sigma");
+    const json& sigma = c.at("key_times")[k].at("report_P_true").at("sigma");
     for (std::size_t i = 0; i < sigma.size(); ++i) {
       const double expect = std::sqrt(std::max(row[i].get<double>(), 0.0));
       EXPECT_NEAR(sigma[i].get<double>(), expect, 1e-6 * expect + 1e-15) << k << " " << i;

@@ -166,6 +166,51 @@ TEST(CommandsCli, ShardsMergeToTheWholeRun) {
   EXPECT_TRUE(whole == merged) << "merged shards differ from the whole run";
 }
 
+/// The shape of a JSON value: an object's keys with their shapes, an array's length and its
+/// elements' shapes, "number" (null too: NaN) or "string"/"boolean" — the values left out.
+nlohmann::json Shape(const nlohmann::json& j) {
+  if (j.is_object()) {
+    nlohmann::json out = nlohmann::json::object();
+    for (const auto& [key, value] : j.items()) out[key] = Shape(value);
+    return out;
+  }
+  if (j.is_array()) {
+    nlohmann::json out = {{"length", j.size()}, {"elements", nlohmann::json::array()}};
+    for (const nlohmann::json& e : j) out["elements"].push_back(Shape(e));
+    return out;
+  }
+  return j.is_number() || j.is_null() ? "number" : j.type_name();
+}
+
+// lincov.json and montecarlo.json of one scenario carry their statistics in the same shape
+// (docs/outputs.md, "Statistics"): the same keys, nesting and sizes in layouts, dv_labels,
+// key_times and maneuvers, and in the grid but for its covariances (written by montecarlo only).
+TEST(CommandsCli, BothEnginesWriteTheStatisticsInOneShape) {
+  const fs::path dir = Scratch("one_shape");
+  ASSERT_EQ(
+      RunCli(std::string("lincov ") + kScenario + " --out '" + (dir / "lc").string() + "'", dir)
+          .status,
+      0);
+  ASSERT_EQ(RunCli(std::string("montecarlo ") + kScenario + " --samples 3 --quiet --out '" +
+                       (dir / "mc").string() + "'",
+                   dir)
+                .status,
+            0);
+  const auto lc = nlohmann::json::parse(ReadAll(dir / "lc" / "lincov.json"));
+  auto mc = nlohmann::json::parse(ReadAll(dir / "mc" / "montecarlo.json"));
+  EXPECT_EQ(lc.at("engine"), "lincov");
+  EXPECT_EQ(mc.at("engine"), "montecarlo");
+  ASSERT_TRUE(mc.at("grid").contains("cov"));
+  EXPECT_FALSE(lc.at("grid").contains("cov"));
+  mc.at("grid").erase("cov");
+  for (const char* key : {"layouts", "dv_labels", "key_times", "maneuvers", "grid"}) {
+    const nlohmann::json differences = nlohmann::json::diff(Shape(lc.at(key)), Shape(mc.at(key)));
+    EXPECT_TRUE(differences.empty()) << key << ": lincov.json → montecarlo.json " << differences;
+  }
+  ASSERT_FALSE(lc.at("key_times").empty());
+  ASSERT_FALSE(lc.at("maneuvers").empty());
+}
+
 TEST(CommandsCli, LincovAndCheckJacobiansWriteTheirOutputs) {
   const fs::path dir = Scratch("lincov");
   const RunResult r =
@@ -362,7 +407,7 @@ TEST(CommandsCli, PlanWritesItsContractAndReport) {
   const auto arrival = std::find_if(lc.at("key_times").begin(), lc.at("key_times").end(),
                                     [](const auto& k) { return k.at("name") == "arrival-"; });
   ASSERT_NE(arrival, lc.at("key_times").end());
-  const auto& sigma = arrival->at("report").at("D_true").at("blocks").at("rel.r").at("sigma");
+  const auto& sigma = arrival->at("report_D_true").at("blocks").at("rel.r").at("sigma");
   const char* axes[] = {"downrange", "crosstrack", "altitude"};
   for (int i = 0; i < 3; ++i) {
     const double expected_3s = 3.0 * sigma[i].get<double>();

@@ -85,29 +85,33 @@ TEST(LinCovOutputTest, WritesJsonAndCsvAtomically) {
   EXPECT_EQ(k["name"], "burn+");
   EXPECT_DOUBLE_EQ(k["t_s"].get<double>(), 60.0);
   const Eigen::MatrixXd& P = r.key_times[1].stats.P_true;
-  EXPECT_DOUBLE_EQ(k["P_true"]["matrix"][0][1].get<double>(), P(0, 1));
+  EXPECT_DOUBLE_EQ(k["P_true"]["cov"][0][1].get<double>(), P(0, 1));
   EXPECT_DOUBLE_EQ(k["P_true"]["blocks"]["p"]["sigma"][0].get<double>(), std::sqrt(P(0, 0)));
   EXPECT_DOUBLE_EQ(k["D_true"]["blocks"]["b"]["cov"][0][0].get<double>(),
                    r.key_times[1].stats.D_true(2, 2));
-  EXPECT_EQ(k["report"]["P_hat"]["layout"], "report");
-  EXPECT_EQ(k["means"]["dx"].size(), 3u);
-  EXPECT_EQ(k["augmented"]["C_A"]["blocks"].size(), 5u);  // truth.p, truth.v, truth.b, nav.p, nav.v
-  EXPECT_TRUE(k["augmented"]["C_A"]["blocks"].contains("nav.v"));
+  EXPECT_EQ(k["report_P_hat"]["layout"], "report");
+  EXPECT_FALSE(k["report_P_hat"].contains("mean"));
+  EXPECT_EQ(k["D_true"]["mean"].size(), 3u);
+  const nlohmann::json& a = j["augmented"]["key_times"][1];
+  EXPECT_EQ(a["name"], "burn+");
+  EXPECT_EQ(a["C_A"]["blocks"].size(), 5u);  // truth.p, truth.v, truth.b, nav.p, nav.v
+  EXPECT_TRUE(a["C_A"]["blocks"].contains("nav.v"));
 
   ASSERT_EQ(j["maneuvers"].size(), 1u);
   const nlohmann::json& m = j["maneuvers"][0];
   EXPECT_EQ(m["name"], "burn");
   EXPECT_EQ(m["labels"][0], "x");
-  EXPECT_DOUBLE_EQ(m["dv_applied_cov"][0][0].get<double>(), r.maneuvers[0].dv_applied_cov(0, 0));
-  EXPECT_DOUBLE_EQ(m["dv_applied_sigma3"][0].get<double>(),
-                   3.0 * std::sqrt(r.maneuvers[0].dv_applied_cov(0, 0)));
-  EXPECT_DOUBLE_EQ(m["dv_commanded_reference"][0].get<double>(),
+  EXPECT_DOUBLE_EQ(m["applied"]["cov"][0][0].get<double>(), r.maneuvers[0].dv_applied_cov(0, 0));
+  EXPECT_DOUBLE_EQ(m["applied"]["sigma"][0].get<double>(),
+                   std::sqrt(r.maneuvers[0].dv_applied_cov(0, 0)));
+  EXPECT_DOUBLE_EQ(m["commanded"]["reference"][0].get<double>(),
                    r.maneuvers[0].dv_commanded_reference(0));
 
   ASSERT_EQ(j["grid"]["t_s"].size(), 12u);
   EXPECT_EQ(j["grid"]["components"][1], "v");
-  EXPECT_DOUBLE_EQ(j["grid"]["sigma"]["report_P_true"]["v"][11].get<double>(),
+  EXPECT_DOUBLE_EQ(j["grid"]["sigma"]["report_P_true"][11][1].get<double>(),
                    std::sqrt(r.grid[11].report_P_true(1, 1)));
+  EXPECT_FALSE(j["grid"].contains("cov"));  // σ only by default (kLinCovJsonDefaults)
 
   // CSV: header and one row per grid point; 3σ of each report component.
   std::istringstream csv(read(dir.path() / "out" / "lincov_history.csv"));
@@ -126,6 +130,55 @@ TEST(LinCovOutputTest, WritesJsonAndCsvAtomically) {
   EXPECT_DOUBLE_EQ(values[0], 10.0);
   EXPECT_DOUBLE_EQ(values[5], 3.0 * std::sqrt(r.grid[0].report_P_true(0, 0)));
   EXPECT_DOUBLE_EQ(values[7], 3.0 * std::sqrt(r.grid[0].report_P_hat(0, 0)));
+}
+
+// lincov.json read back gives the statistics written, to the bit (core/engine_results_json.hpp):
+// with the grid's covariances all of them; in the default file (σ only on the grid) all but the
+// grid's matrices.
+TEST(LinCovOutputTest, ReadsBackTheStatisticsItWrote) {
+  const lincov_mc::testing::LinearToySystem system;
+  const LinCovResults r = run_lincov(system, LinCovOptions{});
+  ASSERT_FALSE(r.grid.empty());
+  ASSERT_FALSE(r.maneuvers.empty());
+
+  const nlohmann::json full =
+      nlohmann::json::parse(lincov_json(r, {.grid_covariances = true}).dump(1));
+  const core::EngineResultsRead back = lincov_results_from_json(full);
+  EXPECT_TRUE(back.grid_covariances);
+  EXPECT_TRUE(core::results_identical(back.results, r));
+  EXPECT_EQ(back.layouts, result_layouts(r));
+
+  const TempDir dir("lincov_output_read_back");
+  write_lincov_outputs(r, dir.path());
+  const core::EngineResultsRead file = read_lincov_json(dir.path() / "lincov.json");
+  EXPECT_FALSE(file.grid_covariances);
+  core::EngineResults without_grid_matrices = r;
+  for (core::GridPointResult& g : without_grid_matrices.grid) g = {.t_s = g.t_s};
+  EXPECT_TRUE(core::results_identical(file.results, without_grid_matrices));
+
+  // A changed number is a different result; another version is refused, named.
+  nlohmann::json changed = full;
+  changed["key_times"][1]["P_true"]["cov"][0][0] =
+      std::nextafter(r.key_times[1].stats.P_true(0, 0), 1.0);
+  EXPECT_FALSE(core::results_identical(lincov_results_from_json(changed).results, r));
+  nlohmann::json old = full;
+  old["format_version"] = 1;
+  try {
+    lincov_results_from_json(old);
+    FAIL() << "expected std::invalid_argument";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("version 1, expected"), std::string::npos) << e.what();
+  }
+  nlohmann::json missing = full;
+  missing["maneuvers"][0]["applied"].erase("cov");
+  try {
+    lincov_results_from_json(missing);
+    FAIL() << "expected std::invalid_argument";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("maneuver \"burn\": missing field \"cov\""),
+              std::string::npos)
+        << e.what();
+  }
 }
 
 TEST(LinCovOutputTest, UnwritableFileIsNamed) {

@@ -428,6 +428,8 @@ TEST(MonteCarlo, JsonRoundTripIsExact) {
   const MonteCarloRun back = read_monte_carlo_outputs(dir);
   EXPECT_TRUE(SameText(monte_carlo_json_text(run), monte_carlo_json_text(back)));
   expect_same_results(run.results, back.results);
+  EXPECT_TRUE(core::results_identical(run.results,
+                                      monte_carlo_from_json(monte_carlo_to_json(run)).results));
   EXPECT_EQ(run.draw_check, back.draw_check);
   const nlohmann::ordered_json j = monte_carlo_to_json(run);
   EXPECT_EQ(j.at("samples"), 50);

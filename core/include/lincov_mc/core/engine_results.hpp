@@ -65,6 +65,24 @@ struct GridPointResult {
   Eigen::MatrixXd report_P_hat;
 };
 
+/// A named block of a layout's error coordinates (what the output files name blocks by).
+struct ResultBlock {
+  std::string name;
+  int error_offset = 0;
+  int error_size = 0;
+  bool operator==(const ResultBlock&) const = default;
+};
+
+/// The coordinates the statistics are in: the blocks of the truth, navigation and report
+/// layouts, and the labels of the Δv components.
+struct ResultLayouts {
+  std::vector<ResultBlock> truth;
+  std::vector<ResultBlock> nav;
+  std::vector<ResultBlock> report;
+  std::vector<std::string> dv_labels;
+  bool operator==(const ResultLayouts&) const = default;
+};
+
 /// Everything one engine run reports.
 struct EngineResults {
   std::string engine;  ///< "lincov" or "montecarlo"

@@ -147,12 +147,7 @@ struct CounterSummary {
 };
 
 /// A named error-state block (what the JSON output names blocks by).
-struct BlockInfo {
-  std::string name;
-  int error_offset = 0;
-  int error_size = 0;
-  bool operator==(const BlockInfo&) const = default;
-};
+using BlockInfo = core::ResultBlock;
 
 /// The events of the reference flight and its Δv.
 struct ReferenceEvents {

@@ -17,7 +17,7 @@
 namespace lincov_mc::montecarlo {
 
 /// The format of montecarlo.json (a reader refuses any other).
-inline constexpr const char* kMonteCarloFormat = "lincov_mc.montecarlo/3";
+inline constexpr const char* kMonteCarloFormat = "lincov_mc.montecarlo/4";
 /// File names in a Monte Carlo output folder.
 inline constexpr const char* kMonteCarloFile = "montecarlo.json";
 inline constexpr const char* kSumsFile = "sums.bin";
