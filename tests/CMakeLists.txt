@@ -58,3 +58,5 @@ add_subdirectory(consumer)
 add_subdirectory(fuzz)
 add_subdirectory(layering)
 add_subdirectory(golden)
+# The worked example system of docs/adding_a_model.md and its test.
+add_subdirectory(${PROJECT_SOURCE_DIR}/examples/point_mass ${CMAKE_CURRENT_BINARY_DIR}/example_point_mass)

@@ -351,13 +351,20 @@ void check_sizes(const Context& ctx, Scenario& s) {
   }
 }
 
-void derive(const Context& ctx, Scenario& s) {
-  Orbit& o = s.orbit;
-  o.semi_major_axis_m = s.environment.earth_radius_m + o.altitude_m;
-  o.mean_motion_rad_per_s = mean_motion(s.environment.mu_m3_per_s2, o.semi_major_axis_m);
-  o.period_s = units::orbit_period_s(o.mean_motion_rad_per_s);
-  check_orbit(ctx, s);  // before the disturbance densities, which need a valid mean motion
+// Whether the system's files have the section `path`.
+bool uses(const SystemSchema& sys, std::string_view path) {
+  return std::any_of(sys.sections.begin(), sys.sections.end(),
+                     [&](const schema::SectionUse& u) { return u.path == path; });
+}
 
+void derive(const Context& ctx, Scenario& s) {
+  if (uses(*s.system_schema, "orbit")) {
+    Orbit& o = s.orbit;
+    o.semi_major_axis_m = s.environment.earth_radius_m + o.altitude_m;
+    o.mean_motion_rad_per_s = mean_motion(s.environment.mu_m3_per_s2, o.semi_major_axis_m);
+    o.period_s = units::orbit_period_s(o.mean_motion_rad_per_s);
+    check_orbit(ctx, s);  // before the disturbance densities, which need a valid mean motion
+  }
   s.system_schema->derive(ctx, s);
 }
 
@@ -720,6 +727,14 @@ Scenario build(Context& ctx, const toml::table& root, const std::filesystem::pat
     if (def->read != nullptr) def->read(reader, s);
   }
   schema::read_maneuvers(root_reader, s);
+  if (!s.maneuvers.empty() && !uses(sys, "orbit")) {
+    // The [[maneuvers]] are CW-targeted (cw.hpp): they need the orbit's mean motion.
+    ctx.fail(mkey(0, "kind"),
+             fmt::format("no [[maneuvers]] with system = \"{}\" (its files have no [orbit] for "
+                         "CW targeting)",
+                         sys.name),
+             fmt::format("\"{}\"", to_string(s.maneuvers[0].kind)));
+  }
 
   derive(ctx, s);
   check_sizes(ctx, s);
