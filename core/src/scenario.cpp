@@ -147,18 +147,23 @@ void apply_override(toml::table& root, const ScenarioOverride& o, const std::str
   toml::array* in_array = nullptr;  // ... or an array's element
   std::string key;
   std::size_t element = 0;
+  toml::array* in_entries = nullptr;  // an array of tables `node` is an entry of (by name)
   for (const PathStep& step : *steps) {
     in_table = nullptr;
     in_array = nullptr;
+    in_entries = nullptr;
     if (toml::table* t = node->as_table()) {
       node = t->get(step.name);
       in_table = t;
       key = step.name;
     } else if (toml::array* a = node->as_array(); a != nullptr && a->is_array_of_tables()) {
       toml::node* found = nullptr;
-      for (toml::node& e : *a) {
-        const toml::node* n = e.as_table()->get("name");
-        if (n != nullptr && n->value<std::string>() == step.name) found = &e;
+      for (std::size_t i = 0; i < a->size(); ++i) {
+        const toml::node* n = a->get(i)->as_table()->get("name");
+        if (n != nullptr && n->value<std::string>() == step.name) {
+          found = a->get(i);
+          element = i;
+        }
       }
       if (found == nullptr) {
         override_error(
@@ -168,6 +173,7 @@ void apply_override(toml::table& root, const ScenarioOverride& o, const std::str
                         step.name, at, entry_names(*a)));
       }
       node = found;
+      in_entries = a;
       at += "." + step.name;
       if (step.index) {
         override_error(o, shown, "a number in the file", "a table",
@@ -205,6 +211,20 @@ void apply_override(toml::table& root, const ScenarioOverride& o, const std::str
       element = *step.index;
       at += fmt::format("[{}]", *step.index);
     }
+  }
+  if (o.remove) {
+    // A table of a table, or an entry of an array of tables.
+    if (in_entries != nullptr) {
+      in_entries->erase(in_entries->cbegin() + static_cast<std::ptrdiff_t>(element));
+    } else if (in_table != nullptr && node->is_table()) {
+      in_table->erase(key);
+    } else {
+      override_error(o, shown, "a table or an entry of an array of tables",
+                     schema::describe_node(*node),
+                     fmt::format("expected a table or a named entry to remove, found {}",
+                                 schema::describe_node(*node)));
+    }
+    return;
   }
   if (!(node->is_floating_point() || node->is_integer())) {
     override_error(
@@ -760,7 +780,9 @@ Scenario load_scenario(const std::filesystem::path& path, SystemSchemas systems,
   const std::vector<ScenarioOverride> list(overrides.begin(), overrides.end());
   for (const ScenarioOverride& o : list) apply_override(root, o, shown);
   Context ctx(shown);
-  return build(ctx, root, path, list, BuildOptions{.systems = systems});
+  Scenario s = build(ctx, root, path, list, BuildOptions{.systems = systems});
+  s.overrides = list;
+  return s;
 }
 
 double estimated_run_bytes(const Scenario& s, double samples) {

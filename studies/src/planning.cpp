@@ -16,6 +16,7 @@
 #include "lincov_mc/core/input_error.hpp"
 #include "lincov_mc/core/time_tolerance.hpp"
 #include "lincov_mc/lincov/predicted_ratio.hpp"
+#include "lincov_mc/systems/registry.hpp"
 
 namespace lincov_mc::studies {
 
@@ -77,31 +78,23 @@ std::vector<PlanCandidate> plan_candidates(const core::Scenario& scenario) {
 
 core::Scenario candidate_scenario(const core::Scenario& scenario, const PlanCandidate& candidate) {
   const core::Planning& p = planning_of(scenario);
-  core::Scenario s = scenario;
-  s.planning.reset();
-  const std::size_t index = p.maneuver_index;
-  const std::string name = s.maneuvers.at(index).name;
-  std::vector<core::KeyTime>& keys = s.timeline.key_times;
+  const std::string& name = scenario.maneuvers.at(p.maneuver_index).name;
+  // The file again, with the scenario's own overrides and the candidate's: validated as any file
+  // (a candidate is no plan: its [planning] goes).
+  std::vector<core::ScenarioOverride> o = scenario.overrides;
+  o.push_back({.key = "planning", .remove = true});
   if (candidate.midcourse_t_s) {
-    s.maneuvers[index].t_s = *candidate.midcourse_t_s;
-    for (core::KeyTime& k : keys) {
-      if (k.side != core::EventSide::kNone && k.event == name) k.t_s = *candidate.midcourse_t_s;
+    o.push_back({.key = "maneuvers." + name + ".t_s", .value = *candidate.midcourse_t_s});
+  } else {
+    // Removed: the key times of its events go with it.
+    o.push_back({.key = "maneuvers." + name, .remove = true});
+    for (const core::KeyTime& k : scenario.timeline.key_times) {
+      if (k.side != core::EventSide::kNone && k.event == name) {
+        o.push_back({.key = "timeline.key_times." + k.name, .remove = true});
+      }
     }
-    return s;
   }
-  // Removed: its event key times go with it; later indices shift down by one. A cw_midcourse is
-  // no maneuver's targeting, so no targeting_index points at it.
-  s.maneuvers.erase(s.maneuvers.begin() + static_cast<std::ptrdiff_t>(index));
-  for (core::Maneuver& m : s.maneuvers) {
-    if (m.targeting_index > index) --m.targeting_index;
-  }
-  std::erase_if(keys, [&](const core::KeyTime& k) {
-    return k.side != core::EventSide::kNone && k.event == name;
-  });
-  for (core::KeyTime& k : keys) {
-    if (k.side != core::EventSide::kNone && k.maneuver_index > index) --k.maneuver_index;
-  }
-  return s;
+  return systems::load_scenario(scenario.source_path, o);
 }
 
 double plan_horizon_s(const core::Scenario& scenario) {

@@ -386,6 +386,34 @@ TEST(ShippedScenarios, OverridePathsReachArrayEntriesByNameAndIndex) {
   EXPECT_EQ(load_scenario(file, element).maneuvers.at(0).aim_lvlh_m.x(), -12.0);
   const std::vector<ScenarioOverride> key_time = {{"timeline.key_times.start.t_s", 5.0}};
   EXPECT_EQ(load_scenario(file, key_time).timeline.key_times.at(0).t_s, 5.0);
+  // The overrides are recorded: loading the file with them gives the scenario again.
+  EXPECT_EQ(load_scenario(file, key_time).overrides.size(), 1u);
+  EXPECT_EQ(load_scenario(file, key_time).overrides.at(0).key, "timeline.key_times.start.t_s");
+  // `remove`: a table, or an entry of an array of tables by name (with what names it).
+  const Scenario a = LoadA();
+  const std::vector<ScenarioOverride> no_planning = {{.key = "planning", .remove = true}};
+  EXPECT_FALSE(load_scenario(shipped("example_a.toml"), no_planning).planning.has_value());
+  std::vector<ScenarioOverride> no_midcourse = no_planning;
+  no_midcourse.push_back({.key = "maneuvers.midcourse", .remove = true});
+  for (const KeyTime& k : a.timeline.key_times) {
+    if (k.event == "midcourse") {
+      no_midcourse.push_back({.key = "timeline.key_times." + k.name, .remove = true});
+    }
+  }
+  const Scenario without = load_scenario(shipped("example_a.toml"), no_midcourse);
+  EXPECT_EQ(without.maneuvers.size(), a.maneuvers.size() - 1);
+  EXPECT_EQ(without.maneuvers.at(1).name, "arrival");
+  try {
+    (void)load_scenario(
+        shipped("example_a.toml"),
+        std::vector<ScenarioOverride>{{.key = "timeline.duration_s", .remove = true}});
+    ADD_FAILURE() << "removing a number loaded";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.key(), "timeline.duration_s");
+    EXPECT_NE(e.message().find("expected a table or a named entry to remove, found"),
+              std::string::npos)
+        << e.message();
+  }
   // Each wrong path is refused naming the key and where the path stopped.
   const std::vector<std::pair<std::string, std::string>> wrong = {
       {"maneuvers.no_such.t_s",

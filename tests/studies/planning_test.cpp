@@ -17,6 +17,7 @@
 #include "lincov_mc/core/input_error.hpp"
 #include "lincov_mc/core/scenario.hpp"
 #include "lincov_mc/systems/registry.hpp"
+#include "lincov_mc/systems/rendezvous_sections.hpp"
 
 namespace lincov_mc::studies {
 namespace {
@@ -65,6 +66,25 @@ TEST(Planning, ACandidateMovesTheMidcourseAndItsKeyTimes) {
     EXPECT_DOUBLE_EQ(FindKeyTime(s, k)->t_s, 1200.0) << k;
   }
   EXPECT_DOUBLE_EQ(FindKeyTime(s, "arrival-")->t_s, 1800.0);
+}
+
+// A candidate is the file loaded again with the scenario's own overrides and the candidate's:
+// an input the scenario was loaded with stays.
+TEST(Planning, ACandidateKeepsTheScenariosOwnOverrides) {
+  const std::filesystem::path file =
+      std::filesystem::path(LINCOV_MC_SOURCE_DIR) / "scenarios" / "example_a.toml";
+  const std::vector<core::ScenarioOverride> noise = {
+      {"sensors.star_camera.noise_sigma3_mrad", 2.0}};
+  const core::Scenario a = systems::load_scenario(file, noise);
+  for (const PlanCandidate& c : plan_candidates(a)) {
+    const core::Scenario s = candidate_scenario(a, c);
+    EXPECT_EQ(s.overrides.at(0).key, noise[0].key) << c.name;
+    EXPECT_EQ(systems::rendezvous_section(s).sensors.star_camera.noise_sigma_rad,
+              systems::rendezvous_section(a).sensors.star_camera.noise_sigma_rad)
+        << c.name;
+    EXPECT_NE(systems::rendezvous_section(s).sensors.star_camera.noise_sigma_rad,
+              systems::rendezvous_section(ExampleA()).sensors.star_camera.noise_sigma_rad);
+  }
 }
 
 // "none" removes the maneuver and its key times; every index that pointed past it is shifted, so

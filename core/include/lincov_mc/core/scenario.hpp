@@ -150,6 +150,21 @@ struct Study {
   double file_value = 0.0;     ///< the key's own value in the file (the nominal case)
 };
 
+/// Replaces one numeric value of the file before validation (used for [study] sweeps, `sweep` and
+/// by tools): `key` is a full dotted path to a number present in the file, `value` in the key's
+/// file unit. A step of the path is a key of a table or, in an array of tables, the `name` of
+/// an entry (`maneuvers.midcourse.t_s`, `timeline.key_times.end.t_s`); `[i]` after a step picks
+/// element i of an array (`maneuvers[1].t_s`, `planning.midcourse_options_min_before_arrival[0]`).
+///
+/// With `remove`, the key names a table or an entry of an array of tables instead of a number,
+/// and it is removed before validation (`planning`, `maneuvers.midcourse`,
+/// `timeline.key_times.midcourse-`): how the plan composes its candidates from the file.
+struct ScenarioOverride {
+  std::string key;
+  double value = 0.0;
+  bool remove = false;
+};
+
 /// Holds a system's section with value semantics (a copy of the scenario copies it).
 class SystemSectionSlot {
  public:
@@ -194,6 +209,9 @@ struct Scenario {
   std::optional<Study> study;
   /// The system's own sections (systems/: e.g. systems::RendezvousSection).
   SystemSectionSlot system_section;
+  /// The overrides applied to the file before validation, in order (load_scenario's): loading
+  /// `source_path` with them gives this scenario again.
+  std::vector<ScenarioOverride> overrides;
   /// The largest `--error-scale K` that keeps every error input within its range (a σ key times
   /// K, a noise-density key times K²; docs/scenarios.md "Physical ranges"), over the file and
   /// every [study] value; inf if every error is zero. `error_scale_limit_key` names the key.
@@ -226,15 +244,6 @@ T& system_section(Scenario& s) {
   return const_cast<T&>(system_section<T>(std::as_const(s)));
 }
 
-/// Replaces one numeric value of the file before validation (used for [study] sweeps, `sweep` and
-/// by tools): `key` is a full dotted path to a number present in the file, `value` in the key's
-/// file unit. A step of the path is a key of a table or, in an array of tables, the `name` of
-/// an entry (`maneuvers.midcourse.t_s`, `timeline.key_times.end.t_s`); `[i]` after a step picks
-/// element i of an array (`maneuvers[1].t_s`, `planning.midcourse_options_min_before_arrival[0]`).
-struct ScenarioOverride {
-  std::string key;
-  double value = 0.0;
-};
 
 /// The schemas of the systems a scenario file may name (systems::system_schemas()).
 using SystemSchemas = std::span<const SystemSchema* const>;

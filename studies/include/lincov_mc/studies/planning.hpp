@@ -59,10 +59,13 @@ struct PlanCandidate {
 ///   `[planning]` table.
 std::vector<PlanCandidate> plan_candidates(const core::Scenario& scenario);
 
-/// The scenario of one candidate: a copy with the planned maneuver at `candidate.midcourse_t_s`
-/// (its event key times moved with it), or without it and its event key times; `planning` is
-/// cleared (the copy is one plan, not a planning problem).
-/// @pre scenario.planning is set (plan_candidates() checks it).
+/// The scenario of one candidate, loaded and validated from `scenario.source_path` with the
+/// scenario's own overrides plus the candidate's (core::ScenarioOverride): the planned
+/// maneuver's `t_s` at `candidate.midcourse_t_s`, or the maneuver and the key times of its events
+/// removed; the [planning] table removed (the candidate is one plan, not a planning problem).
+/// The scenario itself is not edited.
+/// @pre scenario.planning is set (plan_candidates() checks it)
+/// @throws core::InputError if the candidate's file does not validate
 core::Scenario candidate_scenario(const core::Scenario& scenario, const PlanCandidate& candidate);
 
 /// The plan horizon [s]: the latest of the planned maneuver's arrival and every maneuver's time
