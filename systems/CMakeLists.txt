@@ -2,10 +2,8 @@
 lincov_mc_add_layer(systems
   SOURCES
     src/translational_system.cpp
-    src/translational_second_order.cpp
     src/translational_scenario.cpp
     src/rendezvous_system.cpp
-    src/rendezvous_second_order.cpp
     src/rendezvous_scenario.cpp
     src/event_timeline.cpp
     src/registry.cpp

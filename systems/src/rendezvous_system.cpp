@@ -1089,23 +1089,29 @@ core::ReportJacobians RendezvousSystem::report_jacobians(const core::ClosedLoopS
   return J;
 }
 
+// ---------------------------------------------------------------------------------------------
+// Second-order terms for LinCov's validity index (docs/validity.md), derived from the closed-loop
+// functions (core/closed_loop_functions.hpp) with core::second_order_steps().
+
+std::optional<core::SecondOrderTerms> RendezvousSystem::measurement_second_order(
+    const core::ClosedLoopState& ref, int sensor, const core::ArgumentSigmas& sigma) const {
+  return core::derive_measurement_second_order(Functions(*this, ref.t_s), ref, sensor,
+                                               options_.filter, sigma);
+}
+
 std::optional<core::SecondOrderTerms> RendezvousSystem::maneuver_second_order(
     const core::ClosedLoopState& ref, int maneuver, const core::ArgumentSigmas& sigma) const {
-  // The command is computed from x̂ by either filter: second order in δx̂ (docs/validity.md).
-  const RendezvousManeuverOptions& m = maneuvers_.at(static_cast<std::size_t>(maneuver));
-  const double t = ref.t_s;
-  auto g = [&](const auto& xx) {
-    using T = typename std::decay_t<decltype(xx)>::Scalar;
-    return VecX<T>(guidance_command<T>(xx, t, m, mean_motion_, options_.proximity));
-  };
-  core::ErrorHessian h =
-      core::error_hessian(g, flight::rendezvous_nav_layout(), additive(3), ref.x_hat,
-                          (0.01 * sigma.dx_hat.cwiseMax(0.0)).cwiseMin(1e-3));
-  core::SecondOrderTerms out;
-  out.argument = core::SecondOrderArgument::kNavigationDispersion;
-  out.active = std::move(h.active);
-  out.hessians = std::move(h.hessians);
-  return out;
+  // The command is computed from x̂ by either filter: second order in δx̂.
+  return core::derive_dv_command_second_order(Functions(*this, ref.t_s), ref, maneuver,
+                                              core::second_order_steps(sigma.dx_hat));
+}
+
+std::optional<core::SecondOrderTerms> RendezvousSystem::propagation_second_order(
+    const core::ClosedLoopState& ref, const core::ArgumentSigmas& sigma) const {
+  // Of the function F_x differentiates: the truth with the control reading its dispersed
+  // inertial sensors, x̂ held (the 6-DOF wheel torque from the gyro; none in 3-DOF).
+  return core::derive_propagation_second_order(Functions(*this, ref.t_s), ref,
+                                               core::second_order_steps(sigma.dx));
 }
 
 }  // namespace lincov_mc::systems

@@ -742,4 +742,29 @@ core::ReportJacobians TranslationalSystem::report_jacobians(const core::ClosedLo
   return J;
 }
 
+// ---------------------------------------------------------------------------------------------
+// Second-order terms for LinCov's validity index (docs/validity.md), derived from the closed-loop
+// functions (core/closed_loop_functions.hpp) with core::second_order_steps().
+
+std::optional<core::SecondOrderTerms> TranslationalSystem::measurement_second_order(
+    const core::ClosedLoopState& ref, int sensor, const core::ArgumentSigmas& sigma) const {
+  return core::derive_measurement_second_order(Functions(*this, ref.t_s), ref, sensor,
+                                               options_.filter, sigma);
+}
+
+std::optional<core::SecondOrderTerms> TranslationalSystem::maneuver_second_order(
+    const core::ClosedLoopState& ref, int maneuver, const core::ArgumentSigmas& sigma) const {
+  // The command is computed from x̂ by either filter: second order in δx̂.
+  return core::derive_dv_command_second_order(Functions(*this, ref.t_s), ref, maneuver,
+                                              core::second_order_steps(sigma.dx_hat));
+}
+
+std::optional<core::SecondOrderTerms> TranslationalSystem::propagation_second_order(
+    const core::ClosedLoopState& ref, const core::ArgumentSigmas& sigma) const {
+  // Of the function F_x differentiates: the truth with the control reading its dispersed
+  // inertial sensors, x̂ held (the 6-DOF wheel torque from the gyro; none in 3-DOF).
+  return core::derive_propagation_second_order(Functions(*this, ref.t_s), ref,
+                                               core::second_order_steps(sigma.dx));
+}
+
 }  // namespace lincov_mc::systems

@@ -59,6 +59,8 @@
 #include <utility>
 
 #include "lincov_mc/core/closed_loop_system.hpp"
+#include "lincov_mc/core/flight_modes.hpp"
+#include "lincov_mc/core/hessian.hpp"
 #include "lincov_mc/core/jacobian_check.hpp"
 #include "lincov_mc/core/rotation.hpp"
 #include "lincov_mc/core/state_layout.hpp"
@@ -132,6 +134,21 @@ Eigen::MatrixXd jacobian_or_empty(F&& f, const In& in, const Out& out, const Eig
 
 }  // namespace internal
 
+namespace internal {
+/// The function F_x is the Jacobian of (file comment): the error rate e(x) of the truth with the
+/// control reading the dispersed truth's inertial sensors, x̂ held at x̂̄; t_bar its tangent rate
+/// at x̄.
+template <typename Fn>
+auto closed_loop_error_rate(const Fn& fn, const Eigen::VectorXd& x_bar,
+                            const Eigen::VectorXd& xh_bar, const Eigen::VectorXd& t_bar) {
+  return [&fn, &x_bar, &xh_bar, &t_bar](const auto& x) {
+    using T = typename std::decay_t<decltype(x)>::Scalar;
+    const VecX<T> u = fn.control(held<T>(xh_bar), fn.inertial_measurement(x));
+    return error_rate<T>(fn.truth_layout(), x, fn.truth_rate(x, u), x_bar, t_bar);
+  };
+}
+}  // namespace internal
+
 /// F_x, F_u, C_x, Ĝ_x̂, F̂_x̂, F̂_u, F̂_ỹ along `ref` (file comment); the noise members are left
 /// empty for the system to fill.
 template <typename Fn>
@@ -150,13 +167,8 @@ ContinuousJacobians derive_continuous_jacobians(const Fn& fn, const ClosedLoopSt
   const int n_y = fn.inertial_size();
   using internal::jacobian_or_empty;
   ContinuousJacobians J;
-  J.F_x = jacobian_or_empty(
-      [&](const auto& x) {
-        using T = typename std::decay_t<decltype(x)>::Scalar;
-        const VecX<T> u = fn.control(internal::held<T>(xh_bar), fn.inertial_measurement(x));
-        return error_rate<T>(truth, x, fn.truth_rate(x, u), x_bar, t_bar);
-      },
-      truth, n, x_bar);
+  J.F_x = jacobian_or_empty(internal::closed_loop_error_rate(fn, x_bar, xh_bar, t_bar), truth, n,
+                            x_bar);
   J.F_u = jacobian_or_empty(
       [&](const auto& u) {
         using T = typename std::decay_t<decltype(u)>::Scalar;
@@ -298,6 +310,79 @@ ReportJacobians derive_report_jacobians(const Fn& fn, const ClosedLoopState& ref
   J.R_hat_xhat = autodiff_jacobian([&](const auto& xh) { return fn.report_nav(xh); },
                                    fn.nav_layout(), fn.report_layout(), ref.x_hat);
   return J;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Second-order terms for LinCov's validity index (docs/validity.md), from the same functions:
+// error_hessian() of each with central-difference steps `steps` (one per input error component;
+// ≤ 0 leaves it out) that the system chooses from the arguments' σ.
+
+/// Central-difference steps of the second-order terms: 1 % of each argument's standard deviation
+/// (zero: left out), at most 1e-3 in the state's unit (m, m/s, rad). The truncation error of the
+/// difference is (h/L)² relative for a model that curves on the length L (the range, for the
+/// cameras): the cap keeps it below 3e-6 down to Example B's 0.6 m where σ exceeds the range (a
+/// step of 1 % of a 1-km inertial σ would cross the camera's singularity at 10 m); rounding (the
+/// Jacobians are exact Jets) stays below 1e-6 of the inertial positions' 7e6 m at the 1-mm cap.
+inline Eigen::VectorXd second_order_steps(const Eigen::VectorXd& sigma) {
+  return (0.01 * sigma.cwiseMax(0.0)).cwiseMin(1e-3);
+}
+
+/// ½ δᵀ∇²h δ of sensor `sensor`: with kTruthDispersion of h = fn.measurement over the truth's
+/// error coordinates at x̄ (the linearized filter's ĥ(x̂̄) + Ĥ δx̂ against h(x)); with any other
+/// argument (kEkfUpdate: the EKF's ĥ and Ĥ taken at x̂) of ĥ = fn.nav_measurement at x̂̄.
+template <typename Fn>
+SecondOrderTerms derive_measurement_second_order(const Fn& fn, const ClosedLoopState& ref,
+                                                 int sensor, SecondOrderArgument argument,
+                                                 const Eigen::VectorXd& steps) {
+  if (argument == SecondOrderArgument::kTruthDispersion) {
+    return second_order_terms(
+        argument, error_hessian([&](const auto& x) { return fn.measurement(sensor, x); },
+                                fn.truth_layout(), fn.measurement_layout(sensor), ref.x, steps));
+  }
+  return second_order_terms(
+      argument, error_hessian([&](const auto& xh) { return fn.nav_measurement(sensor, xh); },
+                              fn.nav_layout(), fn.measurement_layout(sensor), ref.x_hat, steps));
+}
+
+/// The measurement's term for the flight software's filter: the linearized filter (kReference)
+/// predicts ĥ(x̂̄) + Ĥ(x̂ ⊖ x̂̄) against the truth's h(x), ½ δxᵀ∇²h δx (kTruthDispersion, steps
+/// from σ of δx); an EKF evaluates ĥ and Ĥ at x̂, departing from LinCov's Ĥ on the reference by
+/// δx̂ᵀ∇²ĥ δe + ½ δeᵀ∇²ĥ δe (kEkfUpdate), seen by both δx̂ and δe: steps of the larger σ.
+template <typename Fn>
+SecondOrderTerms derive_measurement_second_order(const Fn& fn, const ClosedLoopState& ref,
+                                                 int sensor, FilterMode filter,
+                                                 const ArgumentSigmas& sigma) {
+  if (filter == FilterMode::kReference) {
+    return derive_measurement_second_order(fn, ref, sensor, SecondOrderArgument::kTruthDispersion,
+                                           second_order_steps(sigma.dx));
+  }
+  return derive_measurement_second_order(fn, ref, sensor, SecondOrderArgument::kEkfUpdate,
+                                         second_order_steps(sigma.de.cwiseMax(sigma.dx_hat)));
+}
+
+/// ½ δx̂ᵀ∇²Δĝ δx̂ of maneuver m's command (kNavigationDispersion: the command is computed from x̂).
+template <typename Fn>
+SecondOrderTerms derive_dv_command_second_order(const Fn& fn, const ClosedLoopState& ref,
+                                                int maneuver, const Eigen::VectorXd& steps) {
+  return second_order_terms(
+      SecondOrderArgument::kNavigationDispersion,
+      error_hessian([&](const auto& xh) { return fn.dv_command(maneuver, xh); }, fn.nav_layout(),
+                    internal::additive_layout(fn.dv_command_size(maneuver)), ref.x_hat, steps));
+}
+
+/// ½ δxᵀ∇²e δx of the closed-loop truth's error rate, the function F_x is the Jacobian of
+/// (kTruthDispersion).
+template <typename Fn>
+SecondOrderTerms derive_propagation_second_order(const Fn& fn, const ClosedLoopState& ref,
+                                                 const Eigen::VectorXd& steps) {
+  const Eigen::VectorXd y_bar = fn.inertial_measurement(ref.x);
+  const Eigen::VectorXd u_bar = fn.control(ref.x_hat, y_bar);
+  const Eigen::VectorXd t_bar = fn.truth_rate(ref.x, u_bar);
+  const StateLayout& truth = fn.truth_layout();
+  return second_order_terms(
+      SecondOrderArgument::kTruthDispersion,
+      error_hessian(internal::closed_loop_error_rate(fn, ref.x, ref.x_hat, t_bar), truth,
+                    internal::additive_layout(truth.error_size()), ref.x, steps));
 }
 
 }  // namespace lincov_mc::core

@@ -202,7 +202,7 @@ class RendezvousSystem final : public core::ClosedLoopSystem {
   core::ReportJacobians report_jacobians(const core::ClosedLoopState& ref,
                                          core::JacobianSource source) const override;
   /// EKF: ĥ over x̂ (argument δe); linearized filter: the truth's h over x (argument δx)
-  /// (rendezvous_second_order.cpp).
+  /// (derived from the closed-loop functions, rendezvous_system.cpp).
   std::optional<core::SecondOrderTerms> measurement_second_order(
       const core::ClosedLoopState& ref, int sensor,
       const core::ArgumentSigmas& sigma) const override;

@@ -152,7 +152,7 @@ class TranslationalSystem final : public core::ClosedLoopSystem {
   core::ReportJacobians report_jacobians(const core::ClosedLoopState& ref,
                                          core::JacobianSource source) const override;
   /// EKF: ĥ over x̂ (argument δe); linearized filter: h over x (argument δx)
-  /// (translational_second_order.cpp).
+  /// (derived from the closed-loop functions, translational_system.cpp).
   std::optional<core::SecondOrderTerms> measurement_second_order(
       const core::ClosedLoopState& ref, int sensor,
       const core::ArgumentSigmas& sigma) const override;
