@@ -20,12 +20,8 @@ namespace lincov_mc::examples {
 namespace {
 
 using core::Scenario;
-using core::schema::in_file_unit;
-using core::schema::KeySpec;
-using core::schema::TableReader;
-using core::schema::tau_text;
 using units::sigma3_to_sigma;
-using namespace core::schema;  // the key-specification constructors and bounds
+using namespace core::schema;  // the key constructors and bounds, readers, texts
 
 // ---------------------------------------------------------------------------------------------
 // The scenario schema: keys, readers, checks, description.

@@ -17,14 +17,8 @@ namespace {
 
 namespace schema = core::schema;
 using core::Scenario;
-using core::schema::in_file_unit;
-using core::schema::KeySpec;
-using core::schema::seconds_text;
-using core::schema::TableReader;
-using core::schema::tau_text;
-using core::schema::vec_text;
 using units::sigma3_to_sigma;
-using namespace core::schema;  // the key-specification constructors and bounds
+using namespace core::schema;  // the key constructors and bounds, readers, texts
 
 constexpr std::string_view kTrackingChoices[] = {"center", "features"};
 

@@ -244,7 +244,6 @@ T& system_section(Scenario& s) {
   return const_cast<T&>(system_section<T>(std::as_const(s)));
 }
 
-
 /// The schemas of the systems a scenario file may name (systems::system_schemas()).
 using SystemSchemas = std::span<const SystemSchema* const>;
 
