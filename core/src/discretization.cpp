@@ -221,6 +221,23 @@ void combine_columns(const double* X, Index ld, const int* l, const double* v, i
   }
 }
 
+/// Marks every row downstream (`down`: l → i wherever F_il ≠ 0) of the rows on `stack`, which
+/// are marked already; empties the stack.
+void mark_downstream(const SparseRows& down, std::vector<char>& mark, std::vector<int>& stack) {
+  while (!stack.empty()) {
+    const int l = stack.back();
+    stack.pop_back();
+    for (int k = down.start[static_cast<std::size_t>(l)];
+         k < down.start[static_cast<std::size_t>(l) + 1]; ++k) {
+      const int i = down.col[static_cast<std::size_t>(k)];
+      if (mark[static_cast<std::size_t>(i)] == 0) {
+        mark[static_cast<std::size_t>(i)] = 1;
+        stack.push_back(i);
+      }
+    }
+  }
+}
+
 /// The rows of a series still summed. Row i of a term of either series is c·Σ_l F_il·(row l of
 /// the previous term) (for T_k also the transposed product, on the same pattern), so the rows
 /// upstream of i (every l with a path l → … → i through nonzeros of F) form a closed system with
@@ -260,18 +277,7 @@ class ActiveRows {
         stack.push_back(i);
       }
     }
-    while (!stack.empty()) {
-      const int l = stack.back();
-      stack.pop_back();
-      for (int k = down_.start[static_cast<std::size_t>(l)];
-           k < down_.start[static_cast<std::size_t>(l) + 1]; ++k) {
-        const int i = down_.col[static_cast<std::size_t>(k)];
-        if (keep[static_cast<std::size_t>(i)] == 0) {
-          keep[static_cast<std::size_t>(i)] = 1;
-          stack.push_back(i);
-        }
-      }
-    }
+    mark_downstream(down_, keep, stack);
     apply(dropped);
   }
 
@@ -721,6 +727,67 @@ Eigen::MatrixXd step_noise(const StructuredStep& step, const Eigen::MatrixXd& Q_
   return Q_d;
 }
 
+namespace {
+/// The states of a group that a noise's series can reach: the group rows where Q_c (over
+/// `states`) is nonzero, closed under F's couplings (l → i wherever F_il ≠ 0). Every term of
+/// the series, T_{k+1} = Δt/(k+2)·(F T_k + T_k Fᵀ), lies on these rows and columns (ascending,
+/// local to the group).
+std::vector<int> noise_reach(const SparseRows& down, const MatrixXd& Q,
+                             const std::vector<int>& states) {
+  const Index m = static_cast<Index>(states.size());
+  std::vector<char> in(at(m), 0);
+  std::vector<int> stack;
+  for (Index j = 0; j < m; ++j) {
+    const double* q = Q.col(states[at(j)]).data();
+    for (Index i = 0; i < m; ++i) {
+      if (q[states[at(i)]] != 0.0) {
+        in[at(j)] = 1;
+        stack.push_back(static_cast<int>(j));
+        break;
+      }
+    }
+  }
+  mark_downstream(down, in, stack);
+  std::vector<int> reach;
+  for (Index i = 0; i < m; ++i) {
+    if (in[at(i)] != 0) reach.push_back(static_cast<int>(i));
+  }
+  return reach;
+}
+
+/// replay_noise_series() of a noise over the group rows `reach` only (noise_reach()): F and the
+/// rows summed at each term restricted to them. The terms left out multiply exact zeros, so the
+/// entries computed get the same bits; the others are zero. @return Q_d over `reach`.
+MatrixXd replay_noise_series_on(const NoisePlan& plan, const std::vector<int>& reach,
+                                const MatrixXd& Q, double dt_s) {
+  const Index m = static_cast<Index>(plan.states.size());
+  std::vector<int> pos(at(m), -1);
+  for (std::size_t a = 0; a < reach.size(); ++a) pos[at(reach[a])] = static_cast<int>(a);
+  std::vector<Entry> F_entries;
+  for (const int i : reach) {
+    for (int k = plan.F.start[static_cast<std::size_t>(i)];
+         k < plan.F.start[static_cast<std::size_t>(i) + 1]; ++k) {
+      const int l = pos[static_cast<std::size_t>(plan.F.col[static_cast<std::size_t>(k)])];
+      if (l >= 0) {
+        F_entries.push_back(
+            {pos[static_cast<std::size_t>(i)], l, plan.F.value[static_cast<std::size_t>(k)]});
+      }
+    }
+  }
+  std::vector<std::vector<int>> active(plan.active.size());
+  for (std::size_t t = 0; t < plan.active.size(); ++t) {
+    for (const int i : plan.active[t]) {
+      if (pos[static_cast<std::size_t>(i)] >= 0)
+        active[t].push_back(pos[static_cast<std::size_t>(i)]);
+    }
+  }
+  std::vector<int> states(reach.size());
+  for (std::size_t a = 0; a < reach.size(); ++a) states[a] = plan.states[at(reach[a])];
+  const Index r = static_cast<Index>(reach.size());
+  return replay_noise_series(rows_of(r, F_entries), Q(states, states), dt_s, active);
+}
+}  // namespace
+
 void add_step_noise(const StructuredStep& step, const std::vector<const Eigen::MatrixXd*>& Q_c,
                     const std::vector<Eigen::MatrixXd*>& C) {
   const Index k = static_cast<Index>(Q_c.size());
@@ -735,27 +802,37 @@ void add_step_noise(const StructuredStep& step, const std::vector<const Eigen::M
       }
       continue;
     }
-    // The noises' terms over the group, stacked; a noise that is zero there is left out (its
-    // series is zero, exactly).
-    MatrixXd T(k * m, m);
+    // A noise whose series reaches only part of the group (noise_reach()) is replayed there
+    // alone; a noise that is zero on the group is left out (its series is zero, exactly); the
+    // others' terms are stacked.
+    const SparseRows down = downstream_of(plan.F, m);
     std::vector<Index> in;
     for (Index g = 0; g < k; ++g) {
-      const MatrixXd& Q = *Q_c[at(g)];
-      const Index row = static_cast<Index>(in.size()) * m;
-      bool zero = true;
-      for (Index j = 0; j < m; ++j) {
-        const double* q = Q.col(plan.states[at(j)]).data();
-        double* t = T.col(j).data() + row;
-        for (Index i = 0; i < m; ++i) {
-          t[i] = q[plan.states[at(i)]] * step.dt_s;
-          zero = zero && t[i] == 0.0;
-        }
+      const std::vector<int> reach = noise_reach(down, *Q_c[at(g)], plan.states);
+      if (reach.empty()) continue;
+      if (static_cast<Index>(reach.size()) == m) {
+        in.push_back(g);
+        continue;
       }
-      if (!zero) in.push_back(g);
+      const MatrixXd Q_d = replay_noise_series_on(plan, reach, *Q_c[at(g)], step.dt_s);
+      MatrixXd& Cg = *C[at(g)];
+      for (std::size_t b = 0; b < reach.size(); ++b) {
+        const double* q = Q_d.col(static_cast<Index>(b)).data();
+        double* c = Cg.col(plan.states[at(reach[b])]).data();
+        for (std::size_t a = 0; a < reach.size(); ++a) c[plan.states[at(reach[a])]] += q[a];
+      }
     }
     if (in.empty()) continue;
     const Index kin = static_cast<Index>(in.size());
-    T.conservativeResize(kin * m, Eigen::NoChange);
+    MatrixXd T(kin * m, m);
+    for (Index b = 0; b < kin; ++b) {
+      const MatrixXd& Q = *Q_c[at(in[at(b)])];
+      for (Index j = 0; j < m; ++j) {
+        const double* q = Q.col(plan.states[at(j)]).data();
+        double* t = T.col(j).data() + b * m;
+        for (Index i = 0; i < m; ++i) t[i] = q[plan.states[at(i)]] * step.dt_s;
+      }
+    }
     const MatrixXd Q_d =
         replay_noise_series_stacked(plan.F, std::move(T), kin, step.dt_s, plan.active);
     for (Index b = 0; b < kin; ++b) {

@@ -852,6 +852,37 @@ TEST(LinCovTest, BudgetStepNoiseAndFactorStepEqualTheStep) {
   EXPECT_TRUE(lincov_mc::testing::CompareMatrices(MatrixXd(U.transpose() * U), dense, 1e-12, rel));
 }
 
+// add_step_noise() replays a noise that reaches only part of a group (one-way couplings: the
+// velocity noise reaches r, v, θ, ω; the rate noise θ, ω; the bias noise b, θ, ω) on those rows
+// alone, and a noise on every state stacked with the others: each C_g gets exactly the bits of
+// step_noise()'s replay over the whole group (the terms left out multiply exact zeros), on top of
+// what C_g held. A reach that missed a coupled state would lose its terms (≥ 1e-6 of the entry).
+TEST(LinCovTest, BudgetStepNoiseOnPartOfAGroupKeepsTheBits) {
+  MatrixXd F, Q;
+  one_way_coupled_model(F, Q);
+  const long n = F.rows();
+  for (const double dt : {1.0, 4.0}) {
+    SCOPED_TRACE("dt " + std::to_string(dt));
+    StructuredStep step;
+    discretize_structured(F, Q, dt, step, /*keep_plans=*/true);
+    ASSERT_EQ(step.plans.size(), 1u);
+    std::vector<MatrixXd> parts(4, MatrixXd::Zero(n, n));
+    for (int i = 0; i < 3; ++i) {
+      parts[0](3 + i, 3 + i) = Q(3 + i, 3 + i);
+      parts[1](9 + i, 9 + i) = Q(9 + i, 9 + i);
+      parts[2](12 + i, 12 + i) = Q(12 + i, 12 + i);
+    }
+    parts[3] = 1e-12 * MatrixXd::Identity(n, n);
+    std::vector<MatrixXd> C(4, MatrixXd::Constant(n, n, 0.25));
+    core::add_step_noise(step, {&parts[0], &parts[1], &parts[2], &parts[3]},
+                         {&C[0], &C[1], &C[2], &C[3]});
+    for (std::size_t g = 0; g < 4; ++g) {
+      const MatrixXd expected = MatrixXd::Constant(n, n, 0.25) + core::step_noise(step, parts[g]);
+      EXPECT_TRUE(C[g] == expected) << g;
+    }
+  }
+}
+
 // The sparse series on one-way couplings (one_way_coupled_model()), where rows stop at different
 // terms and rows of Φ are short ranges of columns: taylor_discretize_sparse() against Eigen's
 // Padé exponential, every block (r v, θ ω, b c and their cross blocks) relative to its own
