@@ -113,9 +113,11 @@ void discretize_structured(const Eigen::MatrixXd& F, const Eigen::MatrixXd& Q_c,
 /// the step's groups, and `step` must have its plans. @return the N×N Q_d.
 Eigen::MatrixXd step_noise(const StructuredStep& step, const Eigen::MatrixXd& Q_c);
 
-/// C_g += step_noise(step, *Q_c[g]) for every g, the series of all the Q_c,g replayed in one
-/// pass (their terms stacked: the same operations on each, so each C_g gets the bits
-/// step_noise() gives it, at one traversal of the plans for all). Q_c and C of equal length.
+/// C_g += step_noise(step, *Q_c[g]) for every g, each C_g with the bits step_noise() gives it.
+/// A noise whose series reaches only part of a group (the rows where Q_c,g is nonzero, closed
+/// under the group's couplings) is replayed on those rows alone: the terms left out multiply
+/// exact zeros. The noises that reach the whole group are replayed in one pass, their terms
+/// stacked (the same operations on each). Q_c and C of equal length.
 void add_step_noise(const StructuredStep& step, const std::vector<const Eigen::MatrixXd*>& Q_c,
                     const std::vector<Eigen::MatrixXd*>& C);
 
