@@ -34,7 +34,7 @@ std::string joined(const std::vector<std::string>& names) {
 
 std::vector<std::string> buildable_systems() {
   std::vector<std::string> names;
-  for (const systems::SystemEntry& e : systems::system_registry()) names.emplace_back(e.name);
+  for (const systems::SystemEntry& e : systems::system_registry()) names.emplace_back(e.name());
   return names;
 }
 

@@ -1,6 +1,6 @@
 # The fuzzed function, shared by the libFuzzer target and the corpus replay test.
 add_library(lincov_mc_fuzz_entry STATIC scenario_fuzz_entry.cpp)
-target_link_libraries(lincov_mc_fuzz_entry PUBLIC lincov_mc::core lincov_mc::systems)
+target_link_libraries(lincov_mc_fuzz_entry PUBLIC lincov_mc::core lincov_mc::systems_schemas)
 
 if(LINCOV_MC_FUZZ)
   if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")

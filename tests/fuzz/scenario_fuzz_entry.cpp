@@ -6,7 +6,7 @@
 
 #include "lincov_mc/core/input_error.hpp"
 #include "lincov_mc/core/scenario.hpp"
-#include "lincov_mc/systems/registry.hpp"
+#include "lincov_mc/systems/scenario_schemas.hpp"
 
 namespace lincov_mc::fuzz {
 

@@ -5,7 +5,8 @@ The allowed dependencies of each layer are read from cmake/LincovMcLayers.cmake 
 same table lincov_mc_add_layer() checks at configure time. For each layer folder ROOT/<layer>:
 - every `#include <lincov_mc/X/...>` or `"lincov_mc/X/..."` in its sources and headers must name
   the layer itself or one it may depend on, and no `#include "../..."` may leave the folder;
-- every `lincov_mc::X` in its CMakeLists.txt (DEPS, target_link_libraries) must be allowed.
+- every `lincov_mc::X` in its CMakeLists.txt (DEPS, target_link_libraries) must be allowed; a
+  library `lincov_mc::X_part` (a layer's second library) counts as layer X.
 Prints one line per violation (file:line: what) and exits 1 if there is any, else 0.
 
 Usage: check_layering.py ROOT [--table FILE]   (FILE: the table to use instead of ROOT's)
@@ -58,6 +59,8 @@ def check_links(root, layer, allowed, problems):
     for number, line in enumerate(cmake.read_text().splitlines(), 1):
         code = line.split("#", 1)[0]
         for dep in LINK.findall(code):
+            # A layer's own second library (lincov_mc::systems_schemas) is part of that layer.
+            dep = dep.split("_", 1)[0]
             if dep not in allowed and dep not in (layer, "options"):
                 problems.append(f"{cmake.relative_to(root)}:{number}: layer '{layer}' links "
                                 f"lincov_mc::{dep}; it may link only {sorted(allowed)}")

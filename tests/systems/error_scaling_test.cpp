@@ -222,5 +222,19 @@ TEST(ErrorScaling, ScaledOptionsFlyTheScaledFilesLinCov) {
   ExpectTheSameLinCov(kTranslational);
 }
 
+// The two lists agree: every schema a file may name (system_schemas(), what files are read with)
+// has the registry entry that builds its system, in the same order, and every entry's schema is
+// one of them. A schema added without its entry would validate files that no command can fly.
+TEST(Registry, EverySchemaHasItsSystem) {
+  const core::SystemSchemas schemas = system_schemas();
+  const std::span<const SystemEntry> entries = system_registry();
+  ASSERT_EQ(schemas.size(), entries.size());
+  for (std::size_t i = 0; i < schemas.size(); ++i) {
+    EXPECT_EQ(&entries[i].schema(), schemas[i]) << schemas[i]->name;
+    EXPECT_EQ(find_system(schemas[i]->name), &entries[i]) << schemas[i]->name;
+  }
+  EXPECT_EQ(find_system("no_such_system"), nullptr);
+}
+
 }  // namespace
 }  // namespace lincov_mc::systems
