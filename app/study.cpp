@@ -3,12 +3,17 @@
 #include "study.hpp"
 
 #include <fmt/format.h>
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+#include <tbb/task_group.h>
 
 #include <algorithm>
 #include <cmath>
 #include <limits>
 #include <nlohmann/json.hpp>
 #include <sstream>
+#include <stdexcept>
+#include <system_error>
 
 #include "lincov_mc/core/atomic_file.hpp"
 #include "lincov_mc/core/closed_loop_driver.hpp"
@@ -169,30 +174,52 @@ StudyResult run_lincov_study(const core::Scenario& scenario, const SystemRequest
     t0 = p.start_t_s;
   }
   const core::StateLayout& report = systems.front()->report_layout();
-  for (std::size_t i = 0; i < systems.size(); ++i) {
-    StudyCase& c = study.cases[i];
-    c.lincov = lincov::run_lincov(*systems[i], options);
-    for (std::size_t k = 0; k < c.lincov.key_times.size(); ++k) {
-      const core::KeyTimeResult& kt = c.lincov.key_times[k];
-      c.key_times.push_back(point(report, kt.name, kt.t_s, ranges.keys.at(k),
-                                  kt.stats.report_P_true, kt.stats.report_P_hat));
-    }
-    for (std::size_t g = 0; g < c.lincov.grid.size(); ++g) {
-      const core::GridPointResult& gp = c.lincov.grid[g];
-      const double range = ranges.grid.at(g);
-      // The proximity phase within the window, with a millimetre of slack at its ends.
-      if (!(gp.t_s >= t0 && range >= lo - 1e-3 && range <= hi + 1e-3)) continue;
-      c.curve.push_back(point(report, "", gp.t_s, range, gp.report_P_true, gp.report_P_hat));
-    }
-  }
+  // The values' runs are independent: one task each, on all cores. A run is the same
+  // computation whatever thread it is on, so the results do not depend on the thread count.
+  tbb::parallel_for(
+      tbb::blocked_range<std::size_t>(0, systems.size(), 1),
+      [&](const tbb::blocked_range<std::size_t>& cases) {
+        for (std::size_t i = cases.begin(); i != cases.end(); ++i) {
+          StudyCase& c = study.cases[i];
+          c.lincov = lincov::run_lincov(*systems[i], options);
+          for (std::size_t k = 0; k < c.lincov.key_times.size(); ++k) {
+            const core::KeyTimeResult& kt = c.lincov.key_times[k];
+            c.key_times.push_back(point(report, kt.name, kt.t_s, ranges.keys.at(k),
+                                        kt.stats.report_P_true, kt.stats.report_P_hat));
+          }
+          for (std::size_t g = 0; g < c.lincov.grid.size(); ++g) {
+            const core::GridPointResult& gp = c.lincov.grid[g];
+            const double range = ranges.grid.at(g);
+            // The proximity phase within the window, with a millimetre of slack at its ends.
+            if (!(gp.t_s >= t0 && range >= lo - 1e-3 && range <= hi + 1e-3)) continue;
+            c.curve.push_back(point(report, "", gp.t_s, range, gp.report_P_true, gp.report_P_hat));
+          }
+        }
+      },
+      tbb::simple_partitioner());
   return study;
 }
 
 void write_study_outputs(const StudyResult& study, const core::Scenario& scenario,
                          const std::filesystem::path& out_dir) {
+  // Every file is written by one task: each value's lincov.json and history; the nominal
+  // case's (or the first's) at the top, as a plain `lincov` run writes them; the report and
+  // summary of that case with Fig. 8 beside it. study.json and study.md on this thread meanwhile.
+  const StudyCase& shown = study.cases.at(study.nominal.value_or(0));
+  std::error_code ec;
+  std::filesystem::create_directories(out_dir, ec);
+  if (ec) throw std::runtime_error("cannot create " + out_dir.string() + ": " + ec.message());
+  tbb::task_group writers;
+  for (const StudyCase& c : study.cases) {
+    writers.run([&c, &out_dir] { lincov::write_lincov_outputs(c.lincov, out_dir / c.dir); });
+  }
+  writers.run([&shown, &out_dir] { lincov::write_lincov_outputs(shown.lincov, out_dir); });
+  writers.run([&] {
+    const StudyReport report = study_report(study, scenario);
+    validation::write_lincov_outputs(shown.lincov, report.setup, report.data, out_dir);
+  });
   nlohmann::json cases = nlohmann::json::array();
   for (const StudyCase& c : study.cases) {
-    lincov::write_lincov_outputs(c.lincov, out_dir / c.dir);
     nlohmann::json keys = nlohmann::json::array();
     for (const StudyPoint& p : c.key_times) keys.push_back(to_json(p));
     nlohmann::json curve = nlohmann::json::array();
@@ -221,14 +248,8 @@ void write_study_outputs(const StudyResult& study, const core::Scenario& scenari
        "grid points of the proximity phase with range in [end_range, min(20 m, start_range)]"},
       {"cases", cases}};
   core::write_file_atomically(out_dir / "study.json", j.dump(1) + "\n");  // finish_outputs()
-
-  // The report and summary: the nominal case's LinCov (or the first) with Fig. 8 beside it; the
-  // nominal case's lincov.json and history at the top as a plain `lincov` run writes them.
-  const StudyCase& shown = study.cases.at(study.nominal.value_or(0));
-  lincov::write_lincov_outputs(shown.lincov, out_dir);
-  const StudyReport report = study_report(study, scenario);
-  validation::write_lincov_outputs(shown.lincov, report.setup, report.data, out_dir);
   core::write_file_atomically(out_dir / "study.md", study_markdown(study));
+  writers.wait();
 }
 
 StudyReport study_report(const StudyResult& study, const core::Scenario& scenario) {
