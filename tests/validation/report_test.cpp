@@ -443,6 +443,19 @@ TEST(MarkdownSummary, DvPerManeuverAndPlanOptions) {
   EXPECT_NE(md.find("| T-10 min | 0.04 | 6 / 2 / 7 | NO |"), std::string::npos);
 }
 
+TEST(ReportSvg, PrefixSvgIdsRewritesIdsAndReferencesOnly) {
+  const std::string svg =
+      "<svg><g id='gridline' grid='x'><use xlink:href='#gridline' href=\"#k\"/>\n"
+      "<path fill='url(#grad)' hidden='1' xhref='#no' uhid=\"u\"/>\n"
+      "<g id=\"key\"/><g id=\"key\"/></g></svg>";
+  // id=, href= and xlink:href= as attributes (not inside grid= or xhref=), url(#: the prefix
+  // before the name; an id written twice gets a suffix; the rest is copied as it was.
+  EXPECT_EQ(internal::prefix_svg_ids(svg, "p1-"),
+            "<svg><g id='p1-gridline' grid='x'><use xlink:href='#p1-gridline' href=\"#p1-k\"/>\n"
+            "<path fill='url(#p1-grad)' hidden='1' xhref='#no' uhid=\"u\"/>\n"
+            "<g id=\"p1-key\"/><g id=\"p1-key-2\"/></g></svg>");
+}
+
 TEST(ReportSvg, CompactSvgDropsIndentationAndEmptyGroupsOnly) {
   const std::string svg =
       "<svg>\n\t<g fill=\"none\" stroke=\"black\">\n\t</g>\n"

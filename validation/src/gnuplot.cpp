@@ -66,6 +66,14 @@ std::string prefix_svg_ids(const std::string& svg, const std::string& prefix) {
   std::size_t i = 0;
   std::map<std::string, int> seen;
   while (i < svg.size()) {
+    // Only 'i', 'h', 'x' and 'u' start what is rewritten: copy the text up to the next one.
+    const std::size_t next = svg.find_first_of("ihxu", i);
+    if (next != i) {
+      const std::size_t end = next == std::string::npos ? svg.size() : next;
+      out.append(svg, i, end - i);
+      i = end;
+      continue;
+    }
     bool is_id = false;
     // `id='X'`, `href='#X'` (also as xlink:href) and `url(#X)`: insert the prefix before X.
     std::size_t skip = 0;
@@ -118,6 +126,14 @@ std::string compact_svg(const std::string& svg) {
     std::size_t i = 0;
     bool removed = false;
     while (i < a.size()) {
+      // Only '<' starts a group: copy the text up to the next one.
+      const std::size_t next = a.find('<', i);
+      if (next != i) {
+        const std::size_t end = next == std::string::npos ? a.size() : next;
+        b.append(a, i, end - i);
+        i = end;
+        continue;
+      }
       if (a.compare(i, 3, "<g ") == 0 || a.compare(i, 3, "<g>") == 0) {
         const std::size_t close = a.find('>', i);
         if (close != std::string::npos && a[close - 1] != '/') {
