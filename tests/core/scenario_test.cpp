@@ -21,8 +21,8 @@
 #include "lincov_mc/core/input_error.hpp"
 #include "lincov_mc/core/rotation.hpp"
 #include "lincov_mc/core/units.hpp"
-#include "lincov_mc/systems/scenario_schemas.hpp"
 #include "lincov_mc/systems/rendezvous_sections.hpp"
+#include "lincov_mc/systems/scenario_schemas.hpp"
 #include "lincov_mc/systems/translational_sections.hpp"
 #include "scenario_mutation.hpp"
 
