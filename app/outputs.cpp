@@ -50,25 +50,36 @@ std::string command_line_text(const core::Provenance& p) {
 }
 
 /// stamped_json_text() without parsing, for a file in the form `dump(1)` writes (an object, one
-/// space of indent per level, so its keys are the lines that start with one space and a quote)
-/// that has no "provenance" yet: the field is appended as `dump(1)` of the parsed file would
-/// write it, last, its lines one space deeper. Empty when the text is not in that form.
-std::string appended_provenance(const std::string& text, const Json& provenance) {
+/// space of indent per level, so its keys are the lines that start with one space and a quote):
+/// the field is written as `dump(1)` of the parsed file would write it, its lines one space
+/// deeper — appended last when the file has none, or in place of the value when "provenance" is
+/// its last field (montecarlo.json carries the run's own). Empty when the text is not in that
+/// form, or its "provenance" is followed by another field.
+std::string stamped_by_text(const std::string& text, const Json& provenance) {
   static const std::string head = "{\n \"";
   static const std::string tail = "\n}\n";
+  static const std::string key = "\n \"provenance\": ";
   if (text.size() < head.size() + tail.size() || text.compare(0, head.size(), head) != 0 ||
-      text.compare(text.size() - tail.size(), tail.size(), tail) != 0 ||
-      text.find("\n \"provenance\": ") != std::string::npos) {
+      text.compare(text.size() - tail.size(), tail.size(), tail) != 0) {
     return {};
+  }
+  // dump() escapes newlines inside strings, so "\n \"" starts a line: a top-level key.
+  const std::size_t at = text.find(key);
+  std::size_t keep = text.size() - tail.size();
+  std::string_view separator = ",\n \"provenance\": ";
+  if (at != std::string::npos) {
+    if (text.find("\n \"", at + key.size()) != std::string::npos) return {};
+    keep = at + key.size();
+    separator = {};
   }
   const std::string p = provenance.dump(1);
   std::string out;
-  out.reserve(text.size() + p.size() + p.size() / 8 + 32);
-  out.append(text, 0, text.size() - tail.size());
-  out += ",\n \"provenance\": ";
+  out.reserve(keep + p.size() + p.size() / 8 + 32);
+  out.append(text, 0, keep);
+  out += separator;
   for (const char c : p) {
     out += c;
-    if (c == '\n') out += ' ';  // dump() escapes newlines inside strings
+    if (c == '\n') out += ' ';
   }
   out += tail;
   return out;
@@ -83,7 +94,7 @@ void stamp_json(const fs::path& file, const Json& provenance) {
 
 std::string stamped_json_text(const std::string& text, const std::string& provenance_json) {
   const Json provenance = Json::parse(provenance_json);
-  std::string fast = appended_provenance(text, provenance);
+  std::string fast = stamped_by_text(text, provenance);
   if (!fast.empty()) return fast;
   Json j;
   try {

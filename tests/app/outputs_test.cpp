@@ -51,6 +51,23 @@ TEST(StampedJson, AnExistingFieldIsReplacedInPlace) {
   EXPECT_EQ(out.find("\"old\""), std::string::npos);
 }
 
+// montecarlo.json carries the run's own provenance as its last field: it is replaced by text,
+// with the parsed stamp's bytes, and the rest of the file is kept byte for byte (a number written
+// 1.50 stays 1.50, which parsing and writing would make 1.5: the file was not re-serialized).
+TEST(StampedJson, AnExistingLastFieldIsReplacedByText) {
+  const Json doc = {
+      {"a", {1, 2}}, {"b", {{"c", "\"provenance\": x"}}}, {"provenance", {{"old", {{"x", 1}}}}}};
+  const std::string text = doc.dump(1) + "\n";
+  const std::string out = stamp(text);
+  EXPECT_EQ(out, parsed_stamp(text));
+  EXPECT_EQ(out.find("\"old\""), std::string::npos);
+  std::string unparsed = text;
+  unparsed.replace(unparsed.find("  1,"), 4, "  1.50,");
+  EXPECT_NE(stamp(unparsed).find("  1.50,"), std::string::npos);
+  const Json only = {{"provenance", 3}};
+  EXPECT_EQ(stamp(only.dump(1) + "\n"), parsed_stamp(only.dump(1) + "\n"));
+}
+
 TEST(StampedJson, NotAnObjectIsWrappedAndNotJsonIsLeftAlone) {
   const std::string array = Json::array({1, 2}).dump(1) + "\n";
   EXPECT_EQ(stamp(array), parsed_stamp(array));
