@@ -35,6 +35,15 @@ bool attribute_at(const std::string& s, std::size_t pos, const std::string& word
   return before == ' ' || before == '\t' || before == '\n' || before == '\r';
 }
 
+/// Appends text[i, next) to `out`, to the end of `text` when next is npos. @return where it
+/// stopped.
+std::size_t append_up_to(const std::string& text, std::size_t i, std::size_t next,
+                         std::string& out) {
+  const std::size_t end = next == std::string::npos ? text.size() : next;
+  out.append(text, i, end - i);
+  return end;
+}
+
 }  // namespace
 
 std::string shell_quote(const std::string& s) {
@@ -67,11 +76,8 @@ std::string prefix_svg_ids(const std::string& svg, const std::string& prefix) {
   std::map<std::string, int> seen;
   while (i < svg.size()) {
     // Only 'i', 'h', 'x' and 'u' start what is rewritten: copy the text up to the next one.
-    const std::size_t next = svg.find_first_of("ihxu", i);
-    if (next != i) {
-      const std::size_t end = next == std::string::npos ? svg.size() : next;
-      out.append(svg, i, end - i);
-      i = end;
+    if (const std::size_t next = svg.find_first_of("ihxu", i); next != i) {
+      i = append_up_to(svg, i, next, out);
       continue;
     }
     bool is_id = false;
@@ -127,11 +133,8 @@ std::string compact_svg(const std::string& svg) {
     bool removed = false;
     while (i < a.size()) {
       // Only '<' starts a group: copy the text up to the next one.
-      const std::size_t next = a.find('<', i);
-      if (next != i) {
-        const std::size_t end = next == std::string::npos ? a.size() : next;
-        b.append(a, i, end - i);
-        i = end;
+      if (const std::size_t next = a.find('<', i); next != i) {
+        i = append_up_to(a, i, next, b);
         continue;
       }
       if (a.compare(i, 3, "<g ") == 0 || a.compare(i, 3, "<g>") == 0) {
