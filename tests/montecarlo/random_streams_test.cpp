@@ -11,6 +11,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <boost/math/distributions/chi_squared.hpp>
+#include <boost/math/distributions/normal.hpp>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -42,6 +45,46 @@ TEST(RandomStreams, NormalMomentsOfAMillionDraws) {
   EXPECT_TRUE(z.allFinite());
   std::printf("normal: mean %.6f var %.6f skew %.6f kurt %.6f tail3 %.6f\n", mean, var, skew, kurt,
               tail);
+}
+
+// The shape of the distribution, tails included: Pearson's χ² of a million draws in 100 bins of
+// probability 1/100 each, the two outer ones split at |z| = 3, 3.44, 3.8 and 4.2 (expected counts
+// down to 13). Under a correct generator the statistic is χ² with (bins − 1) degrees of freedom;
+// the bound is its 1 − 1e-6 quantile, so a correct generator fails on a new seed with probability
+// 1e-6. The moments above miss a generator wrong in a narrow band or beyond 3.8 σ (each such bin
+// is then off by far more than its √count): clamping every |z| > 3.8 to 3.5 moves the kurtosis by
+// 0.014, inside its bound (0.024), and fails this test.
+TEST(RandomStreams, NormalShapeOfAMillionDrawsIncludingTheTails) {
+  SampleDraws draws(kSeed, 8);
+  const Eigen::VectorXd z = draws.normal(3, kMillion);
+  const boost::math::normal unit;
+  std::vector<double> edges;  // ascending, inner edges only
+  for (const double t : {-4.2, -3.8, -3.44, -3.0}) edges.push_back(t);
+  for (int k = 1; k < 100; ++k) edges.push_back(boost::math::quantile(unit, k / 100.0));
+  for (const double t : {3.0, 3.44, 3.8, 4.2}) edges.push_back(t);
+  std::sort(edges.begin(), edges.end());
+  std::vector<double> count(edges.size() + 1, 0.0);
+  for (Eigen::Index i = 0; i < z.size(); ++i) {
+    const auto bin = std::upper_bound(edges.begin(), edges.end(), z(i)) - edges.begin();
+    count[static_cast<std::size_t>(bin)] += 1.0;
+  }
+  const double n = static_cast<double>(z.size());
+  double chi2 = 0.0;
+  double smallest_expected = n;
+  for (std::size_t b = 0; b < count.size(); ++b) {
+    const double lo = b == 0 ? 0.0 : boost::math::cdf(unit, edges[b - 1]);
+    const double hi = b == edges.size() ? 1.0 : boost::math::cdf(unit, edges[b]);
+    const double expected = n * (hi - lo);
+    smallest_expected = std::min(smallest_expected, expected);
+    chi2 += (count[b] - expected) * (count[b] - expected) / expected;
+  }
+  const double dof = static_cast<double>(count.size() - 1);
+  const double bound =
+      boost::math::quantile(boost::math::complement(boost::math::chi_squared(dof), 1e-6));
+  std::printf("normal shape: chi2 %.1f in %zu bins (bound %.1f, smallest expected count %.1f)\n",
+              chi2, count.size(), bound, smallest_expected);
+  EXPECT_GT(smallest_expected, 5.0);
+  EXPECT_LT(chi2, bound);
 }
 
 TEST(RandomStreams, UniformMomentsOfAMillionDraws) {
@@ -163,7 +206,7 @@ TEST(RandomStreams, StreamsAndSamplesAreUncorrelated) {
   EXPECT_LT(std::abs(corr(a, b)), bound);
   EXPECT_LT(std::abs(corr(a, c)), bound);
   EXPECT_LT(std::abs(corr(a, d)), bound);
-  // Lag-1 correlation within a stream (adjacent draws share a Philox block / Box–Muller pair).
+  // Lag-1 correlation within a stream (adjacent draws share a Philox block).
   EXPECT_LT(std::abs(corr(a.head(n - 1), a.tail(n - 1))), bound);
 }
 
