@@ -11,6 +11,7 @@
 /// fast-math (the project builds with -ffp-contract=off).
 
 #include <Eigen/Core>
+#include <boost/container/small_vector.hpp>
 #include <vector>
 
 namespace lincov_mc::montecarlo {
@@ -34,15 +35,17 @@ class ExactSum {
   std::vector<double> canonical_terms() const;
   /// The sum of the given terms (exact).
   static ExactSum from_terms(const std::vector<double>& terms);
-  /// The internal representation (non-overlapping partials, and the sum of the non-finite
-  /// addends), for a checkpoint; from_raw() restores the same exact value.
-  const std::vector<double>& partials() const { return partials_; }
+  /// The plain sum of the non-finite addends (0 if there are none).
   double special() const { return special_; }
+  /// A sum from non-overlapping partials and a sum of non-finite addends (a checkpoint's):
+  /// the partials are added exactly, so any list of doubles gives a valid sum.
   static ExactSum from_raw(std::vector<double> partials, double special);
 
  private:
-  std::vector<double> partials_;  ///< non-overlapping, increasing magnitude
-  double special_ = 0.0;          ///< plain sum of non-finite addends
+  /// Non-overlapping, increasing magnitude; a run's sums hold a few, inline (a run keeps one sum
+  /// per moment and P̂ element per key time: growing each on the heap took 4 % of a short run).
+  boost::container::small_vector<double, 4> partials_;
+  double special_ = 0.0;  ///< plain sum of non-finite addends
 };
 
 /// An exact running sum of equally sized matrices, element by element.
