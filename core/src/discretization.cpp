@@ -103,36 +103,62 @@ struct Entry {
   double value;
 };
 
-std::vector<Entry> entries(const MatrixXd& A) {
-  std::vector<Entry> e;
+/// The nonzeros of A, column by column, into e (its storage reused).
+void entries_into(const MatrixXd& A, std::vector<Entry>& e) {
+  e.clear();
   e.reserve(static_cast<std::size_t>(4 * A.cols()));
   for_each_nonzero(A, [&e](Index i, Index j, double v) {
     e.push_back({static_cast<int>(i), static_cast<int>(j), v});
   });
+}
+
+std::vector<Entry> entries(const MatrixXd& A) {
+  std::vector<Entry> e;
+  entries_into(A, e);
   return e;
 }
 
 /// Rows of an n-row matrix from its entries (any order; within a row in the given order).
-SparseRows rows_of(Index n, const std::vector<Entry>& e) {
-  SparseRows r;
+/// rows_of() into r, with `next` as work space (the storage of both reused).
+void rows_of_into(Index n, const std::vector<Entry>& e, SparseRows& r, std::vector<int>& next) {
   r.start.assign(at(n) + 1, 0);
   for (const Entry& x : e) ++r.start[static_cast<std::size_t>(x.row) + 1];
   for (Index i = 0; i < n; ++i) r.start[at(i) + 1] += r.start[at(i)];
   r.col.resize(e.size());
   r.value.resize(e.size());
-  std::vector<int> next(r.start.begin(), r.start.end() - 1);
+  next.assign(r.start.begin(), r.start.end() - 1);
   for (const Entry& x : e) {
     const std::size_t k = static_cast<std::size_t>(next[static_cast<std::size_t>(x.row)]++);
     r.col[k] = x.col;
     r.value[k] = x.value;
   }
+}
+
+SparseRows rows_of(Index n, const std::vector<Entry>& e) {
+  SparseRows r;
+  std::vector<int> next;
+  rows_of_into(n, e, r, next);
   return r;
 }
 
-/// coupled_groups() from the entries of F and Q_c (union-find).
-std::vector<std::vector<int>> groups_of(Index n, const std::vector<Entry>& F,
-                                        const std::vector<Entry>& Q) {
-  std::vector<int> parent(at(n));
+/// Groups of states, flat: group g is members[start[g] .. start[g + 1]), ascending.
+struct Groups {
+  std::vector<int> members;
+  std::vector<int> start;
+  std::vector<int> parent, group_of_root, size;  // groups_of_into()'s work space
+  std::size_t count() const { return start.empty() ? 0 : start.size() - 1; }
+  std::size_t size_of(std::size_t g) const { return at(start[g + 1] - start[g]); }
+  const int* begin(std::size_t g) const { return members.data() + start[g]; }
+  const int* end(std::size_t g) const { return members.data() + start[g + 1]; }
+  std::vector<int> list(std::size_t g) const { return {begin(g), end(g)}; }
+};
+
+/// coupled_groups() from the entries of F and Q_c (union-find), into `out` (its storage reused):
+/// the groups in the order of their smallest state.
+void groups_of_into(Index n, const std::vector<Entry>& F, const std::vector<Entry>& Q,
+                    Groups& out) {
+  std::vector<int>& parent = out.parent;
+  parent.resize(at(n));
   for (Index i = 0; i < n; ++i) parent[at(i)] = static_cast<int>(i);
   auto find = [&parent](int i) {
     while (parent[static_cast<std::size_t>(i)] != i) {
@@ -150,17 +176,28 @@ std::vector<std::vector<int>> groups_of(Index n, const std::vector<Entry>& F,
       if (a != b) parent[static_cast<std::size_t>(std::max(a, b))] = std::min(a, b);
     }
   }
-  std::vector<std::vector<int>> groups;
-  std::vector<int> group_of_root(at(n), -1);
+  // Each state's group (numbered by first appearance), then the members group by group.
+  std::vector<int>& group_of_root = out.group_of_root;
+  std::vector<int>& size = out.size;
+  group_of_root.assign(at(n), -1);
+  size.clear();
   for (Index i = 0; i < n; ++i) {
     int& g = group_of_root[static_cast<std::size_t>(find(static_cast<int>(i)))];
     if (g < 0) {
-      g = static_cast<int>(groups.size());
-      groups.emplace_back();
+      g = static_cast<int>(size.size());
+      size.push_back(0);
     }
-    groups[static_cast<std::size_t>(g)].push_back(static_cast<int>(i));
+    ++size[static_cast<std::size_t>(g)];
   }
-  return groups;
+  out.start.assign(size.size() + 1, 0);
+  for (std::size_t g = 0; g < size.size(); ++g) out.start[g + 1] = out.start[g] + size[g];
+  out.members.resize(at(n));
+  size.assign(size.size(), 0);  // now the members placed so far
+  for (Index i = 0; i < n; ++i) {
+    const std::size_t g = static_cast<std::size_t>(
+        group_of_root[static_cast<std::size_t>(find(static_cast<int>(i)))]);
+    out.members[static_cast<std::size_t>(out.start[g] + size[g]++)] = static_cast<int>(i);
+  }
 }
 
 /// One block of B rows of combine_columns(), at row r.
@@ -247,9 +284,16 @@ void mark_downstream(const SparseRows& down, std::vector<char>& mark, std::vecto
 /// return. `rows()` is F restricted to them, rebuilt when they change.
 class ActiveRows {
  public:
+  ActiveRows() = default;
   /// @param down the downstream adjacency of F: l → i wherever F_il ≠ 0, i ≠ l.
-  ActiveRows(const SparseRows& F, const SparseRows& down)
-      : F_(F), down_(down), mark_(F.start.size() - 1, 1), rows_(F) {
+  ActiveRows(const SparseRows& F, const SparseRows& down) { reset(F, down); }
+  /// Every row of F active again, as constructed (the storage reused).
+  void reset(const SparseRows& F, const SparseRows& down) {
+    F_ = &F;
+    down_ = &down;
+    mark_.assign(F.start.size() - 1, 1);
+    rows_ = F;
+    list_.clear();
     for (std::size_t i = 0; i + 1 < F.start.size(); ++i) list_.push_back(static_cast<int>(i));
   }
   const std::vector<int>& list() const { return list_; }
@@ -277,7 +321,7 @@ class ActiveRows {
         stack.push_back(i);
       }
     }
-    mark_downstream(down_, keep, stack);
+    mark_downstream(*down_, keep, stack);
     apply(dropped);
   }
 
@@ -301,21 +345,22 @@ class ActiveRows {
     std::fill(rows_.start.begin(), rows_.start.end(), 0);
     rows_.col.clear();
     rows_.value.clear();
-    for (std::size_t i = 0; i + 1 < F_.start.size(); ++i) {
+    const SparseRows& F = *F_;
+    for (std::size_t i = 0; i + 1 < F.start.size(); ++i) {
       if (mark_[i] != 0) {
-        for (int k = F_.start[i]; k < F_.start[i + 1]; ++k) {
-          const int l = F_.col[static_cast<std::size_t>(k)];
+        for (int k = F.start[i]; k < F.start[i + 1]; ++k) {
+          const int l = F.col[static_cast<std::size_t>(k)];
           if (mark_[static_cast<std::size_t>(l)] == 0) continue;
           rows_.col.push_back(l);
-          rows_.value.push_back(F_.value[static_cast<std::size_t>(k)]);
+          rows_.value.push_back(F.value[static_cast<std::size_t>(k)]);
         }
       }
       rows_.start[i + 1] = static_cast<int>(rows_.col.size());
     }
   }
 
-  const SparseRows& F_;
-  const SparseRows& down_;
+  const SparseRows* F_ = nullptr;
+  const SparseRows* down_ = nullptr;
   std::vector<char> mark_;
   std::vector<int> list_;
   SparseRows rows_;
@@ -398,27 +443,54 @@ double max_of(const std::vector<double>& v) {
 
 /// taylor_discretize_sparse() with F by rows (n states) and Q_c dense.
 /// The downstream adjacency of F (n×n by nonzeros): l → i wherever F_il ≠ 0, i ≠ l.
-SparseRows downstream_of(const SparseRows& F, Index n) {
-  std::vector<Entry> down_entries;
+/// Into `down`, with `entries` and `next` as work space (the storage of all three reused).
+void downstream_of_into(const SparseRows& F, Index n, SparseRows& down, std::vector<Entry>& entries,
+                        std::vector<int>& next) {
+  entries.clear();
   for (Index i = 0; i < n; ++i) {
     for (int k = F.start[at(i)]; k < F.start[at(i) + 1]; ++k) {
       const int l = F.col[static_cast<std::size_t>(k)];
-      if (l != i) down_entries.push_back({l, static_cast<int>(i), 1.0});
+      if (l != i) entries.push_back({l, static_cast<int>(i), 1.0});
     }
   }
-  return rows_of(n, down_entries);
+  rows_of_into(n, entries, down, next);
 }
+
+SparseRows downstream_of(const SparseRows& F, Index n) {
+  SparseRows down;
+  std::vector<Entry> entries;
+  std::vector<int> next;
+  downstream_of_into(F, n, down, entries, next);
+  return down;
+}
+
+/// taylor_series()'s work space: kept by a thread across steps, so a step allocates nothing
+/// once the buffers have the sizes of the largest group.
+struct SeriesScratch {
+  SparseRows down;
+  std::vector<Entry> down_entries;
+  std::vector<int> next, lo, hi;
+  std::vector<double> term_max, sum_max;
+  MatrixXd R, W, Phi_t, T;
+  Eigen::VectorXd w_row;
+  ActiveRows p_rows, q_rows;
+};
 
 /// taylor_discretize_sparse() on F by nonzeros; with `active`, the rows of the Q_d series summed
 /// at each term after the first (NoisePlan::active).
 bool taylor_series(const SparseRows& F, const MatrixXd& Q_c, double dt_s, MatrixXd& Phi,
-                   MatrixXd& Q_d, std::vector<std::vector<int>>* active = nullptr) {
+                   MatrixXd& Q_d, SeriesScratch& ws,
+                   std::vector<std::vector<int>>* active = nullptr) {
   constexpr int kMaxTerms = 40;
   constexpr double kRelTol = 1e-17;
   const Index n = Q_c.rows();
-  const SparseRows down = downstream_of(F, n);
+  SparseRows& down = ws.down;
+  downstream_of_into(F, n, down, ws.down_entries, ws.next);
   // Row i of P_k lies in the columns upstream of i; their index range [lo_i, hi_i) by fixpoint.
-  std::vector<int> lo(at(n)), hi(at(n));
+  std::vector<int>& lo = ws.lo;
+  std::vector<int>& hi = ws.hi;
+  lo.resize(at(n));
+  hi.resize(at(n));
   for (Index i = 0; i < n; ++i) {
     lo[at(i)] = static_cast<int>(i);
     hi[at(i)] = static_cast<int>(i) + 1;
@@ -442,14 +514,21 @@ bool taylor_series(const SparseRows& F, const MatrixXd& Q_c, double dt_s, Matrix
     lo[at(i)] = lo[at(i)] / 8 * 8;
     hi[at(i)] = static_cast<int>(std::min<Index>(n, (hi[at(i)] + 7) / 8 * 8));
   }
-  std::vector<double> term_max(at(n)), sum_max(at(n), 1.0);
+  std::vector<double>& term_max = ws.term_max;
+  std::vector<double>& sum_max = ws.sum_max;
+  term_max.assign(at(n), 0.0);
+  sum_max.assign(at(n), 1.0);
 
   // Φᵀ = Σ R_k with R_k = P_kᵀ, R_{k+1} = Δt/(k+1)·R_k Fᵀ: column i of R_k is row i of P_k,
   // zero outside [lo_i, hi_i) (both buffers start zero there and are written only inside).
-  MatrixXd R = MatrixXd::Identity(n, n);
-  MatrixXd W = MatrixXd::Zero(n, n);
-  MatrixXd Phi_t = R;
-  ActiveRows p_rows(F, down);
+  MatrixXd& R = ws.R;
+  MatrixXd& W = ws.W;
+  MatrixXd& Phi_t = ws.Phi_t;
+  R.setIdentity(n, n);
+  W.setZero(n, n);
+  Phi_t = R;
+  ActiveRows& p_rows = ws.p_rows;
+  p_rows.reset(F, down);
   for (int k = 0; k < kMaxTerms && !p_rows.empty(); ++k) {
     times_transpose_active(R, p_rows, dt_s / static_cast<double>(k + 1), &lo, &hi, W, &Phi_t,
                            &term_max, &sum_max);
@@ -460,12 +539,15 @@ bool taylor_series(const SparseRows& F, const MatrixXd& Q_c, double dt_s, Matrix
 
   // T_k symmetric, so F T_k + T_k Fᵀ = Wᵀ + W with W = T_k Fᵀ. Rows and columns of T and W of
   // the rows dropped are set to zero, so whole columns can be used.
-  MatrixXd T = Q_c * dt_s;
+  MatrixXd& T = ws.T;
+  T = Q_c * dt_s;
   Q_d = T;
   for (Index i = 0; i < n; ++i) sum_max[at(i)] = Q_d.col(i).cwiseAbs().maxCoeff();
   W.setZero();
-  ActiveRows q_rows(F, down);
-  Eigen::VectorXd w_row(n);
+  ActiveRows& q_rows = ws.q_rows;
+  q_rows.reset(F, down);
+  Eigen::VectorXd& w_row = ws.w_row;
+  w_row.resize(n);
   auto drop = [&T, &W](int i) {
     T.col(i).setZero();
     T.row(i).setZero();
@@ -559,7 +641,11 @@ MatrixXd replay_noise_series_stacked(const SparseRows& F, MatrixXd T, Index k, d
 SparseRows SparseRows::of(const Eigen::MatrixXd& A) { return rows_of(A.rows(), entries(A)); }
 
 std::vector<std::vector<int>> coupled_groups(const Eigen::MatrixXd& F, const Eigen::MatrixXd& Q_c) {
-  return groups_of(F.rows(), entries(F), entries(Q_c));
+  Groups groups;
+  groups_of_into(F.rows(), entries(F), entries(Q_c), groups);
+  std::vector<std::vector<int>> out;
+  for (std::size_t g = 0; g < groups.count(); ++g) out.push_back(groups.list(g));
+  return out;
 }
 
 int van_loan_decoupled(const Eigen::MatrixXd& F, const Eigen::MatrixXd& Q_c, double dt_s,
@@ -583,7 +669,8 @@ int van_loan_decoupled(const Eigen::MatrixXd& F, const Eigen::MatrixXd& Q_c, dou
 
 bool taylor_discretize_sparse(const Eigen::MatrixXd& F, const Eigen::MatrixXd& Q_c, double dt_s,
                               Eigen::MatrixXd& Phi, Eigen::MatrixXd& Q_d) {
-  return taylor_series(SparseRows::of(F), Q_c, dt_s, Phi, Q_d);
+  SeriesScratch ws;
+  return taylor_series(SparseRows::of(F), Q_c, dt_s, Phi, Q_d, ws);
 }
 
 namespace {
@@ -604,36 +691,69 @@ Eigen::MatrixXd StructuredStep::dense_Phi() const { return expand(coupled, singl
 
 Eigen::MatrixXd StructuredStep::dense_Q_d() const { return expand(coupled, single, Q_d_c, q_d_s); }
 
+namespace {
+/// discretize_structured()'s work space, one per thread (the Monte Carlo's workers, the budget's
+/// helper): a step allocates nothing once its buffers have the sizes of the largest step's.
+struct DiscretizeScratch {
+  std::vector<Entry> F_entries, Q_entries;
+  Groups groups;
+  std::vector<int> group_of, local, coupled_of;
+  std::vector<std::vector<Entry>> F_g, Q_g;
+  MatrixXd Phi_g, Q_d_g, Q_c_g;
+  NoisePlan plan;  // the plan of a step that keeps none
+  std::vector<Entry> phi_entries;
+  std::vector<int> next;
+  SeriesScratch series;
+};
+}  // namespace
+
 void discretize_structured(const Eigen::MatrixXd& F, const Eigen::MatrixXd& Q_c, double dt_s,
                            StructuredStep& out, bool keep_plans) {
+  thread_local DiscretizeScratch ws;
   const Index n = F.rows();
-  const std::vector<Entry> F_entries = entries(F);
-  const std::vector<Entry> Q_entries = entries(Q_c);
-  const std::vector<std::vector<int>> groups = groups_of(n, F_entries, Q_entries);
+  entries_into(F, ws.F_entries);
+  entries_into(Q_c, ws.Q_entries);
+  const std::vector<Entry>& F_entries = ws.F_entries;
+  const std::vector<Entry>& Q_entries = ws.Q_entries;
+  groups_of_into(n, F_entries, Q_entries, ws.groups);
+  const Groups& groups = ws.groups;
+  const std::size_t n_groups = groups.count();
   out.dt_s = dt_s;
-  out.groups = static_cast<int>(groups.size());
+  out.groups = static_cast<int>(n_groups);
   out.pade_groups = 0;
   out.coupled.clear();
   out.single.clear();
   // Each state's group and its index inside the group.
-  std::vector<int> group_of(at(n)), local(at(n));
-  for (std::size_t g = 0; g < groups.size(); ++g) {
-    std::vector<int>& to = groups[g].size() > 1 ? out.coupled : out.single;
-    to.insert(to.end(), groups[g].begin(), groups[g].end());
-    for (std::size_t k = 0; k < groups[g].size(); ++k) {
-      group_of[static_cast<std::size_t>(groups[g][k])] = static_cast<int>(g);
-      local[static_cast<std::size_t>(groups[g][k])] = static_cast<int>(k);
+  std::vector<int>& group_of = ws.group_of;
+  std::vector<int>& local = ws.local;
+  group_of.resize(at(n));
+  local.resize(at(n));
+  for (std::size_t g = 0; g < n_groups; ++g) {
+    std::vector<int>& to = groups.size_of(g) > 1 ? out.coupled : out.single;
+    to.insert(to.end(), groups.begin(g), groups.end(g));
+    for (std::size_t k = 0; k < groups.size_of(g); ++k) {
+      group_of[static_cast<std::size_t>(groups.begin(g)[k])] = static_cast<int>(g);
+      local[static_cast<std::size_t>(groups.begin(g)[k])] = static_cast<int>(k);
     }
   }
   // Every entry of F and Q_c lies inside one group (that is what a group is); those of the
   // coupled groups, in group coordinates.
-  std::vector<int> coupled_of(groups.size(), -1);
+  std::vector<int>& coupled_of = ws.coupled_of;
+  coupled_of.assign(n_groups, -1);
   int n_coupled = 0;
-  for (std::size_t g = 0; g < groups.size(); ++g) {
-    if (groups[g].size() > 1) coupled_of[g] = n_coupled++;
+  for (std::size_t g = 0; g < n_groups; ++g) {
+    if (groups.size_of(g) > 1) coupled_of[g] = n_coupled++;
   }
-  std::vector<std::vector<Entry>> F_g(static_cast<std::size_t>(n_coupled)),
-      Q_g(static_cast<std::size_t>(n_coupled));
+  std::vector<std::vector<Entry>>& F_g = ws.F_g;
+  std::vector<std::vector<Entry>>& Q_g = ws.Q_g;
+  if (F_g.size() < static_cast<std::size_t>(n_coupled)) {
+    F_g.resize(static_cast<std::size_t>(n_coupled));
+    Q_g.resize(static_cast<std::size_t>(n_coupled));
+  }
+  for (int g = 0; g < n_coupled; ++g) {
+    F_g[static_cast<std::size_t>(g)].clear();
+    Q_g[static_cast<std::size_t>(g)].clear();
+  }
   auto to_group = [&](const std::vector<Entry>& from, std::vector<std::vector<Entry>>& to) {
     for (const Entry& x : from) {
       const int g = coupled_of[static_cast<std::size_t>(group_of[static_cast<std::size_t>(x.row)])];
@@ -649,23 +769,28 @@ void discretize_structured(const Eigen::MatrixXd& F, const Eigen::MatrixXd& Q_c,
     out.Phi_c.setZero(nc, nc);
     out.Q_d_c.setZero(nc, nc);
   }
-  MatrixXd Phi_g, Q_d_g, Q_c_g;
+  MatrixXd& Phi_g = ws.Phi_g;
+  MatrixXd& Q_d_g = ws.Q_d_g;
+  MatrixXd& Q_c_g = ws.Q_c_g;
   Index pos = 0;
   out.plans.clear();
-  for (std::size_t g = 0; g < groups.size(); ++g) {
+  for (std::size_t g = 0; g < n_groups; ++g) {
     const int cg = coupled_of[g];
     if (cg < 0) continue;
-    const Index m = static_cast<Index>(groups[g].size());
+    const Index m = static_cast<Index>(groups.size_of(g));
     Q_c_g.setZero(m, m);
     for (const Entry& x : Q_g[static_cast<std::size_t>(cg)]) Q_c_g(x.row, x.col) = x.value;
     // One coupled group (Example A): straight into the step.
     MatrixXd& Phi_to = n_coupled == 1 ? out.Phi_c : Phi_g;
     MatrixXd& Q_d_to = n_coupled == 1 ? out.Q_d_c : Q_d_g;
-    NoisePlan plan;
-    plan.F = rows_of(m, F_g[static_cast<std::size_t>(cg)]);
-    if (keep_plans) plan.states = groups[g];
-    if (!taylor_series(plan.F, Q_c_g, dt_s, Phi_to, Q_d_to, keep_plans ? &plan.active : nullptr)) {
-      van_loan(F(groups[g], groups[g]), Q_c_g, dt_s, Phi_to, Q_d_to);
+    NoisePlan kept;
+    NoisePlan& plan = keep_plans ? kept : ws.plan;
+    rows_of_into(m, F_g[static_cast<std::size_t>(cg)], plan.F, ws.next);
+    if (keep_plans) plan.states = groups.list(g);
+    if (!taylor_series(plan.F, Q_c_g, dt_s, Phi_to, Q_d_to, ws.series,
+                       keep_plans ? &plan.active : nullptr)) {
+      const std::vector<int> states = groups.list(g);
+      van_loan(F(states, states), Q_c_g, dt_s, Phi_to, Q_d_to);
       ++out.pade_groups;
       plan.pade = true;
     }
@@ -676,7 +801,8 @@ void discretize_structured(const Eigen::MatrixXd& F, const Eigen::MatrixXd& Q_c,
     }
     pos += m;
   }
-  out.Phi_c_rows = SparseRows::of(out.Phi_c);
+  entries_into(out.Phi_c, ws.phi_entries);
+  rows_of_into(out.Phi_c.rows(), ws.phi_entries, out.Phi_c_rows, ws.next);
   const Index ns = static_cast<Index>(out.single.size());
   out.phi_s.resize(ns);
   out.q_d_s.resize(ns);
@@ -853,18 +979,20 @@ void add_step_noise(const StructuredStep& step, const std::vector<const Eigen::M
 }
 
 namespace {
-/// W = X(:, coupled) Φ_cᵀ (rows of X × coupled), Φ_c by its nonzeros (Phi_c_rows).
-MatrixXd times_phi_c_transpose(const StructuredStep& step, const MatrixXd& X) {
+/// W = X(:, coupled) Φ_cᵀ (rows of X × coupled), Φ_c by its nonzeros (Phi_c_rows); c_col is
+/// work space.
+void times_phi_c_transpose(const StructuredStep& step, const MatrixXd& X, MatrixXd& W,
+                           std::vector<int>& c_col) {
   const std::vector<int>& c = step.coupled;
   const Index rows = X.rows();
   const Index nc = static_cast<Index>(c.size());
   const SparseRows& Phi = step.Phi_c_rows;
   // Φ_c's column indices as columns of X.
-  std::vector<int> c_col(Phi.col.size());
+  c_col.resize(Phi.col.size());
   for (std::size_t k = 0; k < c_col.size(); ++k) {
     c_col[k] = c[static_cast<std::size_t>(Phi.col[k])];
   }
-  MatrixXd W(rows, nc);
+  W.resize(rows, nc);
   for (Index i = 0; i < nc; ++i) {
     const int k0 = Phi.start[at(i)];
     const int m = Phi.start[at(i) + 1] - k0;
@@ -875,8 +1003,13 @@ MatrixXd times_phi_c_transpose(const StructuredStep& step, const MatrixXd& X) {
                       W.col(i).data());
     }
   }
-  return W;
 }
+
+/// propagate_structured()'s and propagate_factor()'s work space, one per thread.
+struct PropagateScratch {
+  MatrixXd W, V, C_cc;
+  std::vector<int> c_col;
+};
 }  // namespace
 
 void propagate_structured(const StructuredStep& step, Eigen::MatrixXd& C) {
@@ -885,15 +1018,19 @@ void propagate_structured(const StructuredStep& step, Eigen::MatrixXd& C) {
   const Index nc = static_cast<Index>(c.size());
   const Index ns = static_cast<Index>(s.size());
   const SparseRows& Phi = step.Phi_c_rows;
+  thread_local PropagateScratch ws;
   // W = C(:, c) Φ_cᵀ: rows c are C_cc Φ_cᵀ, rows s are C_sc Φ_cᵀ = (Φ_c C_cs)ᵀ.
-  const MatrixXd W = times_phi_c_transpose(step, C);
+  MatrixXd& W = ws.W;
+  times_phi_c_transpose(step, C, W, ws.c_col);
   // Φ_c C_cc Φ_cᵀ = V Φ_cᵀ with V = Φ_c C_cc = (C_cc Φ_cᵀ)ᵀ (C_cc symmetric); the lower
   // triangle only (column i from row i), mirrored: exactly symmetric.
-  MatrixXd V(nc, nc);
+  MatrixXd& V = ws.V;
+  V.resize(nc, nc);
   for (Index j = 0; j < nc; ++j) {
     for (Index i = 0; i < nc; ++i) V(i, j) = W(c[at(j)], i);
   }
-  MatrixXd C_cc(nc, nc);
+  MatrixXd& C_cc = ws.C_cc;
+  C_cc.resize(nc, nc);
   for (Index i = 0; i < nc; ++i) {
     const int k0 = Phi.start[at(i)];
     const int m = Phi.start[at(i) + 1] - k0;
@@ -935,7 +1072,9 @@ void propagate_factor(const StructuredStep& step, Eigen::MatrixXd& U) {
   const std::vector<int>& c = step.coupled;
   const std::vector<int>& s = step.single;
   // The new coupled columns from the old ones, then written back.
-  const MatrixXd W = times_phi_c_transpose(step, U);
+  thread_local PropagateScratch ws;
+  MatrixXd& W = ws.W;
+  times_phi_c_transpose(step, U, W, ws.c_col);
   for (Index i = 0; i < static_cast<Index>(c.size()); ++i) U.col(c[at(i)]) = W.col(i);
   for (std::size_t i = 0; i < s.size(); ++i) U.col(s[i]) *= step.phi_s(static_cast<Index>(i));
 }

@@ -149,7 +149,7 @@ MatrixXd propagate_nav_covariance(const MatrixXd& P, const VectorXd& xh_lin,
   // states nothing couples in closed form: the random constants that do not enter the
   // propagation have Φ = 1, Q_d = 0 exactly), and Φ P̂ Φᵀ + Q_d by Φ's nonzeros
   // (core/discretization.hpp, the step LinCov takes; docs/lincov.md "Cost").
-  core::StructuredStep step;
+  thread_local core::StructuredStep step;  // reused: no allocation once sized
   core::discretize_structured(A, Q, dt, step);
   MatrixXd out = P;
   core::propagate_structured(step, out);

@@ -99,7 +99,11 @@ TEST(StepAllocation, TheCounterCountsAnEigenVector) {
 // A dispersed sample (the Monte Carlo's draws) of Example A propagated over one covariance step
 // (2 s) in 20 integration steps (0.1 s, the scenario's) and, from the same state, in 40 (0.05 s):
 // the allocations must be the same — nothing per integration step. What a call allocates is its
-// one P̂ step (flight::propagate_nav_covariance()), the same in both.
+// one P̂ step (flight::propagate_nav_covariance()), the same in both: the navigation Jacobian and
+// noise PSD it builds as matrices, about two dozen allocations. The discretisation's and Φ P̂ Φᵀ's
+// work space is kept by the thread (core/discretization.cpp), so once sized — both systems are
+// flown over three covariance steps first — it allocates nothing; without that it made about 270
+// allocations a P̂ step, hence the bound of 50.
 TEST(StepAllocation, ExampleAPropagateAllocatesNothingPerIntegrationStep) {
   const RendezvousOptions options = example_a();
   ASSERT_EQ(options.control_step_s, 0.1);
@@ -107,10 +111,17 @@ TEST(StepAllocation, ExampleAPropagateAllocatesNothingPerIntegrationStep) {
   finer.control_step_s = 0.05;
   const RendezvousSystem sys(options);
   const RendezvousSystem sys_finer(finer);
+  const auto warm_up = [](const RendezvousSystem& system) {
+    montecarlo::SampleDraws draws(7, 3);
+    core::ClosedLoopState s = system.reference_initial_state();
+    for (const double t_s : {2.0, 4.0, 6.0}) system.propagate(s, t_s, &draws);
+  };
+  warm_up(sys);
+  warm_up(sys_finer);
   const auto allocations_of = [](const RendezvousSystem& system) {
     montecarlo::SampleDraws draws(7, 3);
     core::ClosedLoopState s = system.reference_initial_state();
-    system.propagate(s, 2.0, &draws);  // the first call sizes the buffers
+    system.propagate(s, 2.0, &draws);
     const long n = allocations_in([&] { system.propagate(s, 4.0, &draws); });
     EXPECT_TRUE(s.x.allFinite());
     return n;
@@ -121,6 +132,7 @@ TEST(StepAllocation, ExampleAPropagateAllocatesNothingPerIntegrationStep) {
               forty);
   EXPECT_EQ(forty, twenty) << "propagate() allocates per integration step";
   EXPECT_GT(twenty, 0) << "the P̂ step allocates: a count of zero means the counter is broken";
+  EXPECT_LT(twenty, 50) << "the P̂ step's discretisation allocates again";
 }
 
 // A whole dispersed sample of Example A as the Monte Carlo flies it (core::fly(): every
@@ -143,10 +155,14 @@ TEST(StepAllocation, ExampleAWholeSampleAllocatesNothingPerIntegrationStep) {
       ++events;
     }
   };
-  const auto allocations_of = [](const RendezvousSystem& system, Counter& counter) {
+  // A sample flown on each system first sizes this thread's step buffers and work spaces.
+  for (const RendezvousSystem* system : {&sys, &sys_finer}) {
+    Counter unused;
     montecarlo::SampleDraws draws(7, 3);
-    core::ClosedLoopState warm = system.reference_initial_state();
-    system.propagate(warm, 2.0, &draws);  // sizes this thread's step buffers
+    core::ClosedLoopState warm = system->reference_initial_state();
+    core::fly(*system, warm, &draws, unused);
+  }
+  const auto allocations_of = [](const RendezvousSystem& system, Counter& counter) {
     montecarlo::SampleDraws sample(7, 3);
     core::ClosedLoopState s = system.reference_initial_state();
     const long n = allocations_in([&] { core::fly(system, s, &sample, counter); });
