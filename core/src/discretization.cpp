@@ -118,8 +118,8 @@ std::vector<Entry> entries(const MatrixXd& A) {
   return e;
 }
 
-/// Rows of an n-row matrix from its entries (any order; within a row in the given order).
-/// rows_of() into r, with `next` as work space (the storage of both reused).
+/// The rows of an n-row matrix from its entries (any order; within a row in the given order),
+/// into r, with `next` as work space (the storage of both reused).
 void rows_of_into(Index n, const std::vector<Entry>& e, SparseRows& r, std::vector<int>& next) {
   r.start.assign(at(n) + 1, 0);
   for (const Entry& x : e) ++r.start[static_cast<std::size_t>(x.row) + 1];
