@@ -699,11 +699,16 @@ struct DiscretizeScratch {
   Groups groups;
   std::vector<int> group_of, local, coupled_of;
   std::vector<std::vector<Entry>> F_g, Q_g;
-  MatrixXd Phi_g, Q_d_g, Q_c_g;
+  /// Per coupled group (Eigen's matrices reallocate whenever their size changes, so each group
+  /// keeps its own).
+  struct Group {
+    MatrixXd Phi_g, Q_d_g, Q_c_g;
+    SeriesScratch series;
+  };
+  std::vector<Group> group;
   NoisePlan plan;  // the plan of a step that keeps none
   std::vector<Entry> phi_entries;
   std::vector<int> next;
-  SeriesScratch series;
 };
 }  // namespace
 
@@ -769,15 +774,19 @@ void discretize_structured(const Eigen::MatrixXd& F, const Eigen::MatrixXd& Q_c,
     out.Phi_c.setZero(nc, nc);
     out.Q_d_c.setZero(nc, nc);
   }
-  MatrixXd& Phi_g = ws.Phi_g;
-  MatrixXd& Q_d_g = ws.Q_d_g;
-  MatrixXd& Q_c_g = ws.Q_c_g;
+  if (ws.group.size() < static_cast<std::size_t>(n_coupled)) {
+    ws.group.resize(static_cast<std::size_t>(n_coupled));
+  }
   Index pos = 0;
   out.plans.clear();
   for (std::size_t g = 0; g < n_groups; ++g) {
     const int cg = coupled_of[g];
     if (cg < 0) continue;
     const Index m = static_cast<Index>(groups.size_of(g));
+    DiscretizeScratch::Group& gs = ws.group[static_cast<std::size_t>(cg)];
+    MatrixXd& Phi_g = gs.Phi_g;
+    MatrixXd& Q_d_g = gs.Q_d_g;
+    MatrixXd& Q_c_g = gs.Q_c_g;
     Q_c_g.setZero(m, m);
     for (const Entry& x : Q_g[static_cast<std::size_t>(cg)]) Q_c_g(x.row, x.col) = x.value;
     // One coupled group (Example A): straight into the step.
@@ -787,7 +796,7 @@ void discretize_structured(const Eigen::MatrixXd& F, const Eigen::MatrixXd& Q_c,
     NoisePlan& plan = keep_plans ? kept : ws.plan;
     rows_of_into(m, F_g[static_cast<std::size_t>(cg)], plan.F, ws.next);
     if (keep_plans) plan.states = groups.list(g);
-    if (!taylor_series(plan.F, Q_c_g, dt_s, Phi_to, Q_d_to, ws.series,
+    if (!taylor_series(plan.F, Q_c_g, dt_s, Phi_to, Q_d_to, gs.series,
                        keep_plans ? &plan.active : nullptr)) {
       const std::vector<int> states = groups.list(g);
       van_loan(F(states, states), Q_c_g, dt_s, Phi_to, Q_d_to);

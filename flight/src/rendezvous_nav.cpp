@@ -43,9 +43,11 @@ Matrix3d nav_gravity_jacobian(const Vector3d& r, const RendezvousNavParams& p) {
   return core::gravity_accel_jacobian_r(r, nav_gravity_model(p));
 }
 
-MatrixXd nav_rate_jacobian(const VectorXd& xh, const Vector3d& omega_meas,
-                           const RendezvousNavParams& p) {
-  MatrixXd F = MatrixXd::Zero(I::kErrorSize, I::kErrorSize);
+namespace {
+/// nav_rate_jacobian() into F (its storage reused).
+void nav_rate_jacobian_into(const VectorXd& xh, const Vector3d& omega_meas,
+                            const RendezvousNavParams& p, MatrixXd& F) {
+  F.setZero(I::kErrorSize, I::kErrorSize);
   const Vector3d r_o = xh.segment<3>(I::kOr);
   const Vector3d w_o = xh.segment<3>(I::kOw);
   const Matrix3d T_o = dcm(xh, I::kOq);
@@ -78,29 +80,82 @@ MatrixXd nav_rate_jacobian(const VectorXd& xh, const Vector3d& omega_meas,
     const double tau = p.tau_s[static_cast<std::size_t>(i)];
     F(I::eParams + i, I::eParams + i) = std::isinf(tau) ? 0.0 : -1.0 / tau;
   }
+}
+
+void gyro_rate_jacobian_into(const Vector3d& omega_meas, MatrixXd& C) {
+  // Δω̂_comp = [ε×]ω̃ − Diag(f)ω̃ − b is linear in the parameters: [ε×]ω̃ = −[ω̃×]ε.
+  C.setZero(3, I::kErrorSize);
+  C.block<3, 3>(0, I::eGyroF) = -Matrix3d(omega_meas.asDiagonal());
+  C.block<3, 3>(0, I::eGyroEps) = -cross(omega_meas);
+  C.block<3, 3>(0, I::eGyroB) = -Matrix3d::Identity();
+}
+
+void nav_rate_rate_jacobian_into(MatrixXd& E) {
+  E.setZero(I::kErrorSize, 3);
+  E.block<3, 3>(I::eCth, 0) = Matrix3d::Identity();
+}
+
+void nav_rate_measurement_jacobian_into(const VectorXd& xh, MatrixXd& E) {
+  E.setZero(I::kErrorSize, 3);
+  const Vector3d f = xh.segment<3>(I::kGyroF);
+  E.block<3, 3>(I::eCth, 0) =
+      Matrix3d::Identity() + cross(xh.segment<3>(I::kGyroEps)) - Matrix3d(f.asDiagonal());
+}
+
+/// The matrices of one P̂ step, kept by a thread (propagate_nav_covariance_in_place()).
+struct NavCovarianceBuffers {
+  MatrixXd E, C, Fy, A, Q;
+  core::StructuredStep step;
+};
+
+/// nav_dynamics_matrix() into b.A, with b.E and b.C as work space. Eigen evaluates the returning
+/// form's `F + E * C` as A = F, then A += E C by its GEMM: the same two steps here.
+void nav_dynamics_matrix_into(const VectorXd& xh, const Vector3d& omega_meas,
+                              const RendezvousNavParams& p, NavCovarianceBuffers& b) {
+  nav_rate_jacobian_into(xh, omega_meas, p, b.A);
+  nav_rate_rate_jacobian_into(b.E);
+  gyro_rate_jacobian_into(omega_meas, b.C);
+  b.A.noalias() += b.E * b.C;
+}
+
+/// nav_process_noise_psd() into S, with Fy as work space.
+void nav_process_noise_psd_into(const VectorXd& xh, const RendezvousNavParams& p, MatrixXd& Fy,
+                                MatrixXd& S) {
+  nav_rate_measurement_jacobian_into(xh, Fy);
+  S.noalias() = p.psd_gyro_arw * Fy * Fy.transpose();
+  S.block<3, 3>(I::eOv, I::eOv) += (p.psd_grav + p.psd_aero_o) * Matrix3d::Identity();
+  S.block<3, 3>(I::eOw, I::eOw) += p.psd_torque_o * Matrix3d::Identity();
+  S.block<3, 3>(I::eCv, I::eCv) += (p.psd_grav + p.psd_aero_c) * Matrix3d::Identity();
+  for (int i = 0; i < I::kNumParams; ++i) {
+    const double tau = p.tau_s[static_cast<std::size_t>(i)];
+    const double s = p.sigma[static_cast<std::size_t>(i)];
+    if (!std::isinf(tau)) S(I::eParams + i, I::eParams + i) += 2.0 * s * s / tau;
+  }
+}
+}  // namespace
+
+MatrixXd nav_rate_jacobian(const VectorXd& xh, const Vector3d& omega_meas,
+                           const RendezvousNavParams& p) {
+  MatrixXd F;
+  nav_rate_jacobian_into(xh, omega_meas, p, F);
   return F;
 }
 
 MatrixXd gyro_rate_jacobian(const VectorXd& /*xh*/, const Vector3d& omega_meas) {
-  // Δω̂_comp = [ε×]ω̃ − Diag(f)ω̃ − b is linear in the parameters: [ε×]ω̃ = −[ω̃×]ε.
-  MatrixXd C = MatrixXd::Zero(3, I::kErrorSize);
-  C.block<3, 3>(0, I::eGyroF) = -Matrix3d(omega_meas.asDiagonal());
-  C.block<3, 3>(0, I::eGyroEps) = -cross(omega_meas);
-  C.block<3, 3>(0, I::eGyroB) = -Matrix3d::Identity();
+  MatrixXd C;
+  gyro_rate_jacobian_into(omega_meas, C);
   return C;
 }
 
 MatrixXd nav_rate_rate_jacobian() {
-  MatrixXd E = MatrixXd::Zero(I::kErrorSize, 3);
-  E.block<3, 3>(I::eCth, 0) = Matrix3d::Identity();
+  MatrixXd E;
+  nav_rate_rate_jacobian_into(E);
   return E;
 }
 
 MatrixXd nav_rate_measurement_jacobian(const VectorXd& xh) {
-  MatrixXd E = MatrixXd::Zero(I::kErrorSize, 3);
-  const Vector3d f = xh.segment<3>(I::kGyroF);
-  E.block<3, 3>(I::eCth, 0) =
-      Matrix3d::Identity() + cross(xh.segment<3>(I::kGyroEps)) - Matrix3d(f.asDiagonal());
+  MatrixXd E;
+  nav_rate_measurement_jacobian_into(xh, E);
   return E;
 }
 
@@ -111,16 +166,8 @@ MatrixXd nav_dynamics_matrix(const VectorXd& xh, const Vector3d& omega_meas,
 }
 
 MatrixXd nav_process_noise_psd(const VectorXd& xh, const RendezvousNavParams& p) {
-  const MatrixXd Fy = nav_rate_measurement_jacobian(xh);
-  MatrixXd S = p.psd_gyro_arw * Fy * Fy.transpose();
-  S.block<3, 3>(I::eOv, I::eOv) += (p.psd_grav + p.psd_aero_o) * Matrix3d::Identity();
-  S.block<3, 3>(I::eOw, I::eOw) += p.psd_torque_o * Matrix3d::Identity();
-  S.block<3, 3>(I::eCv, I::eCv) += (p.psd_grav + p.psd_aero_c) * Matrix3d::Identity();
-  for (int i = 0; i < I::kNumParams; ++i) {
-    const double tau = p.tau_s[static_cast<std::size_t>(i)];
-    const double s = p.sigma[static_cast<std::size_t>(i)];
-    if (!std::isinf(tau)) S(I::eParams + i, I::eParams + i) += 2.0 * s * s / tau;
-  }
+  MatrixXd Fy, S;
+  nav_process_noise_psd_into(xh, p, Fy, S);
   return S;
 }
 
@@ -140,19 +187,25 @@ void propagate_nav_state_into(const VectorXd& xh, const Vector3d& omega_meas, do
   }
 }
 
-MatrixXd propagate_nav_covariance(const MatrixXd& P, const VectorXd& xh_lin,
-                                  const Vector3d& omega_meas, double dt,
-                                  const RendezvousNavParams& p) {
-  const MatrixXd A = nav_dynamics_matrix(xh_lin, omega_meas, p);
-  const MatrixXd Q = nav_process_noise_psd(xh_lin, p);
+void propagate_nav_covariance_in_place(MatrixXd& P, const VectorXd& xh_lin,
+                                       const Vector3d& omega_meas, double dt,
+                                       const RendezvousNavParams& p) {
+  thread_local NavCovarianceBuffers b;  // reused: no allocation once sized
+  nav_dynamics_matrix_into(xh_lin, omega_meas, p, b);
+  nav_process_noise_psd_into(xh_lin, p, b.Fy, b.Q);
   // Van Loan's Φ and Q_d exactly for the step, by groups of coupled states (sparse Taylor series;
   // states nothing couples in closed form: the random constants that do not enter the
   // propagation have Φ = 1, Q_d = 0 exactly), and Φ P̂ Φᵀ + Q_d by Φ's nonzeros
   // (core/discretization.hpp, the step LinCov takes; docs/lincov.md "Cost").
-  thread_local core::StructuredStep step;  // reused: no allocation once sized
-  core::discretize_structured(A, Q, dt, step);
+  core::discretize_structured(b.A, b.Q, dt, b.step);
+  core::propagate_structured(b.step, P);
+}
+
+MatrixXd propagate_nav_covariance(const MatrixXd& P, const VectorXd& xh_lin,
+                                  const Vector3d& omega_meas, double dt,
+                                  const RendezvousNavParams& p) {
   MatrixXd out = P;
-  core::propagate_structured(step, out);
+  propagate_nav_covariance_in_place(out, xh_lin, omega_meas, dt, p);
   return out;
 }
 

@@ -611,8 +611,8 @@ void RendezvousSystem::propagate(core::ClosedLoopState& s, double t_end_s,
     s.t_s += h;
   }
   s.t_s = t_end_s;
-  s.P_hat = flight::propagate_nav_covariance(s.P_hat, b.x_hat_lin, Vector3d(omega_sum / dt), dt,
-                                             options_.nav);
+  flight::propagate_nav_covariance_in_place(s.P_hat, b.x_hat_lin, Vector3d(omega_sum / dt), dt,
+                                            options_.nav);
 }
 
 void RendezvousSystem::measure_and_update(core::ClosedLoopState& s, int sensor,

@@ -98,31 +98,24 @@ TEST(StepAllocation, TheCounterCountsAnEigenVector) {
 
 // A dispersed sample (the Monte Carlo's draws) of Example A propagated over one covariance step
 // (2 s) in 20 integration steps (0.1 s, the scenario's) and, from the same state, in 40 (0.05 s):
-// the allocations must be the same — nothing per integration step. What a call allocates is its
-// one P̂ step (flight::propagate_nav_covariance()), the same in both: the navigation Jacobian and
-// noise PSD it builds as matrices, about two dozen allocations. The discretisation's and Φ P̂ Φᵀ's
-// work space is kept by the thread (core/discretization.cpp), so once sized — both systems are
-// flown over three covariance steps first — it allocates nothing; without that it made about 270
-// allocations a P̂ step, hence the bound of 50.
-TEST(StepAllocation, ExampleAPropagateAllocatesNothingPerIntegrationStep) {
+// no allocation at all, neither per integration step nor in the call's P̂ step. Each system first
+// flies its sample for 20 s, so that the thread's buffers and work spaces have their sizes (the
+// P̂ step's in flight/rendezvous_nav.cpp and core/discretization.cpp, Eigen's matrices per
+// coupled group); the step measured is 20 → 22 s. (The counter is checked by the test above and
+// by the events' allocations in the next.) Before the P̂ step kept its work space it made 268
+// allocations.
+TEST(StepAllocation, ExampleAPropagateAllocatesNothingOverACovarianceStep) {
   const RendezvousOptions options = example_a();
   ASSERT_EQ(options.control_step_s, 0.1);
   RendezvousOptions finer = options;
   finer.control_step_s = 0.05;
   const RendezvousSystem sys(options);
   const RendezvousSystem sys_finer(finer);
-  const auto warm_up = [](const RendezvousSystem& system) {
-    montecarlo::SampleDraws draws(7, 3);
-    core::ClosedLoopState s = system.reference_initial_state();
-    for (const double t_s : {2.0, 4.0, 6.0}) system.propagate(s, t_s, &draws);
-  };
-  warm_up(sys);
-  warm_up(sys_finer);
   const auto allocations_of = [](const RendezvousSystem& system) {
     montecarlo::SampleDraws draws(7, 3);
     core::ClosedLoopState s = system.reference_initial_state();
-    system.propagate(s, 2.0, &draws);
-    const long n = allocations_in([&] { system.propagate(s, 4.0, &draws); });
+    for (int k = 1; k <= 10; ++k) system.propagate(s, 2.0 * k, &draws);
+    const long n = allocations_in([&] { system.propagate(s, 22.0, &draws); });
     EXPECT_TRUE(s.x.allFinite());
     return n;
   };
@@ -130,9 +123,8 @@ TEST(StepAllocation, ExampleAPropagateAllocatesNothingPerIntegrationStep) {
   const long forty = allocations_of(sys_finer);
   std::printf("allocations of propagate() over 2 s: %ld in 20 steps, %ld in 40 steps\n", twenty,
               forty);
-  EXPECT_EQ(forty, twenty) << "propagate() allocates per integration step";
-  EXPECT_GT(twenty, 0) << "the P̂ step allocates: a count of zero means the counter is broken";
-  EXPECT_LT(twenty, 50) << "the P̂ step's discretisation allocates again";
+  EXPECT_EQ(forty, 0) << "propagate() allocates per integration step";
+  EXPECT_EQ(twenty, 0) << "propagate() or its P̂ step allocates";
 }
 
 // A whole dispersed sample of Example A as the Monte Carlo flies it (core::fly(): every

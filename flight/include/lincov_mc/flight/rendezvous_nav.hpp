@@ -319,6 +319,12 @@ Eigen::MatrixXd propagate_nav_covariance(const Eigen::MatrixXd& P, const Eigen::
                                          const Eigen::Vector3d& omega_meas, double dt,
                                          const RendezvousNavParams& p);
 
+/// propagate_nav_covariance() in place (the Monte Carlo's P̂ step): the same arithmetic, its
+/// matrices kept by the thread, so no heap allocation once they have their sizes.
+void propagate_nav_covariance_in_place(Eigen::MatrixXd& P, const Eigen::VectorXd& xh_lin,
+                                       const Eigen::Vector3d& omega_meas, double dt,
+                                       const RendezvousNavParams& p);
+
 // --- measurements (Eqs. 95–102, A10–A14) --------------------------------------------------
 
 /// Predicted star-camera quaternion ĥ_sc(x̂) = δq(ε̂_sc) ⊗ q̄_sc_c ⊗ q̂_c_i (Eq. 99's model).
