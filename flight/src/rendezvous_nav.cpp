@@ -4,6 +4,7 @@
 #include "lincov_mc/flight/rendezvous_nav.hpp"
 
 #include <Eigen/Cholesky>
+#include <utility>
 #include <vector>
 
 #include "lincov_mc/core/discretization.hpp"
@@ -108,8 +109,8 @@ struct NavCovarianceBuffers {
   core::StructuredStep step;
 };
 
-/// nav_dynamics_matrix() into b.A, with b.E and b.C as work space. Eigen evaluates the returning
-/// form's `F + E * C` as A = F, then A += E C by its GEMM: the same two steps here.
+/// F̂_x̂ + F̂_ω̂ Ĉ_x̂ (nav_dynamics_matrix()) into b.A, with b.E and b.C as work space: A = F̂_x̂,
+/// then A += F̂_ω̂ Ĉ_x̂ by Eigen's GEMM (the two steps Eigen takes for `F + E * C`).
 void nav_dynamics_matrix_into(const VectorXd& xh, const Vector3d& omega_meas,
                               const RendezvousNavParams& p, NavCovarianceBuffers& b) {
   nav_rate_jacobian_into(xh, omega_meas, p, b.A);
@@ -161,8 +162,9 @@ MatrixXd nav_rate_measurement_jacobian(const VectorXd& xh) {
 
 MatrixXd nav_dynamics_matrix(const VectorXd& xh, const Vector3d& omega_meas,
                              const RendezvousNavParams& p) {
-  return nav_rate_jacobian(xh, omega_meas, p) +
-         nav_rate_rate_jacobian() * gyro_rate_jacobian(xh, omega_meas);
+  NavCovarianceBuffers b;
+  nav_dynamics_matrix_into(xh, omega_meas, p, b);
+  return std::move(b.A);
 }
 
 MatrixXd nav_process_noise_psd(const VectorXd& xh, const RendezvousNavParams& p) {
