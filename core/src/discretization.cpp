@@ -5,6 +5,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <cstring>
+#include <stdexcept>
 #include <unsupported/Eigen/MatrixFunctions>
 #include <vector>
 
@@ -476,16 +477,15 @@ struct SeriesScratch {
   ActiveRows p_rows, q_rows;
 };
 
-/// taylor_discretize_sparse() on F by nonzeros; with `active`, the rows of the Q_d series summed
-/// at each term after the first (NoisePlan::active).
-bool taylor_series(const SparseRows& F, const MatrixXd& Q_c, double dt_s, MatrixXd& Phi,
-                   MatrixXd& Q_d, SeriesScratch& ws,
-                   std::vector<std::vector<int>>* active = nullptr) {
-  constexpr int kMaxTerms = 40;
-  constexpr double kRelTol = 1e-17;
-  const Index n = Q_c.rows();
-  SparseRows& down = ws.down;
-  downstream_of_into(F, n, down, ws.down_entries, ws.next);
+constexpr int kMaxSeriesTerms = 40;
+constexpr double kSeriesRelTol = 1e-17;
+
+/// The Φ half of taylor_series(), on the n states of F by nonzeros (ws.down its downstream
+/// adjacency, downstream_of_into()). false: it did not converge.
+bool phi_series(const SparseRows& F, Index n, double dt_s, MatrixXd& Phi, SeriesScratch& ws) {
+  constexpr int kMaxTerms = kMaxSeriesTerms;
+  constexpr double kRelTol = kSeriesRelTol;
+  const SparseRows& down = ws.down;
   // Row i of P_k lies in the columns upstream of i; their index range [lo_i, hi_i) by fixpoint.
   std::vector<int>& lo = ws.lo;
   std::vector<int>& hi = ws.hi;
@@ -536,14 +536,31 @@ bool taylor_series(const SparseRows& F, const MatrixXd& Q_c, double dt_s, Matrix
     p_rows.update(term_max, kRelTol * max_of(sum_max), [](int) {});
   }
   if (!p_rows.empty() || !Phi_t.allFinite()) return false;
+  Phi = Phi_t.transpose();
+  return true;
+}
 
+/// The Q_d half of taylor_series() (ws.down as for phi_series()); with `active`, the rows summed
+/// at each term after the first (NoisePlan::active). false: it did not converge.
+bool noise_series(const SparseRows& F, const MatrixXd& Q_c, double dt_s, MatrixXd& Q_d,
+                  SeriesScratch& ws, std::vector<std::vector<int>>* active) {
+  constexpr int kMaxTerms = kMaxSeriesTerms;
+  constexpr double kRelTol = kSeriesRelTol;
+  const Index n = Q_c.rows();
+  const SparseRows& down = ws.down;
+  // Each row's term_max is set at a term before update() reads it; sum_max is set here.
+  std::vector<double>& term_max = ws.term_max;
+  std::vector<double>& sum_max = ws.sum_max;
+  term_max.assign(at(n), 0.0);
+  sum_max.resize(at(n));
   // T_k symmetric, so F T_k + T_k Fᵀ = Wᵀ + W with W = T_k Fᵀ. Rows and columns of T and W of
   // the rows dropped are set to zero, so whole columns can be used.
   MatrixXd& T = ws.T;
+  MatrixXd& W = ws.W;
   T = Q_c * dt_s;
   Q_d = T;
   for (Index i = 0; i < n; ++i) sum_max[at(i)] = Q_d.col(i).cwiseAbs().maxCoeff();
-  W.setZero();
+  W.setZero(n, n);
   ActiveRows& q_rows = ws.q_rows;
   q_rows.reset(F, down);
   Eigen::VectorXd& w_row = ws.w_row;
@@ -567,9 +584,17 @@ bool taylor_series(const SparseRows& F, const MatrixXd& Q_c, double dt_s, Matrix
     }
     q_rows.update(term_max, kRelTol * max_of(sum_max), drop);
   }
-  if (!q_rows.empty() || !Q_d.allFinite()) return false;
-  Phi = Phi_t.transpose();
-  return true;
+  return q_rows.empty() && Q_d.allFinite();
+}
+
+/// taylor_discretize_sparse() on F by nonzeros: phi_series(), then noise_series() (`active` as
+/// there).
+bool taylor_series(const SparseRows& F, const MatrixXd& Q_c, double dt_s, MatrixXd& Phi,
+                   MatrixXd& Q_d, SeriesScratch& ws,
+                   std::vector<std::vector<int>>* active = nullptr) {
+  const Index n = Q_c.rows();
+  downstream_of_into(F, n, ws.down, ws.down_entries, ws.next);
+  return phi_series(F, n, dt_s, Phi, ws) && noise_series(F, Q_c, dt_s, Q_d, ws, active);
 }
 
 /// The Q_d series of taylor_series() for another Q_c, summing at each term the rows `active`
@@ -713,7 +738,10 @@ struct DiscretizeScratch {
 }  // namespace
 
 void discretize_structured(const Eigen::MatrixXd& F, const Eigen::MatrixXd& Q_c, double dt_s,
-                           StructuredStep& out, bool keep_plans) {
+                           StructuredStep& out, bool keep_plans, bool defer_noise) {
+  if (keep_plans && defer_noise) {
+    throw std::invalid_argument("discretize_structured(): keep_plans needs the noise series now");
+  }
   thread_local DiscretizeScratch ws;
   const Index n = F.rows();
   entries_into(F, ws.F_entries);
@@ -779,6 +807,7 @@ void discretize_structured(const Eigen::MatrixXd& F, const Eigen::MatrixXd& Q_c,
   }
   Index pos = 0;
   out.plans.clear();
+  out.deferred.clear();
   for (std::size_t g = 0; g < n_groups; ++g) {
     const int cg = coupled_of[g];
     if (cg < 0) continue;
@@ -796,8 +825,21 @@ void discretize_structured(const Eigen::MatrixXd& F, const Eigen::MatrixXd& Q_c,
     NoisePlan& plan = keep_plans ? kept : ws.plan;
     rows_of_into(m, F_g[static_cast<std::size_t>(cg)], plan.F, ws.next);
     if (keep_plans) plan.states = groups.list(g);
-    if (!taylor_series(plan.F, Q_c_g, dt_s, Phi_to, Q_d_to, gs.series,
-                       keep_plans ? &plan.active : nullptr)) {
+    if (defer_noise) {
+      downstream_of_into(plan.F, m, gs.series.down, gs.series.down_entries, ws.next);
+      if (phi_series(plan.F, m, dt_s, Phi_to, gs.series)) {
+        out.deferred.push_back({pos, plan.F, Q_c_g});
+        if (n_coupled == 1) {
+          out.Q_d_c.setZero(m, m);
+        } else {
+          out.Phi_c.block(pos, pos, m, m) = Phi_g;  // Q_d_c's block stays zero
+        }
+        pos += m;
+        continue;
+      }
+    }
+    if (defer_noise || !taylor_series(plan.F, Q_c_g, dt_s, Phi_to, Q_d_to, gs.series,
+                                      keep_plans ? &plan.active : nullptr)) {
       const std::vector<int> states = groups.list(g);
       van_loan(F(states, states), Q_c_g, dt_s, Phi_to, Q_d_to);
       ++out.pade_groups;
@@ -824,6 +866,39 @@ void discretize_structured(const Eigen::MatrixXd& F, const Eigen::MatrixXd& Q_c,
     // First-order Markov state (docs/numerics.md): q_d = q (e^{2fΔt} − 1)/(2f), q Δt for f = 0.
     out.q_factor_s(i) = f == 0.0 ? dt_s : std::expm1(2.0 * f * dt_s) / (2.0 * f);
     out.q_d_s(i) = f == 0.0 ? q * dt_s : q * std::expm1(2.0 * f * dt_s) / (2.0 * f);
+  }
+}
+
+void finish_noise(StructuredStep& step) {
+  if (step.deferred.empty()) return;
+  thread_local SeriesScratch ws;
+  thread_local std::vector<int> next;
+  thread_local MatrixXd Q_d_g, Phi_g, F_g;
+  bool fell_back = false;
+  for (const StructuredStep::DeferredNoise& d : step.deferred) {
+    const Index m = d.Q_c.rows();
+    downstream_of_into(d.F, m, ws.down, ws.down_entries, next);
+    if (!noise_series(d.F, d.Q_c, step.dt_s, Q_d_g, ws, nullptr)) {
+      // As discretize_structured() does when the series does not converge: the group by
+      // van_loan(), its F the dense form of the same nonzeros.
+      F_g.setZero(m, m);
+      for (Index i = 0; i < m; ++i) {
+        for (int k = d.F.start[at(i)]; k < d.F.start[at(i) + 1]; ++k) {
+          F_g(i, d.F.col[static_cast<std::size_t>(k)]) = d.F.value[static_cast<std::size_t>(k)];
+        }
+      }
+      van_loan(F_g, d.Q_c, step.dt_s, Phi_g, Q_d_g);
+      step.Phi_c.block(d.offset, d.offset, m, m) = Phi_g;
+      ++step.pade_groups;
+      fell_back = true;
+    }
+    step.Q_d_c.block(d.offset, d.offset, m, m) = Q_d_g;
+  }
+  step.deferred.clear();
+  if (fell_back) {
+    thread_local std::vector<Entry> phi_entries;
+    entries_into(step.Phi_c, phi_entries);
+    rows_of_into(step.Phi_c.rows(), phi_entries, step.Phi_c_rows, next);
   }
 }
 

@@ -10,6 +10,7 @@
 #include <condition_variable>
 #include <cstddef>
 #include <cstring>
+#include <deque>
 #include <exception>
 #include <functional>
 #include <limits>
@@ -125,44 +126,62 @@ struct SourceTrack {
   core::ManeuverResultStats pending;
 };
 
-/// One helper thread that runs a job handed to it while the caller works on: start(job), then
-/// finish() waits for it (and rethrows what it threw). The budget's dense shares per step.
-class HelperThread {
+/// One thread that runs the jobs pushed to it, one after another in the order pushed, while the
+/// caller works on; drain() waits for them. The carried covariance's own thread
+/// (LinCovOptions::covariance_thread: the jobs that read or write it — each step's Q_d series and
+/// Φ C Φᵀ + Q_d, the updates, the burns, the outputs — while the caller flies the reference and
+/// assembles the next steps ahead of them), and the budget's helper (LinCovOptions::
+/// budget_threads: half of a step's dense shares). A job's operations and inputs are those it
+/// would have on the caller's thread: the results are the same bits.
+class JobThread {
  public:
-  HelperThread() : thread_([this] { loop(); }) {}
-  ~HelperThread() {
+  /// Thrown by push() once a job has failed: the caller stops (the lane: the flight); drain()
+  /// then rethrows the job's exception.
+  struct Stopped {};
+
+  JobThread() : thread_([this] { loop(); }) {}
+  ~JobThread() {
     {
       const std::lock_guard<std::mutex> lock(mutex_);
       stop_ = true;
     }
-    wake_.notify_all();
+    changed_.notify_all();
     thread_.join();
   }
-  HelperThread(const HelperThread&) = delete;
-  HelperThread& operator=(const HelperThread&) = delete;
+  JobThread(const JobThread&) = delete;
+  JobThread& operator=(const JobThread&) = delete;
 
-  void start(std::function<void()> job) {
-    {
-      const std::lock_guard<std::mutex> lock(mutex_);
-      job_ = std::move(job);
-      busy_ = true;
-    }
-    wake_.notify_all();
+  /// Queues `job`; waits while kCapacity jobs are queued (the lane's hold a step each).
+  /// @throws Stopped if a job has failed.
+  void push(std::function<void()> job) {
+    std::unique_lock<std::mutex> lock(mutex_);
+    changed_.wait(lock, [this] { return error_ || jobs_.size() < kCapacity; });
+    if (error_) throw Stopped{};
+    jobs_.push_back(std::move(job));
+    if (jobs_.size() == 1) changed_.notify_all();  // the thread may be waiting for work
   }
 
-  void finish() {
+  /// Waits until every job pushed has run; rethrows the first failed job's exception (the jobs
+  /// after it are not run).
+  void drain() {
     std::unique_lock<std::mutex> lock(mutex_);
-    done_.wait(lock, [this] { return !busy_; });
-    if (error_) std::rethrow_exception(std::exchange(error_, nullptr));
+    changed_.wait(lock, [this] { return error_ || (jobs_.empty() && !busy_); });
+    if (error_) std::rethrow_exception(error_);
   }
 
  private:
+  static constexpr std::size_t kCapacity = 32;
+
   void loop() {
     std::unique_lock<std::mutex> lock(mutex_);
     for (;;) {
-      wake_.wait(lock, [this] { return stop_ || busy_; });
-      if (!busy_) return;  // stop_
-      std::function<void()> job = std::move(job_);
+      changed_.wait(lock, [this] { return stop_ || (!jobs_.empty() && !error_); });
+      if (stop_) return;
+      const bool was_full = jobs_.size() == kCapacity;
+      std::function<void()> job = std::move(jobs_.front());
+      jobs_.pop_front();
+      busy_ = true;
+      if (was_full) changed_.notify_all();
       lock.unlock();
       std::exception_ptr error;
       try {
@@ -170,17 +189,20 @@ class HelperThread {
       } catch (...) {
         error = std::current_exception();
       }
+      job = nullptr;  // its captures released off the lock
       lock.lock();
-      error_ = error;
       busy_ = false;
-      done_.notify_all();
+      if (error) {
+        error_ = error;
+        jobs_.clear();
+      }
+      if (error || jobs_.empty()) changed_.notify_all();  // drain() or a blocked push()
     }
   }
 
   std::mutex mutex_;
-  std::condition_variable wake_;
-  std::condition_variable done_;
-  std::function<void()> job_;
+  std::condition_variable changed_;
+  std::deque<std::function<void()>> jobs_;
   std::exception_ptr error_;
   bool busy_ = false;
   bool stop_ = false;
@@ -314,11 +336,19 @@ class LinCovObserver final : public core::FlightObserver {
     }
   }
 
-  /// The carried state, for a checkpoint (run_lincov_until()).
+  /// From now on, the jobs on the carried covariance run on `lane` (run_lincov(): a plain run,
+  /// lane_used()); it must outlive the flight, and drain() before the results are read.
+  void use_lane(JobThread* lane) { lane_ = lane; }
+
+  /// The carried state, for a checkpoint (run_lincov_until()); after the lane's drain(). The
+  /// cached steps' noise is completed, so that a resume with or without a lane can use them.
   ObserverState save() const {
-    return {
+    ObserverState o{
         C_,     M_,       M_T_,     M_T_sparse_, start_model_, end_model_,           cache_model_,
         cache_, scratch_, pending_, dC_,         dC_pending_,  next_step_validity_s_};
+    for (CachedStep& c : o.cache) core::finish_noise(c.structured);
+    core::finish_noise(o.scratch.structured);
+    return o;
   }
 
   /// Continues from a checkpoint's carried state instead of initialize() (resume_lincov()).
@@ -412,6 +442,19 @@ class LinCovObserver final : public core::FlightObserver {
       }
       noise_end_map_ = map_changes_;
     }
+    ++results_.steps;
+    const bool check = options_.health_check_every_steps > 0 &&
+                       results_.steps % options_.health_check_every_steps == 0;
+    if (lane_ != nullptr) {
+      // A plain run (no step observer, budget or validity: lane_used()): the step's Φ, Q_d and
+      // covariance on the lane, from the model the next step no longer needs.
+      lane_->push([this, d = discretize(start_model_, dt), t_s = s.t_s, check]() mutable {
+        core::finish_noise(d.structured);
+        propagate(d, C_);
+        if (check) check_health(t_s, "propagation step");
+      });
+      return;
+    }
     if (options_.step_observer != nullptr) {
       options_.step_observer->on_step(start_model_.F, start_model_.Q_c, dt, C_);
     }
@@ -462,11 +505,7 @@ class LinCovObserver final : public core::FlightObserver {
       }
       step_dense_shares(d.structured);
     }
-    ++results_.steps;
-    if (options_.health_check_every_steps > 0 &&
-        results_.steps % options_.health_check_every_steps == 0) {
-      check_health(s.t_s, "propagation step");
-    }
+    if (check) check_health(s.t_s, "propagation step");
   }
 
   /// Eq. 37 with 𝓐 = [[I, 0], [K̂H_x, I − K̂Ĥ_x̂]], 𝓑 = [0; K̂] (Eq. 34); in Y the lower-left
@@ -495,9 +534,12 @@ class LinCovObserver final : public core::FlightObserver {
     }
     MatrixXd L(nz, n_ + nh_);
     L << J.H_x - J.H_hat_xhat * M_T_sparse_, -J.H_hat_xhat;
-    update(C_, L, J.K_hat, J.R_nu);
+    on_covariance([this, L, K = J.K_hat, R = J.R_nu, t_s = s.t_s,
+                   name = name_of(timeline_.sensor_names, sensor)] {
+      update(C_, L, K, R);
+      check_health(t_s, "after measurement '" + name + "'");
+    });
     if (options_.validity) update(dC_, L, J.K_hat, R_second);
-    check_health(s.t_s, "after measurement '" + name_of(timeline_.sensor_names, sensor) + "'");
     // The factors: UᵀU ← 𝓐 UᵀU 𝓐ᵀ is U ← U𝓐ᵀ, U₂ += (U Lᵀ) K̂ᵀ; a source's R adds the rows
     // F K̂ᵀ (FᵀF = R) to its navigation columns.
     if (factors_.rows() > 0) {
@@ -578,13 +620,17 @@ class LinCovObserver final : public core::FlightObserver {
     L_com << J.dv_com_xhat * M_T_, J.dv_com_xhat;
     MatrixXd L_app(ndv, n_ + nh_);
     L_app << J.dv_app_x + J.dv_app_xhat * M_T_, J.dv_app_xhat;
-    pending_.name = name_of(timeline_.maneuver_names, maneuver);
-    pending_.t_s = s.t_s;
-    pending_.dv_commanded_cov = (L_com * C_) * L_com.transpose();
-    core::symmetrize(pending_.dv_commanded_cov);
-    pending_.dv_applied_cov = (L_app * C_) * L_app.transpose() + J.dv_app_noise;
-    core::symmetrize(pending_.dv_applied_cov);
-    pending_.dv_commanded_mean = VectorXd::Zero(ndv);
+    const std::string name = name_of(timeline_.maneuver_names, maneuver);
+    on_covariance([this, L_com, L_app, noise = J.dv_app_noise, name, t_s = s.t_s, ndv] {
+      pending_.name = name;
+      pending_.t_s = t_s;
+      pending_.dv_commanded_cov = (L_com * C_) * L_com.transpose();
+      core::symmetrize(pending_.dv_commanded_cov);
+      pending_.dv_applied_cov = (L_app * C_) * L_app.transpose() + noise;
+      core::symmetrize(pending_.dv_applied_cov);
+      pending_.dv_commanded_mean = VectorXd::Zero(ndv);
+      pending_.dv_applied_mean = VectorXd::Zero(ndv);
+    });
     // The command's second-order term as an error δu of variance var[q] added to Δu (zero where
     // the system gives none).
     MatrixXd V_second = MatrixXd::Zero(ndu, ndu);
@@ -601,7 +647,6 @@ class LinCovObserver final : public core::FlightObserver {
         results_.validity.push_back(std::move(*v));
       }
     }
-    pending_.dv_applied_mean = VectorXd::Zero(ndv);
 
     // 𝓓 in the carried coordinates (T 𝓓 T⁻¹, the ±M_T terms cancelled analytically):
     //   UL = I + D_x + D_Δu ΔĜ M_T,   UR = D_Δu ΔĜ,
@@ -619,11 +664,6 @@ class LinCovObserver final : public core::FlightObserver {
     // 𝓝 = [I; −M_T] (T𝓝), 𝓜 = [0; D̂_Δỹ].
     MatrixXd Nm(n_ + nh_, n_);
     Nm << MatrixXd::Identity(n_, n_), -M_T_;
-    const auto apply = [&](MatrixXd& C, const MatrixXd& S_dw, const MatrixXd& S_deta) {
-      C = (D * C) * D.transpose() + (Nm * S_dw) * Nm.transpose();
-      C.bottomRightCorner(nh_, nh_) += (J.D_hat_dy * S_deta) * J.D_hat_dy.transpose();
-      core::symmetrize(C);
-    };
     // The factors' Δv dispersions (U L_comᵀ, U L_appᵀ), then the burn: U ← U 𝓓ᵀ and a source's
     // noise as the rows F_w 𝓝ᵀ (F_wᵀF_w = S_Δw) and F_η 𝓜ᵀ (F_ηᵀF_η = S_Δη).
     MatrixXd U_com = MatrixXd::Zero(factors_.rows(), ndv);
@@ -643,7 +683,7 @@ class LinCovObserver final : public core::FlightObserver {
       expect_size(Jg.S_dw, n_, n_, src, "S_dw", "n x n");
       expect_size(Jg.S_deta, ndy, ndy, src, "S_deta", "n_dy x n_dy");
       expect_size(Jg.dv_app_noise, ndv, ndv, src, "dv_app_noise", "n_dv x n_dv");
-      t.pending.name = pending_.name;
+      t.pending.name = name;
       t.pending.t_s = s.t_s;
       if (t.factored) {
         const auto com = U_com.middleRows(t.offset, t.rank);
@@ -673,7 +713,7 @@ class LinCovObserver final : public core::FlightObserver {
                                });
         if (untouched) continue;
         t.singles.clear();
-        apply(t.C, Jg.S_dw, Jg.S_deta);
+        burn(t.C, D, Nm, J.D_hat_dy, Jg.S_dw, Jg.S_deta);
         continue;
       }
       const MatrixXd Fw = factor_of(Jg.S_dw);
@@ -697,7 +737,7 @@ class LinCovObserver final : public core::FlightObserver {
                                .completeOrthogonalDecomposition()
                                .solve(J.dv_app_xhat.transpose())
                                .transpose();
-      dC_pending_.name = pending_.name;
+      dC_pending_.name = name;
       dC_pending_.t_s = s.t_s;
       dC_pending_.dv_commanded_cov = (L_com * dC_) * L_com.transpose() + V_second;
       core::symmetrize(dC_pending_.dv_commanded_cov);
@@ -711,16 +751,29 @@ class LinCovObserver final : public core::FlightObserver {
       dC_ = (D * dC_) * D.transpose() + (N_u * V_second) * N_u.transpose();
       core::symmetrize(dC_);
     }
-    apply(C_, J.S_dw, J.S_deta);
-    check_health(s.t_s, "after maneuver '" + pending_.name + "'");
+    on_covariance([this, D = std::move(D), Nm = std::move(Nm), D_hat_dy = J.D_hat_dy, S_dw = J.S_dw,
+                   S_deta = J.S_deta, t_s = s.t_s, name] {
+      burn(C_, D, Nm, D_hat_dy, S_dw, S_deta);
+      check_health(t_s, "after maneuver '" + name + "'");
+    });
+  }
+
+  /// C ← 𝓓 C 𝓓ᵀ + 𝓝 S_Δw 𝓝ᵀ + 𝓜 S_Δη 𝓜ᵀ (Eq. 38), 𝓜 = [0; D̂_Δỹ] (before_maneuver()).
+  void burn(MatrixXd& C, const MatrixXd& D, const MatrixXd& Nm, const MatrixXd& D_hat_dy,
+            const MatrixXd& S_dw, const MatrixXd& S_deta) const {
+    C = (D * C) * D.transpose() + (Nm * S_dw) * Nm.transpose();
+    C.bottomRightCorner(nh_, nh_) += (D_hat_dy * S_deta) * D_hat_dy.transpose();
+    core::symmetrize(C);
   }
 
   void after_maneuver(const core::ClosedLoopState& /*s*/, int /*maneuver*/,
                       const core::ManeuverResult& result) override {
-    pending_.dv_commanded_reference = result.dv_commanded;
-    pending_.dv_applied_reference = result.dv_applied;
-    results_.maneuvers.push_back(pending_);
-    pending_ = {};
+    on_covariance([this, commanded = result.dv_commanded, applied = result.dv_applied] {
+      pending_.dv_commanded_reference = commanded;
+      pending_.dv_applied_reference = applied;
+      results_.maneuvers.push_back(std::move(pending_));
+      pending_ = {};
+    });
     if (options_.validity) {
       dC_pending_.dv_commanded_reference = result.dv_commanded;
       dC_pending_.dv_applied_reference = result.dv_applied;
@@ -739,39 +792,44 @@ class LinCovObserver final : public core::FlightObserver {
   void at_key_time(const core::ClosedLoopState& s, int key) override {
     sync_map(s);
     const std::string name = name_of(timeline_.key_time_names, key);
-    check_health(s.t_s, "key time '" + name + "'");
-    core::KeyTimeResult kt;
-    kt.name = name;
-    kt.t_s = s.t_s;
     const core::ReportJacobians R = report_jacobians(s);
-    kt.stats = outputs(s, C_, R);
-    results_.key_times.push_back(kt);
+    const OutputPoint at = output_point(s);
+    on_covariance([this, name, R, at] {
+      check_health(at.t_s, "key time '" + name + "'");
+      core::KeyTimeResult kt;
+      kt.name = name;
+      kt.t_s = at.t_s;
+      kt.stats = outputs(at, C_, R);
+      results_.key_times.push_back(std::move(kt));
+      if (options_.keep_augmented) {
+        AugmentedSnapshot snap;
+        snap.name = name;
+        snap.t_s = at.t_s;
+        snap.carried = C_;
+        // X = T⁻¹ Y with T⁻¹ = [[I, 0], [M_T, I]].
+        MatrixXd Tinv = MatrixXd::Identity(n_ + nh_, n_ + nh_);
+        Tinv.bottomLeftCorner(nh_, n_) = at.M_T;
+        snap.C_A = (Tinv * C_) * Tinv.transpose();
+        core::symmetrize(snap.C_A);
+        results_.augmented.push_back(std::move(snap));
+      }
+    });
+    // The validity and the budget are on this thread (no lane): the run's result is in.
     if (options_.validity) {
-      core::KeyTimeResult second = kt;
-      second.stats = outputs(s, dC_, R);
+      core::KeyTimeResult second = results_.key_times.back();
+      second.stats = outputs(at, dC_, R);
       results_.second_order.key_times.push_back(std::move(second));
     }
     if (!tracks_.empty()) {
+      core::KeyTimeResult kt = results_.key_times.back();
       MatrixXd sum = MatrixXd::Zero(C_.rows(), C_.cols());
       for (std::size_t g = 0; g < tracks_.size(); ++g) {
         const MatrixXd& C = share(tracks_[g]);
         sum += C;
-        kt.stats = outputs(s, C, R);
+        kt.stats = outputs(at, C, R);
         results_.budget[g].key_times.push_back(kt);
       }
       results_.budget_closure.push_back(closure(sum));
-    }
-    if (options_.keep_augmented) {
-      AugmentedSnapshot snap;
-      snap.name = name;
-      snap.t_s = s.t_s;
-      snap.carried = C_;
-      // X = T⁻¹ Y with T⁻¹ = [[I, 0], [M_T, I]].
-      MatrixXd Tinv = MatrixXd::Identity(n_ + nh_, n_ + nh_);
-      Tinv.bottomLeftCorner(nh_, n_) = M_T_;
-      snap.C_A = (Tinv * C_) * Tinv.transpose();
-      core::symmetrize(snap.C_A);
-      results_.augmented.push_back(std::move(snap));
     }
   }
 
@@ -779,18 +837,9 @@ class LinCovObserver final : public core::FlightObserver {
     if (!options_.keep_grid) return;
     sync_map(s);
     const core::ReportJacobians R = report_jacobians(s);
-    const auto point = [&](const MatrixXd& C) {
-      core::CovarianceSet c = outputs(s, C, R);
-      core::GridPointResult g;
-      g.t_s = s.t_s;
-      g.report_D_true = std::move(c.report_D_true);
-      g.report_D_nav = std::move(c.report_D_nav);
-      g.report_P_true = std::move(c.report_P_true);
-      g.report_P_hat = std::move(c.report_P_hat);
-      return g;
-    };
-    results_.grid.push_back(point(C_));
-    if (options_.validity) results_.second_order.grid.push_back(point(dC_));
+    const OutputPoint at = output_point(s);
+    on_covariance([this, R, at] { results_.grid.push_back(grid_point(at, C_, R)); });
+    if (options_.validity) results_.second_order.grid.push_back(grid_point(at, dC_, R));
     if (tracks_.empty()) return;
     // The shares' report covariances with the maps of outputs() multiplied together first,
     // G C Gᵀ — or (U Gᵀ)ᵀ(U Gᵀ) from a factor — for G = [R_x, 0] (D_true), R̂ [M_T, I] (D_nav,
@@ -848,8 +897,10 @@ class LinCovObserver final : public core::FlightObserver {
     const MatrixXd dM = M_ - M_T_;
     MatrixXd T = MatrixXd::Identity(n_ + nh_, n_ + nh_);
     T.bottomLeftCorner(nh_, n_) = -dM;
-    C_ = (T * C_) * T.transpose();
-    core::symmetrize(C_);
+    on_covariance([this, T] {
+      C_ = (T * C_) * T.transpose();
+      core::symmetrize(C_);
+    });
     for (SourceTrack& t : tracks_) {
       if (t.factored) continue;
       t.singles.clear();
@@ -1055,15 +1106,15 @@ class LinCovObserver final : public core::FlightObserver {
       part(0, 1, noise_Q_c_, noise_C_);
       return;
     }
-    if (!helper_) helper_ = std::make_unique<HelperThread>();
-    helper_->start([&] { part(1, 2, helper_Q_c_, helper_C_); });
+    if (!helper_) helper_ = std::make_unique<JobThread>();
+    helper_->push([&] { part(1, 2, helper_Q_c_, helper_C_); });
     try {
       part(0, 2, noise_Q_c_, noise_C_);
     } catch (...) {
-      helper_->finish();
+      helper_->drain();
       throw;
     }
-    helper_->finish();
+    helper_->drain();
   }
 
   /// Appends `rows` to a factored share's factor (UᵀU += rowsᵀ rows). Beyond
@@ -1128,9 +1179,11 @@ class LinCovObserver final : public core::FlightObserver {
     return worst;
   }
 
+  /// With the lane, each coupled group's Q_d series is left to the step's job (finish_noise()):
+  /// Φ here, Q_d there, the two halves of the step's discretisation on the two threads.
   void exponentiate(const StepModel& m, double dt, CachedStep& out) const {
     if (options_.exploit_structure) {
-      discretize_structured(m.F, m.Q_c, dt, out.structured, options_.budget);
+      discretize_structured(m.F, m.Q_c, dt, out.structured, options_.budget, lane_ != nullptr);
     } else {
       van_loan(m.F, m.Q_c, dt, out.Phi, out.Q_d);
     }
@@ -1179,27 +1232,53 @@ class LinCovObserver final : public core::FlightObserver {
     return R;
   }
 
-  /// D_true, D_nav, P_true (Eqs. 39–42), P̂ and the report versions at the reference state s,
+  /// What outputs() takes of the reference at a key time or grid point, by value (a job of the
+  /// lane runs after the reference has moved on).
+  struct OutputPoint {
+    double t_s = 0.0;
+    MatrixXd P_hat;  ///< the flight's P̂
+    MatrixXd M_T;
+    MatrixXd M;
+  };
+
+  OutputPoint output_point(const core::ClosedLoopState& s) const {
+    expect_size(s.P_hat, nh_, nh_, "reference state", "P_hat", "nav n x nav n");
+    return {s.t_s, s.P_hat, M_T_, M_};
+  }
+
+  /// A grid point's report covariances from C (outputs()).
+  core::GridPointResult grid_point(const OutputPoint& at, const MatrixXd& C,
+                                   const core::ReportJacobians& R) const {
+    core::CovarianceSet c = outputs(at, C, R);
+    core::GridPointResult g;
+    g.t_s = at.t_s;
+    g.report_D_true = std::move(c.report_D_true);
+    g.report_D_nav = std::move(c.report_D_nav);
+    g.report_P_true = std::move(c.report_P_true);
+    g.report_P_hat = std::move(c.report_P_hat);
+    return g;
+  }
+
+  /// D_true, D_nav, P_true (Eqs. 39–42), P̂ and the report versions at the reference point `at`,
   /// from the carried covariance C (the run's, or a source's share).
-  core::CovarianceSet outputs(const core::ClosedLoopState& s, const MatrixXd& C,
+  core::CovarianceSet outputs(const OutputPoint& at, const MatrixXd& C,
                               const core::ReportJacobians& R) const {
     core::CovarianceSet c;
     c.D_true = C.topLeftCorner(n_, n_);
     // δx̂ = Y₂ + M_T Y₁; δe = Y₂ + (M_T − M_x) Y₁.
     MatrixXd L_nav(nh_, n_ + nh_);
-    L_nav << M_T_, MatrixXd::Identity(nh_, nh_);
+    L_nav << at.M_T, MatrixXd::Identity(nh_, nh_);
     c.D_nav = (L_nav * C) * L_nav.transpose();
     core::symmetrize(c.D_nav);
     if (error_coords_) {
       c.P_true = C.bottomRightCorner(nh_, nh_);  // M_T == M_x after sync_map()
     } else {
       MatrixXd L_err(nh_, n_ + nh_);
-      L_err << M_T_ - M_, MatrixXd::Identity(nh_, nh_);  // Eq. 42: [−M_x I]
+      L_err << at.M_T - at.M, MatrixXd::Identity(nh_, nh_);  // Eq. 42: [−M_x I]
       c.P_true = (L_err * C) * L_err.transpose();
       core::symmetrize(c.P_true);
     }
-    expect_size(s.P_hat, nh_, nh_, "reference state", "P_hat", "nav n x nav n");
-    c.P_hat = s.P_hat;
+    c.P_hat = at.P_hat;
     auto map = [](const MatrixXd& Rm, const MatrixXd& P) {
       MatrixXd out = (Rm * P) * Rm.transpose();
       core::symmetrize(out);
@@ -1270,6 +1349,18 @@ class LinCovObserver final : public core::FlightObserver {
     throw std::runtime_error(msg.str());
   }
 
+  /// Runs `job` — an operation on the carried covariance, its inputs captured by value — on the
+  /// lane when there is one (the caller's members it may read: those the lane alone uses, such
+  /// as C_, pending_, the step cache and results_' statistics), else now.
+  template <class Job>
+  void on_covariance(Job&& job) {
+    if (lane_ != nullptr) {
+      lane_->push(std::forward<Job>(job));
+    } else {
+      job();
+    }
+  }
+
   // Every member carried from hook to hook is in ObserverState (save(), restore()): a resumed
   // run must continue exactly as the unbroken one.
   const core::ClosedLoopSystem& system_;
@@ -1320,9 +1411,10 @@ class LinCovObserver final : public core::FlightObserver {
   std::vector<MatrixXd*> noise_C_;           ///< and their C
   std::vector<const MatrixXd*> helper_Q_c_;  ///< the same, of the helper's shares
   std::vector<MatrixXd*> helper_C_;
-  std::vector<SourceTrack*> dense_;       ///< after_step(): the shares stepped in full
-  std::unique_ptr<HelperThread> helper_;  ///< LinCovOptions::budget_threads = 2
+  std::vector<SourceTrack*> dense_;    ///< after_step(): the shares stepped in full
+  std::unique_ptr<JobThread> helper_;  ///< LinCovOptions::budget_threads = 2
   std::vector<int> single_pos_;  ///< after_step(): each state's index in the step's singles, or −1
+  JobThread* lane_ = nullptr;    ///< use_lane(); not owned
 };
 
 }  // namespace
@@ -1363,6 +1455,36 @@ LinCovResults empty_results(const core::ClosedLoopSystem& system, const LinCovOp
   return results;
 }
 
+/// Whether run_lincov() steps the covariance on a lane of its own (LinCovOptions::
+/// covariance_thread): a plain run on a machine of two cores or more. The budget, the validity
+/// index and a step observer read the covariance between its jobs, so they run without.
+bool lane_used(const LinCovOptions& options) {
+  return options.covariance_thread && !options.budget && !options.validity &&
+         options.step_observer == nullptr && std::thread::hardware_concurrency() >= 2;
+}
+
+/// fly() — the flight `fly` makes — with `observer`'s covariance jobs on a lane of their own when
+/// lane_used(options); every job has run when it returns.
+template <class Fly>
+void fly_on_lane(LinCovObserver& observer, const LinCovOptions& options, Fly fly) {
+  if (!lane_used(options)) {
+    fly();
+    return;
+  }
+  JobThread lane;
+  observer.use_lane(&lane);
+  try {
+    fly();
+  } catch (...) {
+    // The jobs pushed before the failure are earlier in the flight: the first of them to fail
+    // is the run's error, as in a run without the lane; else the flight's own.
+    lane.drain();
+    throw;
+  }
+  lane.drain();
+  observer.use_lane(nullptr);
+}
+
 double seconds_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
@@ -1375,7 +1497,7 @@ LinCovResults run_lincov(const core::ClosedLoopSystem& system, const LinCovOptio
   core::ClosedLoopState s = system.reference_initial_state();
   LinCovObserver observer(system, options, results);
   observer.initialize(s);
-  core::fly(system, s, nullptr, observer);
+  fly_on_lane(observer, options, [&] { core::fly(system, s, nullptr, observer); });
   results.timing_s = seconds_since(t0);
   return results;
 }
@@ -1406,7 +1528,8 @@ LinCovCheckpoint run_lincov_until(const core::ClosedLoopSystem& system, double t
   state->s = system.reference_initial_state();
   LinCovObserver observer(system, state->options, state->results);
   observer.initialize(state->s);
-  core::fly_until(system, state->s, t_branch_s, nullptr, observer);
+  fly_on_lane(observer, state->options,
+              [&] { core::fly_until(system, state->s, t_branch_s, nullptr, observer); });
   state->observer = observer.save();
   state->results.timing_s = seconds_since(t0);
   return LinCovCheckpoint(std::move(state));
@@ -1452,7 +1575,8 @@ void resume(const LinCovCheckpoint& checkpoint, const core::ClosedLoopSystem& sy
   out.s = c.s;
   LinCovObserver observer(system, out.options, out.results);
   observer.restore(c.observer);
-  core::resume_fly(system, out.s, nullptr, observer, t_until_s);
+  fly_on_lane(observer, out.options,
+              [&] { core::resume_fly(system, out.s, nullptr, observer, t_until_s); });
   out.observer = observer.save();
   out.results.timing_s = c.results.timing_s + seconds_since(t0);
 }

@@ -411,6 +411,47 @@ TEST(LinCovTest, HealthCheckNamesTimeEventAndBlock) {
   }
 }
 
+/// NegativeNoiseToy's failure at t = 1 s, and after t = 1.5 s a Jacobian of the wrong size: the
+/// flight ahead of the covariance thread fails later in the flight than the covariance does.
+class TwoFailuresToy final : public ForwardingSystem {
+ public:
+  core::MeasurementJacobians measurement_jacobians(const core::ClosedLoopState& ref, int sensor,
+                                                   core::JacobianSource source) const override {
+    return negative_.measurement_jacobians(ref, sensor, source);
+  }
+  core::ContinuousJacobians continuous_jacobians(const core::ClosedLoopState& ref,
+                                                 core::JacobianSource source) const override {
+    core::ContinuousJacobians J = inner_.continuous_jacobians(ref, source);
+    if (ref.t_s > 1.5) J.S_w = MatrixXd::Zero(2, 2);
+    return J;
+  }
+
+ private:
+  NegativeNoiseToy negative_;
+};
+
+// With the covariance on a thread of its own (LinCovOptions::covariance_thread), the error is
+// the one the run on one thread throws: the first in flight order. Checked to fail when the
+// run rethrows the flight's own error without draining the covariance thread first.
+TEST(LinCovTest, CovarianceThreadReportsTheFirstFailureInFlightOrder) {
+  const TwoFailuresToy system;
+  for (const bool thread : {false, true}) {
+    SCOPED_TRACE(thread ? "covariance thread" : "one thread");
+    LinCovOptions options;
+    options.covariance_thread = thread;
+    try {
+      run_lincov(system, options);
+      FAIL() << "expected std::runtime_error";
+    } catch (const std::runtime_error& e) {
+      const std::string what = e.what();
+      EXPECT_NE(what.find("not positive semi-definite at t = 1 s"), std::string::npos) << what;
+      EXPECT_NE(what.find("after measurement 'position_sensor'"), std::string::npos) << what;
+    } catch (const std::exception& e) {
+      ADD_FAILURE() << "the later failure was reported: " << e.what();
+    }
+  }
+}
+
 /// A Jacobian of the wrong size.
 class WrongSizeToy final : public ForwardingSystem {
  public:

@@ -90,6 +90,15 @@ lincov_mc_add_test(systems_budget_test
     lincov_mc::lincov
   SLOW "Budget.*Example*")
 
+# LinCov's covariance thread: the same bits as one thread on Example A, Example B's short run and
+# a navigation map that changes.
+lincov_mc_add_test(systems_lincov_lane_test
+  SOURCES
+    lincov_lane_test.cpp
+  DEPS
+    lincov_mc::systems
+    lincov_mc::lincov)
+
 # --error-scale from each system's table of error fields: every error key of the schema claimed,
 # each claim what the key fills, scaling the options = scaling the file (bit-identical at K = 0.5).
 lincov_mc_add_test(systems_error_scaling_test

@@ -92,6 +92,15 @@ struct StructuredStep {
   std::vector<NoisePlan> plans;
   /// Q_d,ii / Q_c,ii over `single`: (e^{2F_ii Δt} − 1)/(2F_ii), or Δt for F_ii = 0.
   Eigen::VectorXd q_factor_s;
+  /// One coupled group whose Q_d series is still to be summed (discretize_structured() with
+  /// `defer_noise`; finish_noise()): its place in `coupled`, its F and its Q_c.
+  struct DeferredNoise {
+    Eigen::Index offset = 0;
+    SparseRows F;
+    Eigen::MatrixXd Q_c;
+  };
+  /// Empty once Q_d_c is complete; until then its blocks of these groups are zero.
+  std::vector<DeferredNoise> deferred;
 
   /// The full N×N Φ and Q_d (for tests and diagnostics).
   Eigen::MatrixXd dense_Phi() const;
@@ -102,8 +111,15 @@ struct StructuredStep {
 /// if that does not converge), each singleton by the scalar closed form φ = e^{fΔt},
 /// q_d = q·expm1(2fΔt)/(2f) (q·Δt for f = 0).
 /// With `keep_plans`, also each coupled group's NoisePlan (StructuredStep::plans; step_noise()).
+/// With `defer_noise` (not with keep_plans), each coupled group's Q_d series is left to
+/// finish_noise() (StructuredStep::deferred): Φ and the singles are complete.
 void discretize_structured(const Eigen::MatrixXd& F, const Eigen::MatrixXd& Q_c, double dt_s,
-                           StructuredStep& out, bool keep_plans = false);
+                           StructuredStep& out, bool keep_plans = false, bool defer_noise = false);
+
+/// Sums the Q_d series discretize_structured() deferred, into step.Q_d_c — or, for a group whose
+/// series does not converge, van_loan() of the group for its Φ and Q_d both. The same operations
+/// on the same inputs as without deferring: the same bits, on any thread.
+void finish_noise(StructuredStep& step);
 
 /// Q_d of another noise PSD Q_c over the same step: the step's groups, the rows of each group's
 /// series summed at each term as they were for the step's own Q_c (NoisePlan), the singles'

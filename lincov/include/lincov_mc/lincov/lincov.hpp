@@ -120,6 +120,13 @@ struct LinCovOptions {
   /// Each share sees the same operations whichever thread steps it: the results are the same
   /// bits for 1 and 2.
   int budget_threads = 2;
+  /// Without `budget`, `validity` or a step_observer, on a machine of two cores or more: the
+  /// operations on the carried covariance (each step's Q_d series and Φ C Φᵀ + Q_d, the updates,
+  /// the burns, the outputs) on a thread of their own, in flight order, while the calling thread
+  /// flies the reference, assembles the next steps' models and sums their Φ series ahead of
+  /// them. The same operations on the same inputs: the results are the same bits as with false
+  /// (docs/lincov.md "How it runs"). For run_lincov(), the checkpoints and their resumes alike.
+  bool covariance_thread = true;
 };
 
 /// One error source's share of a run (LinCovOptions::budget): the statistics its inputs alone
