@@ -163,9 +163,10 @@ StudyResult run_lincov_study(const core::Scenario& scenario, const SystemRequest
     study.cases.push_back(std::move(c));
   }
   const auto* rendezvous = dynamic_cast<const systems::RendezvousSystem*>(systems.front().get());
+  // The ranges from the first value's reference flight, recorded as its run flies it.
   RangeRecorder ranges(rendezvous);
-  core::ClosedLoopState s0 = systems.front()->reference_initial_state();
-  core::fly(*systems.front(), s0, nullptr, ranges);
+  lincov::LinCovOptions first = options;
+  first.flight_observer = &ranges;
   double lo = -std::numeric_limits<double>::infinity(), hi = -lo, t0 = -hi;
   if (rendezvous != nullptr && rendezvous->options().proximity.interval_s > 0.0) {
     const systems::RendezvousProximityOptions& p = rendezvous->options().proximity;
@@ -174,29 +175,35 @@ StudyResult run_lincov_study(const core::Scenario& scenario, const SystemRequest
     t0 = p.start_t_s;
   }
   const core::StateLayout& report = systems.front()->report_layout();
-  // The values' runs are independent: one task each, on all cores. A run is the same
-  // computation whatever thread it is on, so the results do not depend on the thread count.
+  // The values' runs are independent: one task each, on all cores, and a task for each run's
+  // output texts, which a core free of runs takes. A run is the same computation whatever
+  // thread it is on, so the results do not depend on the thread count.
+  tbb::task_group texts;
   tbb::parallel_for(
       tbb::blocked_range<std::size_t>(0, systems.size(), 1),
       [&](const tbb::blocked_range<std::size_t>& cases) {
         for (std::size_t i = cases.begin(); i != cases.end(); ++i) {
           StudyCase& c = study.cases[i];
-          c.lincov = lincov::run_lincov(*systems[i], options);
-          for (std::size_t k = 0; k < c.lincov.key_times.size(); ++k) {
-            const core::KeyTimeResult& kt = c.lincov.key_times[k];
-            c.key_times.push_back(point(report, kt.name, kt.t_s, ranges.keys.at(k),
-                                        kt.stats.report_P_true, kt.stats.report_P_hat));
-          }
-          for (std::size_t g = 0; g < c.lincov.grid.size(); ++g) {
-            const core::GridPointResult& gp = c.lincov.grid[g];
-            const double range = ranges.grid.at(g);
-            // The proximity phase within the window, with a millimetre of slack at its ends.
-            if (!(gp.t_s >= t0 && range >= lo - 1e-3 && range <= hi + 1e-3)) continue;
-            c.curve.push_back(point(report, "", gp.t_s, range, gp.report_P_true, gp.report_P_hat));
-          }
+          c.lincov = lincov::run_lincov(*systems[i], i == 0 ? first : options);
+          texts.run([&c] { c.text = lincov::lincov_output_text(c.lincov); });
         }
       },
       tbb::simple_partitioner());
+  texts.wait();
+  for (StudyCase& c : study.cases) {
+    for (std::size_t k = 0; k < c.lincov.key_times.size(); ++k) {
+      const core::KeyTimeResult& kt = c.lincov.key_times[k];
+      c.key_times.push_back(point(report, kt.name, kt.t_s, ranges.keys.at(k),
+                                  kt.stats.report_P_true, kt.stats.report_P_hat));
+    }
+    for (std::size_t g = 0; g < c.lincov.grid.size(); ++g) {
+      const core::GridPointResult& gp = c.lincov.grid[g];
+      const double range = ranges.grid.at(g);
+      // The proximity phase within the window, with a millimetre of slack at its ends.
+      if (!(gp.t_s >= t0 && range >= lo - 1e-3 && range <= hi + 1e-3)) continue;
+      c.curve.push_back(point(report, "", gp.t_s, range, gp.report_P_true, gp.report_P_hat));
+    }
+  }
   return study;
 }
 
@@ -211,9 +218,9 @@ void write_study_outputs(const StudyResult& study, const core::Scenario& scenari
   if (ec) throw std::runtime_error("cannot create " + out_dir.string() + ": " + ec.message());
   tbb::task_group writers;
   for (const StudyCase& c : study.cases) {
-    writers.run([&c, &out_dir] { lincov::write_lincov_outputs(c.lincov, out_dir / c.dir); });
+    writers.run([&c, &out_dir] { lincov::write_lincov_outputs(c.text, out_dir / c.dir); });
   }
-  writers.run([&shown, &out_dir] { lincov::write_lincov_outputs(shown.lincov, out_dir); });
+  writers.run([&shown, &out_dir] { lincov::write_lincov_outputs(shown.text, out_dir); });
   writers.run([&] {
     const StudyReport report = study_report(study, scenario);
     validation::write_lincov_outputs(shown.lincov, report.setup, report.data, out_dir);

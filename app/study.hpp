@@ -20,6 +20,7 @@
 
 #include "lincov_mc/core/scenario.hpp"
 #include "lincov_mc/lincov/lincov.hpp"
+#include "lincov_mc/lincov/lincov_output.hpp"
 #include "lincov_mc/validation/comparison.hpp"
 #include "lincov_mc/validation/report.hpp"
 #include "system_factory.hpp"
@@ -43,6 +44,7 @@ struct StudyCase {
   std::string label;          ///< "<key leaf> = <value>"
   std::filesystem::path dir;  ///< relative to the output folder: study/<value>
   lincov::LinCovResults lincov;
+  lincov::LinCovOutputText text;  ///< its lincov.json and history, made beside the other runs
   std::vector<StudyPoint> key_times;
   std::vector<StudyPoint> curve;  ///< grid points within the range window (file comment)
 };

@@ -1463,18 +1463,64 @@ bool lane_used(const LinCovOptions& options) {
          options.step_observer == nullptr && std::thread::hardware_concurrency() >= 2;
 }
 
-/// fly() — the flight `fly` makes — with `observer`'s covariance jobs on a lane of their own when
-/// lane_used(options); every job has run when it returns.
+/// Each hook to LinCovOptions::flight_observer first (when there is one), then to LinCov's.
+class TeeObserver final : public core::FlightObserver {
+ public:
+  TeeObserver(core::FlightObserver* first, core::FlightObserver& second)
+      : first_(first), second_(second) {}
+  void before_step(const core::ClosedLoopState& s, double t_end_s) override {
+    if (first_ != nullptr) first_->before_step(s, t_end_s);
+    second_.before_step(s, t_end_s);
+  }
+  void after_step(const core::ClosedLoopState& s, double t_start_s) override {
+    if (first_ != nullptr) first_->after_step(s, t_start_s);
+    second_.after_step(s, t_start_s);
+  }
+  void before_measurement(const core::ClosedLoopState& s, int sensor) override {
+    if (first_ != nullptr) first_->before_measurement(s, sensor);
+    second_.before_measurement(s, sensor);
+  }
+  void after_measurement(const core::ClosedLoopState& s, int sensor) override {
+    if (first_ != nullptr) first_->after_measurement(s, sensor);
+    second_.after_measurement(s, sensor);
+  }
+  void before_maneuver(const core::ClosedLoopState& s, int maneuver) override {
+    if (first_ != nullptr) first_->before_maneuver(s, maneuver);
+    second_.before_maneuver(s, maneuver);
+  }
+  void after_maneuver(const core::ClosedLoopState& s, int maneuver,
+                      const core::ManeuverResult& result) override {
+    if (first_ != nullptr) first_->after_maneuver(s, maneuver, result);
+    second_.after_maneuver(s, maneuver, result);
+  }
+  void at_key_time(const core::ClosedLoopState& s, int key) override {
+    if (first_ != nullptr) first_->at_key_time(s, key);
+    second_.at_key_time(s, key);
+  }
+  void at_grid(const core::ClosedLoopState& s, int grid_index) override {
+    if (first_ != nullptr) first_->at_grid(s, grid_index);
+    second_.at_grid(s, grid_index);
+  }
+
+ private:
+  core::FlightObserver* first_;
+  core::FlightObserver& second_;
+};
+
+/// fly(hooks) — the flight `fly` makes, its hooks to `hooks` — with `observer`'s covariance jobs
+/// on a lane of their own when lane_used(options), and LinCovOptions::flight_observer beside it;
+/// every job has run when it returns.
 template <class Fly>
 void fly_on_lane(LinCovObserver& observer, const LinCovOptions& options, Fly fly) {
+  TeeObserver hooks(options.flight_observer, observer);
   if (!lane_used(options)) {
-    fly();
+    fly(hooks);
     return;
   }
   JobThread lane;
   observer.use_lane(&lane);
   try {
-    fly();
+    fly(hooks);
   } catch (...) {
     // The jobs pushed before the failure are earlier in the flight: the first of them to fail
     // is the run's error, as in a run without the lane; else the flight's own.
@@ -1497,7 +1543,8 @@ LinCovResults run_lincov(const core::ClosedLoopSystem& system, const LinCovOptio
   core::ClosedLoopState s = system.reference_initial_state();
   LinCovObserver observer(system, options, results);
   observer.initialize(s);
-  fly_on_lane(observer, options, [&] { core::fly(system, s, nullptr, observer); });
+  fly_on_lane(observer, options,
+              [&](core::FlightObserver& hooks) { core::fly(system, s, nullptr, hooks); });
   results.timing_s = seconds_since(t0);
   return results;
 }
@@ -1528,8 +1575,9 @@ LinCovCheckpoint run_lincov_until(const core::ClosedLoopSystem& system, double t
   state->s = system.reference_initial_state();
   LinCovObserver observer(system, state->options, state->results);
   observer.initialize(state->s);
-  fly_on_lane(observer, state->options,
-              [&] { core::fly_until(system, state->s, t_branch_s, nullptr, observer); });
+  fly_on_lane(observer, state->options, [&](core::FlightObserver& hooks) {
+    core::fly_until(system, state->s, t_branch_s, nullptr, hooks);
+  });
   state->observer = observer.save();
   state->results.timing_s = seconds_since(t0);
   return LinCovCheckpoint(std::move(state));
@@ -1575,8 +1623,9 @@ void resume(const LinCovCheckpoint& checkpoint, const core::ClosedLoopSystem& sy
   out.s = c.s;
   LinCovObserver observer(system, out.options, out.results);
   observer.restore(c.observer);
-  fly_on_lane(observer, out.options,
-              [&] { core::resume_fly(system, out.s, nullptr, observer, t_until_s); });
+  fly_on_lane(observer, out.options, [&](core::FlightObserver& hooks) {
+    core::resume_fly(system, out.s, nullptr, hooks, t_until_s);
+  });
   out.observer = observer.save();
   out.results.timing_s = c.results.timing_s + seconds_since(t0);
 }

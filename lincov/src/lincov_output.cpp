@@ -224,16 +224,24 @@ std::string lincov_history_csv(const LinCovResults& r) {
   return out.str();
 }
 
+LinCovOutputText lincov_output_text(const LinCovResults& results) {
+  // dump(1): the form finish_outputs() stamps the provenance into without parsing the file.
+  return {lincov_json(results).dump(1) + "\n", lincov_history_csv(results)};
+}
+
 void write_lincov_outputs(const LinCovResults& results, const std::filesystem::path& out_dir) {
+  write_lincov_outputs(lincov_output_text(results), out_dir);
+}
+
+void write_lincov_outputs(const LinCovOutputText& text, const std::filesystem::path& out_dir) {
   std::error_code ec;
   std::filesystem::create_directories(out_dir, ec);
   if (ec) {
     throw std::runtime_error("LinCov: cannot create folder " + out_dir.string() + ": " +
                              ec.message());
   }
-  // dump(1): the form finish_outputs() stamps the provenance into without parsing the file.
-  write_file_atomically(out_dir / "lincov.json", lincov_json(results).dump(1) + "\n");
-  write_file_atomically(out_dir / "lincov_history.csv", lincov_history_csv(results));
+  write_file_atomically(out_dir / "lincov.json", text.json);
+  write_file_atomically(out_dir / "lincov_history.csv", text.history_csv);
 }
 
 }  // namespace lincov_mc::lincov

@@ -16,6 +16,7 @@
 #include <utility>
 #include <vector>
 
+#include "lincov_mc/core/closed_loop_driver.hpp"
 #include "linear_toy_system.hpp"
 #include "test_support.hpp"
 
@@ -667,6 +668,50 @@ TEST(LinCovTest, TimeInvariantCacheGivesSameResult) {
   EXPECT_EQ(b.exponentials, b.steps);
   EXPECT_LT(a.exponentials, 5);
   EXPECT_LT(key_time_change(a, b), 1e-12);
+}
+
+/// Every hook it sees, in order, as one line each: the kind, the time and the id.
+struct HookLog final : core::FlightObserver {
+  std::vector<std::string> lines;
+  void add(const char* what, double t_s, int id = -1) {
+    lines.push_back(std::string(what) + " " + std::to_string(t_s) + " " + std::to_string(id));
+  }
+  void before_step(const core::ClosedLoopState& s, double) override { add("step", s.t_s); }
+  void after_step(const core::ClosedLoopState& s, double) override { add("stepped", s.t_s); }
+  void before_measurement(const core::ClosedLoopState& s, int k) override {
+    add("measure", s.t_s, k);
+  }
+  void after_measurement(const core::ClosedLoopState& s, int k) override {
+    add("measured", s.t_s, k);
+  }
+  void before_maneuver(const core::ClosedLoopState& s, int k) override { add("burn", s.t_s, k); }
+  void after_maneuver(const core::ClosedLoopState& s, int k, const core::ManeuverResult&) override {
+    add("burnt", s.t_s, k);
+  }
+  void at_key_time(const core::ClosedLoopState& s, int k) override { add("key", s.t_s, k); }
+  void at_grid(const core::ClosedLoopState& s, int k) override { add("grid", s.t_s, k); }
+};
+
+// LinCovOptions::flight_observer sees every hook of the reference flight, in fly()'s order — the
+// hooks of a plain fly() of the reference — with and without the covariance thread, and
+// watching changes nothing. Checked to fail when the after_step hook is not passed on.
+TEST(LinCovTest, FlightObserverSeesTheReferenceFlight) {
+  const toy::LinearToySystem system;
+  HookLog alone;
+  core::ClosedLoopState s = system.reference_initial_state();
+  core::fly(system, s, nullptr, alone);
+  ASSERT_FALSE(alone.lines.empty());
+  const LinCovResults plain = run_lincov(system);
+  for (const bool thread : {false, true}) {
+    SCOPED_TRACE(thread ? "covariance thread" : "one thread");
+    HookLog log;
+    LinCovOptions options;
+    options.covariance_thread = thread;
+    options.flight_observer = &log;
+    const LinCovResults r = run_lincov(system, options);
+    EXPECT_EQ(log.lines, alone.lines);
+    EXPECT_TRUE(core::results_identical(r, plain));
+  }
 }
 
 // LinCovOptions::step_observer sees every propagation step once, with the step's model in the

@@ -30,6 +30,7 @@
 #include <utility>
 #include <vector>
 
+#include "lincov_mc/core/closed_loop_driver.hpp"
 #include "lincov_mc/core/closed_loop_system.hpp"
 #include "lincov_mc/core/discretization.hpp"
 #include "lincov_mc/core/engine_results.hpp"
@@ -127,6 +128,10 @@ struct LinCovOptions {
   /// them. The same operations on the same inputs: the results are the same bits as with false
   /// (docs/lincov.md "How it runs"). For run_lincov(), the checkpoints and their resumes alike.
   bool covariance_thread = true;
+  /// Also sees every hook of the reference flight, on the calling thread and before LinCov's
+  /// own (the reference states; a study's ranges); not owned: it must outlive the run (and the
+  /// resumes of a checkpoint, which keep these options). nullptr: none.
+  core::FlightObserver* flight_observer = nullptr;
 };
 
 /// One error source's share of a run (LinCovOptions::budget): the statistics its inputs alone

@@ -62,8 +62,20 @@ std::string lincov_history_csv(const LinCovResults& results);
 /// rename).
 using core::write_file_atomically;  // core/atomic_file.hpp
 
+/// The texts of lincov.json and lincov_history.csv, as write_lincov_outputs() writes them.
+struct LinCovOutputText {
+  std::string json;
+  std::string history_csv;
+};
+
+/// lincov.json (lincov_json(), in the form dump(1) writes) and lincov_history.csv of `results`.
+LinCovOutputText lincov_output_text(const LinCovResults& results);
+
 /// Writes out_dir/lincov.json and out_dir/lincov_history.csv (the folder is created if missing).
 /// @throws std::runtime_error naming the file if it cannot be written.
 void write_lincov_outputs(const LinCovResults& results, const std::filesystem::path& out_dir);
+
+/// The same, of texts made before (lincov_output_text()).
+void write_lincov_outputs(const LinCovOutputText& text, const std::filesystem::path& out_dir);
 
 }  // namespace lincov_mc::lincov
