@@ -354,6 +354,10 @@ SweepResult run_sweep(PreparedSweep& prepared, const SystemFactory& factory) {
   result.points.resize(n);
   tbb::task_arena arena(rq.threads > 0 ? rq.threads : tbb::task_arena::automatic);
   result.threads = arena.max_concurrency();
+  // Points run side by side fill the cores: a covariance thread per run
+  // (LinCovOptions::covariance_thread; the same bits either way) would only crowd them.
+  lincov::LinCovOptions lincov_options = rq.lincov;
+  if (result.threads > 1 && n > 1) lincov_options.covariance_thread = false;
   const auto start = std::chrono::steady_clock::now();
   arena.execute([&] {
     tbb::parallel_for(std::size_t{0}, n, [&](std::size_t i) {
@@ -366,12 +370,12 @@ SweepResult run_sweep(PreparedSweep& prepared, const SystemFactory& factory) {
       const auto t0 = std::chrono::steady_clock::now();
       if (rq.engine == SweepEngine::kPlan) {
         PlanOptions options;
-        options.lincov = rq.lincov;
+        options.lincov = lincov_options;
         p.plan = run_plan(s, factory, options);
         p.run_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
         plan_outputs(p);
       } else {
-        p.lincov = lincov::run_lincov(*prepared.systems[i], rq.lincov);
+        p.lincov = lincov::run_lincov(*prepared.systems[i], lincov_options);
         p.run_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
         lincov_outputs(rq.outputs, s, p);
       }
