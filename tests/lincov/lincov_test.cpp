@@ -655,6 +655,30 @@ TEST(LinCovTest, MidpointReusesTheStepEndJacobians) {
   EXPECT_EQ(calls(StepEvaluation::kStart, true), 240);
 }
 
+// The covariance thread on the toy: the same bits as one thread with the cache of Φ/Q_d hit at
+// every step after the first few (each job completes its own copy of a cached step's deferred
+// noise), without the cache, on the dense reference path (nothing deferred) and in the X
+// coordinates. Checked to fail when a cached step's deferred noise is left out (Q_d zero).
+TEST(LinCovTest, CovarianceThreadGivesTheSameBitsOnTheToy) {
+  const toy::LinearToySystem system;
+  std::vector<LinCovOptions> variants(4);
+  variants[1].cache_time_invariant = false;
+  variants[2].exploit_structure = false;
+  variants[3].coordinates = AugmentedCoordinates::kNavigationDispersion;
+  for (std::size_t v = 0; v < variants.size(); ++v) {
+    SCOPED_TRACE("variant " + std::to_string(v));
+    LinCovOptions one = variants[v];
+    one.covariance_thread = false;
+    LinCovOptions two = variants[v];
+    two.covariance_thread = true;
+    const LinCovResults a = run_lincov(system, one);
+    const LinCovResults b = run_lincov(system, two);
+    EXPECT_TRUE(core::results_identical(a, b));
+    EXPECT_EQ(a.steps, b.steps);
+    EXPECT_EQ(a.exponentials, b.exponentials);
+  }
+}
+
 // The cache of Φ/Q_d for time-invariant steps: same results as without it, far fewer
 // exponentials.
 TEST(LinCovTest, TimeInvariantCacheGivesSameResult) {
