@@ -336,8 +336,9 @@ class LinCovObserver final : public core::FlightObserver {
     }
   }
 
-  /// From now on, the jobs on the carried covariance run on `lane` (run_lincov(): a plain run,
-  /// lane_used()); it must outlive the flight, and drain() before the results are read.
+  /// From now on, the jobs on the carried covariance run on `lane` (fly_on_lane(): a plain run,
+  /// lane_used()); nullptr: on the calling thread again. The lane must outlive the flight, and
+  /// drain() before the results are read.
   void use_lane(JobThread* lane) { lane_ = lane; }
 
   /// The carried state, for a checkpoint (run_lincov_until()); after the lane's drain(). The
@@ -446,8 +447,8 @@ class LinCovObserver final : public core::FlightObserver {
     const bool check = options_.health_check_every_steps > 0 &&
                        results_.steps % options_.health_check_every_steps == 0;
     if (lane_ != nullptr) {
-      // A plain run (no step observer, budget or validity: lane_used()): the step's Φ, Q_d and
-      // covariance on the lane, from the model the next step no longer needs.
+      // A plain run (no step observer, budget or validity: lane_used()): Φ here, the step's Q_d
+      // series and C ← Φ C Φᵀ + Q_d on the lane, from its own copy of the step.
       lane_->push([this, d = discretize(start_model_, dt), t_s = s.t_s, check]() mutable {
         core::finish_noise(d.structured);
         propagate(d, C_);
@@ -1455,9 +1456,10 @@ LinCovResults empty_results(const core::ClosedLoopSystem& system, const LinCovOp
   return results;
 }
 
-/// Whether run_lincov() steps the covariance on a lane of its own (LinCovOptions::
-/// covariance_thread): a plain run on a machine of two cores or more. The budget, the validity
-/// index and a step observer read the covariance between its jobs, so they run without.
+/// Whether a run (run_lincov(), a checkpoint or its resume) steps the covariance on a lane of its
+/// own (LinCovOptions::covariance_thread): a plain run on a machine of two cores or more. The
+/// budget, the validity index and a step observer read the covariance between its jobs, so they
+/// run without.
 bool lane_used(const LinCovOptions& options) {
   return options.covariance_thread && !options.budget && !options.validity &&
          options.step_observer == nullptr && std::thread::hardware_concurrency() >= 2;
