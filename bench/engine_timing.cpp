@@ -6,8 +6,10 @@
 // N = --samples.
 //
 // With --scenario of a rendezvous_6dof scenario (Example A), the figures of issue #6:
-//   - LinCov run time (run_lincov, one core; wall and thread CPU time), and with the validity
-//     index on (LinCovOptions::validity) for each filter, against the same run without;
+//   - LinCov run time (run_lincov, one core: LinCovOptions::covariance_thread off; wall and
+//     thread CPU time), the same run's wall time with the covariance on a thread of its own,
+//     and with the validity index on (LinCovOptions::validity) for each filter, against the same
+//     run without;
 //   - the error budget (LinCovOptions::budget) with its dense shares on 1 and on 2 threads,
 //     against the run;
 //   - plan-equivalent: building the system and running LinCov for each of the four planning
@@ -134,15 +136,22 @@ int rendezvous(const std::string& file, long mc_samples, int repeats) {
             << (base.filter == lincov_mc::core::FilterMode::kReference ? "reference" : "ekf")
             << "), medians of " << repeats << " runs\n";
 
+  // Every figure but the next is of one core: the calling thread's CPU is the whole run's.
+  lincov_mc::lincov::LinCovOptions one_core;
+  one_core.covariance_thread = false;
   lincov_mc::lincov::LinCovResults last;
-  const Timing lincov = time_median(repeats, [&] { last = lincov_mc::lincov::run_lincov(system); });
+  const Timing lincov =
+      time_median(repeats, [&] { last = lincov_mc::lincov::run_lincov(system, one_core); });
   std::cout << "  LinCov run:            " << lincov.wall_s << " s wall, " << lincov.cpu_s
             << " s CPU (" << last.steps << " steps, " << last.exponentials << " exponentials)\n";
+  const Timing two = time_median(repeats, [&] { lincov_mc::lincov::run_lincov(system); });
+  std::cout << "  LinCov run, the covariance on its own thread: " << two.wall_s << " s wall ("
+            << lincov.wall_s / two.wall_s << "x)\n";
   // The error budget (issue #16: within 3x of one run) with its dense shares on one thread and
   // on two (LinCovOptions::budget_threads). With two, the caller's thread CPU is the run's
   // critical path when the helper keeps up: its wall time on an idle machine.
   for (const int threads : {1, 2}) {
-    lincov_mc::lincov::LinCovOptions with;
+    lincov_mc::lincov::LinCovOptions with = one_core;
     with.budget = true;
     with.budget_threads = threads;
     const Timing b = time_median(repeats, [&] { lincov_mc::lincov::run_lincov(system, with); });
@@ -157,9 +166,9 @@ int rendezvous(const std::string& file, long mc_samples, int repeats) {
     sys::RendezvousOptions fo = base;
     fo.filter = f;
     const sys::RendezvousSystem fs(fo);
-    lincov_mc::lincov::LinCovOptions with;
+    lincov_mc::lincov::LinCovOptions with = one_core;
     with.validity = true;
-    const Timing plain = time_median(repeats, [&] { lincov_mc::lincov::run_lincov(fs); });
+    const Timing plain = time_median(repeats, [&] { lincov_mc::lincov::run_lincov(fs, one_core); });
     std::size_t events = 0;
     const Timing valid = time_median(
         repeats, [&] { events = lincov_mc::lincov::run_lincov(fs, with).validity.size(); });
@@ -197,7 +206,7 @@ int rendezvous(const std::string& file, long mc_samples, int repeats) {
       for (std::size_t i = 0; i < options.size(); ++i) {
         const double c0 = thread_cpu_s();
         const sys::RendezvousSystem s(options[i].second);
-        lincov_mc::lincov::run_lincov(s);
+        lincov_mc::lincov::run_lincov(s, one_core);
         each[i] = thread_cpu_s() - c0;
       }
     });
@@ -211,10 +220,15 @@ int rendezvous(const std::string& file, long mc_samples, int repeats) {
     std::cout << ")\n";
     // The plan loop itself (studies/planning.hpp): the options' shared flight flown once.
     lincov_mc::studies::PlanResult result;
+    lincov_mc::studies::PlanOptions plan_options;
+    plan_options.lincov = one_core;
     const Timing run_plan = time_median(repeats, [&] {
-      result = lincov_mc::studies::run_plan(scenario, [](const lincov_mc::core::Scenario& c) {
-        return sys::make_rendezvous_system(c, std::nullopt);
-      });
+      result = lincov_mc::studies::run_plan(
+          scenario,
+          [](const lincov_mc::core::Scenario& c) {
+            return sys::make_rendezvous_system(c, std::nullopt);
+          },
+          plan_options);
     });
     std::cout << "  plan (run_plan):       " << run_plan.wall_s << " s wall, " << run_plan.cpu_s
               << " s CPU for " << result.options.size() << " options (branch points [s]:";
